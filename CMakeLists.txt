@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(engram VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(ENGRAM_WERROR "Treat warnings as errors" OFF)
+option(ENGRAM_RUNTIME_ONLY "Build only the runtime and its tests (sanitizer builds)" OFF)
+set(ENGRAM_SANITIZE "" CACHE STRING "Sanitizer build: '' | address (ASan+UBSan) | thread (TSan)")
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+# Warnings for our own code (generated code gets none, see idl/).
+add_library(engram_warnings INTERFACE)
+target_compile_options(engram_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+  -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wconversion -Wno-sign-conversion)
+if(ENGRAM_WERROR)
+  target_compile_options(engram_warnings INTERFACE -Werror)
+endif()
+
+if(ENGRAM_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(ENGRAM_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT ENGRAM_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "ENGRAM_SANITIZE must be '', address or thread")
+endif()
+
+set(ENGRAM_SOURCE_DIR ${CMAKE_SOURCE_DIR})
+configure_file(runtime/version.hpp.in ${CMAKE_BINARY_DIR}/generated/engram/version.hpp @ONLY)
+
+enable_testing()
+add_subdirectory(idl)
+add_subdirectory(runtime)
+if(NOT ENGRAM_RUNTIME_ONLY AND EXISTS ${CMAKE_SOURCE_DIR}/components/CMakeLists.txt)
+  add_subdirectory(components)
+endif()
+add_subdirectory(tests)

@@ -1,0 +1,30 @@
+#pragma once
+// The command line every engram binary shares:
+//   --config FILE, --set key=value (repeatable), --help, --version
+// plus whatever positional arguments a tool takes. Not real-time safe.
+#include <string>
+#include <vector>
+
+#include "engram/runtime/config.hpp"
+#include "engram/runtime/result.hpp"
+
+namespace engram {
+
+struct CliArgs {
+  std::string config_file;
+  std::vector<std::string> sets;
+  std::vector<std::string> positional;
+  bool help = false;
+  bool version = false;
+};
+
+/// Errors have code 2.
+Result<CliArgs> parse_cli(int argc, char** argv);
+
+/// Parses the command line and the config for a binary. On --help/--version
+/// prints and exits 0; on a bad command line or config prints the message
+/// and exits 2.
+Config load_config_or_exit(const ConfigSchema& schema, int argc, char** argv, const char* name,
+                           const char* summary, CliArgs* args_out = nullptr);
+
+}  // namespace engram

@@ -1,0 +1,73 @@
+#pragma once
+// Validated YAML configuration. A component declares a Schema (every key
+// with its type, range and default); load_config() reads the file, applies
+// --set key=value overrides, and refuses an unknown key, a wrong type or an
+// out-of-range value with an Error (code 2) naming the file, the key and what
+// was expected. Nothing here is real-time safe: read the config before the
+// loop starts.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engram/runtime/result.hpp"
+
+namespace engram {
+
+enum class ValueType { Int, Double, Bool, String, IntList };
+
+struct ConfigField {
+  std::string key;  // dotted path, e.g. "loop.period_ms"
+  ValueType type = ValueType::String;
+  std::string default_value;
+  double min = 0, max = 0;  // numeric range (inclusive) when has_range
+  bool has_range = false;
+  std::vector<std::string> choices;  // allowed strings when non-empty
+  std::string help;
+};
+
+class ConfigSchema {
+ public:
+  ConfigSchema& add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max, std::string help);
+  ConfigSchema& add_double(std::string key, double def, double min, double max, std::string help);
+  ConfigSchema& add_bool(std::string key, bool def, std::string help);
+  ConfigSchema& add_string(std::string key, std::string def, std::string help, std::vector<std::string> choices = {});
+  ConfigSchema& add_int_list(std::string key, std::string def_csv, std::int64_t min, std::int64_t max, std::string help);
+  const ConfigField* find(const std::string& key) const;
+  const std::vector<ConfigField>& fields() const { return fields_; }
+  /// Text for --help: one line per key with type, default and range.
+  std::string describe() const;
+
+ private:
+  ConfigSchema& add(ConfigField f);
+  std::vector<ConfigField> fields_;
+};
+
+class Config {
+ public:
+  std::int64_t get_int(const std::string& key) const;
+  double get_double(const std::string& key) const;
+  bool get_bool(const std::string& key) const;
+  const std::string& get_string(const std::string& key) const;
+  std::vector<std::int64_t> get_int_list(const std::string& key) const;
+  const std::string& source() const { return source_; }
+  /// The effective configuration as YAML-ish "key: value" lines.
+  std::string dump() const;
+
+ private:
+  friend Result<Config> load_config(const ConfigSchema&, const std::string&, const std::vector<std::string>&);
+  friend Result<Config> load_config_text(const ConfigSchema&, const std::string&, const std::string&,
+                                         const std::vector<std::string>&);
+  const std::string& raw(const std::string& key) const;
+  std::map<std::string, std::string> values_;  // validated, normalised text
+  std::string source_;
+};
+
+/// Reads `file` (may be empty: defaults only) then applies `sets`
+/// ("key=value"). Errors have code 2.
+Result<Config> load_config(const ConfigSchema& schema, const std::string& file, const std::vector<std::string>& sets);
+/// Same from YAML text; `name` is used in messages.
+Result<Config> load_config_text(const ConfigSchema& schema, const std::string& yaml, const std::string& name,
+                                const std::vector<std::string>& sets);
+
+}  // namespace engram

@@ -1,0 +1,334 @@
+#pragma once
+// The DDS layer: a participant from a named XML profile, and typed
+// Writer<T> / Reader<T> that hand samples to and from the periodic loop
+// without locks.
+//
+// Reader<T>: the Fast DDS listener thread takes each sample into a
+// preallocated slot of a SlotQueue (every sample, in order) or of a Mailbox
+// (latest value only). A full queue drops the sample and counts it; the
+// listener never blocks. A validator may reject impossible values (counted).
+//
+// Writer<T>: write() is the plain blocking DDS write (not real-time safe).
+// publish() is real-time safe: it copies the sample into a preallocated
+// outbox slot and wakes a sender thread that does the DDS write.
+//
+// Entities hold a shared handle to their participant; the participant and
+// everything in it are deleted when the last handle goes, which must happen
+// before main() returns (never in static destructors).
+#include <semaphore.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdint>
+#include <ctime>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "engram/runtime/clock.hpp"
+#include "engram/runtime/mailbox.hpp"
+#include "engram/runtime/msgs.hpp"
+#include "engram/runtime/result.hpp"
+#include "engram/runtime/slot_queue.hpp"
+
+namespace engram::rt {
+
+namespace dds = eprosima::fastdds::dds;
+
+/// QoS presets for the kinds of topic.
+enum class QosPreset : std::uint8_t {
+  Frames,    // best effort, keep last 1: a late frame is worth nothing
+  Commands,  // reliable, keep last 8, volatile
+  Events,    // reliable, keep last 256: merges and help requests, none lost
+  Latched,   // reliable, transient local, keep last 1: goals, mode; late joiners get the last
+  Status,    // best effort, keep last 1: health, views, plans
+};
+
+dds::DataWriterQos writer_qos(QosPreset p);
+dds::DataReaderQos reader_qos(QosPreset p);
+
+struct ParticipantState;
+
+/// A DomainParticipant from `profile` in `xml_file`, with one publisher and
+/// one subscriber. Not real-time safe.
+class Participant {
+ public:
+  /// Loads the XML (once per process per file) and creates the participant.
+  /// An empty xml_file uses Fast DDS defaults. Errors have code 1.
+  static Result<Participant> create(const std::string& xml_file, const std::string& profile,
+                                    const std::string& name, int domain = 0);
+  Participant() = default;
+  bool valid() const { return state_ != nullptr; }
+  dds::DomainParticipant* raw() const;
+  /// Finds or creates the topic and registers T's type.
+  template <typename T>
+  Result<dds::Topic*> topic(const std::string& name);
+  /// Drops this handle; the participant goes when the last entity does.
+  void reset() { state_.reset(); }
+
+ private:
+  template <typename T>
+  friend class Writer;
+  template <typename T>
+  friend class Reader;
+  Result<dds::Topic*> topic_impl(const std::string& name, dds::TypeSupport type);
+  std::shared_ptr<ParticipantState> state_;
+};
+
+struct ParticipantState {
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::mutex mutex;  // topic creation only (configure time)
+  ~ParticipantState();
+};
+
+template <typename T>
+Result<dds::Topic*> Participant::topic(const std::string& name) {
+  return topic_impl(name, dds::TypeSupport(new typename TopicTraits<T>::PubSubType()));
+}
+
+/// Counting semaphore for waking non-real-time threads. post() is real-time
+/// safe (a futex wake); wait is not.
+class Wakeup {
+ public:
+  Wakeup() { sem_init(&sem_, 0, 0); }
+  ~Wakeup() { sem_destroy(&sem_); }
+  Wakeup(const Wakeup&) = delete;
+  Wakeup& operator=(const Wakeup&) = delete;
+  void post() noexcept { sem_post(&sem_); }
+  /// Returns false on timeout.
+  bool wait_for(std::int64_t timeout_ns) noexcept {
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    const std::int64_t t = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec + timeout_ns;
+    ts = to_timespec(t);
+    int rc;
+    while ((rc = sem_timedwait(&sem_, &ts)) != 0 && errno == EINTR) {
+    }
+    return rc == 0;
+  }
+
+ private:
+  sem_t sem_;
+};
+
+template <typename T>
+class Writer {
+ public:
+  Writer() = default;
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  ~Writer() { close(); }
+
+  /// Not real-time safe. `outbox` > 0 enables publish() with that many
+  /// preallocated slots, each given to `prepare` (reserve capacity there).
+  Status open(Participant& p, const std::string& topic_name, QosPreset preset, std::size_t outbox = 0,
+              const std::function<void(T&)>& prepare = {}) {
+    auto topic = p.topic<T>(topic_name);
+    if (!topic) return topic.error();
+    state_ = p.state_;
+    writer_ = state_->publisher->create_datawriter(*topic, writer_qos(preset));
+    if (!writer_) return make_error("cannot create DataWriter for " + topic_name);
+    topic_name_ = topic_name;
+    if (outbox > 0) {
+      outbox_ = std::make_unique<SlotQueue<T>>(outbox, prepare);
+      running_.store(true);
+      sender_ = std::thread([this] { send_loop(); });
+    }
+    return {};
+  }
+
+  /// Not real-time safe: the DDS write (may block on a reliable topic).
+  bool write(const T& sample) {
+    if (!writer_) return false;
+    return writer_->write(const_cast<T*>(&sample));
+  }
+
+  /// Real-time safe: copies into the outbox (no allocation once the slot has
+  /// the capacity) and wakes the sender. False (and counted) when full.
+  bool publish(const T& sample) noexcept {
+    T* slot = outbox_ ? outbox_->acquire() : nullptr;
+    if (!slot) {
+      drops_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    *slot = sample;
+    outbox_->commit();
+    wake_.post();
+    return true;
+  }
+  /// Real-time safe: fill a slot in place, then commit_publish(). nullptr when full.
+  T* begin_publish() noexcept {
+    T* slot = outbox_ ? outbox_->acquire() : nullptr;
+    if (!slot) drops_.fetch_add(1, std::memory_order_relaxed);
+    return slot;
+  }
+  void commit_publish() noexcept {
+    outbox_->commit();
+    wake_.post();
+  }
+
+  std::uint64_t drops() const noexcept { return drops_.load(std::memory_order_relaxed); }
+  std::uint64_t failed_writes() const noexcept { return failed_.load(std::memory_order_relaxed); }
+  /// Number of matched readers. Not real-time safe.
+  int matched() const {
+    dds::PublicationMatchedStatus st;
+    if (!writer_ || writer_->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK) return 0;
+    return st.current_count;
+  }
+  dds::DataWriter* raw() const { return writer_; }
+
+  /// Not real-time safe. Stops the sender (flushing the outbox) and deletes the writer.
+  void close() {
+    if (sender_.joinable()) {
+      running_.store(false);
+      wake_.post();
+      sender_.join();
+    }
+    if (writer_ && state_) state_->publisher->delete_datawriter(writer_);
+    writer_ = nullptr;
+    outbox_.reset();
+    state_.reset();
+  }
+
+ private:
+  void send_loop() {
+    for (;;) {
+      wake_.wait_for(100'000'000);
+      while (T* s = outbox_->front()) {
+        if (!writer_->write(s)) failed_.fetch_add(1, std::memory_order_relaxed);
+        outbox_->pop();
+      }
+      if (!running_.load()) break;
+    }
+  }
+
+  std::shared_ptr<ParticipantState> state_;
+  dds::DataWriter* writer_ = nullptr;
+  std::string topic_name_;
+  std::unique_ptr<SlotQueue<T>> outbox_;
+  Wakeup wake_;
+  std::thread sender_;
+  std::atomic<bool> running_{false};
+  std::atomic<std::uint64_t> drops_{0};
+  std::atomic<std::uint64_t> failed_{0};
+};
+
+enum class Delivery : std::uint8_t { Queue, Latest };
+
+template <typename T>
+class Reader : private dds::DataReaderListener {
+ public:
+  using Validator = std::function<bool(const T&)>;
+
+  Reader() = default;
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+  ~Reader() override { close(); }
+
+  /// Not real-time safe. Delivery::Queue keeps every sample (up to
+  /// `capacity`); Delivery::Latest keeps only the newest. `validator`
+  /// (listener thread) rejects samples with impossible values. `prepare`
+  /// runs on every preallocated sample (reserve capacity there).
+  Status open(Participant& p, const std::string& topic_name, QosPreset preset, Delivery delivery,
+              std::size_t capacity = 16, Validator validator = {}, const std::function<void(T&)>& prepare = {}) {
+    auto topic = p.topic<T>(topic_name);
+    if (!topic) return topic.error();
+    state_ = p.state_;
+    validator_ = std::move(validator);
+    if (delivery == Delivery::Queue) queue_ = std::make_unique<SlotQueue<T>>(capacity, prepare);
+    else mailbox_ = std::make_unique<Mailbox<T>>(prepare);
+    if (prepare) prepare(scratch_);
+    reader_ = state_->subscriber->create_datareader(*topic, reader_qos(preset), this);
+    if (!reader_) return make_error("cannot create DataReader for " + topic_name);
+    return {};
+  }
+
+  // ---- consumer side (one thread; real-time safe) ----
+
+  /// Latest delivery: swaps in the newest sample. Real-time safe.
+  ReadStatus read_latest() noexcept { return mailbox_->read(); }
+  /// Latest delivery: the sample read_latest() left. Real-time safe.
+  const T& latest() const noexcept { return mailbox_->value(); }
+  /// Queue delivery: oldest sample or nullptr. Real-time safe.
+  T* front() noexcept { return queue_->front(); }
+  /// Queue delivery: releases front(). Real-time safe.
+  void pop() noexcept { queue_->pop(); }
+
+  /// Not real-time safe: waits until a sample arrives or the timeout passes.
+  bool wait(std::int64_t timeout_ns) { return wake_.wait_for(timeout_ns); }
+
+  std::uint64_t received() const noexcept { return received_.load(std::memory_order_relaxed); }
+  std::uint64_t drops() const noexcept { return drops_.load(std::memory_order_relaxed); }
+  std::uint64_t rejected() const noexcept { return rejected_.load(std::memory_order_relaxed); }
+  /// Not real-time safe.
+  int matched() const {
+    dds::SubscriptionMatchedStatus st;
+    if (!reader_ || reader_->get_subscription_matched_status(st) != ReturnCode_t::RETCODE_OK) return 0;
+    return st.current_count;
+  }
+
+  /// Not real-time safe. Deletes the reader (the listener is not called after).
+  void close() {
+    if (reader_ && state_) {
+      reader_->set_listener(nullptr);
+      state_->subscriber->delete_datareader(reader_);
+    }
+    reader_ = nullptr;
+    state_.reset();
+  }
+
+ private:
+  void on_data_available(dds::DataReader* r) override {
+    dds::SampleInfo info;
+    for (;;) {
+      T* dst = mailbox_ ? &mailbox_->back() : queue_->acquire();
+      if (!dst) {
+        // Queue full: take into scratch so the sample leaves DDS, and count it.
+        dst = &scratch_;
+      }
+      if (r->take_next_sample(dst, &info) != ReturnCode_t::RETCODE_OK) return;
+      if (!info.valid_data) continue;
+      received_.fetch_add(1, std::memory_order_relaxed);
+      if (validator_ && !validator_(*dst)) {
+        rejected_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      if (dst == &scratch_) {
+        drops_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      if (mailbox_) mailbox_->publish();
+      else queue_->commit();
+      wake_.post();
+    }
+  }
+
+  std::shared_ptr<ParticipantState> state_;
+  dds::DataReader* reader_ = nullptr;
+  std::unique_ptr<SlotQueue<T>> queue_;
+  std::unique_ptr<Mailbox<T>> mailbox_;
+  T scratch_{};
+  Validator validator_;
+  Wakeup wake_;
+  std::atomic<std::uint64_t> received_{0};
+  std::atomic<std::uint64_t> drops_{0};
+  std::atomic<std::uint64_t> rejected_{0};
+};
+
+}  // namespace engram::rt

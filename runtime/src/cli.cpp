@@ -1,0 +1,68 @@
+#include "engram/runtime/cli.hpp"
+
+#include <fmt/core.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#include "engram/version.hpp"
+
+namespace engram {
+
+Result<CliArgs> parse_cli(int argc, char** argv) {
+  CliArgs a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&](const char* flag) -> Result<std::string> {
+      if (i + 1 >= argc) return make_error(fmt::format("{} needs a value", flag), 2);
+      return std::string(argv[++i]);
+    };
+    if (arg == "--help" || arg == "-h") {
+      a.help = true;
+    } else if (arg == "--version") {
+      a.version = true;
+    } else if (arg == "--config") {
+      auto v = value("--config");
+      if (!v) return v.error();
+      a.config_file = *v;
+    } else if (arg.rfind("--config=", 0) == 0) {
+      a.config_file = arg.substr(9);
+    } else if (arg == "--set") {
+      auto v = value("--set");
+      if (!v) return v.error();
+      a.sets.push_back(*v);
+    } else if (arg.rfind("--set=", 0) == 0) {
+      a.sets.push_back(arg.substr(6));
+    } else {
+      a.positional.push_back(arg);
+    }
+  }
+  return a;
+}
+
+Config load_config_or_exit(const ConfigSchema& schema, int argc, char** argv, const char* name, const char* summary,
+                           CliArgs* args_out) {
+  auto args = parse_cli(argc, argv);
+  if (!args) {
+    fmt::print(stderr, "{}: {}\nTry '{} --help'.\n", name, args.error().message, name);
+    std::exit(2);
+  }
+  if (args->version) {
+    fmt::print("{} {}\n", name, kVersion);
+    std::exit(0);
+  }
+  if (args->help) {
+    fmt::print("{} - {}\n\nUsage: {} [--config FILE] [--set key=value]... [--help] [--version]\n\nConfig keys:\n{}",
+               name, summary, name, schema.describe());
+    std::exit(0);
+  }
+  auto cfg = load_config(schema, args->config_file, args->sets);
+  if (!cfg) {
+    fmt::print(stderr, "{}: {}\n", name, cfg.error().message);
+    std::exit(2);
+  }
+  if (args_out) *args_out = *args;
+  return std::move(cfg).value();
+}
+
+}  // namespace engram

@@ -1,0 +1,150 @@
+#include "engram/runtime/component.hpp"
+
+#include <fmt/core.h>
+
+#include <csignal>
+#include <thread>
+
+#include "engram/runtime/rt_setup.hpp"
+#include "engram/version.hpp"
+
+namespace engram::rt {
+namespace {
+
+std::atomic<bool> g_stop{false};
+std::atomic<Component*> g_component{nullptr};
+
+extern "C" void on_stop_signal(int) {
+  g_stop.store(true);
+  if (Component* c = g_component.load()) c->request_stop();
+}
+
+std::string default_profile_file() {
+  if (const char* env = std::getenv("ENGRAM_DDS_PROFILE")) return env;
+  return std::string(kSourceDir) + "/config/dds/local.xml";
+}
+
+}  // namespace
+
+const std::atomic<bool>& install_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+  return g_stop;
+}
+
+void Component::request_stop() noexcept {
+  stop_.store(true);
+  // loop_ is set before signals are routed here and cleared after; see run_component.
+  if (loop_) loop_->request_stop();
+}
+
+ConfigSchema Component::base_schema(std::int64_t default_period_us) {
+  ConfigSchema s;
+  s.add_int("loop.period_us", default_period_us, 100, 10'000'000, "period of the real-time loop in microseconds");
+  s.add_string("loop.overrun", "skip", "what to do when a cycle overruns its deadline", {"skip", "catch-up", "stop"});
+  s.add_int("rt.fifo_priority", 0, 0, 99, "SCHED_FIFO priority of the loop thread (0 = normal scheduler)");
+  s.add_int_list("rt.cpus", "", 0, 1023, "CPUs to pin the loop thread to (comma list; empty = any)");
+  s.add_bool("rt.lock_memory", false, "mlockall the process");
+  s.add_string("dds.profile_file", default_profile_file(), "Fast DDS XML profile file (env ENGRAM_DDS_PROFILE)");
+  s.add_string("dds.profile", "engram_local", "participant profile name in that file");
+  s.add_int("dds.domain", 0, 0, 232, "DDS domain id");
+  s.add_double("health.period_s", 1.0, 0.05, 60.0, "how often health/<name> is published");
+  return s;
+}
+
+int run_component(Component& c, const ConfigSchema& schema, int argc, char** argv, const char* summary) {
+  const std::string bin = "engram-" + c.name();
+  Config cfg = load_config_or_exit(schema, argc, argv, bin.c_str(), summary);
+  install_stop_signals();
+  auto fail = [&](const Error& e, const char* stage) {
+    fmt::print(stderr, "{}: {} failed: {}\n", bin, stage, e.message);
+    return e.code == 0 ? 1 : e.code;
+  };
+
+  LoopConfig lc;
+  lc.period_ns = cfg.get_int("loop.period_us") * 1000;
+  parse_overrun_policy(cfg.get_string("loop.overrun"), lc.overrun);
+  c.loop_ = std::make_unique<PeriodicLoop>(lc);
+  g_component.store(&c);
+  if (g_stop.load()) c.request_stop();
+
+  auto part = Participant::create(cfg.get_string("dds.profile_file"), cfg.get_string("dds.profile"), bin,
+                                  static_cast<int>(cfg.get_int("dds.domain")));
+  if (!part) return fail(part.error(), "DDS setup");
+  c.participant_ = std::move(part).value();
+
+  int code = 0;
+  if (auto st = c.on_configure(cfg); !st) {
+    code = fail(st.error(), "configure");
+  } else {
+    c.state_.store(LifecycleState::Inactive);
+    Writer<msg::Health> health;
+    if (auto hs = health.open(c.participant_, "health/" + c.name(), QosPreset::Status); !hs) {
+      code = fail(hs.error(), "configure");
+    } else if (auto as = c.on_activate(); !as) {
+      code = fail(as.error(), "activate");
+    } else {
+      c.state_.store(LifecycleState::Active);
+      // Health thread: once per health.period_s, from the loop's counters.
+      std::atomic<bool> health_run{true};
+      Wakeup health_wake;
+      const auto health_period = static_cast<std::int64_t>(cfg.get_double("health.period_s") * 1e9);
+      std::thread health_thread([&] {
+        msg::Health h;
+        h.name(c.name());
+        while (health_run.load()) {
+          const LoopStats& s = c.loop_->stats();
+          const auto wake = s.wake_latency.percentiles();
+          const auto exec = s.exec_time.percentiles();
+          h.stamp_ns(realtime_ns());
+          h.state(static_cast<std::uint32_t>(c.state_.load()));
+          h.period_us(static_cast<double>(lc.period_ns) / 1e3);
+          h.cycles(s.cycles.load());
+          h.deadline_misses(s.deadline_misses.load());
+          h.exec_p50_us(exec.p50_us);
+          h.exec_p99_us(exec.p99_us);
+          h.exec_max_us(exec.max_us);
+          h.wake_p50_us(wake.p50_us);
+          h.wake_p99_us(wake.p99_us);
+          h.wake_p999_us(wake.p999_us);
+          h.wake_max_us(wake.max_us);
+          c.fill_health(h);
+          health.write(h);
+          health_wake.wait_for(health_period);
+        }
+      });
+
+      // The loop runs on this (main) thread, so RT settings apply to it.
+      RtSettings rs;
+      rs.fifo_priority = static_cast<int>(cfg.get_int("rt.fifo_priority"));
+      for (auto cpu : cfg.get_int_list("rt.cpus")) rs.cpus.push_back(static_cast<int>(cpu));
+      rs.lock_memory = cfg.get_bool("rt.lock_memory");
+      apply_rt_settings(rs, bin.c_str());
+
+      const LoopExit exit = c.loop_->run([&c](const CycleInfo& info) { return c.on_cycle(info); });
+      c.state_.store(LifecycleState::Inactive);
+      if (exit == LoopExit::Overrun) {
+        fmt::print(stderr, "{}: stopping: a cycle overran its deadline and loop.overrun is 'stop'\n", bin);
+        code = 3;
+      } else if (exit == LoopExit::BodyStopped && !c.stop_.load()) {
+        code = 1;  // the component gave up; it printed why
+      }
+      c.on_deactivate();
+      health_run.store(false);
+      health_wake.post();
+      health_thread.join();
+    }
+    c.on_cleanup();
+    health.close();
+  }
+  c.state_.store(LifecycleState::Finalized);
+  c.participant_.reset();
+  g_component.store(nullptr);
+  return code;
+}
+
+}  // namespace engram::rt

@@ -1,0 +1,288 @@
+#include "engram/runtime/config.hpp"
+
+#include <fmt/core.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <set>
+#include <sstream>
+
+namespace engram {
+namespace {
+
+const char* type_name(ValueType t) {
+  switch (t) {
+    case ValueType::Int: return "an integer";
+    case ValueType::Double: return "a number";
+    case ValueType::Bool: return "true or false";
+    case ValueType::String: return "a string";
+    case ValueType::IntList: return "a list of integers";
+  }
+  return "?";
+}
+
+std::string expected(const ConfigField& f) {
+  std::string s = type_name(f.type);
+  if (f.has_range) {
+    if (f.type == ValueType::Double) s += fmt::format(" in [{}, {}]", f.min, f.max);
+    else s += fmt::format(" in [{}, {}]", static_cast<long long>(f.min), static_cast<long long>(f.max));
+  }
+  if (!f.choices.empty()) {
+    s = "one of ";
+    for (std::size_t i = 0; i < f.choices.size(); ++i) s += (i ? ", " : "") + f.choices[i];
+  }
+  return s;
+}
+
+std::string trim(std::string s) {
+  auto ws = [](unsigned char c) { return std::isspace(c) != 0; };
+  s.erase(s.begin(), std::find_if_not(s.begin(), s.end(), ws));
+  s.erase(std::find_if_not(s.rbegin(), s.rend(), ws).base(), s.end());
+  return s;
+}
+
+bool parse_int(const std::string& s, std::int64_t& out) {
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  auto r = std::from_chars(b, e, out);
+  return r.ec == std::errc() && r.ptr == e && !s.empty();
+}
+
+bool parse_double(const std::string& s, double& out) {
+  if (s.empty()) return false;
+  try {
+    std::size_t pos = 0;
+    out = std::stod(s, &pos);
+    return pos == s.size() && std::isfinite(out);
+  } catch (...) {
+    return false;
+  }
+}
+
+bool parse_bool(const std::string& s, bool& out) {
+  if (s == "true" || s == "yes" || s == "on" || s == "1") out = true;
+  else if (s == "false" || s == "no" || s == "off" || s == "0") out = false;
+  else return false;
+  return true;
+}
+
+// Validates one textual value against its field; writes the normalised text.
+Status check_value(const ConfigField& f, const std::string& text, const std::string& where, std::string& out) {
+  auto fail = [&](const std::string& got) {
+    return make_error(fmt::format("config error in {}: key '{}': expected {}, got '{}'", where, f.key, expected(f), got), 2);
+  };
+  const std::string v = trim(text);
+  switch (f.type) {
+    case ValueType::Int: {
+      std::int64_t i = 0;
+      if (!parse_int(v, i)) return fail(v);
+      if (f.has_range && (static_cast<double>(i) < f.min || static_cast<double>(i) > f.max)) return fail(v);
+      out = std::to_string(i);
+      return {};
+    }
+    case ValueType::Double: {
+      double d = 0;
+      if (!parse_double(v, d)) return fail(v);
+      if (f.has_range && (d < f.min || d > f.max)) return fail(v);
+      out = v;
+      return {};
+    }
+    case ValueType::Bool: {
+      bool b = false;
+      if (!parse_bool(v, b)) return fail(v);
+      out = b ? "true" : "false";
+      return {};
+    }
+    case ValueType::String:
+      if (!f.choices.empty() && std::find(f.choices.begin(), f.choices.end(), v) == f.choices.end()) return fail(v);
+      out = v;
+      return {};
+    case ValueType::IntList: {
+      std::string norm;
+      std::stringstream ss(v);
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        std::int64_t i = 0;
+        item = trim(item);
+        if (!parse_int(item, i)) return fail(v);
+        if (f.has_range && (static_cast<double>(i) < f.min || static_cast<double>(i) > f.max)) return fail(v);
+        norm += (norm.empty() ? "" : ",") + std::to_string(i);
+      }
+      out = norm;
+      return {};
+    }
+  }
+  return fail(v);
+}
+
+std::string known_keys_under(const ConfigSchema& schema, const std::string& prefix) {
+  std::set<std::string> names;
+  for (const auto& f : schema.fields()) {
+    if (prefix.empty() || f.key.rfind(prefix + ".", 0) == 0) {
+      std::string rest = prefix.empty() ? f.key : f.key.substr(prefix.size() + 1);
+      names.insert(rest.substr(0, rest.find('.')));
+    }
+  }
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+bool is_section(const ConfigSchema& schema, const std::string& key) {
+  return std::any_of(schema.fields().begin(), schema.fields().end(),
+                     [&](const ConfigField& f) { return f.key.rfind(key + ".", 0) == 0; });
+}
+
+Status unknown_key(const ConfigSchema& schema, const std::string& key, const std::string& where) {
+  const auto dot = key.rfind('.');
+  const std::string parent = dot == std::string::npos ? "" : key.substr(0, dot);
+  return make_error(fmt::format("config error in {}: unknown key '{}' (known keys{}: {})", where, key,
+                                parent.empty() ? "" : " under '" + parent + "'", known_keys_under(schema, parent)),
+                    2);
+}
+
+Status walk(const ConfigSchema& schema, const YAML::Node& node, const std::string& prefix, const std::string& where,
+            std::map<std::string, std::string>& values) {
+  if (!node.IsMap()) {
+    return make_error(fmt::format("config error in {}: {} must be a mapping of keys to values", where,
+                                  prefix.empty() ? "the document" : "'" + prefix + "'"), 2);
+  }
+  for (const auto& kv : node) {
+    const std::string name = kv.first.as<std::string>();
+    const std::string key = prefix.empty() ? name : prefix + "." + name;
+    const ConfigField* f = schema.find(key);
+    if (!f) {
+      if (is_section(schema, key)) {
+        if (auto st = walk(schema, kv.second, key, where, values); !st) return st;
+        continue;
+      }
+      return unknown_key(schema, key, where);
+    }
+    std::string text;
+    if (f->type == ValueType::IntList && kv.second.IsSequence()) {
+      for (const auto& item : kv.second) text += (text.empty() ? "" : ",") + item.as<std::string>();
+    } else if (kv.second.IsScalar()) {
+      text = kv.second.as<std::string>();
+    } else if (kv.second.IsNull()) {
+      text = "";
+    } else {
+      return make_error(fmt::format("config error in {}: key '{}': expected {}, got a {}", where, key, expected(*f),
+                                    kv.second.IsMap() ? "mapping" : "list"), 2);
+    }
+    std::string norm;
+    if (auto st = check_value(*f, text, where, norm); !st) return st;
+    values[key] = norm;
+  }
+  return {};
+}
+
+}  // namespace
+
+ConfigSchema& ConfigSchema::add(ConfigField f) {
+  auto it = std::find_if(fields_.begin(), fields_.end(), [&](const ConfigField& g) { return g.key == f.key; });
+  if (it != fields_.end()) *it = std::move(f);
+  else fields_.push_back(std::move(f));
+  return *this;
+}
+ConfigSchema& ConfigSchema::add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max, std::string help) {
+  return add({std::move(key), ValueType::Int, std::to_string(def), static_cast<double>(min), static_cast<double>(max), true, {}, std::move(help)});
+}
+ConfigSchema& ConfigSchema::add_double(std::string key, double def, double min, double max, std::string help) {
+  return add({std::move(key), ValueType::Double, fmt::format("{}", def), min, max, true, {}, std::move(help)});
+}
+ConfigSchema& ConfigSchema::add_bool(std::string key, bool def, std::string help) {
+  return add({std::move(key), ValueType::Bool, def ? "true" : "false", 0, 0, false, {}, std::move(help)});
+}
+ConfigSchema& ConfigSchema::add_string(std::string key, std::string def, std::string help, std::vector<std::string> choices) {
+  return add({std::move(key), ValueType::String, std::move(def), 0, 0, false, std::move(choices), std::move(help)});
+}
+ConfigSchema& ConfigSchema::add_int_list(std::string key, std::string def_csv, std::int64_t min, std::int64_t max, std::string help) {
+  return add({std::move(key), ValueType::IntList, std::move(def_csv), static_cast<double>(min), static_cast<double>(max), true, {}, std::move(help)});
+}
+const ConfigField* ConfigSchema::find(const std::string& key) const {
+  auto it = std::find_if(fields_.begin(), fields_.end(), [&](const ConfigField& f) { return f.key == key; });
+  return it == fields_.end() ? nullptr : &*it;
+}
+std::string ConfigSchema::describe() const {
+  std::string s;
+  for (const auto& f : fields_) {
+    s += fmt::format("  {:<28} {} (default: {}){}{}\n", f.key, expected(f),
+                     f.default_value.empty() ? "\"\"" : f.default_value, f.help.empty() ? "" : "\n      ", f.help);
+  }
+  return s;
+}
+
+const std::string& Config::raw(const std::string& key) const {
+  auto it = values_.find(key);
+  if (it == values_.end()) throw std::logic_error("config key not in schema: " + key);
+  return it->second;
+}
+std::int64_t Config::get_int(const std::string& key) const { return std::stoll(raw(key)); }
+double Config::get_double(const std::string& key) const { return std::stod(raw(key)); }
+bool Config::get_bool(const std::string& key) const { return raw(key) == "true"; }
+const std::string& Config::get_string(const std::string& key) const { return raw(key); }
+std::vector<std::int64_t> Config::get_int_list(const std::string& key) const {
+  std::vector<std::int64_t> out;
+  std::stringstream ss(raw(key));
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(std::stoll(item));
+  return out;
+}
+std::string Config::dump() const {
+  std::string s;
+  for (const auto& [k, v] : values_) s += k + ": " + v + "\n";
+  return s;
+}
+
+Result<Config> load_config_text(const ConfigSchema& schema, const std::string& yaml, const std::string& name,
+                                const std::vector<std::string>& sets) {
+  Config cfg;
+  cfg.source_ = name;
+  for (const auto& f : schema.fields()) cfg.values_[f.key] = f.default_value;
+  if (!yaml.empty()) {
+    YAML::Node root;
+    try {
+      root = YAML::Load(yaml);
+    } catch (const YAML::Exception& e) {
+      return make_error(fmt::format("config error in {}: not valid YAML: {} (line {}, column {})", name, e.msg,
+                                    e.mark.line + 1, e.mark.column + 1), 2);
+    }
+    if (!root.IsNull()) {
+      if (auto st = walk(schema, root, "", name, cfg.values_); !st) return st.error();
+    }
+  }
+  for (const auto& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      return make_error(fmt::format("config error in --set: '{}' is not key=value", s), 2);
+    }
+    const std::string key = trim(s.substr(0, eq));
+    const ConfigField* f = schema.find(key);
+    if (!f) {
+      if (auto st = unknown_key(schema, key, "--set"); !st) return st.error();
+    }
+    std::string norm;
+    if (auto st = check_value(*f, s.substr(eq + 1), "--set", norm); !st) return st.error();
+    cfg.values_[key] = norm;
+  }
+  return cfg;
+}
+
+Result<Config> load_config(const ConfigSchema& schema, const std::string& file, const std::vector<std::string>& sets) {
+  std::string text;
+  if (!file.empty()) {
+    std::FILE* fp = std::fopen(file.c_str(), "rb");
+    if (!fp) return make_error(fmt::format("config error: cannot read {}: {}", file, std::strerror(errno)), 2);
+    char buf[4096];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, fp)) > 0) text.append(buf, n);
+    std::fclose(fp);
+  }
+  return load_config_text(schema, text, file.empty() ? "defaults" : file, sets);
+}
+
+}  // namespace engram

@@ -1,0 +1,121 @@
+#include "engram/runtime/dds.hpp"
+
+#include <fmt/core.h>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <set>
+
+namespace engram::rt {
+
+dds::DataWriterQos writer_qos(QosPreset p) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  switch (p) {
+    case QosPreset::Frames:
+    case QosPreset::Status:
+      q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+      break;
+    case QosPreset::Commands:
+      q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 8;
+      q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+      break;
+    case QosPreset::Events:
+      q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 256;
+      q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+      break;
+    case QosPreset::Latched:
+      q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      break;
+  }
+  // Preallocate with room to grow: sequences are bounded but sized per sample.
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  return q;
+}
+
+dds::DataReaderQos reader_qos(QosPreset p) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  const dds::DataWriterQos w = writer_qos(p);
+  q.reliability().kind = w.reliability().kind;
+  q.history() = w.history();
+  q.durability().kind = w.durability().kind;
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  return q;
+}
+
+ParticipantState::~ParticipantState() {
+  if (participant) {
+    participant->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+}
+
+Result<Participant> Participant::create(const std::string& xml_file, const std::string& profile,
+                                        const std::string& name, int domain) {
+  static std::mutex load_mutex;
+  static std::set<std::string> loaded;
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  auto st = std::make_shared<ParticipantState>();
+  if (!xml_file.empty()) {
+    std::lock_guard<std::mutex> lock(load_mutex);
+    if (!loaded.count(xml_file)) {
+      if (std::FILE* f = std::fopen(xml_file.c_str(), "rb")) std::fclose(f);
+      else return make_error(fmt::format("DDS profile file {} cannot be read", xml_file));
+      if (factory->load_XML_profiles_file(xml_file) != ReturnCode_t::RETCODE_OK) {
+        return make_error(fmt::format("DDS profile file {} is not a valid Fast DDS XML profile", xml_file));
+      }
+      loaded.insert(xml_file);
+    }
+    dds::DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+      return make_error(fmt::format("DDS profile '{}' not found in {}", profile, xml_file));
+    }
+    qos.name(name);
+    st->participant = factory->create_participant(static_cast<dds::DomainId_t>(domain), qos);
+  } else {
+    dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
+    qos.name(name);
+    st->participant = factory->create_participant(static_cast<dds::DomainId_t>(domain), qos);
+  }
+  if (!st->participant) return make_error(fmt::format("cannot create DDS participant (profile '{}')", profile));
+  st->publisher = st->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  st->subscriber = st->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!st->publisher || !st->subscriber) return make_error("cannot create DDS publisher/subscriber");
+  Participant p;
+  p.state_ = std::move(st);
+  return p;
+}
+
+dds::DomainParticipant* Participant::raw() const { return state_ ? state_->participant : nullptr; }
+
+Result<dds::Topic*> Participant::topic_impl(const std::string& name, dds::TypeSupport type) {
+  if (!state_) return make_error("participant not created");
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  auto* part = state_->participant;
+  const std::string type_name = type.get_type_name();
+  if (!part->find_type(type_name).empty()) {
+    // registered already
+  } else if (type.register_type(part) != ReturnCode_t::RETCODE_OK) {
+    return make_error("cannot register DDS type " + type_name);
+  }
+  if (auto* d = part->lookup_topicdescription(name)) {
+    auto* t = dynamic_cast<dds::Topic*>(d);
+    if (!t || t->get_type_name() != type_name) {
+      return make_error(fmt::format("topic {} already exists with another type", name));
+    }
+    return t;
+  }
+  auto* t = part->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+  if (!t) return make_error("cannot create DDS topic " + name);
+  return t;
+}
+
+}  // namespace engram::rt

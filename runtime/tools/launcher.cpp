@@ -1,0 +1,391 @@
+#include "launcher.hpp"
+
+#include <fcntl.h>
+#include <fmt/core.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <set>
+
+#include "engram/runtime/clock.hpp"
+
+namespace fs = std::filesystem;
+
+namespace engram::launch {
+namespace {
+
+int g_signal_pipe[2] = {-1, -1};
+
+extern "C" void on_signal(int sig) {
+  const int saved = errno;
+  const char c = static_cast<char>(sig);
+  [[maybe_unused]] ssize_t n = write(g_signal_pipe[1], &c, 1);
+  errno = saved;
+}
+
+bool executable(const fs::path& p) { return access(p.c_str(), X_OK) == 0 && fs::is_regular_file(p); }
+
+std::string resolve_binary(const std::string& bin, const fs::path& base, const fs::path& bin_dir) {
+  if (bin.find('/') != std::string::npos) {
+    fs::path p = fs::path(bin).is_absolute() ? fs::path(bin) : base / bin;
+    return p.lexically_normal().string();
+  }
+  if (executable(bin_dir / bin)) return (bin_dir / bin).string();
+  if (const char* path = std::getenv("PATH")) {
+    std::string s = path;
+    std::size_t start = 0;
+    while (start <= s.size()) {
+      const auto end = s.find(':', start);
+      const fs::path dir = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+      if (!dir.empty() && executable(dir / bin)) return (dir / bin).string();
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+  }
+  return (bin_dir / bin).string();  // reported as missing when started
+}
+
+Status check_keys(const YAML::Node& n, const std::set<std::string>& known, const std::string& where,
+                  const std::string& file) {
+  for (const auto& kv : n) {
+    const auto k = kv.first.as<std::string>();
+    if (!known.count(k)) {
+      std::string list;
+      for (const auto& s : known) list += (list.empty() ? "" : ", ") + s;
+      return make_error(fmt::format("launch file {}: unknown key '{}' in {} (known: {})", file, k, where, list), 2);
+    }
+  }
+  return {};
+}
+
+struct Child {
+  const ComponentSpec* spec = nullptr;
+  pid_t pid = -1;
+  int out_fd = -1;
+  std::string partial;
+  int restarts = 0;
+  double next_start = 0;  // monotonic seconds; >0 means a restart is scheduled
+  bool done = false;      // ended for good
+  int last_status = 0;
+};
+
+double now_s() { return static_cast<double>(rt::monotonic_ns()) / 1e9; }
+
+std::string describe_status(int status) {
+  if (WIFEXITED(status)) return fmt::format("exited with code {}", WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
+  return "ended";
+}
+
+bool start_child(Child& c) {
+  const ComponentSpec& s = *c.spec;
+  if (!executable(s.binary)) {
+    fmt::print(stderr, "[launch] cannot start {}: {} is not an executable file\n", s.name, s.binary);
+    c.last_status = 127 << 8;
+    return false;
+  }
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) {
+    fmt::print(stderr, "[launch] cannot start {}: pipe: {}\n", s.name, std::strerror(errno));
+    return false;
+  }
+  std::vector<std::string> argv_s{s.binary};
+  if (!s.config.empty()) {
+    argv_s.push_back("--config");
+    argv_s.push_back(s.config);
+  }
+  for (const auto& set : s.sets) {
+    argv_s.push_back("--set");
+    argv_s.push_back(set);
+  }
+  argv_s.insert(argv_s.end(), s.args.begin(), s.args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+
+  const pid_t pid = fork();
+  if (pid < 0) {
+    fmt::print(stderr, "[launch] cannot start {}: fork: {}\n", s.name, std::strerror(errno));
+    close(fds[0]);
+    close(fds[1]);
+    return false;
+  }
+  if (pid == 0) {
+    dup2(fds[1], STDOUT_FILENO);
+    dup2(fds[1], STDERR_FILENO);
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    signal(SIGPIPE, SIG_DFL);
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    // Ctrl-C in a terminal goes to the launcher, which forwards it in order.
+    setpgid(0, 0);
+    for (const auto& [k, v] : s.env) setenv(k.c_str(), v.c_str(), 1);
+    execv(argv[0], argv.data());
+    dprintf(STDERR_FILENO, "exec %s: %s\n", argv[0], std::strerror(errno));
+    _exit(127);
+  }
+  close(fds[1]);
+  fcntl(fds[0], F_SETFL, O_NONBLOCK);
+  c.pid = pid;
+  c.out_fd = fds[0];
+  c.next_start = 0;
+  fmt::print("[launch] started {} pid {}\n", s.name, pid);
+  std::fflush(stdout);
+  return true;
+}
+
+void drain(Child& c, bool final) {
+  if (c.out_fd < 0) return;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = read(c.out_fd, buf, sizeof buf);
+    if (n > 0) {
+      c.partial.append(buf, static_cast<std::size_t>(n));
+      continue;
+    }
+    if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) {
+      close(c.out_fd);
+      c.out_fd = -1;
+      final = true;
+    }
+    break;
+  }
+  std::size_t pos;
+  while ((pos = c.partial.find('\n')) != std::string::npos) {
+    fmt::print("[{}] {}\n", c.spec->name, c.partial.substr(0, pos));
+    c.partial.erase(0, pos + 1);
+  }
+  if (final && !c.partial.empty()) {
+    fmt::print("[{}] {}\n", c.spec->name, c.partial);
+    c.partial.clear();
+  }
+  std::fflush(stdout);
+}
+
+void clean_shm() {
+  // Stale Fast DDS shared-memory segments after a crash make new participants
+  // fail to open their ports; `fastdds shm clean` removes the unused ones.
+  const pid_t pid = fork();
+  if (pid == 0) {
+    int devnull = open("/dev/null", O_WRONLY);
+    dup2(devnull, STDOUT_FILENO);
+    dup2(devnull, STDERR_FILENO);
+    execlp("fastdds", "fastdds", "shm", "clean", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  if (pid > 0) waitpid(pid, &status, 0);
+  if (pid < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    fmt::print(stderr, "[launch] warning: 'fastdds shm clean' did not run (install fastdds-tools); "
+                       "stale shared memory from a crash is left in /dev/shm\n");
+  }
+}
+
+}  // namespace
+
+Result<LaunchSpec> load_launch_file(const std::string& path, const std::string& self_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    return make_error(fmt::format("launch file {} cannot be read", path), 2);
+  } catch (const YAML::Exception& e) {
+    return make_error(fmt::format("launch file {}: not valid YAML: {} (line {})", path, e.msg, e.mark.line + 1), 2);
+  }
+  if (!root.IsMap()) return make_error(fmt::format("launch file {}: expected a mapping at the top", path), 2);
+  if (auto st = check_keys(root, {"name", "bin_dir", "shm_clean", "stop_timeout_s", "backoff_initial_s",
+                                  "backoff_max_s", "components"}, "the top level", path); !st)
+    return st.error();
+  const fs::path base = fs::absolute(path).parent_path();
+  LaunchSpec spec;
+  fs::path bin_dir = self_dir;
+  try {
+    spec.name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
+    if (root["bin_dir"]) bin_dir = (base / root["bin_dir"].as<std::string>()).lexically_normal();
+    if (const char* env = std::getenv("ENGRAM_BIN_DIR")) bin_dir = env;
+    if (root["shm_clean"]) spec.shm_clean = root["shm_clean"].as<bool>();
+    if (root["stop_timeout_s"]) spec.stop_timeout_s = root["stop_timeout_s"].as<double>();
+    if (root["backoff_initial_s"]) spec.backoff_initial_s = root["backoff_initial_s"].as<double>();
+    if (root["backoff_max_s"]) spec.backoff_max_s = root["backoff_max_s"].as<double>();
+  } catch (const YAML::Exception& e) {
+    return make_error(fmt::format("launch file {}: {} (line {})", path, e.msg, e.mark.line + 1), 2);
+  }
+  const YAML::Node comps = root["components"];
+  if (!comps || !comps.IsSequence() || comps.size() == 0) {
+    return make_error(fmt::format("launch file {}: 'components' must be a non-empty list", path), 2);
+  }
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < comps.size(); ++i) {
+    const YAML::Node n = comps[i];
+    const std::string where = fmt::format("components[{}]", i);
+    if (!n.IsMap()) return make_error(fmt::format("launch file {}: {} must be a mapping", path, where), 2);
+    if (auto st = check_keys(n, {"name", "binary", "args", "config", "set", "env", "restart", "required",
+                                 "max_restarts"}, where, path); !st)
+      return st.error();
+    ComponentSpec c;
+    try {
+      if (!n["name"] || !n["binary"]) {
+        return make_error(fmt::format("launch file {}: {} needs 'name' and 'binary'", path, where), 2);
+      }
+      c.name = n["name"].as<std::string>();
+      c.binary = resolve_binary(n["binary"].as<std::string>(), base, bin_dir);
+      if (n["args"]) c.args = n["args"].as<std::vector<std::string>>();
+      if (n["config"]) c.config = (base / n["config"].as<std::string>()).lexically_normal().string();
+      if (n["set"]) c.sets = n["set"].as<std::vector<std::string>>();
+      if (n["env"]) c.env = n["env"].as<std::map<std::string, std::string>>();
+      if (n["required"]) c.required = n["required"].as<bool>();
+      if (n["max_restarts"]) c.max_restarts = n["max_restarts"].as<int>();
+      const std::string r = n["restart"] ? n["restart"].as<std::string>() : "never";
+      if (r == "never") c.restart = RestartPolicy::Never;
+      else if (r == "on-failure") c.restart = RestartPolicy::OnFailure;
+      else if (r == "always") c.restart = RestartPolicy::Always;
+      else return make_error(fmt::format("launch file {}: {}.restart: expected never, on-failure or always, got '{}'", path, where, r), 2);
+    } catch (const YAML::Exception& e) {
+      return make_error(fmt::format("launch file {}: {}: {} (line {})", path, where, e.msg, e.mark.line + 1), 2);
+    }
+    if (!names.insert(c.name).second) {
+      return make_error(fmt::format("launch file {}: component name '{}' appears twice", path, c.name), 2);
+    }
+    if (!c.config.empty() && !fs::exists(c.config)) {
+      return make_error(fmt::format("launch file {}: {}: config file {} does not exist", path, c.name, c.config), 2);
+    }
+    spec.components.push_back(std::move(c));
+  }
+  return spec;
+}
+
+int run_launch(const LaunchSpec& spec) {
+  if (pipe2(g_signal_pipe, O_CLOEXEC | O_NONBLOCK) != 0) return 1;
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGCHLD, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  if (spec.shm_clean) clean_shm();
+
+  std::vector<Child> children(spec.components.size());
+  bool stopping = false;
+  double stop_deadline = 0;
+  bool killed = false;
+  int exit_code = 0;
+
+  auto begin_stop = [&](int sig) {
+    if (stopping) return;
+    stopping = true;
+    stop_deadline = now_s() + spec.stop_timeout_s;
+    for (auto& c : children) {
+      c.next_start = 0;
+      if (c.pid > 0) kill(c.pid, sig);
+    }
+  };
+
+  auto schedule_or_finish = [&](Child& c) {
+    const ComponentSpec& s = *c.spec;
+    const int st = c.last_status;
+    const bool failed = !(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+    const bool want = s.restart == RestartPolicy::Always || (s.restart == RestartPolicy::OnFailure && failed);
+    if (!stopping && want && c.restarts < s.max_restarts) {
+      const double delay = std::min(spec.backoff_max_s, spec.backoff_initial_s * std::pow(2.0, c.restarts));
+      ++c.restarts;
+      c.next_start = now_s() + delay;
+      fmt::print("[launch] restarting {} in {:.1f} s (restart {} of {})\n", s.name, delay, c.restarts, s.max_restarts);
+      return;
+    }
+    c.done = true;
+    if (!stopping && failed && s.required) {
+      fmt::print(stderr, "[launch] required component {} failed ({}); stopping everything\n", s.name,
+                 describe_status(st));
+      exit_code = 1;
+      begin_stop(SIGTERM);
+    }
+  };
+
+  for (std::size_t i = 0; i < children.size(); ++i) {
+    children[i].spec = &spec.components[i];
+    if (!start_child(children[i])) schedule_or_finish(children[i]);
+  }
+  std::fflush(stdout);
+
+  for (;;) {
+    std::vector<pollfd> pfds;
+    pfds.push_back({g_signal_pipe[0], POLLIN, 0});
+    for (auto& c : children)
+      if (c.out_fd >= 0) pfds.push_back({c.out_fd, POLLIN, 0});
+    poll(pfds.data(), pfds.size(), 100);
+
+    char sigs[32];
+    ssize_t n;
+    while ((n = read(g_signal_pipe[0], sigs, sizeof sigs)) > 0) {
+      for (ssize_t i = 0; i < n; ++i) {
+        if (sigs[i] == SIGINT || sigs[i] == SIGTERM) {
+          if (!stopping) fmt::print("[launch] {} received, stopping components\n", sigs[i] == SIGINT ? "SIGINT" : "SIGTERM");
+          begin_stop(SIGTERM);
+        }
+      }
+    }
+    for (auto& c : children) drain(c, false);
+
+    int status = 0;
+    pid_t pid;
+    while ((pid = waitpid(-1, &status, WNOHANG)) > 0) {
+      for (auto& c : children) {
+        if (c.pid != pid) continue;
+        drain(c, true);
+        c.pid = -1;
+        c.last_status = status;
+        fmt::print("[launch] {} {}\n", c.spec->name, describe_status(status));
+        schedule_or_finish(c);
+      }
+    }
+
+    const double t = now_s();
+    if (!stopping) {
+      for (auto& c : children) {
+        if (c.pid < 0 && !c.done && c.next_start > 0 && t >= c.next_start) {
+          if (!start_child(c)) schedule_or_finish(c);
+        }
+      }
+    } else if (!killed && t >= stop_deadline) {
+      for (auto& c : children) {
+        if (c.pid > 0) {
+          fmt::print(stderr, "[launch] {} did not stop within {:.1f} s; SIGKILL\n", c.spec->name, spec.stop_timeout_s);
+          kill(c.pid, SIGKILL);
+        }
+      }
+      killed = true;
+    }
+    std::fflush(stdout);
+
+    const bool any_alive = std::any_of(children.begin(), children.end(), [](const Child& c) {
+      return c.pid > 0 || (!c.done && c.next_start > 0);
+    });
+    if (!any_alive) break;
+  }
+  for (auto& c : children) drain(c, true);
+  if (!stopping) {
+    // Everything ended by itself: fail if any required component failed.
+    for (auto& c : children) {
+      const bool ok = WIFEXITED(c.last_status) && WEXITSTATUS(c.last_status) == 0;
+      if (!ok && c.spec->required) exit_code = 1;
+    }
+  }
+  fmt::print("[launch] all components stopped\n");
+  return exit_code;
+}
+
+}  // namespace engram::launch

@@ -1,0 +1,46 @@
+#pragma once
+// engram-launch: runs the components a launch file lists as separate
+// processes. Not real-time code.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engram/runtime/result.hpp"
+
+namespace engram::launch {
+
+enum class RestartPolicy { Never, OnFailure, Always };
+
+struct ComponentSpec {
+  std::string name;
+  std::string binary;  // resolved path
+  std::vector<std::string> args;
+  std::string config;  // resolved path or empty
+  std::vector<std::string> sets;
+  std::map<std::string, std::string> env;
+  RestartPolicy restart = RestartPolicy::Never;
+  bool required = true;
+  int max_restarts = 5;
+};
+
+struct LaunchSpec {
+  std::string name;
+  bool shm_clean = true;
+  double stop_timeout_s = 5.0;
+  double backoff_initial_s = 0.5;
+  double backoff_max_s = 8.0;
+  std::vector<ComponentSpec> components;
+};
+
+/// Parses and checks a launch file (errors have code 2). Relative paths are
+/// taken from the launch file's folder; bare binary names are looked up in
+/// `bin_dir` (the launch file's `bin_dir`, else the folder of engram-launch),
+/// then on PATH.
+Result<LaunchSpec> load_launch_file(const std::string& path, const std::string& self_dir);
+
+/// Runs until every component has ended, a required one fails for good
+/// (exit 1), or SIGINT/SIGTERM (children get SIGTERM, then SIGKILL after
+/// stop_timeout_s; exit 0).
+int run_launch(const LaunchSpec& spec);
+
+}  // namespace engram::launch

@@ -1,0 +1,37 @@
+include(GoogleTest)
+
+# Runtime tests (label "runtime"): the lock-free code, loop, config, DDS, launcher.
+# The sanitizer builds in .ci/run build and run just these.
+function(engram_test name)
+  cmake_parse_arguments(T "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock engram_warnings)
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABEL}" TIMEOUT ${T_TIMEOUT}
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+engram_test(test_spsc_queue LABEL runtime SOURCES unit/test_spsc_queue.cpp LIBS engram_runtime)
+engram_test(test_mailbox LABEL runtime SOURCES unit/test_mailbox.cpp LIBS engram_runtime)
+engram_test(test_periodic_loop LABEL runtime SOURCES unit/test_periodic_loop.cpp LIBS engram_runtime)
+engram_test(test_histogram LABEL runtime SOURCES unit/test_histogram.cpp LIBS engram_runtime)
+engram_test(test_config LABEL runtime SOURCES unit/test_config.cpp LIBS engram_runtime)
+engram_test(test_dds LABEL "runtime;dds" SOURCES integration/test_dds.cpp LIBS engram_runtime)
+engram_test(test_launch LABEL runtime SOURCES integration/test_launch.cpp LIBS engram_runtime)
+target_compile_definitions(test_launch PRIVATE ENGRAM_LAUNCH_BIN="$<TARGET_FILE:engram-launch>")
+target_compile_definitions(test_config PRIVATE ENGRAM_TEST_COMPONENT_BIN="$<TARGET_FILE:engram-test-component>")
+add_dependencies(test_launch engram-launch)
+
+# A minimal component used by the config and launch tests: exercises run_component.
+add_executable(engram-test-component integration/test_component_main.cpp)
+target_link_libraries(engram-test-component PRIVATE engram_runtime engram_warnings)
+add_dependencies(test_config engram-test-component)
+
+if(NOT ENGRAM_RUNTIME_ONLY)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core.cmake)
+    include(core.cmake)
+  endif()
+  add_subdirectory(bench)
+endif()

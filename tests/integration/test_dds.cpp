@@ -1,0 +1,309 @@
+// Every topic type round-trips between two participants through the
+// runtime's Writer/Reader, and a Reader into a full queue counts drops.
+#include "engram/runtime/dds.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "engram/version.hpp"
+
+using namespace engram;
+using namespace engram::rt;
+namespace m = engram::msg;
+
+namespace {
+std::string profile() { return std::string(kSourceDir) + "/config/dds/local.xml"; }
+int domain() { return 40 + static_cast<int>(getpid() % 100); }  // keep parallel test runs apart
+
+Participant make(const char* name) {
+  auto p = Participant::create(profile(), "engram_local", name, domain());
+  EXPECT_TRUE(p) << p.error().message;
+  return std::move(p).value();
+}
+
+template <typename T>
+bool wait_matched(Writer<T>& w, Reader<T>& r) {
+  for (int i = 0; i < 500; ++i) {
+    if (w.matched() > 0 && r.matched() > 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+template <typename T>
+void round_trip(const T& sample, QosPreset preset, Delivery delivery) {
+  Participant a = make("a");
+  Participant b = make("b");
+  Writer<T> w;
+  Reader<T> r;
+  const std::string topic = "test/roundtrip";
+  ASSERT_TRUE(w.open(a, topic, preset));
+  ASSERT_TRUE(r.open(b, topic, preset, delivery, 4));
+  ASSERT_TRUE(wait_matched(w, r));
+  bool got = false;
+  for (int attempt = 0; attempt < 50 && !got; ++attempt) {
+    ASSERT_TRUE(w.write(sample));
+    if (!r.wait(200'000'000)) continue;
+    if (delivery == Delivery::Latest) {
+      ASSERT_EQ(r.read_latest(), ReadStatus::NewData);
+      EXPECT_TRUE(r.latest() == sample);
+    } else {
+      ASSERT_NE(r.front(), nullptr);
+      EXPECT_TRUE(*r.front() == sample);
+      r.pop();
+    }
+    got = true;
+  }
+  EXPECT_TRUE(got);
+}
+
+m::SimPose pose() {
+  m::SimPose p;
+  p.x(3);
+  p.y(-4);
+  p.heading(5);
+  p.stamp_ns(123456789);
+  p.command_seq(77);
+  return p;
+}
+}  // namespace
+
+TEST(DdsRoundTrip, Frame921600Bytes) {
+  m::Frame f;
+  f.seq(42);
+  f.stamp_ns(1'700'000'000'000'000'000);
+  f.width(640);
+  f.height(480);
+  f.encoding(m::RGB8);
+  f.data().resize(640 * 480 * 3);
+  for (std::size_t i = 0; i < f.data().size(); ++i) f.data()[i] = static_cast<std::uint8_t>(i * 7);
+  f.has_pose(true);
+  f.pose(pose());
+  round_trip(f, QosPreset::Frames, Delivery::Latest);
+}
+
+TEST(DdsRoundTrip, SimPose) { round_trip(pose(), QosPreset::Status, Delivery::Latest); }
+
+TEST(DdsRoundTrip, Percept) {
+  m::Percept p;
+  p.frame_seq(9);
+  p.frame_stamp_ns(99);
+  p.node(12);
+  p.distance(0.25f);
+  p.node_count(64);
+  p.memory_version(3);
+  p.learned(true);
+  p.has_pose(true);
+  p.pose(pose());
+  round_trip(p, QosPreset::Commands, Delivery::Queue);
+}
+
+TEST(DdsRoundTrip, GoalNode) {
+  m::GoalNode g;
+  g.goal_seq(5);
+  g.valid(true);
+  g.node(17);
+  g.distance(1.5f);
+  g.memory_version(8);
+  round_trip(g, QosPreset::Latched, Delivery::Latest);
+}
+
+TEST(DdsRoundTrip, NodeMerge) {
+  m::NodeMerge n;
+  n.merge_seq(1);
+  n.kept(2);
+  n.removed(5);
+  n.moved(9);
+  n.memory_version(10);
+  round_trip(n, QosPreset::Events, Delivery::Queue);
+}
+
+TEST(DdsRoundTrip, MemoryView) {
+  m::MemoryView v;
+  v.memory_version(4);
+  v.node_count(3);
+  v.thumb_width(16);
+  v.thumb_height(12);
+  v.counts({1, 2, 3});
+  v.thumbs(std::vector<std::uint8_t>(3 * 16 * 12, 200));
+  round_trip(v, QosPreset::Status, Delivery::Latest);
+}
+
+TEST(DdsRoundTrip, Goal) {
+  m::Goal g;
+  g.goal_seq(3);
+  g.kind(m::GOAL_IMAGE);
+  g.node(0);
+  g.width(160);
+  g.height(120);
+  g.encoding(m::GRAY8);
+  g.image(std::vector<std::uint8_t>(160 * 120, 17));
+  round_trip(g, QosPreset::Latched, Delivery::Latest);
+}
+
+TEST(DdsRoundTrip, OverrideAndMode) {
+  m::Override o;
+  o.seq(11);
+  o.action(m::ACTION_SPIN_LEFT);
+  round_trip(o, QosPreset::Commands, Delivery::Queue);
+  m::ModeRequest r;
+  r.seq(2);
+  r.mode(m::MODE_SEEK);
+  r.learning(true);
+  round_trip(r, QosPreset::Latched, Delivery::Latest);
+}
+
+TEST(DdsRoundTrip, ActionCommand) {
+  m::ActionCommand c;
+  c.decision_seq(100);
+  c.action(m::ACTION_FORWARD);
+  c.source(m::SOURCE_OPERATOR);
+  c.frame_seq(99);
+  c.frame_stamp_ns(5);
+  c.decided_ns(6);
+  c.plan_length(4);
+  round_trip(c, QosPreset::Commands, Delivery::Queue);
+}
+
+TEST(DdsRoundTrip, HelpRequest) {
+  m::HelpRequest h;
+  h.help_seq(1);
+  h.decision_seq(2);
+  h.reason(m::HELP_OVER_ESTIMATE);
+  h.current_node(3);
+  h.goal_node(4);
+  h.steps_taken(10);
+  h.estimate(6);
+  h.nodes({3, 4});
+  round_trip(h, QosPreset::Events, Delivery::Queue);
+}
+
+TEST(DdsRoundTrip, PlanView) {
+  m::PlanView p;
+  p.decision_seq(1);
+  p.current_node(2);
+  p.goal_node(3);
+  p.has_path(true);
+  p.probability(0.5f);
+  p.nodes({2, 7, 3});
+  p.actions({m::ACTION_FORWARD, m::ACTION_SPIN_RIGHT});
+  round_trip(p, QosPreset::Status, Delivery::Latest);
+}
+
+TEST(DdsRoundTrip, ActuatorState) {
+  m::ActuatorState s;
+  s.command_seq(5);
+  s.action(m::ACTION_BACK);
+  s.source(m::SOURCE_EXPLORE);
+  s.done(true);
+  s.done_stamp_ns(10);
+  s.frame_seq(4);
+  s.frame_stamp_ns(3);
+  s.applied_ns(9);
+  s.watchdog_stop(false);
+  s.rejected(1);
+  round_trip(s, QosPreset::Commands, Delivery::Latest);
+}
+
+TEST(DdsRoundTrip, Health) {
+  m::Health h;
+  h.name("planner");
+  h.stamp_ns(1);
+  h.state(2);
+  h.period_us(100000);
+  h.cycles(10);
+  h.deadline_misses(1);
+  h.exec_p50_us(1.5);
+  h.exec_p99_us(2.5);
+  h.exec_max_us(3.5);
+  h.wake_p50_us(4.5);
+  h.wake_p99_us(5.5);
+  h.wake_p999_us(6.5);
+  h.wake_max_us(7.5);
+  h.queue_drops(2);
+  h.rejected(3);
+  h.learn_steps(4);
+  h.status("ok");
+  round_trip(h, QosPreset::Status, Delivery::Latest);
+}
+
+TEST(DdsReader, FullQueueCountsDropsInsteadOfBlocking) {
+  Participant a = make("a");
+  Participant b = make("b");
+  Writer<m::Override> w;
+  Reader<m::Override> r;
+  ASSERT_TRUE(w.open(a, "test/full", QosPreset::Events));
+  ASSERT_TRUE(r.open(b, "test/full", QosPreset::Events, Delivery::Queue, 4));
+  ASSERT_TRUE(wait_matched(w, r));
+  m::Override o;
+  o.action(m::ACTION_FORWARD);
+  for (std::uint64_t i = 1; i <= 20; ++i) {
+    o.seq(i);
+    ASSERT_TRUE(w.write(o));
+  }
+  for (int i = 0; i < 200 && r.received() < 20; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(r.received(), 20u);
+  EXPECT_EQ(r.drops(), 16u);  // capacity 4, nobody popped
+  for (std::uint64_t i = 1; i <= 4; ++i) {
+    ASSERT_NE(r.front(), nullptr);
+    EXPECT_EQ(r.front()->seq(), i);  // the first four were kept, in order
+    r.pop();
+  }
+  EXPECT_EQ(r.front(), nullptr);
+}
+
+TEST(DdsReader, ValidatorRejectsImpossibleValues) {
+  Participant a = make("a");
+  Participant b = make("b");
+  Writer<m::Override> w;
+  Reader<m::Override> r;
+  ASSERT_TRUE(w.open(a, "test/valid", QosPreset::Events));
+  ASSERT_TRUE(r.open(b, "test/valid", QosPreset::Events, Delivery::Queue, 8,
+                     [](const m::Override& s) { return static_cast<std::uint32_t>(s.action()) <= m::ACTION_BACK; }));
+  ASSERT_TRUE(wait_matched(w, r));
+  m::Override o;
+  o.seq(1);
+  o.action(static_cast<m::Action>(42));
+  ASSERT_TRUE(w.write(o));
+  o.seq(2);
+  o.action(m::ACTION_SPIN_RIGHT);
+  ASSERT_TRUE(w.write(o));
+  for (int i = 0; i < 200 && r.received() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(r.rejected(), 1u);
+  ASSERT_NE(r.front(), nullptr);
+  EXPECT_EQ(r.front()->seq(), 2u);
+}
+
+TEST(DdsWriter, PublishFromOutboxArrives) {
+  Participant a = make("a");
+  Participant b = make("b");
+  Writer<m::ActionCommand> w;
+  Reader<m::ActionCommand> r;
+  ASSERT_TRUE(w.open(a, "test/outbox", QosPreset::Commands, 8));
+  ASSERT_TRUE(r.open(b, "test/outbox", QosPreset::Commands, Delivery::Queue, 64));
+  ASSERT_TRUE(wait_matched(w, r));
+  m::ActionCommand c;
+  for (std::uint64_t i = 1; i <= 5; ++i) {
+    c.decision_seq(i);
+    EXPECT_TRUE(w.publish(c));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  for (int i = 0; i < 200 && r.received() < 5; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::uint64_t expect = 1;
+  while (auto* s = r.front()) {
+    EXPECT_EQ(s->decision_seq(), expect++);
+    r.pop();
+  }
+  EXPECT_EQ(expect, 6u);
+}
+
+TEST(DdsParticipant, BadProfileFileAndNameAreClearErrors) {
+  auto p = Participant::create("/nonexistent.xml", "engram_local", "x");
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message.find("/nonexistent.xml"), std::string::npos);
+  auto q = Participant::create(profile(), "no_such_profile", "x");
+  ASSERT_FALSE(q);
+  EXPECT_NE(q.error().message.find("no_such_profile"), std::string::npos);
+}

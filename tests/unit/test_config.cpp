@@ -1,0 +1,146 @@
+#include "engram/runtime/config.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+using namespace engram;
+
+namespace {
+ConfigSchema schema() {
+  ConfigSchema s;
+  s.add_int("loop.period_ms", 100, 1, 10000, "period");
+  s.add_double("som.alpha", 0.9, 0.0, 1.0, "rate");
+  s.add_bool("learn", true, "learn");
+  s.add_string("clusterer", "touzet", "kind", {"touzet", "kohonen", "bsoc"});
+  s.add_int_list("rt.cpus", "", 0, 63, "cpus");
+  return s;
+}
+
+struct Run {
+  int code;
+  std::string out;
+};
+Run run(const std::string& cmd) {
+  Run r{0, ""};
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  std::array<char, 512> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+std::string write_file(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+}  // namespace
+
+TEST(Config, DefaultsFileAndOverrides) {
+  auto c = load_config_text(schema(), "loop:\n  period_ms: 50\nclusterer: bsoc\nrt:\n  cpus: [0, 1]\n", "a.yaml",
+                            {"som.alpha=0.5"});
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_EQ(c->get_int("loop.period_ms"), 50);
+  EXPECT_EQ(c->get_string("clusterer"), "bsoc");
+  EXPECT_DOUBLE_EQ(c->get_double("som.alpha"), 0.5);
+  EXPECT_TRUE(c->get_bool("learn"));
+  EXPECT_EQ(c->get_int_list("rt.cpus"), (std::vector<std::int64_t>{0, 1}));
+}
+
+TEST(Config, UnknownKeyNamesFileAndKey) {
+  auto c = load_config_text(schema(), "loop:\n  perod_ms: 50\n", "planner.yaml", {});
+  ASSERT_FALSE(c);
+  EXPECT_EQ(c.error().code, 2);
+  EXPECT_NE(c.error().message.find("planner.yaml"), std::string::npos);
+  EXPECT_NE(c.error().message.find("unknown key 'loop.perod_ms'"), std::string::npos);
+  EXPECT_NE(c.error().message.find("period_ms"), std::string::npos);  // says what is known
+}
+
+TEST(Config, WrongTypeNamesKeyAndExpectation) {
+  auto c = load_config_text(schema(), "loop: {period_ms: fast}\n", "p.yaml", {});
+  ASSERT_FALSE(c);
+  EXPECT_EQ(c.error().code, 2);
+  EXPECT_NE(c.error().message.find("'loop.period_ms': expected an integer in [1, 10000], got 'fast'"),
+            std::string::npos)
+      << c.error().message;
+  auto b = load_config_text(schema(), "learn: maybe\n", "p.yaml", {});
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.error().message.find("'learn': expected true or false"), std::string::npos);
+  auto m = load_config_text(schema(), "loop: 3\n", "p.yaml", {});
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("'loop' must be a mapping"), std::string::npos) << m.error().message;
+}
+
+TEST(Config, OutOfRangeAndBadChoice) {
+  auto c = load_config_text(schema(), "som:\n  alpha: 1.5\n", "s.yaml", {});
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().message.find("'som.alpha': expected a number in [0, 1], got '1.5'"), std::string::npos)
+      << c.error().message;
+  auto d = load_config_text(schema(), "", "s.yaml", {"clusterer=art"});
+  ASSERT_FALSE(d);
+  EXPECT_NE(d.error().message.find("--set"), std::string::npos);
+  EXPECT_NE(d.error().message.find("one of touzet, kohonen, bsoc"), std::string::npos);
+}
+
+TEST(Config, BadYamlAndBadSet) {
+  auto c = load_config_text(schema(), "loop: [1, 2\n", "y.yaml", {});
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().message.find("not valid YAML"), std::string::npos);
+  auto s = load_config_text(schema(), "", "y.yaml", {"novalue"});
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("not key=value"), std::string::npos);
+  auto f = load_config(schema(), "/nonexistent/engram.yaml", {});
+  ASSERT_FALSE(f);
+  EXPECT_EQ(f.error().code, 2);
+  EXPECT_NE(f.error().message.find("/nonexistent/engram.yaml"), std::string::npos);
+}
+
+// The same errors through a real binary: exit code 2 and the key named.
+TEST(ConfigBinary, EachErrorKindExitsTwoNamingTheKey) {
+  const std::string bin = ENGRAM_TEST_COMPONENT_BIN;
+  const auto unknown = write_file("unknown.yaml", "test:\n  gian: 2\n");
+  auto r = run(bin + " --config " + unknown);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("unknown key 'test.gian'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(unknown), std::string::npos) << r.out;
+
+  const auto type = write_file("type.yaml", "test:\n  cycles: many\n");
+  r = run(bin + " --config " + type);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("'test.cycles': expected an integer"), std::string::npos) << r.out;
+
+  r = run(bin + " --set test.gain=11");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("'test.gain': expected a number in [0, 10], got '11'"), std::string::npos) << r.out;
+
+  r = run(bin + " --set loop.period_us=5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("loop.period_us"), std::string::npos) << r.out;
+
+  r = run(bin + " --bogus-flag --set");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--set needs a value"), std::string::npos) << r.out;
+}
+
+TEST(ConfigBinary, HelpVersionAndCleanRun) {
+  const std::string bin = ENGRAM_TEST_COMPONENT_BIN;
+  auto r = run(bin + " --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("test.gain"), std::string::npos);
+  EXPECT_NE(r.out.find("loop.period_us"), std::string::npos);
+  r = run(bin + " --version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("engram-test"), std::string::npos);
+  r = run(bin + " --set test.cycles=20 --set test.mode=b");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("mode=b"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cleanup after 20 cycles"), std::string::npos) << r.out;
+  r = run(bin + " --set test.fail_configure=true");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("configure failed: asked to fail"), std::string::npos) << r.out;
+}

@@ -1,0 +1,113 @@
+#include "engram/runtime/periodic_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+using namespace engram::rt;
+
+namespace {
+void busy_for(std::int64_t ns) {
+  const auto end = monotonic_ns() + ns;
+  while (monotonic_ns() < end) {
+  }
+}
+}  // namespace
+
+TEST(PeriodicLoop, NoDriftOver1000Cycles) {
+  LoopConfig cfg;
+  cfg.period_ns = 2'000'000;
+  cfg.max_cycles = 1000;
+  cfg.overrun = OverrunPolicy::CatchUp;  // a hiccup of this shared machine must not shift the grid
+  PeriodicLoop loop(cfg);
+  std::int64_t first_sched = 0, last_woke = 0, last_sched = 0;
+  const std::int64_t start = monotonic_ns();
+  const auto exit = loop.run([&](const CycleInfo& c) {
+    if (c.cycle == 0) first_sched = c.scheduled_ns;
+    last_woke = c.woke_ns;
+    last_sched = c.scheduled_ns;
+    return CycleResult::Continue;
+  });
+  EXPECT_EQ(exit, LoopExit::MaxCycles);
+  EXPECT_EQ(loop.stats().cycles.load(), 1000u);
+  // The schedule is absolute: cycle 999 is scheduled exactly 999 periods after cycle 0.
+  EXPECT_EQ(last_sched - first_sched, 999 * cfg.period_ns);
+  // and the last wake-up is within one period of start + 1000 periods.
+  EXPECT_LT(std::abs(last_woke - (start + 1000 * cfg.period_ns)), cfg.period_ns);
+  EXPECT_EQ(loop.stats().wake_latency.count(), 1000u);
+}
+
+TEST(PeriodicLoop, SkipPolicyCountsMissAndStaysOnGrid) {
+  LoopConfig cfg;
+  cfg.period_ns = 2'000'000;
+  cfg.overrun = OverrunPolicy::Skip;
+  cfg.max_cycles = 6;
+  PeriodicLoop loop(cfg);
+  std::vector<std::int64_t> sched;
+  loop.run([&](const CycleInfo& c) {
+    sched.push_back(c.scheduled_ns);
+    if (c.cycle == 2) busy_for(5'000'000);  // overruns by 1.5 periods
+    return CycleResult::Continue;
+  });
+  EXPECT_GE(loop.stats().deadline_misses.load(), 1u);
+  EXPECT_GE(loop.stats().skipped_cycles.load(), 2u);
+  for (std::size_t i = 1; i < sched.size(); ++i) {
+    EXPECT_EQ((sched[i] - sched[0]) % cfg.period_ns, 0);  // still on the period grid
+    EXPECT_GT(sched[i], sched[i - 1]);
+  }
+  EXPECT_GE(sched[3] - sched[2], 3 * cfg.period_ns);  // missed slots were skipped
+}
+
+TEST(PeriodicLoop, CatchUpPolicyRunsMissedCycles) {
+  LoopConfig cfg;
+  cfg.period_ns = 2'000'000;
+  cfg.overrun = OverrunPolicy::CatchUp;
+  cfg.max_cycles = 8;
+  PeriodicLoop loop(cfg);
+  std::vector<std::int64_t> sched;
+  loop.run([&](const CycleInfo& c) {
+    sched.push_back(c.scheduled_ns);
+    if (c.cycle == 1) busy_for(7'000'000);
+    return CycleResult::Continue;
+  });
+  EXPECT_GE(loop.stats().deadline_misses.load(), 1u);
+  EXPECT_EQ(loop.stats().skipped_cycles.load(), 0u);
+  for (std::size_t i = 1; i < sched.size(); ++i) EXPECT_EQ(sched[i] - sched[i - 1], cfg.period_ns);
+}
+
+TEST(PeriodicLoop, StopPolicyLeavesOnOverrun) {
+  LoopConfig cfg;
+  cfg.period_ns = 1'000'000;
+  cfg.overrun = OverrunPolicy::Stop;
+  PeriodicLoop loop(cfg);
+  int cycles = 0;
+  const auto exit = loop.run([&](const CycleInfo& c) {
+    ++cycles;
+    if (c.cycle == 3) busy_for(3'000'000);
+    return CycleResult::Continue;
+  });
+  EXPECT_EQ(exit, LoopExit::Overrun);
+  EXPECT_EQ(cycles, 4);
+  EXPECT_EQ(loop.stats().deadline_misses.load(), 1u);
+}
+
+TEST(PeriodicLoop, RequestStopFromAnotherThread) {
+  LoopConfig cfg;
+  cfg.period_ns = 1'000'000;
+  PeriodicLoop loop(cfg);
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    loop.request_stop();
+  });
+  const auto exit = loop.run([](const CycleInfo&) { return CycleResult::Continue; });
+  stopper.join();
+  EXPECT_EQ(exit, LoopExit::Stopped);
+  EXPECT_GT(loop.stats().cycles.load(), 5u);
+}
+
+TEST(PeriodicLoop, ParsesPolicies) {
+  OverrunPolicy p;
+  EXPECT_TRUE(parse_overrun_policy("catch-up", p));
+  EXPECT_EQ(p, OverrunPolicy::CatchUp);
+  EXPECT_FALSE(parse_overrun_policy("never", p));
+}
