@@ -26,6 +26,7 @@ find_package(fmt REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 # Warnings for our own code (generated code gets none, see idl/).

@@ -1,0 +1,2 @@
+add_subdirectory(clustering)
+add_subdirectory(planner)

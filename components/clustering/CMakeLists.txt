@@ -1,0 +1,11 @@
+# The memory of places: features, clusterers, metrics, memory files. No DDS.
+add_library(engram_clustering STATIC
+  src/bsoc.cpp
+  src/clusterer.cpp
+  src/features.cpp
+  src/kohonen_som.cpp
+  src/memory.cpp
+  src/touzet_som.cpp)
+target_include_directories(engram_clustering PUBLIC include)
+target_link_libraries(engram_clustering PUBLIC engram_runtime Eigen3::Eigen ${OpenCV_LIBS} PRIVATE engram_warnings)
+target_include_directories(engram_clustering SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

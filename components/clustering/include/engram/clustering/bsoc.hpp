@@ -1,0 +1,59 @@
+#pragma once
+// Bsoc: Ferrer's Bounded Self-Organizing Clusters. At most M nodes, each
+// with a count n. Every pair of nodes has an edge weighted
+// max(n_a, n_b) * dist(a, b). A new input becomes a node with n = 1; when
+// that makes M + 1 nodes, the two nodes of the lightest edge merge into their
+// count-weighted mean with count n_a + n_b. The lower id is kept; the last
+// node takes the removed id so that ids stay compact; listeners hear
+// (kept, removed, moved).
+//
+// Cost per input: O(M d) for the new node's distances, O(M) to find the
+// lightest edge from each node's cached lightest edge, and O(M d) to refresh
+// the merged node; nodes whose cached edge pointed at a merged node are
+// rescanned in O(M) each. All bounded by M and d, never by how many inputs
+// came before. Memory: an (M+1)^2 distance matrix.
+#include <cstdint>
+#include <vector>
+
+#include "engram/clustering/clusterer.hpp"
+
+namespace engram::clustering {
+
+class Bsoc final : public Clusterer {
+ public:
+  static constexpr std::uint32_t kMaxNodes = 4096;
+  /// Not real-time safe.
+  Bsoc(int dims, std::uint32_t max_nodes);
+  /// Real-time safe.
+  Match learn(const float* x) noexcept override;
+  /// Number of merges so far.
+  std::uint64_t merges() const noexcept { return merges_; }
+
+ protected:
+  void save_params(persist::BlobWriter& w) const override;
+  Status load_params(persist::BlobReader& r) override;
+  void on_loaded() noexcept override;
+
+ private:
+  struct Edge {
+    float weight;
+    std::uint32_t partner;
+  };
+  float weight(std::uint32_t a, std::uint32_t b) const noexcept {
+    const auto n = static_cast<float>(std::max(counts_[a], counts_[b]));
+    return n * d(a, b);
+  }
+  float& d(std::uint32_t a, std::uint32_t b) noexcept { return dist_[a * stride_ + b]; }
+  float d(std::uint32_t a, std::uint32_t b) const noexcept { return dist_[a * stride_ + b]; }
+  void rescan(std::uint32_t k) noexcept;
+  void refresh_distances(std::uint32_t a) noexcept;
+  void move_node(std::uint32_t from, std::uint32_t to) noexcept;
+  void rebuild() noexcept;
+
+  std::uint32_t stride_;
+  std::vector<float> dist_;  // (M+1) x (M+1), symmetric
+  std::vector<Edge> best_;   // each node's lightest edge
+  std::uint64_t merges_ = 0;
+};
+
+}  // namespace engram::clustering

@@ -1,0 +1,117 @@
+#pragma once
+// Clusterer: the memory of places. A fixed number of nodes, each with a
+// prototype feature vector; the active node for an input is the one whose
+// prototype is nearest (Euclidean). learn() also adapts the memory.
+//
+// Threading: one thread uses a clusterer (the clustering loop or the
+// evaluator). classify() and learn() are real-time safe: no allocation after
+// construction (scratch space is preallocated).
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "engram/clustering/distance.hpp"
+#include "engram/runtime/persist.hpp"
+#include "engram/runtime/result.hpp"
+
+namespace engram::clustering {
+
+enum class ClustererKind : std::uint8_t { Touzet, Kohonen, Bsoc };
+const char* to_string(ClustererKind k) noexcept;
+bool parse_clusterer_kind(const std::string& s, ClustererKind& out) noexcept;
+
+inline constexpr std::uint32_t kNoNode = std::numeric_limits<std::uint32_t>::max();
+
+struct Match {
+  std::uint32_t node = kNoNode;
+  float distance = std::numeric_limits<float>::infinity();
+};
+
+/// Told when two nodes become one, so that whatever is indexed by node id
+/// (the Markov chain) can follow. After the merge, the node that had id
+/// `moved` takes id `removed` (ids stay compact); moved == removed when no
+/// node moved. A `moved` id >= node capacity is a fresh node with no history.
+class MergeListener {
+ public:
+  virtual ~MergeListener() = default;
+  /// Called from learn(), on the clusterer's thread. Must be real-time safe.
+  virtual void on_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept = 0;
+};
+
+class Clusterer {
+ public:
+  Clusterer(ClustererKind kind, int dims, std::uint32_t capacity, std::uint32_t extra_rows = 0);
+  virtual ~Clusterer() = default;
+  Clusterer(const Clusterer&) = delete;
+  Clusterer& operator=(const Clusterer&) = delete;
+
+  ClustererKind kind() const noexcept { return kind_; }
+  int dims() const noexcept { return dims_; }
+  /// The most nodes this clusterer will ever have.
+  std::uint32_t capacity() const noexcept { return capacity_; }
+  /// Nodes in use (grows to capacity as inputs arrive, for some kinds).
+  std::uint32_t node_count() const noexcept { return node_count_; }
+  std::uint64_t steps() const noexcept { return steps_; }
+  /// Bumped whenever the node set or ids change (merge, new node).
+  std::uint64_t version() const noexcept { return version_; }
+
+  /// Real-time safe. Winner for x without learning.
+  Match classify(const float* x) const noexcept;
+  /// Real-time safe. The two nearest nodes (for the topographic error).
+  void classify2(const float* x, Match& best, Match& second) const noexcept;
+  /// Real-time safe. Learns x and returns the node that now stands for it.
+  virtual Match learn(const float* x) noexcept = 0;
+
+  const float* prototype(std::uint32_t node) const noexcept { return protos_.row(node).data(); }
+  std::uint64_t count(std::uint32_t node) const noexcept { return counts_[node]; }
+
+  /// For the topographic error: are two nodes neighbours on the map? False
+  /// for kinds without a map topology (has_topology()).
+  virtual bool adjacent(std::uint32_t a, std::uint32_t b) const noexcept;
+  virtual bool has_topology() const noexcept { return false; }
+
+  /// Not real-time safe.
+  void add_merge_listener(MergeListener* l) { listeners_.push_back(l); }
+
+  /// Not real-time safe. Kind-specific parameters go in save_params/load_params.
+  std::vector<char> serialize() const;
+  Status deserialize(const std::vector<char>& payload, const std::string& what);
+
+ protected:
+  virtual void save_params(persist::BlobWriter& w) const = 0;
+  virtual Status load_params(persist::BlobReader& r) = 0;
+  /// After a successful deserialize(): rebuild derived state.
+  virtual void on_loaded() noexcept {}
+  void notify_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
+    for (auto* l : listeners_) l->on_merge(kept, removed, moved);
+  }
+  /// Pulls row i of the prototypes toward x by alpha. Real-time safe.
+  void pull(std::uint32_t i, const float* x, float alpha) noexcept {
+    protos_.row(i) += alpha * (Eigen::Map<const Eigen::RowVectorXf>(x, dims_) - protos_.row(i));
+  }
+
+  ClustererKind kind_;
+  int dims_;
+  std::uint32_t capacity_;
+  std::uint32_t node_count_ = 0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t version_ = 0;
+  Prototypes protos_;                  // (capacity + extra_rows) x dims
+  std::vector<std::uint64_t> counts_;  // wins (or merged counts for BSOC)
+  mutable Vec dist2_;                  // scratch: squared distances
+  std::vector<MergeListener*> listeners_;
+};
+
+/// Grid geometry shared by the two SOMs.
+struct Grid {
+  int width = 8, height = 8;
+  int x(std::uint32_t n) const { return static_cast<int>(n) % width; }
+  int y(std::uint32_t n) const { return static_cast<int>(n) / width; }
+  bool adjacent4(std::uint32_t a, std::uint32_t b) const {
+    const int dx = std::abs(x(a) - x(b)), dy = std::abs(y(a) - y(b));
+    return dx + dy == 1;
+  }
+};
+
+}  // namespace engram::clustering

@@ -1,0 +1,52 @@
+#pragma once
+// Building a clusterer from configuration, saving and loading it, and the
+// quality metrics. Not real-time safe.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engram/clustering/bsoc.hpp"
+#include "engram/clustering/features.hpp"
+#include "engram/clustering/kohonen_som.hpp"
+#include "engram/clustering/touzet_som.hpp"
+#include "engram/runtime/config.hpp"
+
+namespace engram::clustering {
+
+struct ClustererConfig {
+  ClustererKind kind = ClustererKind::Touzet;
+  std::uint32_t nodes = 64;
+  int grid_width = 0;  // 0 = derived from nodes (as square as possible)
+  float alpha_winner = 0.9f;
+  float alpha_neighbour = 0.4f;
+  float kohonen_alpha_initial = 0.5f;
+  float kohonen_alpha_final = 0.02f;
+  std::uint64_t kohonen_decay_steps = 5000;
+  SomInit init = SomInit::FirstInputs;
+  std::uint64_t seed = 1;
+};
+
+/// W x H for `nodes` (W = grid_width if set, else the divisor closest to sqrt).
+Grid grid_for(std::uint32_t nodes, int grid_width);
+
+/// Errors (code 2) for impossible combinations: grid width not dividing nodes, BSOC too large.
+Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims);
+
+/// Adds memory.* and features.* keys to a component's schema.
+void add_memory_schema(ConfigSchema& s);
+ClustererConfig clusterer_config_from(const Config& c);
+FeatureConfig feature_config_from(const Config& c);
+
+/// Atomically saves the clusterer to `path` (kind "clusterer").
+Status save_clusterer(const std::string& path, const Clusterer& c);
+/// Loads `path` into `c`; refuses a damaged or mismatched file (wrong kind,
+/// dimensions, node count) with a message, leaving `c` and the file unchanged.
+Status load_clusterer(const std::string& path, Clusterer& c);
+
+/// Mean distance from each sample to its winner.
+double quantization_error(const Clusterer& c, const std::vector<float>& samples, int dims);
+/// Fraction of samples whose two nearest nodes are not grid neighbours; NaN
+/// for a clusterer without a map topology (BSOC).
+double topographic_error(const Clusterer& c, const std::vector<float>& samples, int dims);
+
+}  // namespace engram::clustering

@@ -1,0 +1,125 @@
+#include "engram/clustering/bsoc.hpp"
+#include "engram/clustering/touzet_som.hpp"
+
+#include <fmt/core.h>
+
+#include <limits>
+
+namespace engram::clustering {
+namespace {
+constexpr float kInf = std::numeric_limits<float>::infinity();
+}
+
+Bsoc::Bsoc(int dims, std::uint32_t max_nodes)
+    : Clusterer(ClustererKind::Bsoc, dims, max_nodes, 1),
+      stride_(max_nodes + 1),
+      dist_(static_cast<std::size_t>(max_nodes + 1) * (max_nodes + 1), 0.0f),
+      best_(max_nodes + 1, Edge{kInf, kNoNode}) {}
+
+void Bsoc::rescan(std::uint32_t k) noexcept {
+  Edge e{kInf, kNoNode};
+  for (std::uint32_t j = 0; j < node_count_; ++j) {
+    if (j == k) continue;
+    const float w = weight(k, j);
+    if (w < e.weight) e = Edge{w, j};
+  }
+  best_[k] = e;
+}
+
+void Bsoc::refresh_distances(std::uint32_t a) noexcept {
+  const Eigen::RowVectorXf pa = protos_.row(a);
+  for (std::uint32_t j = 0; j < node_count_; ++j) {
+    const float v = j == a ? 0.0f : (protos_.row(j) - pa).norm();
+    d(a, j) = v;
+    d(j, a) = v;
+  }
+}
+
+void Bsoc::move_node(std::uint32_t from, std::uint32_t to) noexcept {
+  protos_.row(to) = protos_.row(from);
+  counts_[to] = counts_[from];
+  for (std::uint32_t j = 0; j < stride_; ++j) {
+    d(to, j) = d(from, j);
+    d(j, to) = d(j, from);
+  }
+  d(to, to) = 0.0f;
+  best_[to] = best_[from];
+}
+
+Match Bsoc::learn(const float* x) noexcept {
+  ++steps_;
+  // Distances from x to every node (classify fills dist2_ for them).
+  if (node_count_ > 0) classify(x);
+  const std::uint32_t t = node_count_;
+  copy_row(protos_, t, x, dims_);
+  counts_[t] = 1;
+  for (std::uint32_t k = 0; k < t; ++k) {
+    const float v = std::sqrt(dist2_[k]);
+    d(t, k) = v;
+    d(k, t) = v;
+  }
+  d(t, t) = 0.0f;
+  ++node_count_;
+  best_[t] = Edge{kInf, kNoNode};
+  for (std::uint32_t k = 0; k < t; ++k) {
+    const float w = weight(k, t);
+    if (w < best_[k].weight) best_[k] = Edge{w, t};
+    if (w < best_[t].weight) best_[t] = Edge{w, k};
+  }
+  if (node_count_ <= capacity_) {
+    ++version_;
+    return Match{t, 0.0f};
+  }
+
+  // M + 1 nodes: merge the lightest edge.
+  std::uint32_t a = 0;
+  for (std::uint32_t k = 1; k < node_count_; ++k)
+    if (best_[k].weight < best_[a].weight) a = k;
+  std::uint32_t b = best_[a].partner;
+  if (b < a) std::swap(a, b);
+  const auto na = static_cast<float>(counts_[a]), nb = static_cast<float>(counts_[b]);
+  protos_.row(a) = (na * protos_.row(a) + nb * protos_.row(b)) / (na + nb);
+  counts_[a] += counts_[b];
+  ++merges_;
+
+  const std::uint32_t last = node_count_ - 1;  // == t == capacity_
+  const std::uint32_t x_node = b == last ? a : b;  // where x ends up
+  if (b != last) {
+    move_node(last, b);
+    for (std::uint32_t k = 0; k < last; ++k)
+      if (best_[k].partner == last) best_[k].partner = b;
+  }
+  node_count_ = last;
+  refresh_distances(a);
+  for (std::uint32_t k = 0; k < node_count_; ++k) {
+    if (k == a) continue;
+    if (best_[k].partner == a || best_[k].partner == b || best_[k].partner >= node_count_) {
+      rescan(k);
+    } else {
+      const float w = weight(k, a);
+      if (w < best_[k].weight) best_[k] = Edge{w, a};
+    }
+  }
+  rescan(a);
+  if (b != last) rescan(b);
+  if (b != last) {
+    ++version_;
+    notify_merge(a, b, last);
+  }
+  return Match{x_node, euclidean(x, protos_.row(x_node).data(), dims_)};
+}
+
+void Bsoc::rebuild() noexcept {
+  for (std::uint32_t a = 0; a < node_count_; ++a) refresh_distances(a);
+  for (std::uint32_t a = 0; a < node_count_; ++a) rescan(a);
+}
+
+void Bsoc::save_params(persist::BlobWriter& w) const { w.put<std::uint64_t>(merges_); }
+
+Status Bsoc::load_params(persist::BlobReader& r) {
+  return r.get(merges_);
+}
+
+void Bsoc::on_loaded() noexcept { rebuild(); }  // distances and cached edges are derived
+
+}  // namespace engram::clustering

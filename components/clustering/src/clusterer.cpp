@@ -1,0 +1,117 @@
+#include "engram/clustering/clusterer.hpp"
+
+#include <fmt/core.h>
+
+namespace engram::clustering {
+
+const char* to_string(ClustererKind k) noexcept {
+  switch (k) {
+    case ClustererKind::Touzet: return "touzet";
+    case ClustererKind::Kohonen: return "kohonen";
+    case ClustererKind::Bsoc: return "bsoc";
+  }
+  return "?";
+}
+
+bool parse_clusterer_kind(const std::string& s, ClustererKind& out) noexcept {
+  if (s == "touzet") out = ClustererKind::Touzet;
+  else if (s == "kohonen") out = ClustererKind::Kohonen;
+  else if (s == "bsoc") out = ClustererKind::Bsoc;
+  else return false;
+  return true;
+}
+
+Clusterer::Clusterer(ClustererKind kind, int dims, std::uint32_t capacity, std::uint32_t extra_rows)
+    : kind_(kind),
+      dims_(dims),
+      capacity_(capacity),
+      protos_(Prototypes::Zero(capacity + extra_rows, dims)),
+      counts_(capacity + extra_rows, 0),
+      dist2_(Vec::Zero(capacity + extra_rows)) {}
+
+Match Clusterer::classify(const float* x) const noexcept {
+  Match m;
+  if (node_count_ == 0) return m;
+  const Eigen::Map<const Eigen::RowVectorXf> xv(x, dims_);
+  auto rows = protos_.topRows(node_count_);
+  dist2_.head(node_count_).noalias() = (rows.rowwise() - xv).rowwise().squaredNorm().transpose();
+  Eigen::Index best = 0;
+  const float d2 = dist2_.head(node_count_).minCoeff(&best);
+  m.node = static_cast<std::uint32_t>(best);
+  m.distance = std::sqrt(d2);
+  return m;
+}
+
+void Clusterer::classify2(const float* x, Match& best, Match& second) const noexcept {
+  best = classify(x);  // fills dist2_
+  second = Match{};
+  for (std::uint32_t i = 0; i < node_count_; ++i) {
+    if (i == best.node) continue;
+    const float d = std::sqrt(dist2_[i]);
+    if (d < second.distance) second = Match{i, d};
+  }
+}
+
+bool Clusterer::adjacent(std::uint32_t, std::uint32_t) const noexcept { return false; }
+
+std::vector<char> Clusterer::serialize() const {
+  persist::BlobWriter w;
+  w.put<std::uint8_t>(static_cast<std::uint8_t>(kind_));
+  w.put<std::int32_t>(dims_);
+  w.put<std::uint32_t>(capacity_);
+  w.put<std::uint32_t>(node_count_);
+  w.put<std::uint64_t>(steps_);
+  w.put<std::uint64_t>(version_);
+  save_params(w);
+  w.put_array(protos_.data(), static_cast<std::size_t>(node_count_) * static_cast<std::size_t>(dims_));
+  w.put_array(counts_.data(), node_count_);
+  return w.bytes();
+}
+
+Status Clusterer::deserialize(const std::vector<char>& payload, const std::string& what) {
+  persist::BlobReader r(payload.data(), payload.size(), what);
+  std::uint8_t kind = 0;
+  std::int32_t dims = 0;
+  std::uint32_t capacity = 0, count = 0;
+  std::uint64_t steps = 0, version = 0;
+  if (auto st = r.get(kind); !st) return st;
+  if (auto st = r.get(dims); !st) return st;
+  if (auto st = r.get(capacity); !st) return st;
+  if (auto st = r.get(count); !st) return st;
+  if (auto st = r.get(steps); !st) return st;
+  if (auto st = r.get(version); !st) return st;
+  if (kind != static_cast<std::uint8_t>(kind_)) {
+    const char* file_kind = kind <= 2 ? to_string(static_cast<ClustererKind>(kind)) : "unknown";
+    return make_error(fmt::format("{}: holds a {} memory, this clusterer is {}", what, file_kind, to_string(kind_)));
+  }
+  if (dims != dims_) return make_error(fmt::format("{}: feature dimensions {} in the file, {} configured", what, dims, dims_));
+  if (capacity != capacity_) {
+    return make_error(fmt::format("{}: {} nodes in the file, {} configured", what, capacity, capacity_));
+  }
+  if (count > capacity) return make_error(fmt::format("{}: {} nodes in use of {}: damaged", what, count, capacity));
+  if (auto st = load_params(r); !st) return st;
+  std::vector<float> protos;
+  std::vector<std::uint64_t> counts;
+  if (auto st = r.get_array(protos, static_cast<std::size_t>(capacity) * static_cast<std::size_t>(dims)); !st) return st;
+  if (auto st = r.get_array(counts, capacity); !st) return st;
+  if (protos.size() != static_cast<std::size_t>(count) * static_cast<std::size_t>(dims) || counts.size() != count) {
+    return make_error(fmt::format("{}: prototype or count arrays do not match {} nodes", what, count));
+  }
+  if (!r.at_end()) return make_error(fmt::format("{}: unexpected bytes after the memory", what));
+  for (float v : protos) {
+    if (!std::isfinite(v)) return make_error(fmt::format("{}: a prototype holds a non-finite value", what));
+  }
+  node_count_ = count;
+  steps_ = steps;
+  version_ = version;
+  protos_.setZero();
+  std::fill(counts_.begin(), counts_.end(), 0);
+  if (count > 0) {
+    protos_.topRows(count) = Eigen::Map<const Prototypes>(protos.data(), count, dims);
+    std::copy(counts.begin(), counts.end(), counts_.begin());
+  }
+  on_loaded();
+  return {};
+}
+
+}  // namespace engram::clustering

@@ -1,0 +1,128 @@
+#include "engram/clustering/memory.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <limits>
+
+namespace engram::clustering {
+
+Grid grid_for(std::uint32_t nodes, int grid_width) {
+  Grid g;
+  if (grid_width > 0) {
+    g.width = grid_width;
+  } else {
+    int w = static_cast<int>(std::sqrt(static_cast<double>(nodes)));
+    while (w > 1 && nodes % static_cast<std::uint32_t>(w) != 0) --w;
+    g.width = std::max(1, w);
+    // Prefer the wider side horizontally.
+    g.width = static_cast<int>(nodes) / g.width >= g.width ? static_cast<int>(nodes) / g.width : g.width;
+  }
+  g.height = static_cast<int>(nodes) / g.width;
+  return g;
+}
+
+Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims) {
+  if (cfg.nodes < 1) return make_error("memory.nodes must be at least 1", 2);
+  if (dims < 1) return make_error("feature dimensions must be at least 1", 2);
+  if (cfg.kind == ClustererKind::Bsoc) {
+    if (cfg.nodes > Bsoc::kMaxNodes) {
+      return make_error(fmt::format("memory.nodes: BSOC holds at most {} nodes, got {}", Bsoc::kMaxNodes, cfg.nodes), 2);
+    }
+    return std::unique_ptr<Clusterer>(std::make_unique<Bsoc>(dims, cfg.nodes));
+  }
+  if (cfg.grid_width > 0 && cfg.nodes % static_cast<std::uint32_t>(cfg.grid_width) != 0) {
+    return make_error(fmt::format("memory.grid_width {} does not divide memory.nodes {}", cfg.grid_width, cfg.nodes), 2);
+  }
+  const Grid g = grid_for(cfg.nodes, cfg.grid_width);
+  if (cfg.kind == ClustererKind::Touzet) {
+    TouzetParams p;
+    p.grid = g;
+    p.alpha_winner = cfg.alpha_winner;
+    p.alpha_neighbour = cfg.alpha_neighbour;
+    p.init = cfg.init;
+    p.seed = cfg.seed;
+    return std::unique_ptr<Clusterer>(std::make_unique<TouzetSom>(dims, p));
+  }
+  KohonenParams p;
+  p.grid = g;
+  p.alpha_initial = cfg.kohonen_alpha_initial;
+  p.alpha_final = cfg.kohonen_alpha_final;
+  p.decay_steps = cfg.kohonen_decay_steps;
+  p.init = cfg.init;
+  p.seed = cfg.seed;
+  return std::unique_ptr<Clusterer>(std::make_unique<KohonenSom>(dims, p));
+}
+
+void add_memory_schema(ConfigSchema& s) {
+  s.add_string("memory.clusterer", "touzet", "clusterer kind", {"touzet", "kohonen", "bsoc"});
+  s.add_int("memory.nodes", 64, 1, 4096, "number of nodes (BSOC: the bound M)");
+  s.add_int("memory.grid_width", 0, 0, 4096, "SOM grid width (0 = as square as possible)");
+  s.add_double("memory.alpha_winner", 0.9, 0.0, 1.0, "Touzet: winner learning rate");
+  s.add_double("memory.alpha_neighbour", 0.4, 0.0, 1.0, "Touzet: cardinal neighbours' learning rate");
+  s.add_double("memory.kohonen_alpha_initial", 0.5, 0.0, 1.0, "Kohonen: initial learning rate");
+  s.add_double("memory.kohonen_alpha_final", 0.02, 0.0, 1.0, "Kohonen: final learning rate");
+  s.add_int("memory.kohonen_decay_steps", 5000, 1, 1'000'000'000, "Kohonen: steps over which rate and radius decay");
+  s.add_string("memory.init", "first", "SOM initialisation: first inputs or seeded random", {"first", "random"});
+  s.add_int("memory.seed", 1, 0, std::numeric_limits<std::int32_t>::max(), "seed for random initialisation");
+  s.add_int("features.width", 32, 2, 320, "feature image width");
+  s.add_int("features.height", 24, 2, 240, "feature image height");
+  s.add_string("features.color", "grey", "feature colour space", {"grey", "yuv"});
+}
+
+ClustererConfig clusterer_config_from(const Config& c) {
+  ClustererConfig k;
+  parse_clusterer_kind(c.get_string("memory.clusterer"), k.kind);
+  k.nodes = static_cast<std::uint32_t>(c.get_int("memory.nodes"));
+  k.grid_width = static_cast<int>(c.get_int("memory.grid_width"));
+  k.alpha_winner = static_cast<float>(c.get_double("memory.alpha_winner"));
+  k.alpha_neighbour = static_cast<float>(c.get_double("memory.alpha_neighbour"));
+  k.kohonen_alpha_initial = static_cast<float>(c.get_double("memory.kohonen_alpha_initial"));
+  k.kohonen_alpha_final = static_cast<float>(c.get_double("memory.kohonen_alpha_final"));
+  k.kohonen_decay_steps = static_cast<std::uint64_t>(c.get_int("memory.kohonen_decay_steps"));
+  k.init = c.get_string("memory.init") == "random" ? SomInit::Random : SomInit::FirstInputs;
+  k.seed = static_cast<std::uint64_t>(c.get_int("memory.seed"));
+  return k;
+}
+
+FeatureConfig feature_config_from(const Config& c) {
+  FeatureConfig f;
+  f.width = static_cast<int>(c.get_int("features.width"));
+  f.height = static_cast<int>(c.get_int("features.height"));
+  f.color = c.get_string("features.color") == "yuv" ? FeatureColor::Yuv : FeatureColor::Grey;
+  return f;
+}
+
+Status save_clusterer(const std::string& path, const Clusterer& c) {
+  return persist::save_atomic(path, "clusterer", c.serialize());
+}
+
+Status load_clusterer(const std::string& path, Clusterer& c) {
+  auto payload = persist::load_blob(path, "clusterer");
+  if (!payload) return payload.error();
+  // Deserialize into the live object only after every check passed: the
+  // checks come first inside deserialize(), and state changes only at its end.
+  return c.deserialize(*payload, "memory file " + path);
+}
+
+double quantization_error(const Clusterer& c, const std::vector<float>& samples, int dims) {
+  const std::size_t n = samples.size() / static_cast<std::size_t>(dims);
+  if (n == 0 || c.node_count() == 0) return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0;
+  for (std::size_t i = 0; i < n; ++i) sum += c.classify(&samples[i * static_cast<std::size_t>(dims)]).distance;
+  return sum / static_cast<double>(n);
+}
+
+double topographic_error(const Clusterer& c, const std::vector<float>& samples, int dims) {
+  const std::size_t n = samples.size() / static_cast<std::size_t>(dims);
+  if (!c.has_topology() || n == 0 || c.node_count() < 2) return std::numeric_limits<double>::quiet_NaN();
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Match a, b;
+    c.classify2(&samples[i * static_cast<std::size_t>(dims)], a, b);
+    if (!c.adjacent(a.node, b.node)) ++bad;
+  }
+  return static_cast<double>(bad) / static_cast<double>(n);
+}
+
+}  // namespace engram::clustering

@@ -1,0 +1,8 @@
+# The memory of actions and the decisions: Markov chain, Dijkstra, policy. No DDS.
+add_library(engram_planning STATIC
+  src/action.cpp
+  src/markov_chain.cpp
+  src/planner.cpp
+  src/policy.cpp)
+target_include_directories(engram_planning PUBLIC include)
+target_link_libraries(engram_planning PUBLIC engram_clustering engram_runtime PRIVATE engram_warnings)

@@ -1,0 +1,91 @@
+#pragma once
+// MarkovChain: the memory of actions. For each node i and action a it counts
+// how often a took the robot from i to j: P(j | i, a) = n(i,a,j) / n(i,a).
+//
+// Memory is bounded by configuration: each (i, a) keeps at most
+// max_successors successors. When a new one arrives at a full row, the
+// least-counted successor is forgotten (its count leaves n(i,a) too), so
+// the row stays a proper distribution. Each successor also caches its edge
+// cost -log P, kept current on every update so planning never takes a log.
+//
+// record() and merge() are real-time safe (no allocation).
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engram/clustering/clusterer.hpp"
+#include "engram/runtime/persist.hpp"
+#include "engram/runtime/result.hpp"
+
+namespace engram::planner {
+
+struct ChainConfig {
+  std::uint32_t nodes = 64;
+  std::uint32_t actions = 3;
+  std::uint32_t max_successors = 16;
+};
+
+struct Successor {
+  std::uint32_t node;
+  std::uint32_t count;
+  float cost;  // -log P(node | i, a)
+};
+
+class MarkovChain final : public clustering::MergeListener {
+ public:
+  /// Not real-time safe.
+  explicit MarkovChain(const ChainConfig& cfg);
+
+  const ChainConfig& config() const noexcept { return cfg_; }
+  std::uint32_t nodes() const noexcept { return cfg_.nodes; }
+  std::uint32_t actions() const noexcept { return cfg_.actions; }
+
+  /// Real-time safe. Counts one transition; ignores out-of-range ids (returns false).
+  bool record(std::uint32_t from, std::uint32_t action, std::uint32_t to) noexcept;
+
+  /// Real-time safe.
+  std::uint32_t count(std::uint32_t from, std::uint32_t action, std::uint32_t to) const noexcept;
+  std::uint64_t total(std::uint32_t from, std::uint32_t action) const noexcept { return total_[row(from, action)]; }
+  double probability(std::uint32_t from, std::uint32_t action, std::uint32_t to) const noexcept;
+  std::span<const Successor> successors(std::uint32_t from, std::uint32_t action) const noexcept {
+    const std::size_t r = row(from, action);
+    return {&slots_[r * cfg_.max_successors], used_[r]};
+  }
+  std::uint64_t transitions() const noexcept { return transitions_; }
+
+  /// Real-time safe. Node `removed` became part of `kept`: its row is summed
+  /// into kept's and every transition into it now goes into kept. Then the
+  /// node `moved` takes id `removed` (moved >= nodes(): a fresh, empty node).
+  void merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept;
+  void on_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept override {
+    merge(kept, removed, moved);
+  }
+
+  /// Not real-time safe.
+  std::vector<char> serialize() const;
+  /// Refuses a payload made for another node count, action count or row size.
+  Status deserialize(const std::vector<char>& payload, const std::string& what);
+
+ private:
+  std::size_t row(std::uint32_t from, std::uint32_t action) const noexcept {
+    return static_cast<std::size_t>(from) * cfg_.actions + action;
+  }
+  void add(std::size_t r, std::uint32_t to, std::uint32_t n) noexcept;
+  void recost(std::size_t r) noexcept;
+  void clear_row(std::size_t r) noexcept {
+    used_[r] = 0;
+    total_[r] = 0;
+  }
+
+  ChainConfig cfg_;
+  std::vector<Successor> slots_;     // nodes * actions * max_successors
+  std::vector<std::uint8_t> used_;   // per row
+  std::vector<std::uint64_t> total_; // per row: n(i, a)
+  std::uint64_t transitions_ = 0;
+};
+
+Status save_chain(const std::string& path, const MarkovChain& c);
+Status load_chain(const std::string& path, MarkovChain& c);
+
+}  // namespace engram::planner

@@ -1,0 +1,110 @@
+#pragma once
+// Policy: one decide() per decision cycle.
+//
+// Modes: idle (stop), explore (learn the world), seek (go to the goal),
+// teleop (only operator overrides move the robot).
+//  - An override replaces the action for exactly this cycle (source
+//    Operator); the next cycle resumes autonomous selection. It also answers
+//    a pending help request: the step budget starts afresh.
+//  - Explore: a seeded random action, or novelty seeking (each action's
+//    chance proportional to c / (c + n(i, a))).
+//  - Seek: Dijkstra to the goal, first action of the plan (source
+//    Autonomous). The goal is reached when the current node has been the
+//    goal node for goal_hold_cycles cycles. Help is asked, and the robot
+//    stops until an override or a new goal, when (a) no path exists or
+//    (b) it has taken more steps since the goal was set (or since the last
+//    help) than the estimate: plan length x slack, or with the patience rule
+//    plan length x (k + 1) for the smallest k with (1 - p)^(k+1) < 1 - p_min,
+//    p the plan's probability.
+// decide() is real-time safe.
+#include <cstdint>
+#include <random>
+
+#include "engram/planner/action.hpp"
+#include "engram/planner/markov_chain.hpp"
+#include "engram/planner/planner.hpp"
+
+namespace engram::planner {
+
+enum class Mode : std::uint8_t { Idle, Explore, Seek, Teleop };
+enum class Source : std::uint8_t { Autonomous, Operator, Explore, Stop };
+enum class HelpReason : std::uint8_t { None, NoPath, OverEstimate, PerceptionLost };
+enum class ExploreRule : std::uint8_t { Random, Novelty };
+enum class EstimateRule : std::uint8_t { Slack, Patience };
+
+const char* to_string(Mode m) noexcept;
+const char* to_string(Source s) noexcept;
+const char* to_string(HelpReason r) noexcept;
+
+struct PolicyConfig {
+  std::uint32_t actions = 3;  // learnable actions used (Forward, SpinLeft, SpinRight[, Back])
+  ExploreRule explore = ExploreRule::Novelty;
+  double novelty_c = 2.0;
+  EstimateRule estimate = EstimateRule::Slack;
+  double slack = 2.0;
+  std::uint32_t min_budget = 4;  // steps allowed at least, whatever the estimate
+  double p_min = 0.95;
+  std::uint32_t goal_hold_cycles = 1;
+  EdgeCost edge_cost = EdgeCost::LogProbability;
+  std::uint64_t seed = 1;
+};
+
+struct PolicyInput {
+  std::uint32_t node = clustering::kNoNode;  // current node, kNoNode when unknown
+  bool perception_lost = false;
+  bool has_override = false;
+  Action override_action = Action::Stop;
+};
+
+struct Decision {
+  Action action = Action::Stop;
+  Source source = Source::Stop;
+  HelpReason help = HelpReason::None;  // != None: a new help request this cycle
+  bool goal_reached = false;           // true on the cycle the goal counts as reached
+  bool has_plan = false;
+  std::uint32_t plan_length = 0;
+  double plan_probability = 0;
+  std::uint32_t steps_taken = 0;  // since the goal was set or the last help
+  std::uint32_t estimate = 0;     // step budget
+  const Plan* plan = nullptr;
+};
+
+class Policy {
+ public:
+  /// Not real-time safe.
+  Policy(const PolicyConfig& cfg, const ChainConfig& chain);
+
+  /// Real-time safe.
+  void set_mode(Mode m) noexcept;
+  Mode mode() const noexcept { return mode_; }
+  /// Real-time safe. A new goal node: step budget and help state start afresh.
+  void set_goal(std::uint32_t node) noexcept;
+  void clear_goal() noexcept;
+  std::uint32_t goal() const noexcept { return goal_; }
+  bool waiting_for_help() const noexcept { return waiting_; }
+  bool goal_reached() const noexcept { return reached_; }
+
+  /// Real-time safe. One decision per cycle.
+  Decision decide(const MarkovChain& chain, const PolicyInput& in) noexcept;
+
+  /// The step budget for a plan under the configured rule.
+  std::uint32_t budget_for(std::uint32_t length, double probability) const noexcept;
+
+ private:
+  Action explore_action(const MarkovChain& chain, std::uint32_t node) noexcept;
+
+  PolicyConfig cfg_;
+  Planner planner_;
+  std::mt19937_64 rng_;
+  Mode mode_ = Mode::Idle;
+  std::uint32_t goal_ = clustering::kNoNode;
+  bool waiting_ = false;
+  bool reached_ = false;
+  bool budget_set_ = false;
+  std::uint32_t budget_ = 0;
+  std::uint32_t steps_ = 0;
+  std::uint32_t hold_ = 0;
+  bool lost_reported_ = false;
+};
+
+}  // namespace engram::planner
