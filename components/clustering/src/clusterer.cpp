@@ -32,13 +32,20 @@ Clusterer::Clusterer(ClustererKind kind, int dims, std::uint32_t capacity, std::
 Match Clusterer::classify(const float* x) const noexcept {
   Match m;
   if (node_count_ == 0) return m;
-  const Eigen::Map<const Eigen::RowVectorXf> xv(x, dims_);
-  auto rows = protos_.topRows(node_count_);
-  dist2_.head(node_count_).noalias() = (rows.rowwise() - xv).rowwise().squaredNorm().transpose();
-  Eigen::Index best = 0;
-  const float d2 = dist2_.head(node_count_).minCoeff(&best);
-  m.node = static_cast<std::uint32_t>(best);
-  m.distance = std::sqrt(d2);
+  // Row by row over contiguous memory: Eigen vectorises each squaredNorm.
+  const ConstVecMap xv(x, dims_);
+  std::uint32_t best = 0;
+  float best_d2 = std::numeric_limits<float>::infinity();
+  for (std::uint32_t i = 0; i < node_count_; ++i) {
+    const float d2 = (ConstVecMap(protos_.row(i).data(), dims_) - xv).squaredNorm();
+    dist2_[i] = d2;
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = i;
+    }
+  }
+  m.node = best;
+  m.distance = std::sqrt(best_d2);
   return m;
 }
 

@@ -5,7 +5,8 @@
 
 namespace engram::planner {
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr std::size_t kArity = 4;  // a 4-ary heap: shallower, and children share a cache line
 }
 
 Planner::Planner(const ChainConfig& cfg)
@@ -18,10 +19,10 @@ Planner::Planner(const ChainConfig& cfg)
       path_nodes_(cfg.nodes + 1),
       path_actions_(cfg.nodes + 1) {}
 
-void Planner::push(double key, std::uint32_t node) noexcept {
+void Planner::push(float key, std::uint32_t node) noexcept {
   std::size_t i = heap_size_++;
   while (i > 0) {
-    const std::size_t parent = (i - 1) / 2;
+    const std::size_t parent = (i - 1) / kArity;
     if (heap_[parent].key <= key) break;
     heap_[i] = heap_[parent];
     i = parent;
@@ -34,9 +35,12 @@ Planner::Item Planner::pop() noexcept {
   const Item last = heap_[--heap_size_];
   std::size_t i = 0;
   for (;;) {
-    std::size_t c = 2 * i + 1;
-    if (c >= heap_size_) break;
-    if (c + 1 < heap_size_ && heap_[c + 1].key < heap_[c].key) ++c;
+    const std::size_t first = kArity * i + 1;
+    if (first >= heap_size_) break;
+    std::size_t c = first;
+    const std::size_t end = std::min(first + kArity, heap_size_);
+    for (std::size_t k = first + 1; k < end; ++k)
+      if (heap_[k].key < heap_[c].key) c = k;
     if (last.key <= heap_[c].key) break;
     heap_[i] = heap_[c];
     i = c;
@@ -63,17 +67,23 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::uin
   dist_[from] = 0;
   push(0, from);
   const std::uint32_t actions = std::min(chain.actions(), cfg_.actions);
+  const std::uint32_t K = chain.config().max_successors;
+  const bool hops = cost == EdgeCost::Hops;
   while (heap_size_ > 0) {
     const Item it = pop();
     const std::uint32_t u = it.node;
-    if (done_[u]) continue;
+    if (done_[u] || it.key > dist_[u]) continue;  // a stale heap entry
     done_[u] = 1;
     if (u == goal) break;
+    const Successor* slots = chain.node_slots(u);
+    const std::uint8_t* used = chain.node_used(u);
     for (std::uint32_t a = 0; a < actions; ++a) {
-      for (const Successor& s : chain.successors(u, a)) {
-        if (s.node == u || s.count == 0 || done_[s.node]) continue;
-        const double w = cost == EdgeCost::Hops ? 1.0 : static_cast<double>(s.cost);
-        const double nd = it.key + w;
+      const Successor* row = slots + a * K;
+      for (std::uint32_t k = 0; k < used[a]; ++k) {
+        const Successor& s = row[k];
+        const float nd = it.key + (hops ? 1.0f : s.cost);
+        // A settled node (u itself included) has dist <= it.key <= nd, so
+        // this one comparison also skips self-loops and finished nodes.
         if (nd < dist_[s.node]) {
           dist_[s.node] = nd;
           prev_[s.node] = u;

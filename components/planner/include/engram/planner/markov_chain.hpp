@@ -53,6 +53,12 @@ class MarkovChain final : public clustering::MergeListener {
     return {&slots_[r * cfg_.max_successors], used_[r]};
   }
   std::uint64_t transitions() const noexcept { return transitions_; }
+  /// All slots of a node, actions one after another (max_successors each);
+  /// used(from, a) of each are valid. For the planner's inner loop.
+  const Successor* node_slots(std::uint32_t from) const noexcept {
+    return &slots_[static_cast<std::size_t>(from) * cfg_.actions * cfg_.max_successors];
+  }
+  const std::uint8_t* node_used(std::uint32_t from) const noexcept { return &used_[static_cast<std::size_t>(from) * cfg_.actions]; }
 
   /// Real-time safe. Node `removed` became part of `kept`: its row is summed
   /// into kept's and every transition into it now goes into kept. Then the

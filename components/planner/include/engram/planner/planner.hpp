@@ -33,14 +33,14 @@ class Planner {
 
  private:
   struct Item {
-    double key;
+    float key;
     std::uint32_t node;
   };
-  void push(double key, std::uint32_t node) noexcept;
+  void push(float key, std::uint32_t node) noexcept;
   Item pop() noexcept;
 
   ChainConfig cfg_;
-  std::vector<double> dist_;
+  std::vector<float> dist_;
   std::vector<std::uint32_t> prev_;
   std::vector<Action> prev_action_;
   std::vector<std::uint8_t> done_;

@@ -1,0 +1,201 @@
+// Cognitive core benchmarks: clusterer learn/classify, Dijkstra, and the
+// constant-time check (per-step cost early and late in a run).
+#include <random>
+
+#include "bench_common.hpp"
+#include "engram/clustering/memory.hpp"
+#include "engram/planner/planner.hpp"
+#include "engram/runtime/clock.hpp"
+
+namespace engram::bench {
+namespace {
+
+using clustering::ClustererConfig;
+using clustering::ClustererKind;
+
+std::unique_ptr<clustering::Clusterer> make(const std::string& kind, std::uint32_t nodes, int dims) {
+  ClustererConfig cfg;
+  if (!clustering::parse_clusterer_kind(kind, cfg.kind)) {
+    fmt::print(stderr, "engram-bench: --clusterer must be touzet, kohonen or bsoc\n");
+    std::exit(2);
+  }
+  cfg.nodes = nodes;
+  cfg.init = clustering::SomInit::Random;
+  auto c = clustering::make_clusterer(cfg, dims);
+  if (!c) {
+    fmt::print(stderr, "engram-bench: {}\n", c.error().message);
+    std::exit(2);
+  }
+  return std::move(c).value();
+}
+
+// A random chain: every node has every action, each with 1..4 successors.
+void random_chain(planner::MarkovChain& c, std::mt19937_64& rng) {
+  std::uniform_int_distribution<std::uint32_t> node(0, c.nodes() - 1), succ(1, 4), reps(1, 5);
+  for (std::uint32_t i = 0; i < c.nodes(); ++i)
+    for (std::uint32_t a = 0; a < c.actions(); ++a) {
+      const std::uint32_t k = succ(rng);
+      for (std::uint32_t s = 0; s < k; ++s) {
+        const std::uint32_t j = node(rng), r = reps(rng);
+        for (std::uint32_t t = 0; t < r; ++t) c.record(i, a, j);
+      }
+    }
+}
+
+}  // namespace
+
+int bench_som(const Args& a) {
+  apply_fifo(a);
+  const std::string kind = a.str("clusterer", "touzet");
+  const auto nodes = static_cast<std::uint32_t>(a.num("nodes", 64));
+  const int dims = static_cast<int>(a.num("dims", 3072));
+  const long long updates = a.num("updates", 20000);
+  auto c = make(kind, nodes, dims);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(a.num("seed", 1)));
+  std::uniform_real_distribution<float> u(0, 1);
+  // A pool of inputs generated up front so that generation is not timed.
+  const std::size_t pool = 512;
+  std::vector<float> data(pool * static_cast<std::size_t>(dims));
+  for (auto& v : data) v = u(rng);
+  // BSOC starts empty: fill it to its bound first so that every timed step merges.
+  if (kind == "bsoc")
+    for (std::uint32_t i = 0; i <= nodes; ++i) (void)c->learn(&data[(i % pool) * static_cast<std::size_t>(dims)]);
+  std::vector<double> learn_us, classify_us;
+  learn_us.reserve(static_cast<std::size_t>(updates));
+  classify_us.reserve(static_cast<std::size_t>(updates));
+  for (long long i = 0; i < updates; ++i) {
+    const float* x = &data[(static_cast<std::size_t>(i) % pool) * static_cast<std::size_t>(dims)];
+    const auto t0 = rt::monotonic_ns();
+    (void)c->learn(x);
+    const auto t1 = rt::monotonic_ns();
+    (void)c->classify(x);
+    const auto t2 = rt::monotonic_ns();
+    learn_us.push_back(static_cast<double>(t1 - t0) / 1e3);
+    classify_us.push_back(static_cast<double>(t2 - t1) / 1e3);
+  }
+  // Time to stream the prototype matrix once (a sum over it), for comparison.
+  std::vector<double> stream_us;
+  volatile float sink = 0;
+  for (int r = 0; r < 200; ++r) {
+    const auto t0 = rt::monotonic_ns();
+    float s = 0;
+    for (std::uint32_t n = 0; n < c->node_count(); ++n)
+      s += clustering::ConstVecMap(c->prototype(n), dims).sum();
+    sink = sink + s;
+    stream_us.push_back(static_cast<double>(rt::monotonic_ns() - t0) / 1e3);
+  }
+  std::vector<float> sample(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(256 * static_cast<std::size_t>(dims)));
+  const Summary l = summarize(learn_us), k = summarize(classify_us), s = summarize(stream_us);
+  Json()
+      .str("bench", "som")
+      .str("clusterer", kind)
+      .integer("nodes", nodes)
+      .integer("dims", dims)
+      .integer("updates", updates)
+      .num("learn_us_p50", l.p50)
+      .num("learn_us_p99", l.p99)
+      .num("classify_us_p50", k.p50)
+      .num("classify_us_p99", k.p99)
+      .num("stream_prototypes_us_p50", s.p50)
+      .num("quantization_error", clustering::quantization_error(*c, sample, dims))
+      .integer("fifo", a.num("fifo", 0))
+      .print();
+  return 0;
+}
+
+int bench_plan(const Args& a) {
+  apply_fifo(a);
+  planner::ChainConfig cfg;
+  cfg.nodes = static_cast<std::uint32_t>(a.num("nodes", 1024));
+  cfg.actions = static_cast<std::uint32_t>(a.num("actions", 8));
+  cfg.max_successors = 4;
+  if (cfg.nodes < 2 || cfg.actions < 1 || cfg.actions > 64) {
+    fmt::print(stderr, "engram-bench: --nodes >= 2 and --actions in [1, 64]\n");
+    return 2;
+  }
+  planner::MarkovChain chain(cfg);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(a.num("seed", 1)));
+  random_chain(chain, rng);
+  planner::Planner p(cfg);
+  const long long count = a.num("count", 5000);
+  std::uniform_int_distribution<std::uint32_t> node(0, cfg.nodes - 1);
+  std::vector<double> us;
+  long long found = 0, length = 0;
+  for (long long i = 0; i < count; ++i) {
+    const std::uint32_t from = node(rng), to = node(rng);
+    const auto t0 = rt::monotonic_ns();
+    const auto& plan = p.plan(chain, from, to);
+    us.push_back(static_cast<double>(rt::monotonic_ns() - t0) / 1e3);
+    found += plan.found;
+    length += plan.length;
+  }
+  const Summary s = summarize(us);
+  Json()
+      .str("bench", "plan")
+      .integer("nodes", cfg.nodes)
+      .integer("actions", cfg.actions)
+      .integer("plans", count)
+      .num("found_fraction", static_cast<double>(found) / static_cast<double>(count))
+      .num("mean_length", found ? static_cast<double>(length) / static_cast<double>(found) : 0.0)
+      .num("p50_us", s.p50)
+      .num("p99_us", s.p99)
+      .num("max_us", s.max)
+      .integer("fifo", a.num("fifo", 0))
+      .print();
+  return 0;
+}
+
+int bench_constant_time(const Args& a) {
+  apply_fifo(a);
+  // One learn + one chain update + one plan per step, with the default
+  // memory (Touzet, 64 nodes, 32x24 grey = 768 dims, 3 actions), measured
+  // over a window after 1 000 steps and again after 100 000 steps.
+  const auto nodes = static_cast<std::uint32_t>(a.num("nodes", 64));
+  const int dims = static_cast<int>(a.num("dims", 768));
+  planner::ChainConfig cc{nodes, static_cast<std::uint32_t>(a.num("actions", 3)), 16};
+  auto c = make("touzet", nodes, dims);
+  planner::MarkovChain chain(cc);
+  planner::Planner planner(cc);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::uniform_int_distribution<std::uint32_t> act(0, cc.actions - 1);
+  const std::size_t pool = 4096;
+  std::vector<float> data(pool * static_cast<std::size_t>(dims));
+  for (auto& v : data) v = u(rng);
+  std::uint32_t prev = 0;
+  auto step = [&](long long i) {
+    const float* x = &data[(static_cast<std::size_t>(i) % pool) * static_cast<std::size_t>(dims)];
+    const auto m = c->learn(x);
+    chain.record(prev, act(rng), m.node);
+    (void)planner.plan(chain, m.node, static_cast<std::uint32_t>(i * 7919 % nodes));
+    prev = m.node;
+  };
+  const long long window = 2000;
+  auto measure = [&](long long start) {
+    std::vector<double> us;
+    for (long long i = start; i < start + window; ++i) {
+      const auto t0 = rt::monotonic_ns();
+      step(i);
+      us.push_back(static_cast<double>(rt::monotonic_ns() - t0) / 1e3);
+    }
+    return summarize(us).p50;
+  };
+  for (long long i = 0; i < 1000; ++i) step(i);
+  const double early = measure(1000);
+  fmt::print(stderr, "constant-time: early window done, running to 100000 steps\n");
+  for (long long i = 1000 + window; i < 100'000; ++i) step(i);
+  const double late = measure(100'000);
+  Json()
+      .str("bench", "constant-time")
+      .integer("nodes", nodes)
+      .integer("dims", dims)
+      .num("early_us", early)
+      .num("late_us", late)
+      .num("ratio", late / early)
+      .integer("chain_transitions", static_cast<long long>(chain.transitions()))
+      .integer("fifo", a.num("fifo", 0))
+      .print();
+  return 0;
+}
+
+}  // namespace engram::bench
