@@ -1,2 +1,3 @@
 add_subdirectory(clustering)
 add_subdirectory(planner)
+add_subdirectory(sim)

@@ -80,3 +80,21 @@ TEST(Planner, AlreadyAtGoal) {
   EXPECT_EQ(pl.length, 0u);
   EXPECT_EQ(pl.first_action(), Action::Stop);
 }
+
+// All edges certain (P = 1, cost 0): the hop penalty picks the shortest of
+// the equally probable paths; with none, any of them may come back.
+TEST(Planner, HopPenaltyBreaksTiesTowardShortest) {
+  MarkovChain c({6, 2, 4});
+  c.record(0, 0, 1);
+  c.record(1, 0, 2);
+  c.record(2, 0, 3);
+  c.record(3, 0, 4);
+  c.record(0, 1, 5);
+  c.record(5, 1, 4);
+  Planner p(c.config());
+  const Plan& pl = p.plan(c, 0, 4);
+  ASSERT_TRUE(pl.found);
+  EXPECT_EQ(pl.length, 2u);
+  EXPECT_EQ(pl.first_action(), Action::SpinLeft);
+  EXPECT_DOUBLE_EQ(pl.probability, 1.0);
+}

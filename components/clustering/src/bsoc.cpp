@@ -68,22 +68,27 @@ Match Bsoc::learn(const float* x) noexcept {
   }
   if (node_count_ <= capacity_) {
     ++version_;
-    return Match{t, 0.0f};
+    return classify(x);
   }
 
-  // M + 1 nodes: merge the lightest edge.
-  std::uint32_t a = 0;
-  for (std::uint32_t k = 1; k < node_count_; ++k)
+  // M + 1 nodes: merge the lightest edge. On a tie the new input's own edge
+  // wins, so a view seen before joins its node instead of two old nodes
+  // merging (which would leave the input in a slot of its own).
+  std::uint32_t a = t;
+  for (std::uint32_t k = 0; k < t; ++k)
     if (best_[k].weight < best_[a].weight) a = k;
   std::uint32_t b = best_[a].partner;
   if (b < a) std::swap(a, b);
   const auto na = static_cast<float>(counts_[a]), nb = static_cast<float>(counts_[b]);
-  protos_.row(a) = (na * protos_.row(a) + nb * protos_.row(b)) / (na + nb);
+  // The count-weighted mean, written as a step from a toward b: for equal
+  // prototypes the step is exactly zero, so duplicates stay bit-identical
+  // (the sum-then-divide form rounds, and a view would then flip between
+  // two nodes that are the same place).
+  protos_.row(a) += (nb / (na + nb)) * (protos_.row(b) - protos_.row(a));
   counts_[a] += counts_[b];
   ++merges_;
 
   const std::uint32_t last = node_count_ - 1;  // == t == capacity_
-  const std::uint32_t x_node = b == last ? a : b;  // where x ends up
   if (b != last) {
     move_node(last, b);
     for (std::uint32_t k = 0; k < last; ++k)
@@ -106,7 +111,10 @@ Match Bsoc::learn(const float* x) noexcept {
     ++version_;
     notify_merge(a, b, last);
   }
-  return Match{x_node, euclidean(x, protos_.row(x_node).data(), dims_)};
+  // The percept is the winner after learning, as classify() would say for
+  // the same view (with exact duplicates the lowest id), so that the chain
+  // and goal lookups agree on the node of a view.
+  return classify(x);
 }
 
 void Bsoc::rebuild() noexcept {

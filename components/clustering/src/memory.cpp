@@ -55,8 +55,10 @@ Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, in
 }
 
 void add_memory_schema(ConfigSchema& s) {
-  s.add_string("memory.clusterer", "touzet", "clusterer kind", {"touzet", "kohonen", "bsoc"});
-  s.add_int("memory.nodes", 64, 1, 4096, "number of nodes (BSOC: the bound M)");
+  // Default: BSOC with 512 nodes, the configuration that reaches the goals
+  // in both simulated worlds (see the README's sweep table for why).
+  s.add_string("memory.clusterer", "bsoc", "clusterer kind", {"touzet", "kohonen", "bsoc"});
+  s.add_int("memory.nodes", 512, 1, 4096, "number of nodes (BSOC: the bound M)");
   s.add_int("memory.grid_width", 0, 0, 4096, "SOM grid width (0 = as square as possible)");
   s.add_double("memory.alpha_winner", 0.9, 0.0, 1.0, "Touzet: winner learning rate");
   s.add_double("memory.alpha_neighbour", 0.4, 0.0, 1.0, "Touzet: cardinal neighbours' learning rate");

@@ -49,7 +49,8 @@ Planner::Item Planner::pop() noexcept {
   return top;
 }
 
-const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::uint32_t goal, EdgeCost cost) noexcept {
+const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::uint32_t goal, EdgeCost cost,
+                          float hop_penalty) noexcept {
   plan_ = Plan{};
   plan_.nodes = path_nodes_.data();
   plan_.actions = path_actions_.data();
@@ -81,7 +82,7 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::uin
       const Successor* row = slots + a * K;
       for (std::uint32_t k = 0; k < used[a]; ++k) {
         const Successor& s = row[k];
-        const float nd = it.key + (hops ? 1.0f : s.cost);
+        const float nd = it.key + (hops ? 1.0f : s.cost + hop_penalty);
         // A settled node (u itself included) has dist <= it.key <= nd, so
         // this one comparison also skips self-loops and finished nodes.
         if (nd < dist_[s.node]) {

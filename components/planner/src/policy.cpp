@@ -140,7 +140,7 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
     return d;
   }
   hold_ = 0;
-  const Plan& p = planner_.plan(chain, in.node, goal_, cfg_.edge_cost);
+  const Plan& p = planner_.plan(chain, in.node, goal_, cfg_.edge_cost, cfg_.hop_penalty);
   d.plan = &p;
   if (!p.found) {
     waiting_ = true;

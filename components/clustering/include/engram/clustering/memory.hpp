@@ -14,8 +14,8 @@
 namespace engram::clustering {
 
 struct ClustererConfig {
-  ClustererKind kind = ClustererKind::Touzet;
-  std::uint32_t nodes = 64;
+  ClustererKind kind = ClustererKind::Bsoc;
+  std::uint32_t nodes = 512;
   int grid_width = 0;  // 0 = derived from nodes (as square as possible)
   float alpha_winner = 0.9f;
   float alpha_neighbour = 0.4f;

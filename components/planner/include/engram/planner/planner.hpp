@@ -1,7 +1,10 @@
 #pragma once
 // Planner: Dijkstra from the current node to the goal over the chain, with
 // edges weighted -log P(j | i, a) (the most probable path) or 1 (fewest
-// hops). The work area is allocated once; plan() is real-time safe and costs
+// hops). A small hop penalty is added to every edge: in a deterministic
+// stretch of the world every edge has P = 1 and cost 0, and without it all
+// paths through it would tie and Dijkstra could return any of them, however
+// long. With it, the most probable path that is also shortest wins. The work area is allocated once; plan() is real-time safe and costs
 // O(E log E) for E = nodes * actions * max_successors, bounded by config.
 #include <cstdint>
 #include <vector>
@@ -29,7 +32,7 @@ class Planner {
   explicit Planner(const ChainConfig& cfg);
   /// Real-time safe. The returned plan's arrays stay valid until the next call.
   const Plan& plan(const MarkovChain& chain, std::uint32_t from, std::uint32_t goal,
-                   EdgeCost cost = EdgeCost::LogProbability) noexcept;
+                   EdgeCost cost = EdgeCost::LogProbability, float hop_penalty = 0.01f) noexcept;
 
  private:
   struct Item {

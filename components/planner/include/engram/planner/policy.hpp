@@ -39,13 +39,14 @@ const char* to_string(HelpReason r) noexcept;
 struct PolicyConfig {
   std::uint32_t actions = 3;  // learnable actions used (Forward, SpinLeft, SpinRight[, Back])
   ExploreRule explore = ExploreRule::Novelty;
-  double novelty_c = 2.0;
+  double novelty_c = 0.2;
   EstimateRule estimate = EstimateRule::Slack;
   double slack = 2.0;
   std::uint32_t min_budget = 4;  // steps allowed at least, whatever the estimate
   double p_min = 0.95;
   std::uint32_t goal_hold_cycles = 1;
   EdgeCost edge_cost = EdgeCost::LogProbability;
+  float hop_penalty = 0.01f;  // added to -log P per edge: shortest among the most probable
   std::uint64_t seed = 1;
 };
 

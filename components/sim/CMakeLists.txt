@@ -1,0 +1,14 @@
+# The simulator (world files, kinematics, raycast renderer, optimal paths)
+# and the in-process evaluator engram-eval. No DDS.
+add_library(engram_sim STATIC
+  src/eval_config.cpp
+  src/evaluator.cpp
+  src/kinematics.cpp
+  src/optimal_paths.cpp
+  src/renderer.cpp
+  src/world.cpp)
+target_include_directories(engram_sim PUBLIC include)
+target_link_libraries(engram_sim PUBLIC engram_planning ${OpenCV_LIBS} yaml-cpp PRIVATE engram_warnings)
+
+add_executable(engram-eval src/eval_main.cpp)
+target_link_libraries(engram-eval PRIVATE engram_sim engram_warnings)

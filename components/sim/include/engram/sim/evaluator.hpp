@@ -1,0 +1,58 @@
+#pragma once
+// The in-process evaluator: the whole cognitive loop (render, features,
+// memory, chain, plan, act) in one process, as fast as the machine allows,
+// with ground truth to score it. Training explores from the world's start;
+// then each episode teleports the robot to a seeded random reachable start,
+// shows it the view at a random goal pose and lets it seek until it reaches
+// the goal pose, asks for help (answered by an oracle operator's one-cycle
+// overrides if enabled) or uses step_limit x the optimal number of steps.
+// Not real-time code (it runs flat out); the same seed gives the same result.
+#include <functional>
+#include <map>
+#include <string>
+
+#include "engram/clustering/memory.hpp"
+#include "engram/planner/policy.hpp"
+#include "engram/sim/renderer.hpp"
+
+namespace engram::sim {
+
+struct EvalConfig {
+  clustering::ClustererConfig clusterer;
+  clustering::FeatureConfig features;
+  RenderConfig render;
+  KinematicsConfig kinematics;
+  planner::PolicyConfig policy;
+  std::uint32_t max_successors = 16;
+  std::uint32_t train_steps = 5000;
+  std::uint32_t goals = 50;
+  std::uint64_t seed = 1;
+  bool oracle = false;
+  bool learn_in_episodes = true;
+  double step_limit = 4.0;  // times the optimal steps
+  /// Test aid: a perfect memory whose node is the true state (cell, heading),
+  /// to check the chain, planner and policy apart from perception.
+  bool oracle_memory = false;
+};
+
+struct EvalResult {
+  std::string world, clusterer, operator_kind;
+  std::uint32_t nodes = 0, nodes_used = 0, train_steps = 0, goals = 0;
+  std::uint64_t seed = 0;
+  double success_rate = 0, goal_node_rate = 0;
+  double steps_ratio_mean = 0, steps_ratio_median = 0;
+  std::map<std::string, std::uint32_t> help_requests;  // by reason
+  std::uint32_t overrides = 0;
+  double quantization_error = 0, topographic_error = 0;
+  double train_steps_per_second = 0, steps_per_second = 0;
+  std::uint64_t total_steps = 0;
+  /// One JSON object (NaN as null).
+  std::string json() const;
+};
+
+using Progress = std::function<void(const char* phase, std::uint32_t done, std::uint32_t total)>;
+
+/// Runs one evaluation. Errors (code 2) for a configuration the world cannot take.
+Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Progress& progress = {});
+
+}  // namespace engram::sim

@@ -1,0 +1,52 @@
+#pragma once
+// Kinematics of the simulated body on the grid. forward moves to the
+// neighbouring cell the robot faces if it is free (diagonals may not cut a
+// wall corner); otherwise the robot stays, bumped. spin_left / spin_right
+// turn one heading step. back (optional) moves to the cell behind. With
+// slip, an action does nothing or overshoots (repeats) with probability p,
+// from a seeded generator. step() is real-time safe.
+#include <cstdint>
+#include <random>
+
+#include "engram/planner/action.hpp"
+#include "engram/sim/world.hpp"
+
+namespace engram::sim {
+
+struct KinematicsConfig {
+  int headings = 8;  // 8 or 4
+  bool allow_back = false;
+  double slip = 0.0;  // probability an action does not go as commanded
+  std::uint64_t seed = 1;
+};
+
+struct StepResult {
+  Pose pose;
+  bool bumped = false;
+  bool slipped = false;
+};
+
+class Kinematics {
+ public:
+  Kinematics(const World& world, const KinematicsConfig& cfg);
+  const KinematicsConfig& config() const { return cfg_; }
+  /// Deterministic effect of an action (no slip). Real-time safe.
+  StepResult apply(const Pose& p, planner::Action a) const noexcept;
+  /// The effect with slip drawn from the seeded generator. Real-time safe.
+  StepResult step(const Pose& p, planner::Action a) noexcept;
+  /// Cell offset of a heading.
+  void direction(int heading, int& dx, int& dy) const noexcept;
+  /// Learnable actions the body accepts (3, or 4 with back).
+  int actions() const noexcept { return cfg_.allow_back ? 4 : 3; }
+  bool valid(const Pose& p) const noexcept {
+    return world_->free(p.x, p.y) && p.heading >= 0 && p.heading < cfg_.headings;
+  }
+
+ private:
+  bool can_move(const Pose& p, int dx, int dy) const noexcept;
+  const World* world_;
+  KinematicsConfig cfg_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace engram::sim

@@ -1,0 +1,260 @@
+// engram-eval: the whole cognitive loop in one process against the
+// simulator, scored with ground truth.
+//   engram-eval --world FILE --clusterer touzet|kohonen|bsoc --nodes N --train-steps T
+//               --goals G --seed S [--operator none|oracle] [--json] [--config F] [--set k=v]...
+//   engram-eval sweep --world FILE [--clusterers a,b] [--nodes 64,256] [--train-steps 5000,...]
+//               [--operators none,oracle] [--goals G] [--seed S] [--csv FILE] [--jobs J]
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "engram/runtime/cli.hpp"
+#include "engram/sim/eval_config.hpp"
+#include "engram/version.hpp"
+
+using namespace engram;
+
+namespace {
+
+ConfigSchema eval_schema() {
+  ConfigSchema s;
+  s.add_string("world", std::string(kSourceDir) + "/config/worlds/default.yaml", "world file");
+  s.add_int("train_steps", 5000, 0, 100'000'000, "exploration steps before the goals");
+  s.add_int("goals", 50, 0, 1'000'000, "goal episodes");
+  s.add_int("seed", 1, 0, 2'000'000'000, "seed for everything random");
+  s.add_string("operator", "none", "who answers help requests", {"none", "oracle"});
+  s.add_bool("learn_in_episodes", true, "keep learning while seeking goals");
+  s.add_double("step_limit", 4.0, 1.0, 100.0, "episode ends after this many times the optimal steps");
+  s.add_bool("oracle_memory", false, "test aid: a perfect memory (node = true state) instead of the clusterer");
+  clustering::add_memory_schema(s);
+  sim::add_sim_schema(s);
+  sim::add_policy_schema(s);
+  return s;
+}
+
+// Named flags are shorthands for config keys.
+const std::vector<std::pair<std::string, std::string>> kFlags = {
+    {"--world", "world"},           {"--clusterer", "memory.clusterer"}, {"--nodes", "memory.nodes"},
+    {"--train-steps", "train_steps"}, {"--goals", "goals"},             {"--seed", "seed"},
+    {"--operator", "operator"}};
+
+struct Parsed {
+  std::vector<std::string> args;  // for load_config_or_exit
+  bool json = false;
+};
+
+Parsed translate(int argc, char** argv, int first) {
+  Parsed p;
+  p.args.push_back(argv[0]);
+  for (int i = first; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json") {
+      p.json = true;
+      continue;
+    }
+    bool mapped = false;
+    for (const auto& [flag, key] : kFlags) {
+      if (a == flag) {
+        if (i + 1 >= argc) {
+          fmt::print(stderr, "engram-eval: {} needs a value\n", flag);
+          std::exit(2);
+        }
+        p.args.push_back("--set");
+        p.args.push_back(key + "=" + argv[++i]);
+        mapped = true;
+      }
+    }
+    if (!mapped) p.args.push_back(a);
+  }
+  return p;
+}
+
+sim::EvalConfig eval_config_from(const Config& c) {
+  sim::EvalConfig e;
+  e.clusterer = clustering::clusterer_config_from(c);
+  e.features = clustering::feature_config_from(c);
+  e.render = sim::render_config_from(c);
+  e.kinematics = sim::kinematics_config_from(c);
+  e.policy = sim::policy_config_from(c);
+  e.max_successors = static_cast<std::uint32_t>(c.get_int("policy.max_successors"));
+  e.train_steps = static_cast<std::uint32_t>(c.get_int("train_steps"));
+  e.goals = static_cast<std::uint32_t>(c.get_int("goals"));
+  e.seed = static_cast<std::uint64_t>(c.get_int("seed"));
+  e.oracle = c.get_string("operator") == "oracle";
+  e.learn_in_episodes = c.get_bool("learn_in_episodes");
+  e.step_limit = c.get_double("step_limit");
+  e.oracle_memory = c.get_bool("oracle_memory");
+  e.clusterer.seed = e.seed;
+  e.render.seed = e.seed;
+  e.kinematics.seed = e.seed;
+  return e;
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+void print_table(const sim::EvalResult& r) {
+  fmt::print(stderr, "\n{} | {} {} nodes ({} used) | {} training steps | {} goals | operator {}\n", r.world,
+             r.clusterer, r.nodes, r.nodes_used, r.train_steps, r.goals, r.operator_kind);
+  fmt::print(stderr, "  goals reached        {:6.1f} %   (goal node {:5.1f} %)\n", 100 * r.success_rate,
+             100 * r.goal_node_rate);
+  fmt::print(stderr, "  steps / optimal      mean {:.2f}  median {:.2f}\n", r.steps_ratio_mean, r.steps_ratio_median);
+  std::string help;
+  for (const auto& [k, v] : r.help_requests) help += fmt::format("{} {}  ", k, v);
+  fmt::print(stderr, "  help requests        {}\n  overrides            {}\n", help, r.overrides);
+  fmt::print(stderr, "  quantization error   {:.4f}   topographic error {:.4f}\n", r.quantization_error,
+             r.topographic_error);
+  fmt::print(stderr, "  speed                {:.0f} training steps/s, {:.0f} closed-loop steps/s\n",
+             r.train_steps_per_second, r.steps_per_second);
+}
+
+int run_one(int argc, char** argv) {
+  Parsed p = translate(argc, argv, 1);
+  std::vector<char*> av;
+  for (auto& a : p.args) av.push_back(a.data());
+  const Config cfg = load_config_or_exit(eval_schema(), static_cast<int>(av.size()), av.data(), "engram-eval",
+                                         "evaluate the memory in simulation (see also: engram-eval sweep)");
+  auto world = sim::load_world(cfg.get_string("world"));
+  if (!world) {
+    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
+    return 2;
+  }
+  const bool tty = isatty(STDERR_FILENO);
+  auto progress = [tty](const char* phase, std::uint32_t done, std::uint32_t total) {
+    if (!tty && done != total) return;
+    const int width = 30, filled = total ? static_cast<int>(width * static_cast<double>(done) / total) : width;
+    fmt::print(stderr, "\r{:<6} [{}{}] {}/{}", phase, std::string(static_cast<std::size_t>(filled), '#'),
+               std::string(static_cast<std::size_t>(width - filled), '.'), done, total);
+    if (done == total) fmt::print(stderr, "\n");
+  };
+  auto r = sim::run_eval(*world, eval_config_from(cfg), progress);
+  if (!r) {
+    fmt::print(stderr, "engram-eval: {}\n", r.error().message);
+    return r.error().code;
+  }
+  print_table(*r);
+  if (p.json) fmt::print("{}\n", r->json());
+  return 0;
+}
+
+int run_sweep(int argc, char** argv) {
+  std::string clusterers = "touzet,kohonen,bsoc", nodes = "64,256", steps = "5000", operators = "none,oracle", csv;
+  int jobs = 2;
+  std::vector<std::string> rest{argv[0]};
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto val = [&](std::string& out) {
+      if (i + 1 >= argc) {
+        fmt::print(stderr, "engram-eval sweep: {} needs a value\n", a);
+        std::exit(2);
+      }
+      out = argv[++i];
+    };
+    if (a == "--clusterers") val(clusterers);
+    else if (a == "--nodes") val(nodes);
+    else if (a == "--train-steps") val(steps);
+    else if (a == "--operators") val(operators);
+    else if (a == "--csv") val(csv);
+    else if (a == "--jobs") {
+      std::string j;
+      val(j);
+      jobs = std::max(1, std::atoi(j.c_str()));
+    } else rest.push_back(a);
+  }
+  Parsed p = translate(static_cast<int>(rest.size()), [&] {
+    static std::vector<char*> v;
+    for (auto& s : rest) v.push_back(s.data());
+    return v.data();
+  }(), 1);
+  std::vector<char*> av;
+  for (auto& a : p.args) av.push_back(a.data());
+  const Config base = load_config_or_exit(eval_schema(), static_cast<int>(av.size()), av.data(), "engram-eval sweep",
+                                          "clusterers x node counts x training steps x operators on one world");
+  auto world = sim::load_world(base.get_string("world"));
+  if (!world) {
+    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
+    return 2;
+  }
+  struct Job {
+    sim::EvalConfig cfg;
+    Result<sim::EvalResult> result = make_error("not run");
+  };
+  std::vector<Job> work;
+  for (const auto& k : split(clusterers))
+    for (const auto& n : split(nodes))
+      for (const auto& t : split(steps))
+        for (const auto& o : split(operators)) {
+          std::vector<std::string> sets{"memory.clusterer=" + k, "memory.nodes=" + n, "train_steps=" + t, "operator=" + o};
+          std::vector<std::string> args = p.args;
+          for (auto& s : sets) {
+            args.push_back("--set");
+            args.push_back(s);
+          }
+          std::vector<char*> v;
+          for (auto& a : args) v.push_back(a.data());
+          Config c = load_config_or_exit(eval_schema(), static_cast<int>(v.size()), v.data(), "engram-eval sweep", "");
+          work.push_back(Job{eval_config_from(c)});
+        }
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex print;
+  std::vector<std::thread> pool;
+  for (int j = 0; j < jobs; ++j)
+    pool.emplace_back([&] {
+      for (std::size_t i; (i = next++) < work.size();) {
+        work[i].result = sim::run_eval(*world, work[i].cfg);
+        std::lock_guard<std::mutex> lock(print);
+        fmt::print(stderr, "\rsweep [{}/{}]", ++done, work.size());
+      }
+    });
+  for (auto& t : pool) t.join();
+  fmt::print(stderr, "\n");
+  fmt::print("| world | clusterer | nodes | train steps | operator | goals reached | goal node | steps/optimal (mean, median) | help requests | overrides | QE | TE | closed-loop steps/s |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::ofstream out;
+  if (!csv.empty()) {
+    out.open(csv);
+    out << "world,clusterer,nodes,train_steps,operator,goals,seed,success_rate,goal_node_rate,steps_ratio_mean,"
+           "steps_ratio_median,help_no_path,help_over_estimate,overrides,quantization_error,topographic_error,"
+           "train_steps_per_second,steps_per_second\n";
+  }
+  int failed = 0;
+  for (const auto& j : work) {
+    if (!j.result) {
+      fmt::print(stderr, "engram-eval: {}\n", j.result.error().message);
+      ++failed;
+      continue;
+    }
+    const auto& r = j.result.value();
+    const unsigned np = r.help_requests.count("no_path") ? r.help_requests.at("no_path") : 0;
+    const unsigned oe = r.help_requests.count("over_estimate") ? r.help_requests.at("over_estimate") : 0;
+    fmt::print("| {} | {} | {} | {} | {} | {:.0f}% | {:.0f}% | {:.2f}, {:.2f} | {} no path, {} over estimate | {} | {:.3f} | {:.3f} | {:.0f} |\n",
+               r.world, r.clusterer, r.nodes, r.train_steps, r.operator_kind, 100 * r.success_rate,
+               100 * r.goal_node_rate, r.steps_ratio_mean, r.steps_ratio_median, np, oe, r.overrides,
+               r.quantization_error, r.topographic_error, r.steps_per_second);
+    if (out) {
+      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.world, r.clusterer, r.nodes,
+                         r.train_steps, r.operator_kind, r.goals, r.seed, r.success_rate, r.goal_node_rate,
+                         r.steps_ratio_mean, r.steps_ratio_median, np, oe, r.overrides, r.quantization_error,
+                         r.topographic_error, r.train_steps_per_second, r.steps_per_second);
+    }
+  }
+  return failed ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "sweep") return run_sweep(argc, argv);
+  return run_one(argc, argv);
+}

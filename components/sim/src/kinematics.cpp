@@ -1,0 +1,77 @@
+#include "engram/sim/kinematics.hpp"
+
+namespace engram::sim {
+
+namespace {
+constexpr int kDir8[8][2] = {{1, 0}, {1, -1}, {0, -1}, {-1, -1}, {-1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+constexpr int kDir4[4][2] = {{1, 0}, {0, -1}, {-1, 0}, {0, 1}};
+}  // namespace
+
+Kinematics::Kinematics(const World& world, const KinematicsConfig& cfg) : world_(&world), cfg_(cfg), rng_(cfg.seed) {}
+
+void Kinematics::direction(int heading, int& dx, int& dy) const noexcept {
+  if (cfg_.headings == 4) {
+    dx = kDir4[heading & 3][0];
+    dy = kDir4[heading & 3][1];
+  } else {
+    dx = kDir8[heading & 7][0];
+    dy = kDir8[heading & 7][1];
+  }
+}
+
+bool Kinematics::can_move(const Pose& p, int dx, int dy) const noexcept {
+  if (!world_->free(p.x + dx, p.y + dy)) return false;
+  // A diagonal step may not cut a wall corner.
+  if (dx != 0 && dy != 0) return world_->free(p.x + dx, p.y) && world_->free(p.x, p.y + dy);
+  return true;
+}
+
+StepResult Kinematics::apply(const Pose& p, planner::Action a) const noexcept {
+  StepResult r{p, false, false};
+  const int H = cfg_.headings;
+  switch (a) {
+    case planner::Action::Stop:
+      break;
+    case planner::Action::SpinLeft:
+      r.pose.heading = (p.heading + 1) % H;
+      break;
+    case planner::Action::SpinRight:
+      r.pose.heading = (p.heading + H - 1) % H;
+      break;
+    case planner::Action::Forward:
+    case planner::Action::Back: {
+      if (a == planner::Action::Back && !cfg_.allow_back) break;
+      int dx, dy;
+      direction(p.heading, dx, dy);
+      if (a == planner::Action::Back) {
+        dx = -dx;
+        dy = -dy;
+      }
+      if (can_move(p, dx, dy)) {
+        r.pose.x += dx;
+        r.pose.y += dy;
+      } else {
+        r.bumped = true;
+      }
+      break;
+    }
+  }
+  return r;
+}
+
+StepResult Kinematics::step(const Pose& p, planner::Action a) noexcept {
+  if (cfg_.slip > 0 && a != planner::Action::Stop) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    if (u(rng_) < cfg_.slip) {
+      if (u(rng_) < 0.5) return StepResult{p, false, true};  // nothing happened
+      StepResult once = apply(p, a);                          // overshoot: twice
+      StepResult twice = apply(once.pose, a);
+      twice.slipped = true;
+      twice.bumped = once.bumped || twice.bumped;
+      return twice;
+    }
+  }
+  return apply(p, a);
+}
+
+}  // namespace engram::sim
