@@ -7,3 +7,5 @@ engram_test(test_markov_chain LABEL core SOURCES unit/test_markov_chain.cpp LIBS
 engram_test(test_planner LABEL core SOURCES unit/test_planner.cpp LIBS engram_planning)
 engram_test(test_policy LABEL core SOURCES unit/test_policy.cpp LIBS engram_planning)
 engram_test(test_memory_files LABEL core SOURCES unit/test_memory_files.cpp LIBS engram_planning)
+engram_test(test_sim LABEL sim SOURCES unit/test_sim.cpp LIBS engram_sim)
+engram_test(test_eval LABEL sim SOURCES unit/test_eval.cpp LIBS engram_sim TIMEOUT 300)

@@ -54,5 +54,6 @@ int bench_spsc(const Args& a);
 int bench_som(const Args& a);
 int bench_plan(const Args& a);
 int bench_constant_time(const Args& a);
+int bench_render(const Args& a);
 
 }  // namespace engram::bench

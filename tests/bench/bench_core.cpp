@@ -2,10 +2,14 @@
 // constant-time check (per-step cost early and late in a run).
 #include <random>
 
+#include "engram/sim/optimal_paths.hpp"
+
 #include "bench_common.hpp"
 #include "engram/clustering/memory.hpp"
 #include "engram/planner/planner.hpp"
 #include "engram/runtime/clock.hpp"
+#include "engram/sim/renderer.hpp"
+#include "engram/version.hpp"
 
 namespace engram::bench {
 namespace {
@@ -194,6 +198,41 @@ int bench_constant_time(const Args& a) {
       .num("ratio", late / early)
       .integer("chain_transitions", static_cast<long long>(chain.transitions()))
       .integer("fifo", a.num("fifo", 0))
+      .print();
+  return 0;
+}
+
+int bench_render(const Args& a) {
+  apply_fifo(a);
+  const std::string file = a.str("world", std::string(kSourceDir) + "/config/worlds/default.yaml");
+  auto world = sim::load_world(file);
+  if (!world) {
+    fmt::print(stderr, "engram-bench: {}\n", world.error().message);
+    return 2;
+  }
+  sim::RenderConfig rc;
+  rc.width = static_cast<int>(a.num("width", 160));
+  rc.height = static_cast<int>(a.num("height", 120));
+  sim::Renderer r(*world, 8, rc);
+  sim::Kinematics kin(*world, {});
+  sim::OptimalPaths paths(*world, kin);
+  const auto& states = paths.states();
+  const long long frames = a.num("frames", 20000);
+  std::uint64_t checksum = 0;
+  const auto t0 = rt::monotonic_ns();
+  for (long long i = 0; i < frames; ++i) {
+    const cv::Mat& img = r.render(states[static_cast<std::size_t>(i) % states.size()], static_cast<std::uint64_t>(i));
+    checksum += img.at<cv::Vec3b>(img.rows / 2, img.cols / 2)[0];
+  }
+  const double secs = static_cast<double>(rt::monotonic_ns() - t0) / 1e9;
+  Json()
+      .str("bench", "render")
+      .integer("width", rc.width)
+      .integer("height", rc.height)
+      .integer("frames", frames)
+      .num("frames_per_s", static_cast<double>(frames) / secs)
+      .num("us_per_frame", secs * 1e6 / static_cast<double>(frames))
+      .integer("checksum", static_cast<long long>(checksum))
       .print();
   return 0;
 }

@@ -89,6 +89,7 @@ TEST(MemoryFiles, EachDamageIsRefusedWithItsMessageAndFileUntouched) {
   ASSERT_TRUE(save_clusterer(path, *a));
   const auto good = read_all(path);
   ClustererConfig cfg;
+  cfg.kind = ClustererKind::Touzet;
   cfg.nodes = 16;
   auto target = std::move(make_clusterer(cfg, 6).value());
 
