@@ -1,3 +1,18 @@
+add_subdirectory(common)
 add_subdirectory(clustering)
 add_subdirectory(planner)
 add_subdirectory(sim)
+
+# The five processes: thin mains over the libraries above and the runtime.
+add_executable(engram-camera camera/camera_main.cpp)
+target_link_libraries(engram-camera PRIVATE engram_components engram_sim engram_warnings)
+add_executable(engram-clustering clustering/app/clustering_main.cpp)
+target_link_libraries(engram-clustering PRIVATE engram_components engram_clustering engram_warnings)
+add_executable(engram-planner planner/app/planner_main.cpp)
+target_link_libraries(engram-planner PRIVATE engram_components engram_sim engram_warnings)
+add_executable(engram-actuator actuator/actuator_main.cpp)
+target_link_libraries(engram-actuator PRIVATE engram_components engram_sim engram_warnings)
+add_executable(engram-console hri_console/console_main.cpp)
+target_link_libraries(engram-console PRIVATE engram_components engram_warnings ${OpenCV_LIBS})
+add_executable(engram-demo-operator sim/src/demo_operator_main.cpp)
+target_link_libraries(engram-demo-operator PRIVATE engram_components engram_sim engram_warnings)

@@ -51,7 +51,8 @@ ConfigSchema Component::base_schema(std::int64_t default_period_us) {
   s.add_bool("rt.lock_memory", false, "mlockall the process");
   s.add_string("dds.profile_file", default_profile_file(), "Fast DDS XML profile file (env ENGRAM_DDS_PROFILE)");
   s.add_string("dds.profile", "engram_local", "participant profile name in that file");
-  s.add_int("dds.domain", 0, 0, 232, "DDS domain id");
+  const char* env_domain = std::getenv("ENGRAM_DOMAIN");
+  s.add_int("dds.domain", env_domain ? std::atoi(env_domain) : 0, 0, 232, "DDS domain id (env ENGRAM_DOMAIN)");
   s.add_double("health.period_s", 1.0, 0.05, 60.0, "how often health/<name> is published");
   return s;
 }

@@ -54,6 +54,48 @@ std::string resolve_binary(const std::string& bin, const fs::path& base, const f
   return (bin_dir / bin).string();  // reported as missing when started
 }
 
+// ${NAME} and ${NAME:-default} from the environment, so that one launch file
+// serves several machines and state folders; ${launch_dir} is the folder of
+// the launch file. A default may itself use ${launch_dir}.
+std::string g_launch_dir;
+std::string expand(const std::string& in) {
+  std::string out;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (in[i] == '$' && i + 1 < in.size() && in[i + 1] == '{') {
+      std::size_t end = std::string::npos;
+      for (std::size_t j = i + 2, depth = 1; j < in.size(); ++j) {
+        if (in[j] == '{') ++depth;
+        if (in[j] == '}' && --depth == 0) {
+          end = j;
+          break;
+        }
+      }
+      if (end != std::string::npos) {
+        std::string name = in.substr(i + 2, end - i - 2), def;
+        const auto dash = name.find(":-");
+        if (dash != std::string::npos) {
+          def = name.substr(dash + 2);
+          name = name.substr(0, dash);
+        }
+        if (name == "launch_dir") {
+          out += g_launch_dir;
+        } else {
+          const char* v = std::getenv(name.c_str());
+          out += v && *v ? std::string(v) : expand(def);
+        }
+        i = end;
+        continue;
+      }
+    }
+    out += in[i];
+  }
+  return out;
+}
+std::vector<std::string> expand_all(std::vector<std::string> v) {
+  for (auto& s : v) s = expand(s);
+  return v;
+}
+
 Status check_keys(const YAML::Node& n, const std::set<std::string>& known, const std::string& where,
                   const std::string& file) {
   for (const auto& kv : n) {
@@ -208,6 +250,7 @@ Result<LaunchSpec> load_launch_file(const std::string& path, const std::string& 
                                   "backoff_max_s", "components"}, "the top level", path); !st)
     return st.error();
   const fs::path base = fs::absolute(path).parent_path();
+  g_launch_dir = base.lexically_normal().string();
   LaunchSpec spec;
   fs::path bin_dir = self_dir;
   try {
@@ -240,9 +283,9 @@ Result<LaunchSpec> load_launch_file(const std::string& path, const std::string& 
       }
       c.name = n["name"].as<std::string>();
       c.binary = resolve_binary(n["binary"].as<std::string>(), base, bin_dir);
-      if (n["args"]) c.args = n["args"].as<std::vector<std::string>>();
-      if (n["config"]) c.config = (base / n["config"].as<std::string>()).lexically_normal().string();
-      if (n["set"]) c.sets = n["set"].as<std::vector<std::string>>();
+      if (n["args"]) c.args = expand_all(n["args"].as<std::vector<std::string>>());
+      if (n["config"]) c.config = (base / expand(n["config"].as<std::string>())).lexically_normal().string();
+      if (n["set"]) c.sets = expand_all(n["set"].as<std::vector<std::string>>());
       if (n["env"]) c.env = n["env"].as<std::map<std::string, std::string>>();
       if (n["required"]) c.required = n["required"].as<bool>();
       if (n["max_restarts"]) c.max_restarts = n["max_restarts"].as<int>();
@@ -298,7 +341,11 @@ int run_launch(const LaunchSpec& spec) {
     const ComponentSpec& s = *c.spec;
     const int st = c.last_status;
     const bool failed = !(WIFEXITED(st) && WEXITSTATUS(st) == 0);
-    const bool want = s.restart == RestartPolicy::Always || (s.restart == RestartPolicy::OnFailure && failed);
+    // Exit code 2 is a configuration error: restarting will not mend it.
+    const bool config_error = WIFEXITED(st) && WEXITSTATUS(st) == 2;
+    const bool want = !config_error && (s.restart == RestartPolicy::Always || (s.restart == RestartPolicy::OnFailure && failed));
+    if (config_error && s.restart != RestartPolicy::Never && !stopping)
+      fmt::print(stderr, "[launch] {} exited with a configuration error (code 2): not restarting it\n", s.name);
     if (!stopping && want && c.restarts < s.max_restarts) {
       const double delay = std::min(spec.backoff_max_s, spec.backoff_initial_s * std::pow(2.0, c.restarts));
       ++c.restarts;

@@ -33,6 +33,9 @@ class Bsoc final : public Clusterer {
   void save_params(persist::BlobWriter& w) const override;
   Status load_params(persist::BlobReader& r) override;
   void on_loaded() noexcept override;
+  void copy_params_from(const Clusterer& other) noexcept override {
+    merges_ = static_cast<const Bsoc&>(other).merges_;
+  }
 
  private:
   struct Edge {

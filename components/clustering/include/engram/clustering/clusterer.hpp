@@ -74,6 +74,17 @@ class Clusterer {
   /// Not real-time safe.
   void add_merge_listener(MergeListener* l) { listeners_.push_back(l); }
 
+  /// Real-time safe: copies what serialize() saves from `other`, a clusterer
+  /// made from the same configuration (no allocation: equal sizes).
+  void copy_state_from(const Clusterer& other) noexcept {
+    protos_ = other.protos_;
+    std::copy(other.counts_.begin(), other.counts_.end(), counts_.begin());
+    node_count_ = other.node_count_;
+    steps_ = other.steps_;
+    version_ = other.version_;
+    copy_params_from(other);
+  }
+
   /// Not real-time safe. Kind-specific parameters go in save_params/load_params.
   std::vector<char> serialize() const;
   Status deserialize(const std::vector<char>& payload, const std::string& what);
@@ -83,6 +94,8 @@ class Clusterer {
   virtual Status load_params(persist::BlobReader& r) = 0;
   /// After a successful deserialize(): rebuild derived state.
   virtual void on_loaded() noexcept {}
+  /// copy_state_from(): kind-specific saved state.
+  virtual void copy_params_from(const Clusterer& /*other*/) noexcept {}
   void notify_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
     for (auto* l : listeners_) l->on_merge(kept, removed, moved);
   }

@@ -1,0 +1,74 @@
+#pragma once
+// Glue between the topic types and the core libraries: enum conversions and
+// the validators that reject samples with impossible values. Real-time safe.
+#include <cstdint>
+
+#include "engram/planner/policy.hpp"
+#include "engram/runtime/msgs.hpp"
+
+namespace engram::components {
+
+inline msg::Action to_msg(planner::Action a) noexcept { return static_cast<msg::Action>(a); }
+inline bool from_msg(msg::Action a, planner::Action& out) noexcept {
+  const auto v = static_cast<std::uint32_t>(a);
+  if (v > static_cast<std::uint32_t>(planner::Action::Back)) return false;
+  out = static_cast<planner::Action>(v);
+  return true;
+}
+inline msg::CommandSource to_msg(planner::Source s) noexcept {
+  switch (s) {
+    case planner::Source::Autonomous: return msg::SOURCE_AUTONOMOUS;
+    case planner::Source::Operator: return msg::SOURCE_OPERATOR;
+    case planner::Source::Explore: return msg::SOURCE_EXPLORE;
+    case planner::Source::Stop: return msg::SOURCE_STOP;
+  }
+  return msg::SOURCE_STOP;
+}
+inline msg::HelpReason to_msg(planner::HelpReason r) noexcept {
+  switch (r) {
+    case planner::HelpReason::NoPath: return msg::HELP_NO_PATH;
+    case planner::HelpReason::OverEstimate: return msg::HELP_OVER_ESTIMATE;
+    default: return msg::HELP_PERCEPTION_LOST;
+  }
+}
+inline bool from_msg(msg::Mode m, planner::Mode& out) noexcept {
+  switch (m) {
+    case msg::MODE_IDLE: out = planner::Mode::Idle; return true;
+    case msg::MODE_EXPLORE: out = planner::Mode::Explore; return true;
+    case msg::MODE_SEEK: out = planner::Mode::Seek; return true;
+    case msg::MODE_TELEOP: out = planner::Mode::Teleop; return true;
+  }
+  return false;
+}
+inline const char* source_name(msg::CommandSource s) noexcept {
+  switch (s) {
+    case msg::SOURCE_AUTONOMOUS: return "autonomous";
+    case msg::SOURCE_OPERATOR: return "operator";
+    case msg::SOURCE_EXPLORE: return "explore";
+    case msg::SOURCE_STOP: return "stop";
+  }
+  return "?";
+}
+inline const char* help_name(msg::HelpReason r) noexcept {
+  switch (r) {
+    case msg::HELP_NO_PATH: return "no_path";
+    case msg::HELP_OVER_ESTIMATE: return "over_estimate";
+    case msg::HELP_PERCEPTION_LOST: return "perception_lost";
+  }
+  return "?";
+}
+inline std::size_t bytes_per_pixel(msg::Encoding e) noexcept {
+  switch (e) {
+    case msg::GRAY8: return 1;
+    case msg::RGB8: return 3;
+    case msg::YUYV: return 2;
+  }
+  return 0;
+}
+/// A frame or goal image is possible if its size, encoding and byte count agree.
+inline bool image_ok(std::uint32_t w, std::uint32_t h, msg::Encoding e, std::size_t bytes) noexcept {
+  const std::size_t bpp = bytes_per_pixel(e);
+  return bpp != 0 && w > 0 && h > 0 && w <= 640 && h <= 480 && bytes == static_cast<std::size_t>(w) * h * bpp;
+}
+
+}  // namespace engram::components

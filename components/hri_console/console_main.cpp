@@ -1,0 +1,326 @@
+// engram-console: the operator's command line.
+//   engram-console goal --image FILE | --node N | --here | --clear
+//   engram-console override ACTION          (forward, spin_left, spin_right, back, stop)
+//   engram-console mode idle|explore|seek|teleop [--learn on|off]
+//   engram-console watch [--json] [--seconds S]
+//   engram-console status [--timeout S]
+// Common: --profile FILE, --domain N. Bad arguments, unknown actions and
+// unreadable images exit with code 2.
+#include <fmt/core.h>
+
+#include <chrono>
+#include <csignal>
+#include <map>
+#include <set>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "engram/components/messages.hpp"
+#include "engram/runtime/component.hpp"
+#include "engram/version.hpp"
+
+using namespace engram;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+const char* kUsage =
+    "Usage: engram-console COMMAND [options]\n"
+    "  goal --image FILE | --node N | --here | --clear   show the robot where to go\n"
+    "  override ACTION        replace the robot's next action (forward, spin_left, spin_right, back, stop)\n"
+    "  mode idle|explore|seek|teleop [--learn on|off]\n"
+    "  watch [--json] [--seconds S]   print help requests, goals reached, commands, health\n"
+    "  status [--timeout S]   one snapshot of every component's health (exit 1 if one is missing)\n"
+    "Options: --profile FILE (Fast DDS XML), --domain N\n";
+
+int usage_error(const std::string& msg) {
+  fmt::print(stderr, "engram-console: {}\n{}", msg, kUsage);
+  return 2;
+}
+
+struct Opts {
+  std::string cmd;
+  std::vector<std::string> pos;
+  std::map<std::string, std::string> kv;
+  bool json = false;
+};
+
+std::uint64_t unique_seq() { return static_cast<std::uint64_t>(rt::realtime_ns()); }
+
+template <typename W>
+bool wait_matched(W& w, double seconds) {
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  while (Clock::now() < end) {
+    if (w.matched() > 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_sig(int) { g_stop = 1; }
+
+int cmd_goal(rt::Participant& p, const Opts& o) {
+  msg::Goal g;
+  g.goal_seq(unique_seq());
+  if (o.kv.count("image")) {
+    const std::string file = o.kv.at("image");
+    cv::Mat bgr = cv::imread(file, cv::IMREAD_COLOR);
+    if (bgr.empty()) {
+      fmt::print(stderr, "engram-console: {} is not a readable image\n", file);
+      return 2;
+    }
+    cv::Mat rgb;
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    if (rgb.cols > 640 || rgb.rows > 480) {
+      const double f = std::min(640.0 / rgb.cols, 480.0 / rgb.rows);
+      cv::resize(rgb, rgb, cv::Size(), f, f, cv::INTER_AREA);
+    }
+    g.kind(msg::GOAL_IMAGE);
+    g.width(static_cast<std::uint32_t>(rgb.cols));
+    g.height(static_cast<std::uint32_t>(rgb.rows));
+    g.encoding(msg::RGB8);
+    g.image().assign(rgb.data, rgb.data + rgb.total() * 3);
+  } else if (o.kv.count("node")) {
+    try {
+      const long n = std::stol(o.kv.at("node"));
+      if (n < 0) throw std::out_of_range("negative");
+      g.kind(msg::GOAL_NODE);
+      g.node(static_cast<std::uint32_t>(n));
+    } catch (const std::exception&) {
+      return usage_error("--node needs a node number, got '" + o.kv.at("node") + "'");
+    }
+  } else if (o.kv.count("here")) {
+    g.kind(msg::GOAL_CURRENT_VIEW);
+  } else if (o.kv.count("clear")) {
+    g.kind(msg::GOAL_CLEAR);
+  } else {
+    return usage_error("goal needs --image FILE, --node N, --here or --clear");
+  }
+  rt::Writer<msg::Goal> w;
+  rt::Reader<msg::GoalNode> answers;
+  if (auto st = w.open(p, "hri/goal", rt::QosPreset::Latched); !st) return usage_error(st.error().message);
+  if (auto st = answers.open(p, "memory/goal_node", rt::QosPreset::Latched, rt::Delivery::Queue, 16); !st) return 1;
+  if (!wait_matched(w, 5.0)) {
+    fmt::print(stderr, "engram-console: no engram-clustering is listening on hri/goal (is the robot running?)\n");
+    return 1;
+  }
+  w.write(g);
+  const auto end = Clock::now() + std::chrono::seconds(5);
+  while (Clock::now() < end) {
+    answers.wait(100'000'000);
+    while (msg::GoalNode* a = answers.front()) {
+      if (a->goal_seq() == g.goal_seq()) {
+        if (!a->valid()) {
+          fmt::print(g.kind() == msg::GOAL_CLEAR ? stdout : stderr, "{}\n",
+                     g.kind() == msg::GOAL_CLEAR ? "goal cleared" : "the memory has no node for this goal (yet)");
+          return g.kind() == msg::GOAL_CLEAR ? 0 : 1;
+        }
+        fmt::print("goal set: node {} (distance {:.3f})\n", a->node(), a->distance());
+        return 0;
+      }
+      answers.pop();
+    }
+  }
+  fmt::print(stderr, "engram-console: the goal was sent but engram-clustering did not answer within 5 s\n");
+  return 1;
+}
+
+int cmd_override(rt::Participant& p, const Opts& o) {
+  if (o.pos.size() != 1) return usage_error("override needs one ACTION");
+  planner::Action a;
+  if (!planner::parse_action(o.pos[0], a)) {
+    fmt::print(stderr, "engram-console: unknown action '{}' (forward, spin_left, spin_right, back, stop)\n", o.pos[0]);
+    return 2;
+  }
+  rt::Writer<msg::Override> w;
+  if (auto st = w.open(p, "hri/override", rt::QosPreset::Commands); !st) return 1;
+  if (!wait_matched(w, 5.0)) {
+    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
+    return 1;
+  }
+  msg::Override ov;
+  ov.seq(unique_seq());
+  ov.action(components::to_msg(a));
+  w.write(ov);
+  // Reliable: wait until the planner has it before the participant goes.
+  w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
+  return 0;
+}
+
+int cmd_mode(rt::Participant& p, const Opts& o) {
+  if (o.pos.size() != 1) return usage_error("mode needs one of idle, explore, seek, teleop");
+  msg::ModeRequest r;
+  r.seq(unique_seq());
+  const std::string m = o.pos[0];
+  if (m == "idle") r.mode(msg::MODE_IDLE);
+  else if (m == "explore") r.mode(msg::MODE_EXPLORE);
+  else if (m == "seek") r.mode(msg::MODE_SEEK);
+  else if (m == "teleop") r.mode(msg::MODE_TELEOP);
+  else return usage_error("unknown mode '" + m + "'");
+  const std::string learn = o.kv.count("learn") ? o.kv.at("learn") : "on";
+  if (learn != "on" && learn != "off") return usage_error("--learn takes on or off");
+  r.learning(learn == "on");
+  rt::Writer<msg::ModeRequest> w;
+  if (auto st = w.open(p, "hri/mode", rt::QosPreset::Latched); !st) return 1;
+  if (!wait_matched(w, 5.0)) {
+    fmt::print(stderr, "engram-console: nobody is listening on hri/mode (is the robot running?)\n");
+    return 1;
+  }
+  w.write(r);
+  w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  fmt::print("mode {} (learning {})\n", m, learn);
+  return 0;
+}
+
+const std::vector<std::string> kComponents{"camera", "clustering", "planner", "actuator"};
+
+int cmd_watch(rt::Participant& p, const Opts& o) {
+  const double seconds = o.kv.count("seconds") ? std::stod(o.kv.at("seconds")) : 0;
+  rt::Reader<msg::HelpRequest> help;
+  rt::Reader<msg::ActionCommand> cmds;
+  std::vector<std::unique_ptr<rt::Reader<msg::Health>>> health;
+  if (!help.open(p, "planner/help", rt::QosPreset::Events, rt::Delivery::Queue, 64) ||
+      !cmds.open(p, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 256))
+    return 1;
+  for (const auto& c : kComponents) {
+    health.push_back(std::make_unique<rt::Reader<msg::Health>>());
+    if (!health.back()->open(p, "health/" + c, rt::QosPreset::Status, rt::Delivery::Queue, 8)) return 1;
+  }
+  std::signal(SIGINT, on_sig);
+  std::signal(SIGTERM, on_sig);
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  while (!g_stop && (seconds <= 0 || Clock::now() < end)) {
+    cmds.wait(50'000'000);
+    while (msg::HelpRequest* h = help.front()) {
+      if (o.json)
+        fmt::print("{{\"event\": \"help\", \"reason\": \"{}\", \"node\": {}, \"goal\": {}, \"steps\": {}, \"estimate\": {}}}\n",
+                   components::help_name(h->reason()), h->current_node(), h->goal_node(), h->steps_taken(), h->estimate());
+      else
+        fmt::print("HELP  {}: at node {}, goal node {}, {} steps taken of {} estimated\n",
+                   components::help_name(h->reason()), h->current_node(), h->goal_node(), h->steps_taken(), h->estimate());
+      help.pop();
+    }
+    while (msg::ActionCommand* c = cmds.front()) {
+      planner::Action a = planner::Action::Stop;
+      components::from_msg(c->action(), a);
+      if (c->goal_reached()) {
+        if (o.json) fmt::print("{{\"event\": \"goal_reached\", \"node\": {}, \"decision\": {}}}\n", c->node(), c->decision_seq());
+        else fmt::print("GOAL  reached at node {}\n", c->node());
+      }
+      if (o.json)
+        fmt::print("{{\"event\": \"command\", \"decision\": {}, \"action\": \"{}\", \"source\": \"{}\", \"node\": {}, \"frame\": {}, \"plan_length\": {}}}\n",
+                   c->decision_seq(), planner::to_string(a), components::source_name(c->source()), c->node(), c->frame_seq(), c->plan_length());
+      else if (a != planner::Action::Stop || c->source() == msg::SOURCE_OPERATOR)
+        fmt::print("CMD   #{} {} ({}) at node {}, plan {}\n", c->decision_seq(), planner::to_string(a),
+                   components::source_name(c->source()), c->node(), c->plan_length());
+      cmds.pop();
+    }
+    for (auto& r : health) {
+      while (msg::Health* h = r->front()) {
+        if (o.json)
+          fmt::print("{{\"event\": \"health\", \"component\": \"{}\", \"cycles\": {}, \"deadline_misses\": {}, \"exec_p99_us\": {:.1f}, \"wake_p99_us\": {:.1f}, \"status\": \"{}\"}}\n",
+                     h->name().to_string(), h->cycles(), h->deadline_misses(), h->exec_p99_us(), h->wake_p99_us(), h->status().to_string());
+        r->pop();
+      }
+    }
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+int cmd_status(rt::Participant& p, const Opts& o) {
+  const double timeout = o.kv.count("timeout") ? std::stod(o.kv.at("timeout")) : 3.0;
+  std::vector<std::unique_ptr<rt::Reader<msg::Health>>> readers;
+  for (const auto& c : kComponents) {
+    readers.push_back(std::make_unique<rt::Reader<msg::Health>>());
+    if (!readers.back()->open(p, "health/" + c, rt::QosPreset::Status, rt::Delivery::Latest)) return 1;
+  }
+  std::vector<bool> got(kComponents.size(), false);
+  const auto end = Clock::now() + std::chrono::duration<double>(timeout);
+  while (Clock::now() < end && std::count(got.begin(), got.end(), true) < static_cast<long>(got.size())) {
+    for (std::size_t i = 0; i < readers.size(); ++i)
+      if (readers[i]->read_latest() == rt::ReadStatus::NewData) got[i] = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  fmt::print("{:<11} {:>6} {:>9} {:>8} {:>10} {:>10} {:>10} {:>8}  {}\n", "component", "state", "period_us", "cycles",
+             "misses", "exec_p99", "wake_p99", "rejected", "status");
+  int missing = 0;
+  static const char* states[] = {"unconf", "inactive", "active", "final"};
+  for (std::size_t i = 0; i < readers.size(); ++i) {
+    if (!got[i]) {
+      fmt::print("{:<11} MISSING (no health/{} within {:.1f} s)\n", kComponents[i], kComponents[i], timeout);
+      ++missing;
+      continue;
+    }
+    const msg::Health& h = readers[i]->latest();
+    fmt::print("{:<11} {:>6} {:>9.0f} {:>8} {:>10} {:>8.1f}us {:>8.1f}us {:>8}  {}\n", kComponents[i], states[h.state() & 3],
+               h.period_us(), h.cycles(), h.deadline_misses(), h.exec_p99_us(), h.wake_p99_us(), h.rejected(),
+               h.status().to_string());
+  }
+  return missing ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage_error("no command");
+  Opts o;
+  o.cmd = argv[1];
+  if (o.cmd == "--help" || o.cmd == "-h") {
+    fmt::print("{}", kUsage);
+    return 0;
+  }
+  if (o.cmd == "--version") {
+    fmt::print("engram-console {}\n", kVersion);
+    return 0;
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json") o.json = true;
+    else if (a == "--here" || a == "--clear") o.kv[a.substr(2)] = "1";
+    else if (a.rfind("--", 0) == 0) {
+      if (i + 1 >= argc) return usage_error(a + " needs a value");
+      o.kv[a.substr(2)] = argv[++i];
+    } else o.pos.push_back(a);
+  }
+  static const std::set<std::string> known{"image", "node", "here", "clear", "learn", "seconds", "timeout", "profile", "domain"};
+  for (const auto& [k, v] : o.kv)
+    if (!known.count(k)) return usage_error("unknown option --" + k);
+  const std::string profile = o.kv.count("profile") ? o.kv.at("profile")
+                              : std::getenv("ENGRAM_DDS_PROFILE") ? std::getenv("ENGRAM_DDS_PROFILE")
+                                                                  : std::string(kSourceDir) + "/config/dds/local.xml";
+  int domain = 0;
+  if (o.kv.count("domain")) domain = std::atoi(o.kv.at("domain").c_str());
+  else if (const char* d = std::getenv("ENGRAM_DOMAIN")) domain = std::atoi(d);
+  if (o.cmd != "goal" && o.cmd != "override" && o.cmd != "mode" && o.cmd != "watch" && o.cmd != "status")
+    return usage_error("unknown command '" + o.cmd + "'");
+  // Check what can be checked before joining the network.
+  if (o.cmd == "override" && o.pos.size() == 1) {
+    planner::Action a;
+    if (!planner::parse_action(o.pos[0], a)) {
+      fmt::print(stderr, "engram-console: unknown action '{}' (forward, spin_left, spin_right, back, stop)\n", o.pos[0]);
+      return 2;
+    }
+  }
+  if (o.cmd == "goal" && o.kv.count("image") && cv::imread(o.kv.at("image")).empty()) {
+    fmt::print(stderr, "engram-console: {} is not a readable image\n", o.kv.at("image"));
+    return 2;
+  }
+  int rc = 1;
+  {
+    auto p = rt::Participant::create(profile, "engram_local", "engram-console", domain);
+    if (!p) {
+      fmt::print(stderr, "engram-console: {}\n", p.error().message);
+      return 1;
+    }
+    if (o.cmd == "goal") rc = cmd_goal(*p, o);
+    else if (o.cmd == "override") rc = cmd_override(*p, o);
+    else if (o.cmd == "mode") rc = cmd_mode(*p, o);
+    else if (o.cmd == "watch") rc = cmd_watch(*p, o);
+    else rc = cmd_status(*p, o);
+  }  // DDS entities go before main returns
+  return rc;
+}

@@ -1,0 +1,8 @@
+# engram-planner defaults: a decision every 100 ms.
+loop:
+  period_us: 100000
+memory:
+  nodes: 512              # must match engram-clustering's memory.nodes
+planner:
+  actions: 3
+  mode: idle
