@@ -19,11 +19,11 @@ components:
     binary: engram-clustering
     config: ../config/clustering.yaml
     set: ["loop.period_us=2000", "memory.file=${ENGRAM_STATE_DIR:-/tmp/engram}/clustering.mem",
-          "memory.goal_match_max=${ENGRAM_GOAL_MATCH_MAX:-0}"]
+          "memory.goal_match_max=${ENGRAM_GOAL_MATCH_MAX:-0}", "memory.save_period_s=5"]
     restart: on-failure
   - name: planner
     binary: engram-planner
     config: ../config/planner.yaml
     set: ["loop.period_us=5000", "planner.chain_file=${ENGRAM_STATE_DIR:-/tmp/engram}/chain.mem",
-          "planner.perception_timeout_s=1.0"]
+          "planner.perception_timeout_s=1.0", "planner.save_period_s=2"]
     restart: on-failure

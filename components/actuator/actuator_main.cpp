@@ -121,7 +121,7 @@ class Actuator final : public rt::Component {
     const msg::ActionCommand* newest = nullptr;
     msg::ActionCommand latest;
     while (msg::ActionCommand* c = commands_.front()) {
-      if (c->decision_seq() <= last_seq_ && !(restarted(*c))) {
+      if (c->decision_seq() <= last_seq_) {
         rejected_.fetch_add(1, std::memory_order_relaxed);  // duplicate or out of order
       } else {
         latest = *c;  // small type: no allocation
@@ -188,10 +188,6 @@ class Actuator final : public rt::Component {
   }
 
  private:
-  // A restarted planner starts its seq again from 1: accept a seq far below
-  // the last one as a new session rather than reject it forever.
-  bool restarted(const msg::ActionCommand& c) const noexcept { return c.decision_seq() + 1000 < last_seq_ || c.decision_seq() == 1; }
-
   void publish_state(const msg::ActionCommand& c, bool done, bool watchdog) noexcept {
     if (msg::ActuatorState* s = states_.begin_publish()) {
       s->command_seq(c.decision_seq());

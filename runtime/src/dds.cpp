@@ -20,7 +20,7 @@ dds::DataWriterQos writer_qos(QosPreset p) {
     case QosPreset::Commands:
       q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
       q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 8;
+      q.history().depth = 64;
       q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
       break;
     case QosPreset::Events:

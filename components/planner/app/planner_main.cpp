@@ -95,6 +95,9 @@ class Planner final : public rt::Component {
 
   Status on_activate() override {
     last_percept_ns_ = rt::monotonic_ns();
+    // Decision seqs start at the wall clock in microseconds, so that a
+    // restarted planner's commands still count as newer at the actuator.
+    decision_seq_ = static_cast<std::uint64_t>(rt::realtime_ns() / 1000);
     return {};
   }
 

@@ -13,6 +13,9 @@
 #include <sstream>
 #include <thread>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "engram/runtime/cli.hpp"
 #include "engram/sim/eval_config.hpp"
 #include "engram/version.hpp"
@@ -254,7 +257,52 @@ int run_sweep(int argc, char** argv) {
 
 }  // namespace
 
+// engram-eval view --pose x,y,heading --out FILE.png [--world F]: the view
+// the robot has at a pose, as a picture (a goal image for engram-console).
+int run_view(int argc, char** argv) {
+  std::string pose, out;
+  std::vector<std::string> rest{argv[0]};
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if ((a == "--pose" || a == "--out") && i + 1 < argc) (a == "--pose" ? pose : out) = argv[++i];
+    else rest.push_back(a);
+  }
+  Parsed p = translate(static_cast<int>(rest.size()), [&] {
+    static std::vector<char*> v;
+    for (auto& s : rest) v.push_back(s.data());
+    return v.data();
+  }(), 1);
+  std::vector<char*> av;
+  for (auto& a : p.args) av.push_back(a.data());
+  const Config cfg = load_config_or_exit(eval_schema(), static_cast<int>(av.size()), av.data(), "engram-eval view",
+                                         "save the view at --pose x,y,heading to --out FILE.png");
+  sim::Pose at;
+  if (pose.empty() || out.empty() || std::sscanf(pose.c_str(), "%d,%d,%d", &at.x, &at.y, &at.heading) != 3) {
+    fmt::print(stderr, "engram-eval view: needs --pose x,y,heading and --out FILE.png\n");
+    return 2;
+  }
+  auto world = sim::load_world(cfg.get_string("world"));
+  if (!world) {
+    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
+    return 2;
+  }
+  const int headings = static_cast<int>(cfg.get_int("kinematics.headings"));
+  if (!world->free(at.x, at.y) || at.heading < 0 || at.heading >= headings) {
+    fmt::print(stderr, "engram-eval view: ({}, {}, {}) is not a free cell and heading of {}\n", at.x, at.y, at.heading, world->file);
+    return 2;
+  }
+  sim::Renderer r(*world, headings, sim::render_config_from(cfg));
+  cv::Mat bgr;
+  cv::cvtColor(r.render(at), bgr, cv::COLOR_RGB2BGR);
+  if (!cv::imwrite(out, bgr)) {
+    fmt::print(stderr, "engram-eval view: cannot write {}\n", out);
+    return 1;
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "sweep") return run_sweep(argc, argv);
+  if (argc >= 2 && std::string(argv[1]) == "view") return run_view(argc, argv);
   return run_one(argc, argv);
 }

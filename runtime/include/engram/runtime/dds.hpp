@@ -111,7 +111,9 @@ class Wakeup {
   Wakeup(const Wakeup&) = delete;
   Wakeup& operator=(const Wakeup&) = delete;
   void post() noexcept { sem_post(&sem_); }
-  /// Returns false on timeout.
+  /// Returns false on timeout. Posts that piled up while nobody waited are
+  /// taken together, so a waiter that drains its queue after each wake-up
+  /// is not woken again for samples it already took.
   bool wait_for(std::int64_t timeout_ns) noexcept {
     timespec ts{};
     clock_gettime(CLOCK_REALTIME, &ts);
@@ -120,6 +122,9 @@ class Wakeup {
     int rc;
     while ((rc = sem_timedwait(&sem_, &ts)) != 0 && errno == EINTR) {
     }
+    if (rc == 0)
+      while (sem_trywait(&sem_) == 0) {
+      }
     return rc == 0;
   }
 

@@ -1,0 +1,188 @@
+// Components: the camera's errors for a missing device or file, and
+// malformed samples (wrong frame size, unknown action, node id out of
+// range) counted and dropped while the pipeline goes on.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <thread>
+
+#include "engram/runtime/dds.hpp"
+#include "engram/version.hpp"
+
+using namespace engram;
+using namespace engram::rt;
+namespace m = engram::msg;
+
+namespace {
+const std::string kBin = ENGRAM_BIN_DIR;
+
+struct Run {
+  int code;
+  std::string out;
+};
+Run run(const std::string& cmd) {
+  Run r{0, ""};
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  std::array<char, 512> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+pid_t spawn(const std::vector<std::string>& args, int domain) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setenv("ENGRAM_DOMAIN", std::to_string(domain).c_str(), 1);
+    std::vector<char*> av;
+    for (auto& a : args) av.push_back(const_cast<char*>(a.c_str()));
+    av.push_back(nullptr);
+    freopen("/dev/null", "w", stdout);
+    execv(av[0], av.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+template <typename W>
+bool matched(W& w) {
+  for (int i = 0; i < 500 && w.matched() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  return w.matched() > 0;
+}
+
+// The newest health of a component with at least `min_cycles` cycles.
+m::Health health_of(Reader<m::Health>& r, std::uint64_t min_cycles = 0) {
+  for (int i = 0; i < 60; ++i) {
+    r.wait(100'000'000);
+    r.read_latest();
+    if (r.read_latest() != ReadStatus::NoData && r.latest().cycles() >= min_cycles) return r.latest();
+  }
+  return r.latest();
+}
+}  // namespace
+
+TEST(Camera, MissingFileIsAClearErrorAndExitsNonZero) {
+  auto r = run(kBin + "/engram-camera --set camera.source=file:/nonexistent/video.mp4 --set dds.domain=201");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("/nonexistent/video.mp4 does not exist"), std::string::npos) << r.out;
+}
+
+TEST(Camera, MissingDeviceIsRetriedThenAClearError) {
+  auto r = run(kBin + "/engram-camera --set camera.source=v4l2:/dev/video99 --set camera.retry_s=0.6 --set dds.domain=202");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("retrying"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("camera device /dev/video99 does not exist"), std::string::npos) << r.out;
+}
+
+TEST(Camera, UnknownSourceIsAConfigError) {
+  auto r = run(kBin + "/engram-camera --set camera.source=webcam --set dds.domain=203");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("camera.source 'webcam'"), std::string::npos) << r.out;
+}
+
+TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
+  const int domain = 150 + static_cast<int>(getpid() % 50);
+  const std::string world = std::string(kSourceDir) + "/config/worlds/default.yaml";
+  std::vector<pid_t> kids{
+      spawn({kBin + "/engram-clustering", "--set", "loop.period_us=5000", "--set", "health.period_s=0.2"}, domain),
+      spawn({kBin + "/engram-planner", "--set", "loop.period_us=10000", "--set", "health.period_s=0.2",
+             "--set", "planner.mode=teleop"}, domain),
+      spawn({kBin + "/engram-actuator", "--set", "health.period_s=0.2", "--set", "actuator.world=" + world}, domain)};
+
+  auto part = Participant::create(std::string(kSourceDir) + "/config/dds/local.xml", "engram_local", "test", domain);
+  ASSERT_TRUE(part) << part.error().message;
+  Writer<m::Frame> frames;
+  Writer<m::ActionCommand> commands;
+  Writer<m::Percept> percepts;
+  Writer<m::NodeMerge> merges;
+  Reader<m::Health> h_clustering, h_planner, h_actuator;
+  Reader<m::ActuatorState> states;
+  ASSERT_TRUE(frames.open(*part, "camera/frame", QosPreset::Frames));
+  ASSERT_TRUE(commands.open(*part, "planner/command", QosPreset::Commands));
+  ASSERT_TRUE(percepts.open(*part, "memory/percept", QosPreset::Commands));
+  ASSERT_TRUE(merges.open(*part, "memory/merge", QosPreset::Events));
+  ASSERT_TRUE(h_clustering.open(*part, "health/clustering", QosPreset::Status, Delivery::Latest));
+  ASSERT_TRUE(h_planner.open(*part, "health/planner", QosPreset::Status, Delivery::Latest));
+  ASSERT_TRUE(h_actuator.open(*part, "health/actuator", QosPreset::Status, Delivery::Latest));
+  ASSERT_TRUE(states.open(*part, "actuator/state", QosPreset::Commands, Delivery::Queue, 256));
+  ASSERT_TRUE(matched(frames));
+  ASSERT_TRUE(matched(commands));
+  ASSERT_TRUE(matched(percepts));
+  ASSERT_TRUE(matched(merges));
+  (void)health_of(h_actuator, 1);
+  // The planner's commands reach the actuator before anything bad is sent.
+  std::uint64_t before = 0;
+  for (int i = 0; i < 100 && before == 0; ++i) {
+    states.wait(50'000'000);
+    while (m::ActuatorState* s = states.front()) {
+      if (s->command_seq() > 5000) before = s->command_seq();
+      states.pop();
+    }
+  }
+  ASSERT_GT(before, 5000u) << "no command from the planner reached the actuator";
+
+  // A frame whose byte count does not match its size.
+  m::Frame f;
+  f.seq(1);
+  f.width(100);
+  f.height(100);
+  f.encoding(m::RGB8);
+  f.data().assign(10, 0);
+  frames.write(f);
+  // A command with an unknown action, and one whose seq goes backwards
+  // (the planner's seqs start at the wall clock in microseconds).
+  m::ActionCommand c;
+  c.decision_seq(5000);
+  c.action(static_cast<m::Action>(42));
+  commands.write(c);
+  c.decision_seq(before - 1);
+  c.action(m::ACTION_FORWARD);
+  commands.write(c);
+  // A percept and a merge naming nodes that cannot exist.
+  m::Percept p;
+  p.node(99999);
+  percepts.write(p);
+  m::NodeMerge mg;
+  mg.kept(3);
+  mg.removed(3);
+  merges.write(mg);
+
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  const auto hc = health_of(h_clustering);
+  const auto hp = health_of(h_planner);
+  const auto ha = health_of(h_actuator);
+  EXPECT_GE(hc.rejected(), 1u) << "clustering did not count the bad frame";
+  EXPECT_GE(hp.rejected(), 2u) << "planner did not count the bad percept and merge";
+  EXPECT_GE(ha.rejected(), 2u) << "actuator did not count the unknown action and the stale seq";
+
+  // And everything goes on: cycles grow, the planner's commands are applied.
+  const auto cycles = ha.cycles();
+  while (states.front()) states.pop();
+  std::uint64_t first = 0, last = 0;
+  for (int i = 0; i < 40 && (first == 0 || last <= first); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    while (m::ActuatorState* s = states.front()) {
+      if (!s->watchdog_stop()) {
+        if (!first) first = s->command_seq();
+        last = s->command_seq();
+      }
+      states.pop();
+    }
+  }
+  EXPECT_GT(first, before);
+  EXPECT_GT(last, first) << "the actuator stopped applying the planner's commands";
+  EXPECT_GT(health_of(h_actuator, cycles + 10).cycles(), cycles);
+  EXPECT_GT(health_of(h_planner, hp.cycles() + 5).cycles(), hp.cycles());
+  EXPECT_GT(health_of(h_clustering, hc.cycles() + 5).cycles(), hc.cycles());
+
+  for (pid_t k : kids) kill(k, SIGTERM);
+  for (pid_t k : kids) {
+    int st = 0;
+    waitpid(k, &st, 0);
+    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << "a component did not stop cleanly";
+  }
+}

@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# Integration test: the five processes with the fast profile, driven by
+# engram-console. Checks that goals are reached over DDS, that an override
+# shows up as exactly one command with source operator, that an unreachable
+# goal (an image from a closed-off place) brings a help request, and that a
+# planner killed with SIGKILL leaves the robot stopped by the actuator's
+# watchdog and is restarted by the launcher, reloading its chain.
+set -uo pipefail
+BIN=${1:?usage: test_pipeline.sh BIN_DIR SOURCE_DIR}
+SRC=${2:?}
+export ENGRAM_DOMAIN=$(( 100 + $$ % 100 ))
+export ENGRAM_STATE_DIR=$(mktemp -d)
+export ENGRAM_WORLD=$SRC/tests/integration/worlds/closed.yaml
+export ENGRAM_GOAL_MATCH_MAX=4.0
+LOG=$ENGRAM_STATE_DIR/launch.log
+FAILS=0; PASSES=0
+pass() { echo "PASS: $*"; PASSES=$((PASSES+1)); }
+fail() { echo "FAIL: $*"; FAILS=$((FAILS+1)); }
+con() { "$BIN/engram-console" "$@"; }
+cleanup() {
+  [ -n "${LAUNCH:-}" ] && kill -TERM "$LAUNCH" 2>/dev/null && wait "$LAUNCH" 2>/dev/null
+  echo "---- launch log (tail) ----"; tail -n 30 "$LOG"
+  rm -rf "$ENGRAM_STATE_DIR"
+}
+trap cleanup EXIT
+START=$(date +%s)
+
+"$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$LOG" 2>&1 &
+LAUNCH=$!
+for i in $(seq 1 50); do con status --timeout 1 > /dev/null 2>&1 && break; sleep 0.2; done
+con status --timeout 2 && pass "all components report health" || fail "a component is missing"
+
+# Train: explore the small room.
+con mode explore > /dev/null || fail "mode explore"
+sleep 12
+
+# A goal the robot has seen: reached over DDS.
+"$BIN/engram-eval" view --world "$ENGRAM_WORLD" --pose 3,2,4 --out "$ENGRAM_STATE_DIR/goal.png"
+con mode seek > /dev/null
+con watch --json --seconds 15 > "$ENGRAM_STATE_DIR/watch1.json" &
+W=$!
+sleep 0.5
+con goal --image "$ENGRAM_STATE_DIR/goal.png" || fail "goal --image"
+for i in $(seq 1 75); do grep -q '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" && break; sleep 0.2; done
+kill $W 2>/dev/null; wait $W 2>/dev/null
+grep -q '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" && pass "goal reached over DDS" || fail "goal not reached"
+
+# Override: exactly one command with source operator.
+con mode teleop > /dev/null
+sleep 0.3
+con watch --json --seconds 3 > "$ENGRAM_STATE_DIR/watch2.json" &
+W=$!
+sleep 0.8
+con override spin_left > /dev/null || fail "override"
+wait $W
+N=$(grep -c '"source": "operator"' "$ENGRAM_STATE_DIR/watch2.json")
+A=$(grep '"source": "operator"' "$ENGRAM_STATE_DIR/watch2.json" | grep -c '"action": "spin_left"')
+[ "$N" = 1 ] && [ "$A" = 1 ] && pass "override = exactly one operator command" || fail "override gave $N operator commands ($A spin_left)"
+
+# Unreachable goal: an image from inside the sealed cell.
+"$BIN/engram-eval" view --world "$ENGRAM_WORLD" --pose 7,2,0 --out "$ENGRAM_STATE_DIR/closed.png"
+con mode seek > /dev/null
+con watch --json --seconds 5 > "$ENGRAM_STATE_DIR/watch3.json" &
+W=$!
+sleep 0.5
+con goal --image "$ENGRAM_STATE_DIR/closed.png"
+wait $W
+grep -q '"event": "help"' "$ENGRAM_STATE_DIR/watch3.json" && pass "help requested for an unreachable goal" || fail "no help request for an unreachable goal"
+
+# SIGKILL the planner: the watchdog stops the robot, the launcher restarts the planner.
+con mode explore > /dev/null
+sleep 1
+PLANNER=$(grep -o 'started planner pid [0-9]*' "$LOG" | tail -1 | awk '{print $4}')
+kill -KILL "$PLANNER"
+sleep 0.9   # watchdog 0.5 s
+con status --timeout 2 > "$ENGRAM_STATE_DIR/status.txt" 2>&1
+grep -qE 'stopped by watchdog| [1-9][0-9]* watchdog stops' "$ENGRAM_STATE_DIR/status.txt" && pass "actuator stopped by its watchdog" || { cat "$ENGRAM_STATE_DIR/status.txt"; fail "no watchdog stop"; }
+for i in $(seq 1 40); do [ "$(grep -c 'started planner pid' "$LOG")" -ge 2 ] && break; sleep 0.25; done
+[ "$(grep -c 'started planner pid' "$LOG")" -ge 2 ] && pass "launcher restarted the planner" || fail "planner not restarted"
+for i in $(seq 1 40); do grep -q 'loaded a chain of' "$LOG" && break; sleep 0.25; done
+grep -q 'loaded a chain of' "$LOG" && pass "restarted planner reloaded its chain" || fail "chain not reloaded"
+sleep 1.5
+con status --timeout 2 > "$ENGRAM_STATE_DIR/status2.txt" 2>&1 && pass "pipeline goes on after the restart" || { cat "$ENGRAM_STATE_DIR/status2.txt"; fail "pipeline did not recover"; }
+
+echo "took $(( $(date +%s) - START )) s"
+echo "$PASSES passed, $FAILS failed"
+[ "$FAILS" = 0 ]
