@@ -234,6 +234,10 @@ int main(int argc, char** argv) {
       return asked ? 0 : 1;
     }
 
+    // Let the last exploration step finish before the first goal, so that no
+    // step of training is counted against a goal.
+    send_mode(msg::MODE_IDLE);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
     const int goals = static_cast<int>(cfg.get_int("goals"));
     send_mode(msg::MODE_SEEK);
     for (int k = 0; k < goals && !g_stop; ++k) {
