@@ -2,6 +2,8 @@
 // malformed samples (wrong frame size, unknown action, node id out of
 // range) counted and dropped while the pipeline goes on.
 #include <gtest/gtest.h>
+
+#include "../support/run_command.hpp"
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,19 +22,8 @@ namespace m = engram::msg;
 namespace {
 const std::string kBin = ENGRAM_BIN_DIR;
 
-struct Run {
-  int code;
-  std::string out;
-};
-Run run(const std::string& cmd) {
-  Run r{0, ""};
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::array<char, 512> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using test::run_command;
+auto run = run_command;
 
 pid_t spawn(const std::vector<std::string>& args, int domain) {
   const pid_t pid = fork();

@@ -1,6 +1,8 @@
 #include "engram/runtime/config.hpp"
 
 #include <gtest/gtest.h>
+
+#include "../support/run_command.hpp"
 #include <sys/wait.h>
 
 #include <array>
@@ -21,19 +23,8 @@ ConfigSchema schema() {
   return s;
 }
 
-struct Run {
-  int code;
-  std::string out;
-};
-Run run(const std::string& cmd) {
-  Run r{0, ""};
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::array<char, 512> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using test::run_command;
+auto run = run_command;
 std::string write_file(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + name;
   std::ofstream(path) << text;

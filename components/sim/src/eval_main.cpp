@@ -77,6 +77,19 @@ Parsed translate(int argc, char** argv, int first) {
   return p;
 }
 
+// The config from what is left of the command line after a subcommand took
+// its own flags (rest[0] is the program name).
+Config config_from_rest(std::vector<std::string> rest, const char* name, const char* summary, Parsed* parsed = nullptr) {
+  std::vector<char*> raw;
+  for (auto& s : rest) raw.push_back(s.data());
+  Parsed p = translate(static_cast<int>(raw.size()), raw.data(), 1);
+  std::vector<char*> av;
+  for (auto& a : p.args) av.push_back(a.data());
+  Config c = load_config_or_exit(eval_schema(), static_cast<int>(av.size()), av.data(), name, summary);
+  if (parsed) *parsed = std::move(p);
+  return c;
+}
+
 sim::EvalConfig eval_config_from(const Config& c) {
   sim::EvalConfig e;
   e.clusterer = clustering::clusterer_config_from(c);
@@ -175,15 +188,9 @@ int run_sweep(int argc, char** argv) {
       jobs = std::max(1, std::atoi(j.c_str()));
     } else rest.push_back(a);
   }
-  Parsed p = translate(static_cast<int>(rest.size()), [&] {
-    static std::vector<char*> v;
-    for (auto& s : rest) v.push_back(s.data());
-    return v.data();
-  }(), 1);
-  std::vector<char*> av;
-  for (auto& a : p.args) av.push_back(a.data());
-  const Config base = load_config_or_exit(eval_schema(), static_cast<int>(av.size()), av.data(), "engram-eval sweep",
-                                          "clusterers x node counts x training steps x operators on one world");
+  Parsed p;
+  const Config base = config_from_rest(rest, "engram-eval sweep",
+                                       "clusterers x node counts x training steps x operators on one world", &p);
   auto world = sim::load_world(base.get_string("world"));
   if (!world) {
     fmt::print(stderr, "engram-eval: {}\n", world.error().message);
@@ -267,15 +274,7 @@ int run_view(int argc, char** argv) {
     if ((a == "--pose" || a == "--out") && i + 1 < argc) (a == "--pose" ? pose : out) = argv[++i];
     else rest.push_back(a);
   }
-  Parsed p = translate(static_cast<int>(rest.size()), [&] {
-    static std::vector<char*> v;
-    for (auto& s : rest) v.push_back(s.data());
-    return v.data();
-  }(), 1);
-  std::vector<char*> av;
-  for (auto& a : p.args) av.push_back(a.data());
-  const Config cfg = load_config_or_exit(eval_schema(), static_cast<int>(av.size()), av.data(), "engram-eval view",
-                                         "save the view at --pose x,y,heading to --out FILE.png");
+  const Config cfg = config_from_rest(rest, "engram-eval view", "save the view at --pose x,y,heading to --out FILE.png");
   sim::Pose at;
   if (pose.empty() || out.empty() || std::sscanf(pose.c_str(), "%d,%d,%d", &at.x, &at.y, &at.heading) != 3) {
     fmt::print(stderr, "engram-eval view: needs --pose x,y,heading and --out FILE.png\n");
