@@ -75,6 +75,35 @@ TEST(Camera, UnknownSourceIsAConfigError) {
   EXPECT_NE(r.out.find("camera.source 'webcam'"), std::string::npos) << r.out;
 }
 
+TEST(Console, UnknownActionOrUnreadableImageExitsTwo) {
+  auto r = run(kBin + "/engram-console override jump");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("unknown action 'jump'"), std::string::npos) << r.out;
+  r = run(kBin + "/engram-console goal --image /nonexistent/photo.png");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("/nonexistent/photo.png is not a readable image"), std::string::npos) << r.out;
+  r = run(kBin + "/engram-console mode fly");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = run(kBin + "/engram-console frobnicate");
+  EXPECT_EQ(r.code, 2) << r.out;
+  // status with nothing running: every component is missing, exit 1.
+  r = run(kBin + "/engram-console status --timeout 0.5 --domain 204");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("MISSING"), std::string::npos) << r.out;
+}
+
+TEST(Camera, FolderOfImagesIsPlayed) {
+  const std::string dir = ::testing::TempDir() + "engram_frames_" + std::to_string(getpid());
+  ASSERT_EQ(run("mkdir -p " + dir).code, 0);
+  ASSERT_EQ(run(kBin + "/engram-eval view --pose 1,1,0 --out " + dir + "/a.png").code, 0);
+  ASSERT_EQ(run(kBin + "/engram-eval view --pose 2,2,3 --out " + dir + "/b.png").code, 0);
+  // Runs until stopped: give it a second, then SIGTERM (timeout), and see it stop cleanly.
+  auto r = run("timeout --preserve-status -s TERM 1.5 " + kBin + "/engram-camera --set camera.source=file:" + dir +
+               " --set dds.domain=205; echo exit=$?");
+  EXPECT_NE(r.out.find("exit=0"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("failed"), std::string::npos) << r.out;
+}
+
 TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
   const int domain = 150 + static_cast<int>(getpid() % 50);
   const std::string world = std::string(kSourceDir) + "/config/worlds/default.yaml";
