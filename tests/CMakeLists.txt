@@ -1,7 +1,9 @@
 include(GoogleTest)
 
-# Runtime tests (label "runtime"): the lock-free code, loop, config, DDS, launcher.
-# The sanitizer builds in .ci/run build and run just these.
+# Runtime tests: label "runtime" (lock-free code, loop, config, launcher) or
+# "runtime_dds" (tests that create DDS participants). ctest -L is a regular
+# expression: -L runtime runs both (the ASan build), -L runtime -LE dds only
+# the first (the TSan build: Fast DDS is not built with TSan).
 function(engram_test name)
   cmake_parse_arguments(T "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -9,7 +11,7 @@ function(engram_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABEL}" TIMEOUT ${T_TIMEOUT}
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -18,16 +20,17 @@ engram_test(test_mailbox LABEL runtime SOURCES unit/test_mailbox.cpp LIBS engram
 engram_test(test_periodic_loop LABEL runtime SOURCES unit/test_periodic_loop.cpp LIBS engram_runtime)
 engram_test(test_histogram LABEL runtime SOURCES unit/test_histogram.cpp LIBS engram_runtime)
 engram_test(test_config LABEL runtime SOURCES unit/test_config.cpp LIBS engram_runtime)
-engram_test(test_dds LABEL "runtime;dds" SOURCES integration/test_dds.cpp LIBS engram_runtime)
+engram_test(test_config_binary LABEL runtime_dds SOURCES unit/test_config_binary.cpp LIBS engram_runtime)
+engram_test(test_dds LABEL runtime_dds SOURCES integration/test_dds.cpp LIBS engram_runtime)
 engram_test(test_launch LABEL runtime SOURCES integration/test_launch.cpp LIBS engram_runtime)
 target_compile_definitions(test_launch PRIVATE ENGRAM_LAUNCH_BIN="$<TARGET_FILE:engram-launch>")
-target_compile_definitions(test_config PRIVATE ENGRAM_TEST_COMPONENT_BIN="$<TARGET_FILE:engram-test-component>")
+target_compile_definitions(test_config_binary PRIVATE ENGRAM_TEST_COMPONENT_BIN="$<TARGET_FILE:engram-test-component>")
 add_dependencies(test_launch engram-launch)
 
 # A minimal component used by the config and launch tests: exercises run_component.
 add_executable(engram-test-component integration/test_component_main.cpp)
 target_link_libraries(engram-test-component PRIVATE engram_runtime engram_warnings)
-add_dependencies(test_config engram-test-component)
+add_dependencies(test_config_binary engram-test-component)
 
 if(NOT ENGRAM_RUNTIME_ONLY)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core.cmake)

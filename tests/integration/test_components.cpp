@@ -22,8 +22,7 @@ namespace m = engram::msg;
 namespace {
 const std::string kBin = ENGRAM_BIN_DIR;
 
-using test::run_command;
-auto run = run_command;
+auto run = engram::test::run_command;
 
 pid_t spawn(const std::vector<std::string>& args, int domain) {
   const pid_t pid = fork();
