@@ -65,8 +65,9 @@ class Camera final : public rt::Component {
     } else {
       return make_error(fmt::format("camera.source '{}': expected v4l2:/dev/videoN, file:PATH, sim:WORLD or pattern", src), 2);
     }
+    if (kind_ == SourceKind::Sim) set_status("rendering " + arg);
+    if (kind_ == SourceKind::Pattern) set_status("test pattern");
     const auto bytes = static_cast<std::size_t>(width_ * height_ * 3);
-    frame_.data().reserve(bytes);
     captured_ = std::make_unique<rt::Mailbox<msg::Frame>>([bytes](msg::Frame& f) { f.data().reserve(bytes); });
     return frames_.open(participant(), "camera/frame", rt::QosPreset::Frames, 2,
                         [bytes](msg::Frame& f) { f.data().reserve(bytes); });
@@ -270,7 +271,6 @@ class Camera final : public rt::Component {
   std::unique_ptr<sim::Renderer> renderer_;
   msg::SimPose pose_;
   cv::Mat pattern_;
-  msg::Frame frame_;
   std::unique_ptr<rt::Mailbox<msg::Frame>> captured_;
   rt::Writer<msg::Frame> frames_;
   rt::Reader<msg::SimPose> poses_;
