@@ -65,7 +65,7 @@ class Camera final : public rt::Component {
     } else {
       return make_error(fmt::format("camera.source '{}': expected v4l2:/dev/videoN, file:PATH, sim:WORLD or pattern", src), 2);
     }
-    if (kind_ == SourceKind::Sim) set_status("rendering " + arg);
+    if (kind_ == SourceKind::Sim) set_status("rendering " + fs::path(arg).filename().string());
     if (kind_ == SourceKind::Pattern) set_status("test pattern");
     const auto bytes = static_cast<std::size_t>(width_ * height_ * 3);
     captured_ = std::make_unique<rt::Mailbox<msg::Frame>>([bytes](msg::Frame& f) { f.data().reserve(bytes); });
