@@ -223,6 +223,9 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
         if (o.json)
           fmt::print("{{\"event\": \"health\", \"component\": \"{}\", \"cycles\": {}, \"deadline_misses\": {}, \"exec_p99_us\": {:.1f}, \"wake_p99_us\": {:.1f}, \"status\": \"{}\"}}\n",
                      h->name().to_string(), h->cycles(), h->deadline_misses(), h->exec_p99_us(), h->wake_p99_us(), h->status().to_string());
+        else
+          fmt::print("HLTH  {:<10} {} cycles, {} misses, exec p99 {:.0f} us: {}\n", h->name().to_string(), h->cycles(),
+                     h->deadline_misses(), h->exec_p99_us(), h->status().to_string());
         r->pop();
       }
     }

@@ -120,6 +120,7 @@ TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
   Writer<m::NodeMerge> merges;
   Reader<m::Health> h_clustering, h_planner, h_actuator;
   Reader<m::ActuatorState> states;
+  Reader<m::HelpRequest> helps;
   ASSERT_TRUE(frames.open(*part, "camera/frame", QosPreset::Frames));
   ASSERT_TRUE(commands.open(*part, "planner/command", QosPreset::Commands));
   ASSERT_TRUE(percepts.open(*part, "memory/percept", QosPreset::Commands));
@@ -128,6 +129,7 @@ TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
   ASSERT_TRUE(h_planner.open(*part, "health/planner", QosPreset::Status, Delivery::Latest));
   ASSERT_TRUE(h_actuator.open(*part, "health/actuator", QosPreset::Status, Delivery::Latest));
   ASSERT_TRUE(states.open(*part, "actuator/state", QosPreset::Commands, Delivery::Queue, 256));
+  ASSERT_TRUE(helps.open(*part, "planner/help", QosPreset::Events, Delivery::Queue, 16));
   ASSERT_TRUE(matched(frames));
   ASSERT_TRUE(matched(commands));
   ASSERT_TRUE(matched(percepts));
@@ -197,6 +199,18 @@ TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
   EXPECT_GT(health_of(h_actuator, cycles + 10).cycles(), cycles);
   EXPECT_GT(health_of(h_planner, hp.cycles() + 5).cycles(), hp.cycles());
   EXPECT_GT(health_of(h_clustering, hc.cycles() + 5).cycles(), hc.cycles());
+
+  // No camera runs here: the planner's percepts never come, so it stops the
+  // robot and says perception is lost (planner.perception_timeout_s, 2 s).
+  bool lost = false;
+  for (int i = 0; i < 80 && !lost; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    while (m::HelpRequest* h = helps.front()) {
+      lost = lost || h->reason() == m::HELP_PERCEPTION_LOST;
+      helps.pop();
+    }
+  }
+  EXPECT_TRUE(lost) << "no perception-lost help request from the planner";
 
   for (pid_t k : kids) kill(k, SIGTERM);
   for (pid_t k : kids) {
