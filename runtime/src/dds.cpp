@@ -20,7 +20,7 @@ dds::DataWriterQos writer_qos(QosPreset p) {
     case QosPreset::Commands:
       q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
       q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 64;
+      q.history().depth = 8;
       q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
       break;
     case QosPreset::Events:
@@ -35,6 +35,11 @@ dds::DataWriterQos writer_qos(QosPreset p) {
       q.history().depth = 1;
       q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
       break;
+  }
+  if (q.reliability().kind == dds::RELIABLE_RELIABILITY_QOS) {
+    // A reader that missed a sample holds everything after it until the gap
+    // is repaired, and the default heartbeat comes only every 3 s.
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
   }
   // Preallocate with room to grow: sequences are bounded but sized per sample.
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
