@@ -48,14 +48,35 @@ struct Opts {
 
 std::uint64_t unique_seq() { return static_cast<std::uint64_t>(rt::realtime_ns()); }
 
+// Waits for the first matched reader, then until the number of matched
+// readers has stayed the same for half a second: a topic may have several
+// readers (hri/mode: clustering and planner), and a sample written before one
+// of them matched would never reach it once this short-lived process is gone.
 template <typename W>
 bool wait_matched(W& w, double seconds) {
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
-  while (Clock::now() < end) {
-    if (w.matched() > 0) return true;
+  while (Clock::now() < end && w.matched() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (w.matched() == 0) return false;
+  int last = w.matched();
+  auto stable_since = Clock::now();
+  const auto settle_end = Clock::now() + std::chrono::seconds(3);
+  while (Clock::now() < settle_end && Clock::now() - stable_since < std::chrono::milliseconds(500)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const int now = w.matched();
+    if (now != last) {
+      last = now;
+      stable_since = Clock::now();
+    }
   }
-  return false;
+  return true;
+}
+
+// Reliable writes: the reader may match us a little after we matched it, and
+// a sample sent in between is only delivered once it has; so stay until
+// every matched reader acknowledged, before the participant goes away.
+template <typename W>
+bool acknowledged(W& w) {
+  return w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0)) == ReturnCode_t::RETCODE_OK;
 }
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -144,8 +165,10 @@ int cmd_override(rt::Participant& p, const Opts& o) {
   ov.seq(unique_seq());
   ov.action(components::to_msg(a));
   w.write(ov);
-  // Reliable: wait until the planner has it before the participant goes.
-  w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  if (!acknowledged(w)) {
+    fmt::print(stderr, "engram-console: engram-planner did not acknowledge the override within 5 s\n");
+    return 1;
+  }
   fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
   return 0;
 }
@@ -170,7 +193,10 @@ int cmd_mode(rt::Participant& p, const Opts& o) {
     return 1;
   }
   w.write(r);
-  w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  if (!acknowledged(w)) {
+    fmt::print(stderr, "engram-console: the mode request was not acknowledged within 5 s\n");
+    return 1;
+  }
   fmt::print("mode {} (learning {})\n", m, learn);
   return 0;
 }

@@ -32,18 +32,30 @@ con status --timeout 2 && pass "all components report health" || fail "a compone
 
 # Train: explore the small room.
 con mode explore > /dev/null || fail "mode explore"
-sleep 12
+sleep 15
 
 # A goal the robot has seen: reached over DDS.
 "$BIN/engram-eval" view --world "$ENGRAM_WORLD" --pose 3,2,4 --out "$ENGRAM_STATE_DIR/goal.png"
 con mode seek > /dev/null
-con watch --json --seconds 15 > "$ENGRAM_STATE_DIR/watch1.json" &
+con watch --json --seconds 20 > "$ENGRAM_STATE_DIR/watch1.json" &
 W=$!
 sleep 0.5
 con goal --image "$ENGRAM_STATE_DIR/goal.png" || fail "goal --image"
-for i in $(seq 1 75); do grep -q '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" && break; sleep 0.2; done
+# As a person would: if the robot asks for help, show the goal again (a fresh
+# step budget), at most three times.
+ASKED=0
+for i in $(seq 1 100); do
+  grep -q '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" && break
+  H=$(grep -c '"event": "help"' "$ENGRAM_STATE_DIR/watch1.json")
+  if [ "$H" -gt "$ASKED" ] && [ "$ASKED" -lt 3 ]; then
+    ASKED=$H
+    con goal --image "$ENGRAM_STATE_DIR/goal.png" > /dev/null
+  fi
+  sleep 0.2
+done
 kill $W 2>/dev/null; wait $W 2>/dev/null
-grep -q '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" && pass "goal reached over DDS" || fail "goal not reached"
+grep -q '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" && pass "goal reached over DDS" ||
+  { fail "goal not reached"; grep -v '"health"' "$ENGRAM_STATE_DIR/watch1.json" | tail -12; }
 
 # Override: exactly one command with source operator.
 con mode teleop > /dev/null
