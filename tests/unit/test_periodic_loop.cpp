@@ -21,7 +21,6 @@ TEST(PeriodicLoop, NoDriftOver1000Cycles) {
   cfg.overrun = OverrunPolicy::CatchUp;  // a hiccup of this shared machine must not shift the grid
   PeriodicLoop loop(cfg);
   std::int64_t first_sched = 0, last_woke = 0, last_sched = 0;
-  const std::int64_t start = monotonic_ns();
   const auto exit = loop.run([&](const CycleInfo& c) {
     if (c.cycle == 0) first_sched = c.scheduled_ns;
     last_woke = c.woke_ns;
@@ -32,8 +31,11 @@ TEST(PeriodicLoop, NoDriftOver1000Cycles) {
   EXPECT_EQ(loop.stats().cycles.load(), 1000u);
   // The schedule is absolute: cycle 999 is scheduled exactly 999 periods after cycle 0.
   EXPECT_EQ(last_sched - first_sched, 999 * cfg.period_ns);
-  // and the last wake-up is within one period of start + 1000 periods.
-  EXPECT_LT(std::abs(last_woke - (start + 1000 * cfg.period_ns)), cfg.period_ns);
+  // and the last wake-up is within one period of start + 1000 periods, start
+  // being the loop's own (the first wake-up is one period after it).
+  const std::int64_t start = first_sched - cfg.period_ns;
+  EXPECT_GE(last_woke, start + 1000 * cfg.period_ns);
+  EXPECT_LT(last_woke - (start + 1000 * cfg.period_ns), cfg.period_ns);
   EXPECT_EQ(loop.stats().wake_latency.count(), 1000u);
 }
 
@@ -77,13 +79,13 @@ TEST(PeriodicLoop, CatchUpPolicyRunsMissedCycles) {
 
 TEST(PeriodicLoop, StopPolicyLeavesOnOverrun) {
   LoopConfig cfg;
-  cfg.period_ns = 1'000'000;
+  cfg.period_ns = 5'000'000;  // wide: a late wake-up on a busy machine must not count as the overrun
   cfg.overrun = OverrunPolicy::Stop;
   PeriodicLoop loop(cfg);
   int cycles = 0;
   const auto exit = loop.run([&](const CycleInfo& c) {
     ++cycles;
-    if (c.cycle == 3) busy_for(3'000'000);
+    if (c.cycle == 3) busy_for(12'000'000);
     return CycleResult::Continue;
   });
   EXPECT_EQ(exit, LoopExit::Overrun);
