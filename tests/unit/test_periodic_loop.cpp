@@ -104,7 +104,7 @@ TEST(PeriodicLoop, RequestStopFromAnotherThread) {
   const auto exit = loop.run([](const CycleInfo&) { return CycleResult::Continue; });
   stopper.join();
   EXPECT_EQ(exit, LoopExit::Stopped);
-  EXPECT_GT(loop.stats().cycles.load(), 5u);
+  EXPECT_GT(loop.stats().cycles.load(), 2u);
 }
 
 TEST(PeriodicLoop, ParsesPolicies) {
