@@ -16,7 +16,9 @@ void busy_for(std::int64_t ns) {
 
 TEST(PeriodicLoop, NoDriftOver1000Cycles) {
   LoopConfig cfg;
-  cfg.period_ns = 2'000'000;
+  // 5 ms: this shared VM sees wake-up spikes of up to about 3 ms (cyclictest),
+  // and the bound below is one period. The exact grid check is the drift test.
+  cfg.period_ns = 5'000'000;
   cfg.max_cycles = 1000;
   cfg.overrun = OverrunPolicy::CatchUp;  // a hiccup of this shared machine must not shift the grid
   PeriodicLoop loop(cfg);
