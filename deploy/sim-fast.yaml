@@ -1,6 +1,7 @@
 # The demo's fast simulation profile: all five components on one host with
 # short periods, so that training and goals take a minute, not an hour.
-# ${ENGRAM_WORLD} picks the world, ${ENGRAM_STATE_DIR} where memory files go,
+# ${ENGRAM_WORLD} picks the world, ${ENGRAM_SIM_PROFILE} realistic (default:
+# noise, drift, slip, pose jitter) or ideal (exact repeats), ${ENGRAM_STATE_DIR} where memory files go,
 # ${ENGRAM_FIFO} the SCHED_FIFO priority of every loop (default 70; 0 = the
 # normal scheduler; where it is refused each component warns and runs on).
 # With FIFO the demo's deadline misses went from 0-13 to 0-1 per component here.
@@ -11,12 +12,14 @@ components:
   - name: actuator
     binary: engram-actuator
     config: ../config/actuator.yaml
-    set: ["loop.period_us=4000", "actuator.watchdog_s=0.5", "rt.fifo_priority=${ENGRAM_FIFO:-70}", "actuator.world=${ENGRAM_WORLD:-${launch_dir}/../config/worlds/default.yaml}"]
+    set: ["loop.period_us=4000", "actuator.watchdog_s=0.5", "rt.fifo_priority=${ENGRAM_FIFO:-70}", "actuator.world=${ENGRAM_WORLD:-${launch_dir}/../config/worlds/default.yaml}",
+          "sim.profile=${ENGRAM_SIM_PROFILE:-realistic}"]
     restart: on-failure
   - name: camera
     binary: engram-camera
     config: ../config/camera.yaml
-    set: ["loop.period_us=8000", "rt.fifo_priority=${ENGRAM_FIFO:-70}", "camera.source=sim:${ENGRAM_WORLD:-${launch_dir}/../config/worlds/default.yaml}"]
+    set: ["loop.period_us=8000", "rt.fifo_priority=${ENGRAM_FIFO:-70}", "camera.source=sim:${ENGRAM_WORLD:-${launch_dir}/../config/worlds/default.yaml}",
+          "sim.profile=${ENGRAM_SIM_PROFILE:-realistic}"]
     restart: on-failure
   - name: clustering
     binary: engram-clustering

@@ -53,6 +53,9 @@ class SimDriver final : public ActuatorDriver {
       p->x(pose_.x);
       p->y(pose_.y);
       p->heading(pose_.heading);
+      p->off_x(pose_.off_x);
+      p->off_y(pose_.off_y);
+      p->off_heading_deg(pose_.off_heading_deg);
       p->stamp_ns(rt::realtime_ns());
       p->command_seq(seq_);
       out_.commit_publish();

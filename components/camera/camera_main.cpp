@@ -87,8 +87,9 @@ class Camera final : public rt::Component {
     switch (kind_) {
       case SourceKind::Sim: {
         if (poses_.read_latest() == rt::ReadStatus::NewData) pose_ = poses_.latest();
-        const sim::Pose p{pose_.x(), pose_.y(), pose_.heading()};
-        if (!world_->free(p.x, p.y)) {
+        const sim::Pose p{pose_.x(), pose_.y(), pose_.heading(), pose_.off_x(), pose_.off_y(), pose_.off_heading_deg()};
+        if (!world_->free(p.x, p.y) || !(std::abs(p.off_x) < 0.5f) || !(std::abs(p.off_y) < 0.5f) ||
+            !(std::abs(p.off_heading_deg) < 90.0f)) {
           bad_poses_.fetch_add(1, std::memory_order_relaxed);
           break;
         }

@@ -1,6 +1,8 @@
 # The memory of actions and the decisions: Markov chain, Dijkstra, policy. No DDS.
 add_library(engram_planning STATIC
   src/action.cpp
+  src/belief.cpp
+  src/decision_cycle.cpp
   src/markov_chain.cpp
   src/planner.cpp
   src/policy.cpp)

@@ -108,8 +108,11 @@ Result<std::vector<char>> load_blob(const std::string& path, const std::string& 
   std::memcpy(&version, p, 4);
   p += 4;
   if (version != kFormatVersion) {
-    return make_error(fmt::format("memory file {} has format version {}, this build reads version {}", path, version,
-                                  kFormatVersion));
+    return make_error(fmt::format("memory file {} has format version {}, this build reads version {}{}", path, version,
+                                  kFormatVersion,
+                                  version < kFormatVersion
+                                      ? " (an older memory: it cannot be converted, move it away and let the robot learn anew)"
+                                      : " (written by a newer engram)"));
   }
   std::string file_kind(p, strnlen(p, kKindLen));
   p += kKindLen;

@@ -12,6 +12,9 @@ export ENGRAM_DOMAIN=$(( 100 + $$ % 100 ))
 export ENGRAM_STATE_DIR=$(mktemp -d)
 export ENGRAM_WORLD=$SRC/tests/integration/worlds/closed.yaml
 export ENGRAM_GOAL_MATCH_MAX=4.0
+# Exact repeats: this test checks the plumbing (goals, overrides, help,
+# restarts), not perception; engram-eval measures the realistic profile.
+export ENGRAM_SIM_PROFILE=ideal
 LOG=$ENGRAM_STATE_DIR/launch.log
 FAILS=0; PASSES=0
 pass() { echo "PASS: $*"; PASSES=$((PASSES+1)); }
@@ -35,7 +38,7 @@ con mode explore > /dev/null || fail "mode explore"
 sleep 15
 
 # A goal the robot has seen: reached over DDS.
-"$BIN/engram-eval" view --world "$ENGRAM_WORLD" --pose 3,2,4 --out "$ENGRAM_STATE_DIR/goal.png"
+"$BIN/engram-eval" view --set sim.profile=ideal --world "$ENGRAM_WORLD" --pose 3,2,4 --out "$ENGRAM_STATE_DIR/goal.png"
 con mode seek > /dev/null
 con watch --json --seconds 20 > "$ENGRAM_STATE_DIR/watch1.json" &
 W=$!
@@ -70,7 +73,7 @@ A=$(grep '"source": "operator"' "$ENGRAM_STATE_DIR/watch2.json" | grep -c '"acti
 [ "$N" = 1 ] && [ "$A" = 1 ] && pass "override = exactly one operator command" || fail "override gave $N operator commands ($A spin_left)"
 
 # Unreachable goal: an image from inside the sealed cell.
-"$BIN/engram-eval" view --world "$ENGRAM_WORLD" --pose 7,2,0 --out "$ENGRAM_STATE_DIR/closed.png"
+"$BIN/engram-eval" view --set sim.profile=ideal --world "$ENGRAM_WORLD" --pose 7,2,0 --out "$ENGRAM_STATE_DIR/closed.png"
 con mode seek > /dev/null
 con watch --json --seconds 5 > "$ENGRAM_STATE_DIR/watch3.json" &
 W=$!

@@ -6,6 +6,9 @@
 // (from a saver thread) and at shutdown.
 #include <fmt/core.h>
 
+#include <array>
+#include <span>
+
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
@@ -28,7 +31,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
   Status on_configure(const Config& cfg) override {
     fx_ = std::make_unique<clustering::FeatureExtractor>(clustering::feature_config_from(cfg));
     const auto kc = clustering::clusterer_config_from(cfg);
-    auto made = clustering::make_clusterer(kc, fx_->dims());
+    auto made = clustering::make_clusterer(kc, fx_->dims(), fx_->tag());
     if (!made) return made.error();
     memory_ = std::move(made).value();
     memory_file_ = cfg.get_string("memory.file");
@@ -45,7 +48,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
     }
     std::fflush(stdout);
     memory_->add_merge_listener(this);
-    auto snap = clustering::make_clusterer(kc, fx_->dims());
+    auto snap = clustering::make_clusterer(kc, fx_->dims(), fx_->tag());
     const std::string file = memory_file_;
     if (!file.empty()) {
       saver_ = std::make_unique<rt::SnapshotSaver<std::unique_ptr<clustering::Clusterer>>>(
@@ -83,7 +86,10 @@ class Clustering final : public rt::Component, private clustering::MergeListener
     if ((st = frames_.open(participant(), "camera/frame", rt::QosPreset::Frames, rt::Delivery::Latest, 1, frame_ok, reserve_frame)) &&
         (st = goals_.open(participant(), "hri/goal", rt::QosPreset::Latched, rt::Delivery::Latest, 1, goal_ok, reserve_goal)) &&
         (st = modes_.open(participant(), "hri/mode", rt::QosPreset::Latched, rt::Delivery::Latest)) &&
-        (st = percepts_.open(participant(), "memory/percept", rt::QosPreset::Commands, 8)) &&
+        (st = percepts_.open(participant(), "memory/percept", rt::QosPreset::Commands, 8, [](msg::Percept& p) {
+          p.match_nodes().reserve(msg::MAX_MATCHES);
+          p.match_distances().reserve(msg::MAX_MATCHES);
+        })) &&
         (st = goal_nodes_.open(participant(), "memory/goal_node", rt::QosPreset::Latched, 4)) &&
         (st = merges_.open(participant(), "memory/merge", rt::QosPreset::Events, 256)) &&
         (st = views_.open(participant(), "memory/view", rt::QosPreset::Status, 2, [](msg::MemoryView& v) {
@@ -117,6 +123,13 @@ class Clustering final : public rt::Component, private clustering::MergeListener
           p->learned(learning_);
           p->has_pose(f.has_pose());
           p->pose(f.pose());
+          const std::size_t k = memory_->last_matches(std::span(matches_.data(), matches_.size()));
+          p->match_nodes().resize(k);  // within the reserved capacity: no allocation
+          p->match_distances().resize(k);
+          for (std::size_t i = 0; i < k; ++i) {
+            p->match_nodes()[i] = matches_[i].node;
+            p->match_distances()[i] = matches_[i].distance;
+          }
           percepts_.commit_publish();
         }
       } else {
@@ -261,6 +274,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
   rt::Reader<msg::Goal> goals_;
   rt::Reader<msg::ModeRequest> modes_;
   rt::Writer<msg::Percept> percepts_;
+  std::array<clustering::Match, msg::MAX_MATCHES> matches_{};
   rt::Writer<msg::GoalNode> goal_nodes_;
   rt::Writer<msg::NodeMerge> merges_;
   rt::Writer<msg::MemoryView> views_;

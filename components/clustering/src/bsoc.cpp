@@ -3,6 +3,7 @@
 
 #include <fmt/core.h>
 
+#include <cmath>
 #include <limits>
 
 namespace engram::clustering {
@@ -10,8 +11,10 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 }
 
-Bsoc::Bsoc(int dims, std::uint32_t max_nodes)
+Bsoc::Bsoc(int dims, std::uint32_t max_nodes, BsocMerge rule, bool keep_norm)
     : Clusterer(ClustererKind::Bsoc, dims, max_nodes, 1),
+      rule_(rule),
+      keep_norm_(keep_norm),
       stride_(max_nodes + 1),
       dist_(static_cast<std::size_t>(max_nodes + 1) * (max_nodes + 1), 0.0f),
       best_(max_nodes + 1, Edge{kInf, kNoNode}) {}
@@ -27,9 +30,9 @@ void Bsoc::rescan(std::uint32_t k) noexcept {
 }
 
 void Bsoc::refresh_distances(std::uint32_t a) noexcept {
-  const Eigen::RowVectorXf pa = protos_.row(a);
+  // Row a against every row, no temporary (a copy of the row would allocate).
   for (std::uint32_t j = 0; j < node_count_; ++j) {
-    const float v = j == a ? 0.0f : (protos_.row(j) - pa).norm();
+    const float v = j == a ? 0.0f : (protos_.row(j) - protos_.row(a)).norm();
     d(a, j) = v;
     d(j, a) = v;
   }
@@ -84,7 +87,15 @@ Match Bsoc::learn(const float* x) noexcept {
   // prototypes the step is exactly zero, so duplicates stay bit-identical
   // (the sum-then-divide form rounds, and a view would then flip between
   // two nodes that are the same place).
+  const float norm_a = protos_.row(a).norm(), norm_b = protos_.row(b).norm();
   protos_.row(a) += (nb / (na + nb)) * (protos_.row(b) - protos_.row(a));
+  if (keep_norm_) {
+    // Spherical merge: the mean of different views is shorter than any view,
+    // and a short prototype is near every input, so it would swallow the
+    // memory (a hub). Scaled back to its members' length, it is not.
+    const float want = (na * norm_a + nb * norm_b) / (na + nb), have = protos_.row(a).norm();
+    if (have > 0 && std::abs(want / have - 1.0f) > 1e-6f) protos_.row(a) *= want / have;
+  }
   counts_[a] += counts_[b];
   ++merges_;
 

@@ -49,6 +49,23 @@ Match Clusterer::classify(const float* x) const noexcept {
   return m;
 }
 
+std::size_t Clusterer::last_matches(std::span<Match> out) const noexcept {
+  std::size_t used = 0;
+  for (std::uint32_t i = 0; i < node_count_; ++i) {
+    const float d2 = dist2_[i];
+    if (used < out.size()) {
+      out[used++] = Match{i, d2};
+    } else if (used > 0 && d2 < out[used - 1].distance) {
+      out[used - 1] = Match{i, d2};
+    } else {
+      continue;
+    }
+    for (std::size_t k = used - 1; k > 0 && out[k].distance < out[k - 1].distance; --k) std::swap(out[k], out[k - 1]);
+  }
+  for (std::size_t k = 0; k < used; ++k) out[k].distance = std::sqrt(out[k].distance);
+  return used;
+}
+
 void Clusterer::classify2(const float* x, Match& best, Match& second) const noexcept {
   best = classify(x);  // fills dist2_
   second = Match{};
@@ -69,6 +86,7 @@ std::vector<char> Clusterer::serialize() const {
   w.put<std::uint32_t>(node_count_);
   w.put<std::uint64_t>(steps_);
   w.put<std::uint64_t>(version_);
+  w.put_string(feature_tag_);
   save_params(w);
   w.put_array(protos_.data(), static_cast<std::size_t>(node_count_) * static_cast<std::size_t>(dims_));
   w.put_array(counts_.data(), node_count_);
@@ -87,6 +105,12 @@ Status Clusterer::deserialize(const std::vector<char>& payload, const std::strin
   if (auto st = r.get(count); !st) return st;
   if (auto st = r.get(steps); !st) return st;
   if (auto st = r.get(version); !st) return st;
+  std::string tag;
+  if (auto st = r.get_string(tag, 256); !st) return st;
+  if (tag != feature_tag_) {
+    return make_error(fmt::format("{}: learned with features \"{}\", configured \"{}\" (same features needed to read it)",
+                                  what, tag, feature_tag_));
+  }
   if (kind != static_cast<std::uint8_t>(kind_)) {
     const char* file_kind = kind <= 2 ? to_string(static_cast<ClustererKind>(kind)) : "unknown";
     return make_error(fmt::format("{}: holds a {} memory, this clusterer is {}", what, file_kind, to_string(kind_)));

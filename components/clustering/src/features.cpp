@@ -4,9 +4,20 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 namespace engram::clustering {
 
 FeatureExtractor::FeatureExtractor(const FeatureConfig& cfg) : cfg_(cfg) {
+  if (cfg_.blur > 0) {
+    const int r = std::max(1, static_cast<int>(std::ceil(2.5f * cfg_.blur)));
+    kernel_.resize(static_cast<std::size_t>(2 * r + 1));
+    float sum = 0;
+    for (int i = -r; i <= r; ++i) sum += kernel_[static_cast<std::size_t>(i + r)] = std::exp(-0.5f * static_cast<float>(i * i) / (cfg_.blur * cfg_.blur));
+    for (float& k : kernel_) k /= sum;
+    tmp_.resize(static_cast<std::size_t>(cfg_.dims()));
+  }
   small_.create(cfg_.height, cfg_.width, CV_8UC3);
   f32_.create(cfg_.height, cfg_.width, cfg_.color == FeatureColor::Grey ? CV_32FC1 : CV_32FC3);
 }
@@ -36,7 +47,68 @@ Status FeatureExtractor::extract(const cv::Mat& image, float* out) {
   // Write straight into the caller's buffer: a Mat header over `out`.
   cv::Mat dst(cfg_.height, cfg_.width, cfg_.color == FeatureColor::Grey ? CV_32FC1 : CV_32FC3, out);
   src->convertTo(dst, dst.type(), 1.0 / 255.0);
+  if (cfg_.blur > 0) blur(out);
+  if (cfg_.normalize == FeatureNorm::Patch) normalise(out);
   return {};
+}
+
+// Separable Gaussian, edges clamped, through a preallocated buffer: a view
+// shifted by a pixel or two (the body never rests at exactly the same
+// heading) then changes the vector a little instead of flipping fine
+// texture in and out of phase.
+void FeatureExtractor::blur(float* out) noexcept {
+  const int W = cfg_.width, H = cfg_.height, C = cfg_.color == FeatureColor::Grey ? 1 : 3;
+  const int r = static_cast<int>(kernel_.size() / 2);
+  auto at = [C](const float* b, int W_, int x, int y, int c) { return b[(y * W_ + x) * C + c]; };
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < C; ++c) {
+        float s = 0;
+        for (int i = -r; i <= r; ++i) s += kernel_[static_cast<std::size_t>(i + r)] * at(out, W, std::clamp(x + i, 0, W - 1), y, c);
+        tmp_[static_cast<std::size_t>((y * W + x) * C + c)] = s;
+      }
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < C; ++c) {
+        float s = 0;
+        for (int i = -r; i <= r; ++i) s += kernel_[static_cast<std::size_t>(i + r)] * at(tmp_.data(), W, x, std::clamp(y + i, 0, H - 1), c);
+        out[(y * W + x) * C + c] = s;
+      }
+}
+
+void FeatureExtractor::normalise(float* out) const noexcept {
+  const int W = cfg_.width, H = cfg_.height, C = cfg_.color == FeatureColor::Grey ? 1 : 3;
+  const int P = std::max(1, cfg_.patch);
+  for (int c = 0; c < C; ++c) {
+    for (int by = 0; by < H; by += P) {
+      for (int bx = 0; bx < W; bx += P) {
+        // A last block narrower than P takes what is left of the row or column.
+        const int y1 = std::min(H, by + P), x1 = std::min(W, bx + P);
+        double sum = 0, sum2 = 0;
+        for (int y = by; y < y1; ++y)
+          for (int x = bx; x < x1; ++x) {
+            const double v = out[(y * W + x) * C + c];
+            sum += v;
+            sum2 += v * v;
+          }
+        const double n = static_cast<double>((y1 - by) * (x1 - bx));
+        const double mean = sum / n;
+        const double sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+        const auto inv = static_cast<float>(1.0 / std::max(sd, static_cast<double>(cfg_.flat_std)));
+        const auto m = static_cast<float>(mean);
+        for (int y = by; y < y1; ++y)
+          for (int x = bx; x < x1; ++x) {
+            float& v = out[(y * W + x) * C + c];
+            v = (v - m) * inv;
+          }
+      }
+    }
+  }
+}
+
+std::string FeatureExtractor::tag() const {
+  return fmt::format("{}x{} {} blur{} {}", cfg_.width, cfg_.height, cfg_.color == FeatureColor::Grey ? "grey" : "yuv", cfg_.blur,
+                     cfg_.normalize == FeatureNorm::Patch ? fmt::format("patch{}/{}", cfg_.patch, cfg_.flat_std) : "raw");
 }
 
 Status FeatureExtractor::extract(const std::uint8_t* data, std::size_t bytes, int width, int height,

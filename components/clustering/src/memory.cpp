@@ -7,6 +7,8 @@
 
 namespace engram::clustering {
 
+Result<std::unique_ptr<Clusterer>> make_clusterer_untagged(const ClustererConfig& cfg, int dims);
+
 Grid grid_for(std::uint32_t nodes, int grid_width) {
   Grid g;
   if (grid_width > 0) {
@@ -22,14 +24,20 @@ Grid grid_for(std::uint32_t nodes, int grid_width) {
   return g;
 }
 
-Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims) {
+Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims, const std::string& feature_tag) {
+  auto made = make_clusterer_untagged(cfg, dims);
+  if (made) made.value()->set_feature_tag(feature_tag);
+  return made;
+}
+
+Result<std::unique_ptr<Clusterer>> make_clusterer_untagged(const ClustererConfig& cfg, int dims) {
   if (cfg.nodes < 1) return make_error("memory.nodes must be at least 1", 2);
   if (dims < 1) return make_error("feature dimensions must be at least 1", 2);
   if (cfg.kind == ClustererKind::Bsoc) {
     if (cfg.nodes > Bsoc::kMaxNodes) {
       return make_error(fmt::format("memory.nodes: BSOC holds at most {} nodes, got {}", Bsoc::kMaxNodes, cfg.nodes), 2);
     }
-    return std::unique_ptr<Clusterer>(std::make_unique<Bsoc>(dims, cfg.nodes));
+    return std::unique_ptr<Clusterer>(std::make_unique<Bsoc>(dims, cfg.nodes, cfg.bsoc_merge, cfg.bsoc_keep_norm));
   }
   if (cfg.grid_width > 0 && cfg.nodes % static_cast<std::uint32_t>(cfg.grid_width) != 0) {
     return make_error(fmt::format("memory.grid_width {} does not divide memory.nodes {}", cfg.grid_width, cfg.nodes), 2);
@@ -59,6 +67,10 @@ void add_memory_schema(ConfigSchema& s) {
   // in both simulated worlds (see the README's sweep table for why).
   s.add_string("memory.clusterer", "bsoc", "clusterer kind", {"touzet", "kohonen", "bsoc"});
   s.add_int("memory.nodes", 512, 1, 4096, "number of nodes (BSOC: the bound M)");
+  s.add_string("memory.bsoc_merge", "distance",
+               "BSOC: which edge merges: distance (noisy repeats first) or count (max(n_a, n_b) x distance, as published)",
+               {"distance", "count"});
+  s.add_bool("memory.bsoc_keep_norm", true, "BSOC: a merged prototype keeps its members' mean length (spherical merge)");
   s.add_int("memory.grid_width", 0, 0, 4096, "SOM grid width (0 = as square as possible)");
   s.add_double("memory.alpha_winner", 0.9, 0.0, 1.0, "Touzet: winner learning rate");
   s.add_double("memory.alpha_neighbour", 0.4, 0.0, 1.0, "Touzet: cardinal neighbours' learning rate");
@@ -70,6 +82,11 @@ void add_memory_schema(ConfigSchema& s) {
   s.add_int("features.width", 32, 2, 320, "feature image width");
   s.add_int("features.height", 24, 2, 240, "feature image height");
   s.add_string("features.color", "grey", "feature colour space", {"grey", "yuv"});
+  s.add_string("features.normalize", "patch", "patch: SeqSLAM patch normalisation (robust to lighting); none: raw [0, 1]",
+               {"patch", "none"});
+  s.add_double("features.blur", 0.0, 0.0, 20.0, "Gaussian blur std-dev in feature pixels before normalising (0 = none)");
+  s.add_int("features.patch", 8, 1, 240, "patch normalisation block size (feature pixels)");
+  s.add_double("features.flat_std", 0.02, 1e-4, 1.0, "std-dev floor of a block ([0, 1] units): flatter blocks are not amplified");
 }
 
 ClustererConfig clusterer_config_from(const Config& c) {
@@ -84,6 +101,8 @@ ClustererConfig clusterer_config_from(const Config& c) {
   k.kohonen_decay_steps = static_cast<std::uint64_t>(c.get_int("memory.kohonen_decay_steps"));
   k.init = c.get_string("memory.init") == "random" ? SomInit::Random : SomInit::FirstInputs;
   k.seed = static_cast<std::uint64_t>(c.get_int("memory.seed"));
+  k.bsoc_keep_norm = c.get_bool("memory.bsoc_keep_norm");
+  k.bsoc_merge = c.get_string("memory.bsoc_merge") == "count" ? BsocMerge::Count : BsocMerge::Distance;
   return k;
 }
 
@@ -92,6 +111,10 @@ FeatureConfig feature_config_from(const Config& c) {
   f.width = static_cast<int>(c.get_int("features.width"));
   f.height = static_cast<int>(c.get_int("features.height"));
   f.color = c.get_string("features.color") == "yuv" ? FeatureColor::Yuv : FeatureColor::Grey;
+  f.normalize = c.get_string("features.normalize") == "none" ? FeatureNorm::None : FeatureNorm::Patch;
+  f.patch = static_cast<int>(c.get_int("features.patch"));
+  f.blur = static_cast<float>(c.get_double("features.blur"));
+  f.flat_std = static_cast<float>(c.get_double("features.flat_std"));
   return f;
 }
 

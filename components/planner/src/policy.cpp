@@ -28,6 +28,7 @@ const char* to_string(HelpReason r) noexcept {
     case HelpReason::NoPath: return "no_path";
     case HelpReason::OverEstimate: return "over_estimate";
     case HelpReason::PerceptionLost: return "perception_lost";
+    case HelpReason::Ambiguous: return "ambiguous";
   }
   return "?";
 }

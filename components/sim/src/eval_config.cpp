@@ -6,21 +6,30 @@ void add_sim_schema(ConfigSchema& s) {
   s.add_int("render.width", 160, 8, 640, "rendered view width");
   s.add_int("render.height", 120, 6, 480, "rendered view height");
   s.add_double("render.fov_deg", 70.0, 10.0, 170.0, "horizontal field of view");
-  s.add_double("render.noise", 0.0, 0.0, 100.0, "pixel noise std-dev (grey levels)");
-  s.add_double("render.drift", 0.0, 0.0, 0.9, "lighting drift amplitude");
+  s.add_string("sim.profile", "realistic",
+               "realistic: the noise, drift, slip and jitter keys apply; ideal: all of them are 0 (exact repeats)",
+               {"realistic", "ideal"});
+  s.add_double("render.noise", 4.0, 0.0, 100.0, "pixel noise std-dev (grey levels)");
+  s.add_double("render.drift", 0.2, 0.0, 0.9, "lighting drift amplitude (fraction of brightness)");
   s.add_double("render.drift_period", 2000.0, 1.0, 1e9, "frames per lighting drift cycle");
   s.add_int("kinematics.headings", 8, 4, 8, "headings: 8 or 4");
   s.add_bool("kinematics.allow_back", false, "enable the back action");
-  s.add_double("kinematics.slip", 0.0, 0.0, 1.0, "probability an action slips (nothing or overshoot)");
+  s.add_double("kinematics.slip", 0.05, 0.0, 1.0, "probability an action slips (nothing or overshoot)");
+  s.add_double("kinematics.position_jitter", 0.1, 0.0, 0.4, "std-dev of the rest position off the cell centre (fraction of a cell)");
+  s.add_double("kinematics.heading_jitter_deg", 3.0, 0.0, 15.0, "std-dev of the rest heading off the nominal one (degrees)");
 }
+
+namespace {
+bool ideal(const Config& c) { return c.get_string("sim.profile") == "ideal"; }
+}  // namespace
 
 RenderConfig render_config_from(const Config& c) {
   RenderConfig r;
   r.width = static_cast<int>(c.get_int("render.width"));
   r.height = static_cast<int>(c.get_int("render.height"));
   r.fov_deg = c.get_double("render.fov_deg");
-  r.noise = c.get_double("render.noise");
-  r.drift = c.get_double("render.drift");
+  r.noise = ideal(c) ? 0.0 : c.get_double("render.noise");
+  r.drift = ideal(c) ? 0.0 : c.get_double("render.drift");
   r.drift_period = c.get_double("render.drift_period");
   return r;
 }
@@ -29,7 +38,9 @@ KinematicsConfig kinematics_config_from(const Config& c) {
   KinematicsConfig k;
   k.headings = static_cast<int>(c.get_int("kinematics.headings"));
   k.allow_back = c.get_bool("kinematics.allow_back");
-  k.slip = c.get_double("kinematics.slip");
+  k.slip = ideal(c) ? 0.0 : c.get_double("kinematics.slip");
+  k.position_jitter = ideal(c) ? 0.0 : c.get_double("kinematics.position_jitter");
+  k.heading_jitter_deg = ideal(c) ? 0.0 : c.get_double("kinematics.heading_jitter_deg");
   return k;
 }
 
@@ -44,6 +55,22 @@ void add_policy_schema(ConfigSchema& s) {
   s.add_string("policy.edge_cost", "log-probability", "planner edge weight", {"log-probability", "hops"});
   s.add_double("policy.hop_penalty", 0.01, 0.0, 10.0, "added to -log P per edge, so the shortest of the most probable paths wins");
   s.add_int("policy.max_successors", 16, 1, 255, "successors kept per (node, action) in the chain");
+}
+
+void add_belief_schema(ConfigSchema& s) {
+  s.add_bool("belief.enabled", true, "keep a belief over nodes (prediction through the chain, correction by the percept's matches)");
+  s.add_double("belief.sharpness", 0.05, 1e-4, 100.0, "likelihood scale s^2 as a fraction of the mean squared winner distance");
+  s.add_double("belief.recovery", 0.05, 0.0, 1.0, "fraction of the belief taken from the percept alone each cycle");
+  s.add_double("belief.ambiguous_below", 0.3, 0.0, 1.0, "seeking with the best node below this probability ...");
+  s.add_int("belief.ambiguous_cycles", 8, 1, 100000, "... for this many decisions in a row: ask where the robot is");
+}
+
+void belief_config_into(const Config& c, planner::DecisionCycleConfig& d) {
+  d.use_belief = c.get_bool("belief.enabled");
+  d.belief.sharpness = c.get_double("belief.sharpness");
+  d.belief.recovery = c.get_double("belief.recovery");
+  d.ambiguous_below = c.get_double("belief.ambiguous_below");
+  d.ambiguous_cycles = static_cast<std::uint32_t>(c.get_int("belief.ambiguous_cycles"));
 }
 
 planner::PolicyConfig policy_config_from(const Config& c) {

@@ -7,7 +7,9 @@
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <random>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -18,6 +20,7 @@
 
 #include "engram/runtime/cli.hpp"
 #include "engram/sim/eval_config.hpp"
+#include "engram/sim/optimal_paths.hpp"
 #include "engram/version.hpp"
 
 using namespace engram;
@@ -37,6 +40,7 @@ ConfigSchema eval_schema() {
   clustering::add_memory_schema(s);
   sim::add_sim_schema(s);
   sim::add_policy_schema(s);
+  sim::add_belief_schema(s);
   return s;
 }
 
@@ -105,6 +109,7 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.learn_in_episodes = c.get_bool("learn_in_episodes");
   e.step_limit = c.get_double("step_limit");
   e.oracle_memory = c.get_bool("oracle_memory");
+  sim::belief_config_into(c, e.decision);
   e.clusterer.seed = e.seed;
   e.render.seed = e.seed;
   e.kinematics.seed = e.seed;
@@ -300,8 +305,101 @@ int run_view(int argc, char** argv) {
   return 0;
 }
 
+// engram-eval separability [--world F] [--views K]: how well the features
+// tell places apart under the configured perception. For every reachable
+// state it renders K realistic views (jittered pose, noise, drift at spread
+// frames) and reports, over states, the distance between two views of the
+// same state against the distance from a view to the nearest view of another
+// state. A memory can only separate places whose ratio is well below 1.
+int run_separability(int argc, char** argv) {
+  std::string views_s = "5";
+  std::vector<std::string> rest{argv[0]};
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--views" && i + 1 < argc) views_s = argv[++i];
+    else rest.push_back(a);
+  }
+  const Config cfg = config_from_rest(rest, "engram-eval separability", "same-place vs nearest-other-place feature distances");
+  auto world = sim::load_world(cfg.get_string("world"));
+  if (!world) {
+    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
+    return 2;
+  }
+  const int K = std::max(2, std::atoi(views_s.c_str()));
+  sim::KinematicsConfig kc = sim::kinematics_config_from(cfg);
+  sim::Kinematics kin(*world, kc);
+  sim::Renderer r(*world, kc.headings, sim::render_config_from(cfg));
+  clustering::FeatureExtractor fx(clustering::feature_config_from(cfg));
+  sim::OptimalPaths op(*world, kin);
+  const auto states = op.reachable_from(world->start);
+  const auto D = static_cast<std::size_t>(fx.dims());
+  std::vector<float> v(states.size() * static_cast<std::size_t>(K) * D);
+  std::mt19937_64 rng(7);
+  for (std::size_t s = 0; s < states.size(); ++s)
+    for (int k = 0; k < K; ++k) {
+      const std::uint64_t frame = rng() % 100000;
+      (void)fx.extract(r.render(kin.jitter(states[s]), frame), &v[(s * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)) * D]);
+    }
+  // Each state's prototype: the mean of its views 1..K-1 (what a memory
+  // that averaged them would hold); the query: view 0.
+  const std::size_t Ks = static_cast<std::size_t>(K);
+  std::vector<float> proto(states.size() * D, 0.0f);
+  for (std::size_t s = 0; s < states.size(); ++s)
+    for (std::size_t k = 1; k < Ks; ++k)
+      for (std::size_t i = 0; i < D; ++i) proto[s * D + i] += v[(s * Ks + k) * D + i] / static_cast<float>(Ks - 1);
+  if (std::getenv("SEP_SPHERE")) {
+    for (std::size_t s2 = 0; s2 < states.size(); ++s2) {
+      double n = 0, nq = 0;
+      for (std::size_t i = 0; i < D; ++i) { n += proto[s2 * D + i] * proto[s2 * D + i]; nq += v[s2 * Ks * D + i] * v[s2 * Ks * D + i]; }
+      for (std::size_t i = 0; i < D; ++i) proto[s2 * D + i] *= static_cast<float>(std::sqrt(nq / std::max(1e-12, n)));
+    }
+  }
+  auto dist = [&](std::size_t q, std::size_t p) {
+    double sum = 0;
+    for (std::size_t i = 0; i < D; ++i) {
+      const double d = v[q * Ks * D + i] - proto[p * D + i];
+      sum += d * d;
+    }
+    return std::sqrt(sum);
+  };
+  std::vector<double> same, other, ratio;
+  std::size_t wrong = 0, wrong_near = 0;
+  for (std::size_t s = 0; s < states.size(); ++s) {
+    const double d_same = dist(s, s);
+    double d_other = 1e300;
+    std::size_t nearest = s;
+    for (std::size_t t = 0; t < states.size(); ++t)
+      if (t != s)
+        if (const double dd = dist(s, t); dd < d_other) {
+          d_other = dd;
+          nearest = t;
+        }
+    same.push_back(d_same);
+    other.push_back(d_other);
+    ratio.push_back(d_same / std::max(1e-12, d_other));
+    if (d_other < d_same) {
+      ++wrong;
+      // A look-alike within one action (a neighbour on the map) is a local
+      // confusion the chain's prediction can resolve; a far one is not.
+      wrong_near += op.distance(states[s], states[nearest]) <= 1 || op.distance(states[nearest], states[s]) <= 1;
+    }
+  }
+  auto pct = [](std::vector<double> x, double q) {
+    std::sort(x.begin(), x.end());
+    return x.empty() ? 0.0 : x[std::min(x.size() - 1, static_cast<std::size_t>(q * static_cast<double>(x.size())))];
+  };
+  fmt::print("{}: {} states, prototype = mean of {} views, features {}\n", world->name, states.size(), K - 1, fx.tag());
+  fmt::print("  to own prototype      p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(same, 0.1), pct(same, 0.5), pct(same, 0.9));
+  fmt::print("  to nearest other one  p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(other, 0.1), pct(other, 0.5), pct(other, 0.9));
+  fmt::print("  nearest prototype is another state's: {:.1f}% ({:.1f}% one action away), ratio p50 {:.3f} p90 {:.3f}\n",
+             100.0 * static_cast<double>(wrong) / static_cast<double>(states.size()),
+             100.0 * static_cast<double>(wrong_near) / static_cast<double>(states.size()), pct(ratio, 0.5), pct(ratio, 0.9));
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "sweep") return run_sweep(argc, argv);
+  if (argc >= 2 && std::string(argv[1]) == "separability") return run_separability(argc, argv);
   if (argc >= 2 && std::string(argv[1]) == "view") return run_view(argc, argv);
   return run_one(argc, argv);
 }

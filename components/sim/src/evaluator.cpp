@@ -9,6 +9,8 @@
 
 #include "engram/sim/optimal_paths.hpp"
 
+#include <span>
+
 namespace engram::sim {
 namespace {
 
@@ -21,18 +23,19 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null"; }
 
-// Keeps ids the evaluator holds (previous node, goal node) valid across merges.
-struct IdFollower final : clustering::MergeListener {
-  std::uint32_t* ids[2];
+// Forwards the memory's merges to the decision cycle (chain, belief, ids).
+struct MergeForward final : clustering::MergeListener {
+  planner::DecisionCycle* cycle = nullptr;
+  std::uint32_t* goal = nullptr;  // the evaluator's copy of the goal node
   void on_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept override {
-    for (auto* id : ids) {
-      if (*id == removed) *id = kept;
-      else if (*id == moved && moved != removed) *id = removed;
-    }
+    cycle->apply_merge(kept, removed, moved);
+    if (*goal == removed) *goal = kept;
+    else if (*goal == moved && moved != removed) *goal = removed;
   }
 };
 
-// One closed-loop step's perception: render, features, learn or classify.
+// One closed-loop step's perception: render, features, learn or classify,
+// and the percept the clustering component would publish.
 struct Perception {
   Renderer& renderer;
   clustering::FeatureExtractor& features;
@@ -40,11 +43,21 @@ struct Perception {
   std::vector<float> x;
   std::uint64_t frame = 0;
   const OptimalPaths* oracle = nullptr;  // perfect memory: node = true state
-  std::uint32_t see(const Pose& p, bool learn) {
-    if (oracle) return static_cast<std::uint32_t>(oracle->state_index(p));
-    const cv::Mat& img = renderer.render(p, frame++);
+  planner::PerceptInput see(const Pose& p, bool learn, std::int64_t stamp) {
+    planner::PerceptInput in;
+    in.frame_seq = ++frame;
+    in.frame_stamp_ns = stamp;
+    if (oracle) {
+      in.node = static_cast<std::uint32_t>(oracle->state_index(p));
+      in.matches[0] = clustering::Match{in.node, 0.0f};
+      in.match_count = 1;
+      return in;
+    }
+    const cv::Mat& img = renderer.render(p, frame);
     (void)features.extract(img, x.data());
-    return learn ? memory.learn(x.data()).node : memory.classify(x.data()).node;
+    in.node = learn ? memory.learn(x.data()).node : memory.classify(x.data()).node;
+    in.match_count = static_cast<std::uint32_t>(memory.last_matches(std::span(in.matches.data(), planner::kMaxMatches)));
+    return in;
   }
 };
 
@@ -69,30 +82,38 @@ std::string EvalResult::json() const {
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps);
 }
 
+static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
+  planner::DecisionCycleConfig dc = cfg.decision;
+  dc.chain = planner::ChainConfig{nodes, actions, cfg.max_successors};
+  dc.policy = cfg.policy;
+  dc.policy.actions = actions;
+  dc.policy.seed = cfg.seed;
+  return dc;
+}
+
 Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Progress& progress) {
   if (cfg.kinematics.headings != 4 && cfg.kinematics.headings != 8) return make_error("headings must be 4 or 8", 2);
   Kinematics kin(world, cfg.kinematics);
   if (!kin.valid(world.start)) return make_error(fmt::format("the world's start heading {} is not one of {} headings", world.start.heading, cfg.kinematics.headings), 2);
   clustering::FeatureExtractor features(cfg.features);
-  auto made = clustering::make_clusterer(cfg.clusterer, features.dims());
+  auto made = clustering::make_clusterer(cfg.clusterer, features.dims(), features.tag());
   if (!made) return made.error();
   auto memory = std::move(made).value();
   OptimalPaths optimal(world, kin);
   const auto states = static_cast<std::uint32_t>(optimal.states().size());
-  planner::ChainConfig cc{cfg.oracle_memory ? states : memory->capacity(), static_cast<std::uint32_t>(kin.actions()),
-                          cfg.max_successors};
-  planner::MarkovChain chain(cc);
-  planner::PolicyConfig pc = cfg.policy;
-  pc.actions = static_cast<std::uint32_t>(kin.actions());
-  pc.seed = cfg.seed;
-  planner::Policy policy(pc, cc);
+  const auto actions = static_cast<std::uint32_t>(kin.actions());
+  // The same decision cycle as engram-planner: what is scored drives the robot.
+  planner::DecisionCycle cycle(decision_config(cfg, cfg.oracle_memory ? states : memory->capacity(), actions));
   Renderer renderer(world, cfg.kinematics.headings, cfg.render);
-  memory->add_merge_listener(&chain);
-  std::uint32_t prev_node = kNoNode, goal_node = kNoNode;
-  IdFollower follower;
-  follower.ids[0] = &prev_node;
-  follower.ids[1] = &goal_node;
-  memory->add_merge_listener(&follower);
+  RenderConfig ideal_rc = cfg.render;
+  ideal_rc.noise = 0;
+  ideal_rc.drift = 0;
+  Renderer ideal(world, cfg.kinematics.headings, ideal_rc);  // the oracle operator's exact view
+  std::uint32_t goal_node = kNoNode;
+  MergeForward forward;
+  forward.cycle = &cycle;
+  forward.goal = &goal_node;
+  memory->add_merge_listener(&forward);
   Perception see{renderer, features, *memory, std::vector<float>(static_cast<std::size_t>(features.dims())), 0,
                  cfg.oracle_memory ? &optimal : nullptr};
 
@@ -100,46 +121,73 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   r.world = world.name;
   r.clusterer = clustering::to_string(cfg.clusterer.kind);
   r.operator_kind = cfg.oracle ? "oracle" : "none";
-  r.nodes = cc.nodes;
+  r.nodes = cycle.chain().nodes();
   if (cfg.oracle_memory) r.clusterer = "oracle";
   r.train_steps = cfg.train_steps;
   r.goals = cfg.goals;
   r.seed = cfg.seed;
-  for (const char* reason : {"no_path", "over_estimate"}) r.help_requests[reason] = 0;
+  for (const char* reason : {"no_path", "over_estimate", "ambiguous"}) r.help_requests[reason] = 0;
+
+  // A simulated clock: each cycle takes 10 ms, and the actuator finishes an
+  // action within the cycle that applied it, so the next frame is captured
+  // after it is done (the rule the cycle learns by).
+  constexpr std::int64_t kCycleNs = 10'000'000;
+  std::int64_t now = 0;
+  planner::ActuatorInput act;
+  auto cycle_once = [&](const Pose& pose, bool learn, bool has_override, Action override_action) -> const planner::CycleOutput& {
+    const planner::PerceptInput percept = see.see(pose, learn, now);
+    planner::CycleInput in;
+    in.now_ns = now;
+    in.percept = &percept;
+    in.percept_fresh = true;
+    in.actuator = &act;
+    in.has_override = has_override;
+    in.override_action = override_action;
+    const planner::CycleOutput& out = cycle.step(in);
+    now += kCycleNs;
+    return out;
+  };
+  auto act_on = [&](Pose& pose, const planner::CycleOutput& out) {
+    pose = kin.step(pose, out.decision.action).pose;
+    act = planner::ActuatorInput{out.decision_seq, true, now - kCycleNs / 2};
+  };
 
   // ---- training: explore from the start, learning on ----
-  Pose pose = world.start;
-  Action last = Action::Stop;
-  policy.set_mode(planner::Mode::Explore);
+  Pose pose = kin.jitter(world.start);
+  cycle.set_mode(planner::Mode::Explore, true);
   const auto t_train = std::chrono::steady_clock::now();
   for (std::uint32_t s = 0; s < cfg.train_steps; ++s) {
-    const std::uint32_t node = see.see(pose, true);
-    if (prev_node != kNoNode && last != Action::Stop)
-      chain.record(prev_node, static_cast<std::uint32_t>(planner::index_of(last)), node);
-    planner::PolicyInput in;
-    in.node = node;
-    last = policy.decide(chain, in).action;
-    pose = kin.step(pose, last).pose;
-    prev_node = node;
+    const planner::CycleOutput& out = cycle_once(pose, true, false, Action::Stop);
+    if (out.decided && out.decision.action != Action::Stop) act_on(pose, out);
     if (progress && (s % 250 == 0 || s + 1 == cfg.train_steps)) progress("train", s + 1, cfg.train_steps);
   }
   r.train_steps_per_second = cfg.train_steps / std::max(1e-9, seconds_since(t_train));
+  cycle.set_mode(planner::Mode::Seek, cfg.learn_in_episodes);
 
   // Map quality on the views of every reachable pose (up to 2000, seeded sample).
   std::mt19937_64 rng(cfg.seed * 7919 + 17);
   const std::vector<Pose> reachable = optimal.reachable_from(world.start);
-  {
+  if (!cfg.oracle_memory) {
     std::vector<Pose> sample = reachable;
     std::shuffle(sample.begin(), sample.end(), rng);
     if (sample.size() > 2000) sample.resize(2000);
     std::vector<float> views;
     for (const Pose& p : sample) {
-      (void)features.extract(renderer.render(p, 0), see.x.data());
+      (void)features.extract(renderer.render(kin.jitter(p), see.frame + 1), see.x.data());
       views.insert(views.end(), see.x.begin(), see.x.end());
     }
     r.quantization_error = clustering::quantization_error(*memory, views, features.dims());
     r.topographic_error = clustering::topographic_error(*memory, views, features.dims());
   }
+  // The oracle operator's answer to "where am I": the node of the exact view
+  // of the true pose.
+  auto true_node = [&](const Pose& p) {
+    if (cfg.oracle_memory) return static_cast<std::uint32_t>(optimal.state_index(p));
+    Pose exact = p;
+    exact.off_x = exact.off_y = exact.off_heading_deg = 0;
+    (void)features.extract(ideal.render(exact, 0), see.x.data());
+    return memory->classify(see.x.data()).node;
+  };
 
   // ---- goal episodes ----
   std::uniform_int_distribution<std::size_t> pick(0, reachable.size() - 1);
@@ -157,47 +205,45 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       optimal.set_goal(goal);
       best = optimal.distance(start);
     } while (best <= 0);
-    // The goal image: the view at the goal pose, as a person's photo of the place.
-    (void)features.extract(renderer.render(goal, see.frame), goal_x.data());
+    // The goal image: a view at the goal pose, as a person's photo of the place.
+    (void)features.extract(renderer.render(kin.jitter(goal), see.frame + 1), goal_x.data());
     goal_node = cfg.oracle_memory ? static_cast<std::uint32_t>(optimal.state_index(goal)) : memory->classify(goal_x.data()).node;
-    policy.set_mode(planner::Mode::Seek);
-    policy.set_goal(goal_node);
-    pose = start;
-    prev_node = kNoNode;  // teleported: no transition to learn
-    last = Action::Stop;
+    cycle.set_goal(goal_node);
+    if (std::getenv("EVAL_DEBUG")) {
+      std::uint64_t in = 0, out_n = 0;
+      const auto& ch = cycle.chain();
+      for (std::uint32_t i = 0; i < ch.nodes(); ++i)
+        for (std::uint32_t a = 0; a < ch.actions(); ++a) {
+          in += ch.count(i, a, goal_node);
+          if (i == goal_node) out_n += ch.total(i, a);
+        }
+      fmt::print(stderr, "goal {} node {} count {} in {} out {} start node {}\n", g, goal_node, memory->count(goal_node), in, out_n, true_node(start));
+    }
+    pose = kin.jitter(start);
+    cycle.relocated();  // carried to the start: no transition to learn, no belief to keep
     const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best));
     std::uint32_t steps = 0;
     bool override_next = false, success = false, reached_node = false;
-    for (std::uint32_t cycle = 0; cycle < limit * 4 + 16 && steps < limit; ++cycle) {
-      const std::uint32_t node = see.see(pose, cfg.learn_in_episodes);
+    for (std::uint32_t c = 0; c < limit * 4 + 16 && steps < limit; ++c) {
+      const bool ov = override_next;
+      const Action ova = ov ? optimal.best_action(pose) : Action::Stop;
+      override_next = false;
+      const planner::CycleOutput& out = cycle_once(pose, cfg.learn_in_episodes, ov, ova);
       ++loop_steps;
-      if (node == goal_node) reached_node = true;
-      if (prev_node != kNoNode && last != Action::Stop)
-        chain.record(prev_node, static_cast<std::uint32_t>(planner::index_of(last)), node);
-      if (goal_node != kNoNode && policy.goal() != goal_node) policy.set_goal(goal_node);  // followed a merge
-      planner::PolicyInput in;
-      in.node = node;
-      if (override_next) {
-        in.has_override = true;
-        in.override_action = optimal.best_action(pose);
-        ++r.overrides;
-        override_next = false;
-      }
-      const planner::Decision d = policy.decide(chain, in);
-      prev_node = node;
-      last = d.action;
-      if (d.goal_reached) {
-        reached_node = true;
-        break;  // the robot believes it is there and stops
-      }
+      if (ov) ++r.overrides;
+      if (!out.decided) continue;
+      if (out.node == goal_node) reached_node = true;
+      const planner::Decision& d = out.decision;
+      if (d.goal_reached) break;  // the robot believes it is there and stops
       if (d.help != planner::HelpReason::None) {
         ++r.help_requests[planner::to_string(d.help)];
         if (!cfg.oracle) break;
-        override_next = true;
+        if (d.help == planner::HelpReason::Ambiguous) cycle.locate(true_node(pose));
+        else override_next = true;
         continue;
       }
       if (d.action == Action::Stop) continue;
-      pose = kin.step(pose, d.action).pose;
+      act_on(pose, out);
       ++steps;
       if (pose == goal) {
         success = true;
@@ -208,9 +254,6 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       ++successes;
       ratios.push_back(static_cast<double>(steps) / best);
     }
-    // The goal node counts as reached if the robot perceived it at some cycle
-    // (for a success, the view at the final pose).
-    if (success && !reached_node) reached_node = see.see(pose, false) == goal_node;
     node_reached += reached_node;
     if (progress) progress("goals", g + 1, cfg.goals);
   }
@@ -229,7 +272,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   }
   r.total_steps = cfg.train_steps + loop_steps;
   r.steps_per_second = static_cast<double>(loop_steps) / std::max(1e-9, goal_secs);
-  r.nodes_used = cfg.oracle_memory ? cc.nodes : memory->node_count();
+  r.nodes_used = cfg.oracle_memory ? states : memory->node_count();
   return r;
 }
 

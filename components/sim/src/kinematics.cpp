@@ -1,5 +1,7 @@
 #include "engram/sim/kinematics.hpp"
 
+#include <algorithm>
+
 namespace engram::sim {
 
 namespace {
@@ -59,19 +61,37 @@ StepResult Kinematics::apply(const Pose& p, planner::Action a) const noexcept {
   return r;
 }
 
+Pose Kinematics::jitter(Pose p) noexcept {
+  std::normal_distribution<double> n(0.0, 1.0);
+  if (cfg_.position_jitter > 0) {
+    p.off_x = static_cast<float>(std::clamp(cfg_.position_jitter * n(rng_), -0.4, 0.4));
+    p.off_y = static_cast<float>(std::clamp(cfg_.position_jitter * n(rng_), -0.4, 0.4));
+  }
+  if (cfg_.heading_jitter_deg > 0) {
+    p.off_heading_deg = static_cast<float>(std::clamp(n(rng_), -3.0, 3.0) * cfg_.heading_jitter_deg);
+  }
+  return p;
+}
+
 StepResult Kinematics::step(const Pose& p, planner::Action a) noexcept {
-  if (cfg_.slip > 0 && a != planner::Action::Stop) {
+  if (a == planner::Action::Stop) return StepResult{p, false, false};
+  StepResult r = apply(p, a);
+  if (cfg_.slip > 0) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     if (u(rng_) < cfg_.slip) {
-      if (u(rng_) < 0.5) return StepResult{p, false, true};  // nothing happened
-      StepResult once = apply(p, a);                          // overshoot: twice
-      StepResult twice = apply(once.pose, a);
-      twice.slipped = true;
-      twice.bumped = once.bumped || twice.bumped;
-      return twice;
+      if (u(rng_) < 0.5) {
+        r = StepResult{p, false, true};  // nothing happened
+      } else {
+        StepResult twice = apply(r.pose, a);  // overshoot: twice
+        twice.slipped = true;
+        twice.bumped = r.bumped || twice.bumped;
+        r = twice;
+      }
     }
   }
-  return apply(p, a);
+  // The body moved (or tried to): it comes to rest a little off.
+  r.pose = jitter(r.pose);
+  return r;
 }
 
 }  // namespace engram::sim

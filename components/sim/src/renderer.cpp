@@ -45,11 +45,12 @@ const cv::Mat& Renderer::render(const Pose& pose, std::uint64_t frame) noexcept 
 void Renderer::render_into(const Pose& pose, std::uint64_t frame, cv::Mat& out) noexcept {
   const int W = cfg_.width, H = cfg_.height;
   const World& w = *world_;
-  const double theta = 2.0 * kPi * pose.heading / headings_;
+  const double theta = 2.0 * kPi * pose.heading / headings_ + pose.off_heading_deg * kPi / 180.0;
   const double dir_x = std::cos(theta), dir_y = -std::sin(theta);
   const double t = std::tan(cfg_.fov_deg * kPi / 360.0);
   const double plane_x = -dir_y * t, plane_y = dir_x * t;  // to the right of the view
-  const double pos_x = pose.x + 0.5, pos_y = pose.y + 0.5;
+  // The continuous position: the cell centre plus the body's rest offset.
+  const double pos_x = pose.x + 0.5 + pose.off_x, pos_y = pose.y + 0.5 + pose.off_y;
   const double focal = (W / 2.0) / t;
   const float drift =
       static_cast<float>(1.0 + cfg_.drift * std::sin(2.0 * kPi * static_cast<double>(frame) / cfg_.drift_period));

@@ -27,6 +27,7 @@ ENGRAM_TOPIC_TYPE(HelpRequest)
 ENGRAM_TOPIC_TYPE(PlanView)
 ENGRAM_TOPIC_TYPE(ActuatorState)
 ENGRAM_TOPIC_TYPE(Health)
+ENGRAM_TOPIC_TYPE(Locate)
 #undef ENGRAM_TOPIC_TYPE
 
 }  // namespace engram::rt

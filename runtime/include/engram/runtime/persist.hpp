@@ -19,7 +19,9 @@
 
 namespace engram::persist {
 
-inline constexpr std::uint32_t kFormatVersion = 1;
+// 2: the clusterer records what its feature vectors mean (size, colour,
+//    normalisation), so a memory is never read with other features.
+inline constexpr std::uint32_t kFormatVersion = 2;
 
 /// Little-endian-as-host binary writer (the file records nothing about
 /// endianness: memory files move between machines of one architecture).

@@ -7,6 +7,13 @@
 // node takes the removed id so that ids stay compact; listeners hear
 // (kept, removed, moved).
 //
+// The merge rule is Ferrer's weight max(n_a, n_b) * dist(a, b) (`count`,
+// as published), or the plain distance (`distance`, the default): with a
+// camera that never repeats a frame, the count weight makes a new view of a
+// well-known place (n large) the heaviest edge of all, so two rarely seen
+// distinct places merge instead; by distance, noisy repeats of one place
+// join before distinct places do.
+//
 // Cost per input: O(M d) for the new node's distances, O(M) to find the
 // lightest edge from each node's cached lightest edge, and O(M d) to refresh
 // the merged node; nodes whose cached edge pointed at a merged node are
@@ -19,11 +26,13 @@
 
 namespace engram::clustering {
 
+enum class BsocMerge : std::uint8_t { Count, Distance };
+
 class Bsoc final : public Clusterer {
  public:
   static constexpr std::uint32_t kMaxNodes = 4096;
   /// Not real-time safe.
-  Bsoc(int dims, std::uint32_t max_nodes);
+  Bsoc(int dims, std::uint32_t max_nodes, BsocMerge rule = BsocMerge::Count, bool keep_norm = false);
   /// Real-time safe.
   Match learn(const float* x) noexcept override;
   /// Number of merges so far.
@@ -43,6 +52,7 @@ class Bsoc final : public Clusterer {
     std::uint32_t partner;
   };
   float weight(std::uint32_t a, std::uint32_t b) const noexcept {
+    if (rule_ == BsocMerge::Distance) return d(a, b);
     const auto n = static_cast<float>(std::max(counts_[a], counts_[b]));
     return n * d(a, b);
   }
@@ -53,6 +63,8 @@ class Bsoc final : public Clusterer {
   void move_node(std::uint32_t from, std::uint32_t to) noexcept;
   void rebuild() noexcept;
 
+  BsocMerge rule_;
+  bool keep_norm_;
   std::uint32_t stride_;
   std::vector<float> dist_;  // (M+1) x (M+1), symmetric
   std::vector<Edge> best_;   // each node's lightest edge

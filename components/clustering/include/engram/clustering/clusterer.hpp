@@ -8,6 +8,7 @@
 // construction (scratch space is preallocated).
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,10 @@ class Clusterer {
 
   /// Real-time safe. Winner for x without learning.
   Match classify(const float* x) const noexcept;
+  /// Real-time safe. The nearest nodes to the input of the last classify()
+  /// or learn() (learn ends with one), nearest first, up to out.size() of
+  /// them; returns how many. O(M k) for k = out.size().
+  std::size_t last_matches(std::span<Match> out) const noexcept;
   /// Real-time safe. The two nearest nodes (for the topographic error).
   void classify2(const float* x, Match& best, Match& second) const noexcept;
   /// Real-time safe. Learns x and returns the node that now stands for it.
@@ -85,6 +90,10 @@ class Clusterer {
     copy_params_from(other);
   }
 
+  /// Not real-time safe. What the input vectors mean (FeatureExtractor::tag()),
+  /// saved in memory files; a file with another tag is refused.
+  void set_feature_tag(std::string tag) { feature_tag_ = std::move(tag); }
+  const std::string& feature_tag() const noexcept { return feature_tag_; }
   /// Not real-time safe. Kind-specific parameters go in save_params/load_params.
   std::vector<char> serialize() const;
   Status deserialize(const std::vector<char>& payload, const std::string& what);
@@ -114,6 +123,7 @@ class Clusterer {
   std::vector<std::uint64_t> counts_;  // wins (or merged counts for BSOC)
   mutable Vec dist2_;                  // scratch: squared distances
   std::vector<MergeListener*> listeners_;
+  std::string feature_tag_;
 };
 
 /// Grid geometry shared by the two SOMs.

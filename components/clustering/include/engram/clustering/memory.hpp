@@ -23,14 +23,17 @@ struct ClustererConfig {
   float kohonen_alpha_final = 0.02f;
   std::uint64_t kohonen_decay_steps = 5000;
   SomInit init = SomInit::FirstInputs;
+  BsocMerge bsoc_merge = BsocMerge::Distance;
+  bool bsoc_keep_norm = true;
   std::uint64_t seed = 1;
 };
 
 /// W x H for `nodes` (W = grid_width if set, else the divisor closest to sqrt).
 Grid grid_for(std::uint32_t nodes, int grid_width);
 
-/// Errors (code 2) for impossible combinations: grid width not dividing nodes, BSOC too large.
-Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims);
+/// Errors (code 2) for impossible combinations: grid width not dividing nodes,
+/// BSOC too large. `feature_tag` (FeatureExtractor::tag()) goes into memory files.
+Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims, const std::string& feature_tag = "");
 
 /// Adds memory.* and features.* keys to a component's schema.
 void add_memory_schema(ConfigSchema& s);

@@ -28,6 +28,7 @@ inline msg::HelpReason to_msg(planner::HelpReason r) noexcept {
   switch (r) {
     case planner::HelpReason::NoPath: return msg::HELP_NO_PATH;
     case planner::HelpReason::OverEstimate: return msg::HELP_OVER_ESTIMATE;
+    case planner::HelpReason::Ambiguous: return msg::HELP_AMBIGUOUS;
     default: return msg::HELP_PERCEPTION_LOST;
   }
 }
@@ -54,6 +55,7 @@ inline const char* help_name(msg::HelpReason r) noexcept {
     case msg::HELP_NO_PATH: return "no_path";
     case msg::HELP_OVER_ESTIMATE: return "over_estimate";
     case msg::HELP_PERCEPTION_LOST: return "perception_lost";
+    case msg::HELP_AMBIGUOUS: return "ambiguous";
   }
   return "?";
 }

@@ -28,7 +28,7 @@ namespace engram::planner {
 
 enum class Mode : std::uint8_t { Idle, Explore, Seek, Teleop };
 enum class Source : std::uint8_t { Autonomous, Operator, Explore, Stop };
-enum class HelpReason : std::uint8_t { None, NoPath, OverEstimate, PerceptionLost };
+enum class HelpReason : std::uint8_t { None, NoPath, OverEstimate, PerceptionLost, Ambiguous };
 enum class ExploreRule : std::uint8_t { Random, Novelty };
 enum class EstimateRule : std::uint8_t { Slack, Patience };
 
@@ -81,6 +81,14 @@ class Policy {
   /// Real-time safe. A new goal node: step budget and help state start afresh.
   void set_goal(std::uint32_t node) noexcept;
   void clear_goal() noexcept;
+  /// Real-time safe. The goal node's id changed (a memory merge): nothing else does.
+  void follow_goal(std::uint32_t node) noexcept { goal_ = node; }
+  /// Real-time safe. The step budget starts afresh (the robot was told where it is).
+  void restart_budget() noexcept {
+    waiting_ = false;
+    budget_set_ = false;
+    steps_ = 0;
+  }
   std::uint32_t goal() const noexcept { return goal_; }
   bool waiting_for_help() const noexcept { return waiting_; }
   bool goal_reached() const noexcept { return reached_; }

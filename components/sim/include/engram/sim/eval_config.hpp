@@ -13,5 +13,8 @@ KinematicsConfig kinematics_config_from(const Config& c);
 /// policy.* keys.
 void add_policy_schema(ConfigSchema& s);
 planner::PolicyConfig policy_config_from(const Config& c);
+/// belief.* keys (the decision cycle's belief and ambiguity rule).
+void add_belief_schema(ConfigSchema& s);
+void belief_config_into(const Config& c, planner::DecisionCycleConfig& d);
 
 }  // namespace engram::sim

@@ -5,14 +5,16 @@
 // then each episode teleports the robot to a seeded random reachable start,
 // shows it the view at a random goal pose and lets it seek until it reaches
 // the goal pose, asks for help (answered by an oracle operator's one-cycle
-// overrides if enabled) or uses step_limit x the optimal number of steps.
+// overrides, or for "where am I" by the true place, if enabled) or uses
+// step_limit x the optimal number of steps. The decisions come from
+// planner::DecisionCycle, the class engram-planner runs.
 // Not real-time code (it runs flat out); the same seed gives the same result.
 #include <functional>
 #include <map>
 #include <string>
 
 #include "engram/clustering/memory.hpp"
-#include "engram/planner/policy.hpp"
+#include "engram/planner/decision_cycle.hpp"
 #include "engram/sim/renderer.hpp"
 
 namespace engram::sim {
@@ -23,6 +25,8 @@ struct EvalConfig {
   RenderConfig render;
   KinematicsConfig kinematics;
   planner::PolicyConfig policy;
+  /// Belief and ambiguity settings (chain and policy come from the fields here).
+  planner::DecisionCycleConfig decision;
   std::uint32_t max_successors = 16;
   std::uint32_t train_steps = 5000;
   std::uint32_t goals = 50;

@@ -4,7 +4,11 @@
 // wall corner); otherwise the robot stays, bumped. spin_left / spin_right
 // turn one heading step. back (optional) moves to the cell behind. With
 // slip, an action does nothing or overshoots (repeats) with probability p,
-// from a seeded generator. step() is real-time safe.
+// from a seeded generator. After every action the body comes to rest a
+// little off the cell centre and heading (position_jitter, a std-dev as a
+// fraction of a cell, clamped to +-0.4; heading_jitter_deg, clamped to
+// +-3 std-devs), so the camera never sees exactly the same view twice.
+// step() is real-time safe.
 #include <cstdint>
 #include <random>
 
@@ -17,6 +21,8 @@ struct KinematicsConfig {
   int headings = 8;  // 8 or 4
   bool allow_back = false;
   double slip = 0.0;  // probability an action does not go as commanded
+  double position_jitter = 0.0;    // std-dev of the rest position, fraction of a cell
+  double heading_jitter_deg = 0.0; // std-dev of the rest heading, degrees
   std::uint64_t seed = 1;
 };
 
@@ -32,8 +38,11 @@ class Kinematics {
   const KinematicsConfig& config() const { return cfg_; }
   /// Deterministic effect of an action (no slip). Real-time safe.
   StepResult apply(const Pose& p, planner::Action a) const noexcept;
-  /// The effect with slip drawn from the seeded generator. Real-time safe.
+  /// The effect with slip and jitter drawn from the seeded generator. Real-time safe.
   StepResult step(const Pose& p, planner::Action a) noexcept;
+  /// The same cell and heading with a freshly drawn rest offset (a teleport
+  /// to a pose also lands a little off). Real-time safe.
+  Pose jitter(Pose p) noexcept;
   /// Cell offset of a heading.
   void direction(int heading, int& dx, int& dy) const noexcept;
   /// Learnable actions the body accepts (3, or 4 with back).

@@ -15,10 +15,15 @@
 namespace engram::sim {
 
 /// Pose on the grid: a cell and one of `headings` directions
-/// (0 = east, counter-clockwise, as seen on the map with north up).
+/// (0 = east, counter-clockwise, as seen on the map with north up), plus the
+/// body's continuous offset from that cell's centre and heading (jitter: a
+/// real body never stops at exactly the same spot). Two poses are equal when
+/// they round to the same cell and heading; the offsets only move the camera.
 struct Pose {
   int x = 0, y = 0, heading = 0;
-  bool operator==(const Pose&) const = default;
+  float off_x = 0, off_y = 0;   // cells, |off| < 0.5
+  float off_heading_deg = 0;    // degrees, counter-clockwise
+  bool operator==(const Pose& o) const noexcept { return x == o.x && y == o.y && heading == o.heading; }
 };
 
 struct Lighting {

@@ -1,0 +1,142 @@
+#pragma once
+// DecisionCycle: everything the planner does in one decision cycle, as a
+// library class stepped with its inputs and the time, so that engram-planner
+// (over DDS) and engram-eval (in process, against the simulator) run the same
+// code. Per step:
+//  1. the last action's outcome: learned (chain.record) only from a percept
+//     whose frame was captured after the actuator reported the action done;
+//     until then the cycle waits (decided = false), up to action_timeout;
+//  2. the belief: predicted through the chain with the action taken, then
+//     corrected by a new percept's best matches;
+//  3. the robot is unsure where it is (the best node's probability below
+//     ambiguous_below for ambiguous_cycles seek decisions in a row): it stops
+//     and asks, reason Ambiguous, with the top candidates; locate() answers;
+//  4. the policy decides (override / help / explore / seek) from the belief's
+//     most probable node.
+// Merges from the memory (apply_merge) keep the chain, the belief and every
+// node id held here in step with the memory's ids.
+//
+// Threading: one thread (the planner loop, or the evaluator). Everything but
+// the constructor is real-time safe: no allocation, no locks, no exceptions.
+#include <array>
+#include <cstdint>
+
+#include "engram/planner/belief.hpp"
+#include "engram/planner/markov_chain.hpp"
+#include "engram/planner/policy.hpp"
+
+namespace engram::planner {
+
+inline constexpr std::size_t kMaxMatches = 8;     // a percept's best matches
+inline constexpr std::size_t kMaxCandidates = 8;  // places offered in an ambiguous help request
+
+struct DecisionCycleConfig {
+  ChainConfig chain;
+  PolicyConfig policy;
+  BeliefConfig belief;
+  bool use_belief = true;          // false: decide from the percept's winner alone
+  double ambiguous_below = 0.3;    // best node's probability under this ...
+  std::uint32_t ambiguous_cycles = 8;  // ... for this many seek decisions in a row: ask where it is
+  std::int64_t perception_timeout_ns = 2'000'000'000;
+  std::int64_t action_timeout_ns = 2'000'000'000;
+  bool learning = true;
+};
+
+struct PerceptInput {
+  std::uint64_t frame_seq = 0;
+  std::int64_t frame_stamp_ns = 0;  // capture time
+  std::uint32_t node = clustering::kNoNode;  // the memory's winner
+  std::array<clustering::Match, kMaxMatches> matches{};  // nearest first; matches[0] is the winner
+  std::uint32_t match_count = 0;
+};
+
+struct ActuatorInput {
+  std::uint64_t command_seq = 0;
+  bool done = false;
+  std::int64_t done_stamp_ns = 0;
+};
+
+struct CycleInput {
+  std::int64_t now_ns = 0;
+  const PerceptInput* percept = nullptr;  // the latest percept; null when none has come yet
+  bool percept_fresh = false;             // it arrived since the last step
+  const ActuatorInput* actuator = nullptr;  // the latest actuator state; null when none
+  bool has_override = false;
+  Action override_action = Action::Stop;
+};
+
+struct CycleOutput {
+  bool decided = false;  // false: waiting for the last action's outcome (publish nothing)
+  std::uint64_t decision_seq = 0;
+  Decision decision;
+  std::uint32_t node = clustering::kNoNode;  // where the robot believes it is
+  float node_probability = 0;
+  std::uint64_t frame_seq = 0;
+  std::int64_t frame_stamp_ns = 0;
+  /// Ambiguous help requests: the most probable places, most probable first.
+  std::array<Hypothesis, kMaxCandidates> candidates{};
+  std::uint32_t candidate_count = 0;
+};
+
+class DecisionCycle {
+ public:
+  /// Not real-time safe.
+  explicit DecisionCycle(const DecisionCycleConfig& cfg);
+
+  /// Real-time safe. The memory merged `removed` into `kept`; `moved` took id `removed`.
+  void apply_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept;
+  /// Real-time safe.
+  void set_mode(Mode m, bool learning) noexcept;
+  /// Real-time safe. A goal node (step budget and help state start afresh).
+  void set_goal(std::uint32_t node) noexcept;
+  void clear_goal() noexcept;
+  /// Real-time safe. The goal image matches nothing in memory: the next decision asks for help (no path).
+  void set_unknown_goal() noexcept;
+  /// Real-time safe. A person says where the robot is: the belief becomes that node.
+  void locate(std::uint32_t node) noexcept;
+  /// Real-time safe. The body was carried elsewhere: forget the action in flight and the belief.
+  void relocated() noexcept;
+  /// Real-time safe. Decision seqs continue from here (the planner starts them at the wall clock).
+  void set_decision_seq(std::uint64_t seq) noexcept { seq_ = seq; }
+
+  /// Real-time safe. One decision cycle.
+  const CycleOutput& step(const CycleInput& in) noexcept;
+
+  Mode mode() const noexcept { return policy_.mode(); }
+  bool learning() const noexcept { return cfg_.learning; }
+  std::uint32_t goal() const noexcept { return policy_.goal(); }
+  const MarkovChain& chain() const noexcept { return chain_; }
+  MarkovChain& chain() noexcept { return chain_; }
+  const Belief& belief() const noexcept { return belief_; }
+  std::uint64_t learned() const noexcept { return learned_; }
+  std::uint64_t unconfirmed() const noexcept { return unconfirmed_; }
+  std::uint64_t ambiguous_asked() const noexcept { return ambiguous_asked_; }
+
+ private:
+  static void follow(std::uint32_t& id, std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
+    if (id == removed) id = kept;
+    else if (id == moved && moved != removed) id = removed;
+  }
+
+  DecisionCycleConfig cfg_;
+  MarkovChain chain_;
+  Policy policy_;
+  Belief belief_;
+  CycleOutput out_;
+  std::uint64_t seq_ = 0;
+  bool started_ = false;
+  std::int64_t last_percept_ns_ = 0;
+  std::uint64_t corrected_frame_ = 0;
+  bool corrected_any_ = false;
+  bool in_flight_ = false;
+  std::uint64_t in_flight_seq_ = 0;
+  Action in_flight_action_ = Action::Stop;
+  std::int64_t in_flight_since_ = 0;
+  std::uint32_t prev_node_ = clustering::kNoNode;  // the percept's winner when the action was chosen
+  bool unknown_goal_ = false;
+  std::uint32_t unsure_ = 0;
+  bool asked_where_ = false;
+  std::uint64_t learned_ = 0, unconfirmed_ = 0, ambiguous_asked_ = 0;
+};
+
+}  // namespace engram::planner

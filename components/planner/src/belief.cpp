@@ -1,0 +1,139 @@
+#include "engram/planner/belief.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace engram::planner {
+
+Belief::Belief(std::uint32_t nodes, const BeliefConfig& cfg) : cfg_(cfg), p_(nodes, 0.0), next_(nodes, 0.0) {}
+
+void Belief::reset() noexcept {
+  std::fill(p_.begin(), p_.end(), 0.0);
+  valid_ = false;
+  best_ = clustering::kNoNode;
+}
+
+void Belief::reset_to(std::uint32_t node) noexcept {
+  if (node >= p_.size()) return;
+  std::fill(p_.begin(), p_.end(), 0.0);
+  p_[node] = 1.0;
+  best_ = node;
+  valid_ = true;
+}
+
+void Belief::normalise() noexcept {
+  double sum = 0;
+  for (double v : p_) sum += v;
+  best_ = clustering::kNoNode;
+  if (!(sum > 0)) {
+    valid_ = false;
+    return;
+  }
+  double top = 0;
+  for (std::uint32_t i = 0; i < p_.size(); ++i) {
+    double& v = p_[i];
+    v /= sum;
+    if (v < cfg_.floor) v = 0;
+    if (v > top) {
+      top = v;
+      best_ = i;
+    }
+  }
+}
+
+void Belief::predict(const MarkovChain& chain, std::uint32_t action) noexcept {
+  if (!valid_ || action >= chain.actions()) return;
+  std::fill(next_.begin(), next_.end(), 0.0);
+  const auto n = static_cast<std::uint32_t>(std::min<std::size_t>(p_.size(), chain.nodes()));
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const double m = p_[i];
+    if (m == 0) continue;
+    const double total = static_cast<double>(chain.total(i, action));
+    if (total == 0) {
+      next_[i] += m;  // nothing learned from here yet: stay put
+      continue;
+    }
+    for (const Successor& s : chain.successors(i, action)) next_[s.node] += m * (static_cast<double>(s.count) / total);
+  }
+  p_.swap(next_);
+  normalise();
+}
+
+void Belief::correct(std::span<const clustering::Match> matches) noexcept {
+  if (matches.empty() || matches[0].node >= p_.size()) return;
+  const double d0 = static_cast<double>(matches[0].distance);
+  const double d02 = d0 * d0;
+  // The scale follows the winner's typical squared distance (a running mean
+  // over the first thousand percepts, then an exponential one).
+  ++corrections_;
+  const double rate = std::max(1.0 / static_cast<double>(corrections_), 1e-3);
+  mean_d2_ += rate * (d02 - mean_d2_);
+  const double s2 = std::max(1e-12, cfg_.sharpness * mean_d2_);
+  auto weight = [&](float d) {
+    const double dd = static_cast<double>(d);
+    return std::exp(-(dd * dd - d02) / (2.0 * s2));
+  };
+  // With a single match the percept names one node and nothing else.
+  const double far = matches.size() > 1 ? weight(matches.back().distance) : 0.0;
+  // Observation-only distribution over the matches, for recovery.
+  double obs_sum = 0;
+  for (const auto& m : matches) obs_sum += weight(m.distance);
+  if (!valid_) {
+    std::fill(p_.begin(), p_.end(), 0.0);
+    for (const auto& m : matches)
+      if (m.node < p_.size()) p_[m.node] = weight(m.distance) / obs_sum;
+    valid_ = true;
+    normalise();
+    return;
+  }
+  // Posterior: prediction times likelihood; nodes not among the matches are
+  // at least as far as the farthest one.
+  for (double& v : p_) v *= far;
+  for (const auto& m : matches)
+    if (m.node < p_.size() && far > 0) p_[m.node] *= weight(m.distance) / far;
+  double sum = 0;
+  for (double v : p_) sum += v;
+  if (!(sum > 0)) {
+    // The prediction and the percept disagree completely: trust the percept.
+    valid_ = false;
+    correct(matches);
+    return;
+  }
+  const double keep = (1.0 - cfg_.recovery) / sum;
+  for (double& v : p_) v *= keep;
+  for (const auto& m : matches)
+    if (m.node < p_.size()) p_[m.node] += cfg_.recovery * weight(m.distance) / obs_sum;
+  normalise();
+}
+
+void Belief::merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
+  const auto n = static_cast<std::uint32_t>(p_.size());
+  if (kept >= n || removed >= n || kept == removed) return;
+  p_[kept] += p_[removed];
+  p_[removed] = 0;
+  if (moved < n && moved != removed) {
+    p_[removed] = p_[moved];
+    p_[moved] = 0;
+  }
+  if (valid_) normalise();
+}
+
+std::size_t Belief::top(std::span<Hypothesis> out) const noexcept {
+  std::size_t used = 0;
+  for (std::uint32_t i = 0; i < p_.size(); ++i) {
+    const auto v = static_cast<float>(p_[i]);
+    if (v <= 0) continue;
+    if (used < out.size()) {
+      out[used++] = Hypothesis{i, v};
+    } else if (v > out[used - 1].probability) {
+      out[used - 1] = Hypothesis{i, v};
+    } else {
+      continue;
+    }
+    // Keep `out` sorted, most probable first (insertion: out is small).
+    for (std::size_t k = used - 1; k > 0 && out[k].probability > out[k - 1].probability; --k) std::swap(out[k], out[k - 1]);
+  }
+  return used;
+}
+
+}  // namespace engram::planner

@@ -1,0 +1,169 @@
+#include "engram/planner/decision_cycle.hpp"
+
+#include <algorithm>
+#include <span>
+
+namespace engram::planner {
+
+using clustering::kNoNode;
+
+DecisionCycle::DecisionCycle(const DecisionCycleConfig& cfg)
+    : cfg_(cfg), chain_(cfg.chain), policy_(cfg.policy, cfg.chain), belief_(cfg.chain.nodes, cfg.belief) {}
+
+void DecisionCycle::apply_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
+  chain_.merge(kept, removed, moved);
+  belief_.merge(kept, removed, moved);
+  follow(prev_node_, kept, removed, moved);
+  std::uint32_t goal = policy_.goal();
+  if (goal != kNoNode) {
+    follow(goal, kept, removed, moved);
+    if (goal != policy_.goal()) policy_.follow_goal(goal);
+  }
+}
+
+void DecisionCycle::set_mode(Mode m, bool learning) noexcept {
+  policy_.set_mode(m);
+  cfg_.learning = learning;
+  unsure_ = 0;
+  asked_where_ = false;
+}
+
+void DecisionCycle::set_goal(std::uint32_t node) noexcept {
+  policy_.set_goal(node);
+  unknown_goal_ = false;
+  unsure_ = 0;
+  asked_where_ = false;
+}
+
+void DecisionCycle::clear_goal() noexcept {
+  policy_.clear_goal();
+  unknown_goal_ = false;
+}
+
+void DecisionCycle::set_unknown_goal() noexcept {
+  policy_.clear_goal();
+  unknown_goal_ = true;
+}
+
+void DecisionCycle::locate(std::uint32_t node) noexcept {
+  if (node >= chain_.nodes()) return;
+  belief_.reset_to(node);
+  unsure_ = 0;
+  asked_where_ = false;
+  policy_.restart_budget();
+}
+
+void DecisionCycle::relocated() noexcept {
+  belief_.reset();
+  in_flight_ = false;
+  prev_node_ = kNoNode;
+  unsure_ = 0;
+  asked_where_ = false;
+}
+
+const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
+  out_ = CycleOutput{};
+  if (!started_) {
+    started_ = true;
+    last_percept_ns_ = in.now_ns;  // the timeout counts from the first step
+  }
+  const PerceptInput* p = in.percept;
+  if (p && in.percept_fresh) last_percept_ns_ = in.now_ns;
+  const bool lost = in.now_ns - last_percept_ns_ > cfg_.perception_timeout_ns;
+
+  // 1. The last action's outcome.
+  if (in_flight_) {
+    const bool done = in.actuator && in.actuator->command_seq == in_flight_seq_ && in.actuator->done;
+    if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns) {
+      // The frame was captured after the action finished: a true outcome.
+      const auto a = static_cast<std::uint32_t>(index_of(in_flight_action_));
+      if (cfg_.learning && prev_node_ != kNoNode && p->node < chain_.nodes()) {
+        chain_.record(prev_node_, a, p->node);
+        ++learned_;
+      }
+      if (cfg_.use_belief) belief_.predict(chain_, a);
+      in_flight_ = false;
+    } else if (in.now_ns - in_flight_since_ > cfg_.action_timeout_ns) {
+      in_flight_ = false;  // no outcome in time: do not learn it
+      ++unconfirmed_;
+      if (cfg_.use_belief) belief_.predict(chain_, static_cast<std::uint32_t>(index_of(in_flight_action_)));
+    } else if (!lost) {
+      return out_;  // wait for the outcome
+    }
+  }
+
+  // 2. The percept corrects the belief, once per frame.
+  const bool have = p && !lost && p->node < chain_.nodes();
+  if (have && cfg_.use_belief && (!corrected_any_ || p->frame_seq != corrected_frame_)) {
+    const std::uint32_t k = std::min<std::uint32_t>(p->match_count, kMaxMatches);
+    if (k > 0) belief_.correct(std::span<const clustering::Match>(p->matches.data(), k));
+    else belief_.correct(std::span<const clustering::Match>(p->matches.data(), 1));
+    corrected_frame_ = p->frame_seq;
+    corrected_any_ = true;
+  }
+  std::uint32_t node = kNoNode;
+  float node_p = 0;
+  if (have) {
+    if (cfg_.use_belief && belief_.valid() && belief_.best() < chain_.nodes()) {
+      node = belief_.best();
+      node_p = static_cast<float>(belief_.best_probability());
+    } else {
+      node = p->node;
+      node_p = 1.0f;
+    }
+  }
+
+  // 3. Unsure where it is, while seeking: ask (once, until answered).
+  PolicyInput pin;
+  pin.node = node;
+  pin.perception_lost = lost;
+  pin.has_override = in.has_override;
+  pin.override_action = in.override_action;
+  bool ask_where = false;
+  const bool seeking = policy_.mode() == Mode::Seek && policy_.goal() != kNoNode && !policy_.goal_reached();
+  if (cfg_.use_belief && have && seeking && !in.has_override) {
+    unsure_ = node_p < cfg_.ambiguous_below ? unsure_ + 1 : 0;
+    if (!asked_where_ && unsure_ >= cfg_.ambiguous_cycles) ask_where = true;
+  }
+  if (in.has_override) asked_where_ = false;  // an operator's step answers too
+
+  // 4. Decide.
+  Decision d;
+  if (ask_where || (asked_where_ && !in.has_override && seeking)) {
+    d.source = Source::Stop;
+    if (ask_where) {
+      d.help = HelpReason::Ambiguous;
+      asked_where_ = true;
+      ++ambiguous_asked_;
+      std::array<Hypothesis, kMaxCandidates> top{};
+      out_.candidate_count = static_cast<std::uint32_t>(belief_.top(top));
+      out_.candidates = top;
+    }
+  } else {
+    d = policy_.decide(chain_, pin);
+    if (unknown_goal_ && !in.has_override) {
+      d = Decision{};
+      d.help = HelpReason::NoPath;  // no place in memory to go to
+      unknown_goal_ = false;
+    }
+  }
+  out_.decided = true;
+  out_.decision_seq = ++seq_;
+  out_.decision = d;
+  out_.node = node;
+  out_.node_probability = node_p;
+  out_.frame_seq = p ? p->frame_seq : 0;
+  out_.frame_stamp_ns = p ? p->frame_stamp_ns : 0;
+  if (d.action != Action::Stop) {
+    in_flight_ = true;
+    in_flight_seq_ = out_.decision_seq;
+    in_flight_action_ = d.action;
+    in_flight_since_ = in.now_ns;
+    prev_node_ = have ? p->node : kNoNode;
+  } else {
+    prev_node_ = kNoNode;  // a stop teaches nothing
+  }
+  return out_;
+}
+
+}  // namespace engram::planner

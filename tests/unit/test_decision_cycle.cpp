@@ -1,0 +1,210 @@
+// Belief (hand-computed prediction and correction), the decision cycle's
+// rules (learn only from a percept captured after the action was done,
+// ambiguous help and locate), and that a step allocates nothing.
+#include "engram/planner/decision_cycle.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "engram/clustering/bsoc.hpp"
+
+// Counts every heap allocation in this test binary. (GCC cannot see that
+// these new and delete are a pair over malloc and free.)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+namespace {
+std::atomic<long> g_allocs{0};
+}
+void* operator new(std::size_t n) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace engram;
+using namespace engram::planner;
+using clustering::Match;
+
+TEST(Belief, PredictionThroughTheChainThenCorrectionByTheMatches) {
+  MarkovChain chain({3, 1, 4});
+  for (int k = 0; k < 3; ++k) chain.record(0, 0, 1);
+  chain.record(0, 0, 2);
+  BeliefConfig bc;
+  bc.sharpness = 1.0;
+  bc.recovery = 0.0;
+  Belief b(3, bc);
+  b.reset_to(0);
+  b.predict(chain, 0);
+  EXPECT_NEAR(b.probability(0), 0.0, 1e-12);
+  EXPECT_NEAR(b.probability(1), 0.75, 1e-12);
+  EXPECT_NEAR(b.probability(2), 0.25, 1e-12);
+  // Winner 2 at distance 1, then 1 at distance 2. First correction: the mean
+  // winner d^2 is 1, so s^2 = 1 and L(d) = exp(-(d^2 - 1) / 2):
+  // L(2) = 1, L(1) = exp(-1.5). Posterior ~ (0.75 e^-1.5, 0.25).
+  const Match m[2] = {{2, 1.0f}, {1, 2.0f}};
+  b.correct(m);
+  const double w1 = 0.75 * std::exp(-1.5), w2 = 0.25;
+  EXPECT_NEAR(b.probability(1), w1 / (w1 + w2), 1e-9);
+  EXPECT_NEAR(b.probability(2), w2 / (w1 + w2), 1e-9);
+  EXPECT_EQ(b.best(), 2u);
+  // Merges carry the mass: 2 into 1, node 2 was the last (nothing moves).
+  b.merge(1, 2, 2);
+  EXPECT_NEAR(b.probability(1), 1.0, 1e-9);
+  EXPECT_EQ(b.best(), 1u);
+}
+
+TEST(Belief, RecoveryLetsThePerceptWinOverAWrongBelief) {
+  MarkovChain chain({3, 1, 4});
+  BeliefConfig bc;
+  bc.recovery = 0.2;
+  Belief b(3, bc);
+  b.reset_to(0);
+  const Match m[2] = {{2, 1.0f}, {0, 5.0f}};
+  for (int k = 0; k < 10; ++k) b.correct(m);
+  EXPECT_EQ(b.best(), 2u);
+  Hypothesis top[2];
+  const std::size_t n = b.top(top);
+  ASSERT_GE(n, 1u);
+  EXPECT_EQ(top[0].node, 2u);
+  if (n == 2) {
+    EXPECT_GE(top[0].probability, top[1].probability);
+  }
+}
+
+namespace {
+DecisionCycleConfig line_config() {
+  DecisionCycleConfig c;
+  c.chain = ChainConfig{4, 3, 4};
+  c.policy.slack = 4.0;
+  c.policy.min_budget = 4;
+  c.ambiguous_below = 0.6;
+  c.ambiguous_cycles = 2;
+  c.belief.recovery = 0.0;
+  return c;
+}
+PerceptInput percept(std::uint64_t seq, std::int64_t stamp, std::initializer_list<Match> ms) {
+  PerceptInput p;
+  p.frame_seq = seq;
+  p.frame_stamp_ns = stamp;
+  std::uint32_t k = 0;
+  for (const Match& m : ms) p.matches[k++] = m;
+  p.match_count = k;
+  p.node = p.matches[0].node;
+  return p;
+}
+CycleInput input(std::int64_t now, const PerceptInput* p, const ActuatorInput* a = nullptr) {
+  CycleInput in;
+  in.now_ns = now;
+  in.percept = p;
+  in.percept_fresh = true;
+  in.actuator = a;
+  return in;
+}
+}  // namespace
+
+TEST(DecisionCycle, LearnsOnlyFromAFrameCapturedAfterTheActionWasDone) {
+  DecisionCycleConfig c = line_config();
+  c.use_belief = false;
+  DecisionCycle dc(c);
+  dc.set_mode(Mode::Explore, true);
+  const PerceptInput p0 = percept(1, 100, {{0, 0.0f}});
+  const CycleOutput& o1 = dc.step(input(1000, &p0));
+  ASSERT_TRUE(o1.decided);
+  ASSERT_NE(o1.decision.action, Action::Stop);
+  const std::uint64_t seq = o1.decision_seq;
+  const auto a = static_cast<std::uint32_t>(index_of(o1.decision.action));
+  // Done at t = 2000, but the only percept is older: wait, learn nothing.
+  const ActuatorInput done{seq, true, 2000};
+  const PerceptInput old = percept(2, 1500, {{1, 0.0f}});
+  EXPECT_FALSE(dc.step(input(2100, &old, &done)).decided);
+  EXPECT_EQ(dc.learned(), 0u);
+  // A frame captured after: the transition 0 -a-> 1 is learned, then a decision.
+  const PerceptInput fresh = percept(3, 2500, {{1, 0.0f}});
+  EXPECT_TRUE(dc.step(input(2600, &fresh, &done)).decided);
+  EXPECT_EQ(dc.learned(), 1u);
+  EXPECT_EQ(dc.chain().count(0, a, 1), 1u);
+}
+
+TEST(DecisionCycle, AsksWhereItIsWhenTwoPlacesLookAlikeAndObeysTheAnswer) {
+  DecisionCycle dc(line_config());
+  // 0 -F-> 1 -F-> 2 -F-> 3, learned.
+  for (std::uint32_t i = 0; i < 3; ++i)
+    for (int k = 0; k < 4; ++k) dc.chain().record(i, 0, i + 1);
+  dc.set_mode(Mode::Seek, false);
+  dc.set_goal(3);
+  // Nodes 0 and 1 match the view equally well: the belief is split.
+  std::int64_t t = 1000;
+  std::uint64_t f = 0;
+  PerceptInput p = percept(++f, t, {{0, 1.0f}, {1, 1.0f}});
+  const CycleOutput& first = dc.step(input(t, &p));
+  ASSERT_TRUE(first.decided);
+  EXPECT_EQ(first.decision.help, HelpReason::None);  // unsure once: not yet
+  // The first cycle moved (a plan from the most probable node); finish it.
+  ActuatorInput act{first.decision_seq, true, t + 10};
+  t += 100;
+  p = percept(++f, t, {{1, 1.0f}, {2, 1.0f}});
+  const CycleOutput& second = dc.step(input(t, &p, &act));
+  ASSERT_TRUE(second.decided);
+  EXPECT_EQ(second.decision.help, HelpReason::Ambiguous);
+  EXPECT_EQ(second.decision.action, Action::Stop);
+  ASSERT_EQ(second.candidate_count, 2u);
+  EXPECT_NEAR(second.candidates[0].probability + second.candidates[1].probability, 1.0, 1e-5);
+  EXPECT_NEAR(second.candidates[0].probability, 0.5, 0.01);
+  EXPECT_EQ(dc.ambiguous_asked(), 1u);
+  // Until answered the robot waits, and asks once.
+  t += 100;
+  p = percept(++f, t, {{1, 1.0f}, {2, 1.0f}});
+  const CycleOutput& waiting = dc.step(input(t, &p, &act));
+  EXPECT_EQ(waiting.decision.action, Action::Stop);
+  EXPECT_EQ(waiting.decision.help, HelpReason::None);
+  // "You are at 2": it goes forward to 3.
+  dc.locate(2);
+  t += 100;
+  p = percept(++f, t, {{2, 1.0f}, {1, 1.2f}});
+  const CycleOutput& go = dc.step(input(t, &p, &act));
+  EXPECT_EQ(go.node, 2u);
+  EXPECT_EQ(go.decision.action, Action::Forward);
+  EXPECT_EQ(go.decision.source, Source::Autonomous);
+}
+
+TEST(DecisionCycle, AStepWithBeliefAndLearningAllocatesNothing) {
+  DecisionCycleConfig c;
+  c.chain = ChainConfig{64, 3, 8};
+  DecisionCycle dc(c);
+  clustering::Bsoc memory(16, 64, clustering::BsocMerge::Distance, true);
+  std::vector<float> x(16);
+  dc.set_mode(Mode::Explore, true);
+  std::uint64_t state = 1;
+  auto step = [&](std::int64_t t, ActuatorInput& act) {
+    for (float& v : x) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      v = static_cast<float>(state >> 40) / static_cast<float>(1 << 24);
+    }
+    PerceptInput p;
+    p.frame_seq = static_cast<std::uint64_t>(t);
+    p.frame_stamp_ns = t;
+    p.node = memory.learn(x.data()).node;
+    p.match_count = static_cast<std::uint32_t>(memory.last_matches(std::span(p.matches.data(), kMaxMatches)));
+    const CycleOutput& o = dc.step(input(t, &p, &act));
+    if (o.decided && o.decision.action != Action::Stop) act = ActuatorInput{o.decision_seq, true, t + 1};
+  };
+  ActuatorInput act;
+  std::int64_t t = 1000;
+  for (int k = 0; k < 200; ++k) step(t += 10, act);  // warm up: the memory fills, merges begin
+  const long before = g_allocs.load();
+  for (int k = 0; k < 2000; ++k) step(t += 10, act);
+  EXPECT_EQ(g_allocs.load() - before, 0) << "allocations in 2000 learn + decide steps";
+  EXPECT_GT(dc.learned(), 1000u);
+  dc.set_mode(Mode::Seek, true);
+  dc.set_goal(3);
+  const long before_seek = g_allocs.load();
+  for (int k = 0; k < 500; ++k) step(t += 10, act);
+  EXPECT_EQ(g_allocs.load() - before_seek, 0) << "allocations in 500 seek steps (plan, belief, help)";
+}
