@@ -9,7 +9,9 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libopencv-dev libeigen3-dev zlib1g-dev libyaml-cpp-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcpp-httplib-dev
+  opencv-doc
 )
+# opencv-doc: its sample photographs are the walls of config/worlds/photos.yaml.
 # Tools the benchmarks use for reference figures; optional for the tests.
 if [ "${ENGRAM_BENCH_TOOLS:-0}" = 1 ]; then
   PACKAGES+=(stress-ng rt-tests)

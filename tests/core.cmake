@@ -11,7 +11,7 @@ engram_test(test_sim LABEL sim SOURCES unit/test_sim.cpp LIBS engram_sim)
 engram_test(test_eval LABEL sim SOURCES unit/test_eval.cpp LIBS engram_sim TIMEOUT 300)
 engram_test(test_components LABEL components SOURCES integration/test_components.cpp LIBS engram_runtime TIMEOUT 120)
 target_compile_definitions(test_components PRIVATE ENGRAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-add_dependencies(test_components engram-camera engram-clustering engram-planner engram-actuator)
+add_dependencies(test_components engram-camera engram-clustering engram-planner engram-actuator engram-console engram-eval)
 add_test(NAME pipeline_five_processes
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_pipeline.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(pipeline_five_processes PROPERTIES LABELS "components;integration" TIMEOUT 120 RUN_SERIAL TRUE)

@@ -1,6 +1,7 @@
 // engram-console: the operator's command line.
 //   engram-console goal --image FILE | --node N | --here | --clear
 //   engram-console override ACTION          (forward, spin_left, spin_right, back, stop)
+//   engram-console locate --node N          (answer "where am I": the robot is at node N)
 //   engram-console mode idle|explore|seek|teleop [--learn on|off]
 //   engram-console watch [--json] [--seconds S]
 //   engram-console status [--timeout S]
@@ -29,6 +30,7 @@ const char* kUsage =
     "Usage: engram-console COMMAND [options]\n"
     "  goal --image FILE | --node N | --here | --clear   show the robot where to go\n"
     "  override ACTION        replace the robot's next action (forward, spin_left, spin_right, back, stop)\n"
+    "  locate --node N        tell the robot where it is (the answer to an 'ambiguous' help request)\n"
     "  mode idle|explore|seek|teleop [--learn on|off]\n"
     "  watch [--json] [--seconds S]   print help requests, goals reached, commands, health\n"
     "  status [--timeout S]   one snapshot of every component's health (exit 1 if one is missing)\n"
@@ -148,6 +150,62 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
   return 1;
 }
 
+// The node number of --node, or -1 when it is not one.
+long node_arg(const Opts& o) {
+  try {
+    std::size_t used = 0;
+    const long n = std::stol(o.kv.at("node"), &used);
+    return used == o.kv.at("node").size() && n >= 0 ? n : -1;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+int cmd_locate(rt::Participant& p, const Opts& o) {
+  if (!o.kv.count("node")) return usage_error("locate needs --node N");
+  const long n = node_arg(o);
+  if (n < 0) return usage_error("--node needs a node number, got '" + o.kv.at("node") + "'");
+  // The memory's size comes with every percept: refuse a node it does not have.
+  rt::Reader<msg::Percept> percepts;
+  if (auto st = percepts.open(p, "memory/percept", rt::QosPreset::Commands, rt::Delivery::Latest, 1, {},
+                              [](msg::Percept& pc) {
+                                pc.match_nodes().reserve(msg::MAX_MATCHES);
+                                pc.match_distances().reserve(msg::MAX_MATCHES);
+                              });
+      !st) {
+    return 1;
+  }
+  const auto end = Clock::now() + std::chrono::seconds(5);
+  while (Clock::now() < end && percepts.read_latest() == rt::ReadStatus::NoData)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (percepts.read_latest() == rt::ReadStatus::NoData) {
+    fmt::print(stderr, "engram-console: no memory/percept within 5 s, so the node cannot be checked (is engram-clustering running?)\n");
+    return 1;
+  }
+  const std::uint32_t count = percepts.latest().node_count();
+  if (static_cast<std::uint64_t>(n) >= count) {
+    fmt::print(stderr, "engram-console: node {} is unknown: the memory has {} nodes (0 to {})\n", n, count,
+               count ? count - 1 : 0);
+    return 2;
+  }
+  rt::Writer<msg::Locate> w;
+  if (auto st = w.open(p, "hri/locate", rt::QosPreset::Commands); !st) return 1;
+  if (!wait_matched(w, 5.0)) {
+    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/locate\n");
+    return 1;
+  }
+  msg::Locate l;
+  l.seq(unique_seq());
+  l.node(static_cast<std::uint32_t>(n));
+  w.write(l);
+  if (!acknowledged(w)) {
+    fmt::print(stderr, "engram-console: engram-planner did not acknowledge within 5 s\n");
+    return 1;
+  }
+  fmt::print("located: the robot is at node {}\n", n);
+  return 0;
+}
+
 int cmd_override(rt::Participant& p, const Opts& o) {
   if (o.pos.size() != 1) return usage_error("override needs one ACTION");
   planner::Action a;
@@ -227,6 +285,12 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
       else
         fmt::print("HELP  {}: at node {}, goal node {}, {} steps taken of {} estimated\n",
                    components::help_name(h->reason()), h->current_node(), h->goal_node(), h->steps_taken(), h->estimate());
+      if (h->reason() == msg::HELP_AMBIGUOUS) {
+        std::string c;
+        for (std::size_t k = 0; k < h->nodes().size() && k < h->probabilities().size(); ++k)
+          c += fmt::format("{}node {} ({:.0f}%)", k ? ", " : "", h->nodes()[k], 100.0 * h->probabilities()[k]);
+        fmt::print("{}      where am I? {}; answer with: engram-console locate --node N\n", o.json ? "# " : "", c);
+      }
       help.pop();
     }
     while (msg::ActionCommand* c = cmds.front()) {
@@ -324,7 +388,8 @@ int main(int argc, char** argv) {
   int domain = 0;
   if (o.kv.count("domain")) domain = std::atoi(o.kv.at("domain").c_str());
   else if (const char* d = std::getenv("ENGRAM_DOMAIN")) domain = std::atoi(d);
-  if (o.cmd != "goal" && o.cmd != "override" && o.cmd != "mode" && o.cmd != "watch" && o.cmd != "status")
+  if (o.cmd != "goal" && o.cmd != "override" && o.cmd != "mode" && o.cmd != "watch" && o.cmd != "status" &&
+      o.cmd != "locate")
     return usage_error("unknown command '" + o.cmd + "'");
   // Check what can be checked before joining the network.
   if (o.cmd == "override" && o.pos.size() == 1) {
@@ -334,6 +399,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (o.cmd == "locate" && (!o.kv.count("node") || node_arg(o) < 0))
+    return usage_error(o.kv.count("node") ? "--node needs a node number, got '" + o.kv.at("node") + "'" : "locate needs --node N");
   if (o.cmd == "goal" && o.kv.count("image") && cv::imread(o.kv.at("image")).empty()) {
     fmt::print(stderr, "engram-console: {} is not a readable image\n", o.kv.at("image"));
     return 2;
@@ -349,6 +416,7 @@ int main(int argc, char** argv) {
     else if (o.cmd == "override") rc = cmd_override(*p, o);
     else if (o.cmd == "mode") rc = cmd_mode(*p, o);
     else if (o.cmd == "watch") rc = cmd_watch(*p, o);
+    else if (o.cmd == "locate") rc = cmd_locate(*p, o);
     else rc = cmd_status(*p, o);
   }  // DDS entities go before main returns
   return rc;

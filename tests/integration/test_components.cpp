@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -89,6 +90,54 @@ TEST(Console, UnknownActionOrUnreadableImageExitsTwo) {
   r = run(kBin + "/engram-console status --timeout 0.5 --domain 204");
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("MISSING"), std::string::npos) << r.out;
+}
+
+// locate: a node that is not a number is refused before joining the
+// network; a node the memory does not have (its size comes with every
+// percept) is refused with exit 2 and says how many nodes there are.
+TEST(Console, LocateWithAnUnknownNodeExitsTwo) {
+  auto r = run(kBin + "/engram-console locate --node seven");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("node number"), std::string::npos) << r.out;
+  const int domain = 205;
+  auto part = Participant::create(std::string(kSourceDir) + "/config/dds/local.xml", "engram_local", "test", domain);
+  ASSERT_TRUE(part) << part.error().message;
+  Writer<m::Percept> percepts;
+  ASSERT_TRUE(percepts.open(*part, "memory/percept", QosPreset::Commands));
+  std::atomic<bool> stop{false};
+  std::thread feed([&] {
+    m::Percept p;
+    p.node(1);
+    p.node_count(5);
+    for (std::uint64_t k = 1; !stop; ++k) {
+      p.frame_seq(k);
+      percepts.write(p);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  r = run(kBin + "/engram-console locate --node 9 --domain " + std::to_string(domain));
+  stop = true;
+  feed.join();
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("node 9 is unknown: the memory has 5 nodes"), std::string::npos) << r.out;
+}
+
+// The photos world's walls are files: a missing one is a clear error, exit 2.
+TEST(Eval, WorldWithAMissingPhotoExitsTwoNamingTheFile) {
+  const std::string dir = "/tmp/engram-test-world-" + std::to_string(getpid());
+  ASSERT_EQ(run("mkdir -p " + dir).code, 0);
+  ASSERT_EQ(run("printf 'map: |\\n  ####\\n  #..#\\n  ####\\ntextures:\\n  \"#\": {image: gone/wall.jpg}\\nstart: {x: 1, y: 1}\\n' > " +
+                dir + "/w.yaml").code, 0);
+  auto r = run(kBin + "/engram-eval --world " + dir + "/w.yaml --train-steps 10 --goals 1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find(dir + "/gone/wall.jpg"), std::string::npos) << r.out;
+  ASSERT_EQ(run("printf 'not an image' > " + dir + "/bad.jpg").code, 0);
+  ASSERT_EQ(run("printf 'map: |\\n  ####\\n  #..#\\n  ####\\ntextures:\\n  \"#\": {image: bad.jpg}\\nstart: {x: 1, y: 1}\\n' > " +
+                dir + "/w2.yaml").code, 0);
+  r = run(kBin + "/engram-eval --world " + dir + "/w2.yaml --train-steps 10 --goals 1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("bad.jpg is not a readable image"), std::string::npos) << r.out;
+  (void)run("rm -rf " + dir);
 }
 
 TEST(Camera, FolderOfImagesIsPlayed) {

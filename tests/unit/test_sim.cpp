@@ -44,7 +44,7 @@ std::string refused(const std::string& yaml) {
 }  // namespace
 
 TEST(World, ShippedWorldsLoad) {
-  for (const char* name : {"default", "corridors"}) {
+  for (const char* name : {"default", "corridors", "photos"}) {
     auto w = load_world(std::string(kSourceDir) + "/config/worlds/" + name + ".yaml");
     ASSERT_TRUE(w) << w.error().message;
     EXPECT_EQ(w->name, name);

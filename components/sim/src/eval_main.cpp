@@ -347,13 +347,6 @@ int run_separability(int argc, char** argv) {
   for (std::size_t s = 0; s < states.size(); ++s)
     for (std::size_t k = 1; k < Ks; ++k)
       for (std::size_t i = 0; i < D; ++i) proto[s * D + i] += v[(s * Ks + k) * D + i] / static_cast<float>(Ks - 1);
-  if (std::getenv("SEP_SPHERE")) {
-    for (std::size_t s2 = 0; s2 < states.size(); ++s2) {
-      double n = 0, nq = 0;
-      for (std::size_t i = 0; i < D; ++i) { n += proto[s2 * D + i] * proto[s2 * D + i]; nq += v[s2 * Ks * D + i] * v[s2 * Ks * D + i]; }
-      for (std::size_t i = 0; i < D; ++i) proto[s2 * D + i] *= static_cast<float>(std::sqrt(nq / std::max(1e-12, n)));
-    }
-  }
   auto dist = [&](std::size_t q, std::size_t p) {
     double sum = 0;
     for (std::size_t i = 0; i < D; ++i) {

@@ -209,16 +209,6 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     (void)features.extract(renderer.render(kin.jitter(goal), see.frame + 1), goal_x.data());
     goal_node = cfg.oracle_memory ? static_cast<std::uint32_t>(optimal.state_index(goal)) : memory->classify(goal_x.data()).node;
     cycle.set_goal(goal_node);
-    if (std::getenv("EVAL_DEBUG")) {
-      std::uint64_t in = 0, out_n = 0;
-      const auto& ch = cycle.chain();
-      for (std::uint32_t i = 0; i < ch.nodes(); ++i)
-        for (std::uint32_t a = 0; a < ch.actions(); ++a) {
-          in += ch.count(i, a, goal_node);
-          if (i == goal_node) out_n += ch.total(i, a);
-        }
-      fmt::print(stderr, "goal {} node {} count {} in {} out {} start node {}\n", g, goal_node, memory->count(goal_node), in, out_n, true_node(start));
-    }
     pose = kin.jitter(start);
     cycle.relocated();  // carried to the start: no transition to learn, no belief to keep
     const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best));
