@@ -244,6 +244,9 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       ++successes;
       ratios.push_back(static_cast<double>(steps) / best);
     }
+    // The goal node counts as reached if the robot perceived it at some cycle
+    // (for a success, the view at the final pose).
+    if (success && !reached_node) reached_node = see.see(pose, false, now).node == goal_node;
     node_reached += reached_node;
     if (progress) progress("goals", g + 1, cfg.goals);
   }
