@@ -150,6 +150,26 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
   return 1;
 }
 
+// One reliable command sample to engram-planner, acknowledged; says why not.
+template <typename T>
+bool send_to_planner(rt::Participant& p, const std::string& topic, const T& sample) {
+  rt::Writer<T> w;
+  if (auto st = w.open(p, topic, rt::QosPreset::Commands); !st) {
+    fmt::print(stderr, "engram-console: {}\n", st.error().message);
+    return false;
+  }
+  if (!wait_matched(w, 5.0)) {
+    fmt::print(stderr, "engram-console: no engram-planner is listening on {}\n", topic);
+    return false;
+  }
+  w.write(sample);
+  if (!acknowledged(w)) {
+    fmt::print(stderr, "engram-console: engram-planner did not acknowledge {} within 5 s\n", topic);
+    return false;
+  }
+  return true;
+}
+
 // The node number of --node, or -1 when it is not one.
 long node_arg(const Opts& o) {
   try {
@@ -188,20 +208,10 @@ int cmd_locate(rt::Participant& p, const Opts& o) {
                count ? count - 1 : 0);
     return 2;
   }
-  rt::Writer<msg::Locate> w;
-  if (auto st = w.open(p, "hri/locate", rt::QosPreset::Commands); !st) return 1;
-  if (!wait_matched(w, 5.0)) {
-    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/locate\n");
-    return 1;
-  }
   msg::Locate l;
   l.seq(unique_seq());
   l.node(static_cast<std::uint32_t>(n));
-  w.write(l);
-  if (!acknowledged(w)) {
-    fmt::print(stderr, "engram-console: engram-planner did not acknowledge within 5 s\n");
-    return 1;
-  }
+  if (!send_to_planner(p, "hri/locate", l)) return 1;
   fmt::print("located: the robot is at node {}\n", n);
   return 0;
 }
@@ -213,20 +223,10 @@ int cmd_override(rt::Participant& p, const Opts& o) {
     fmt::print(stderr, "engram-console: unknown action '{}' (forward, spin_left, spin_right, back, stop)\n", o.pos[0]);
     return 2;
   }
-  rt::Writer<msg::Override> w;
-  if (auto st = w.open(p, "hri/override", rt::QosPreset::Commands); !st) return 1;
-  if (!wait_matched(w, 5.0)) {
-    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
-    return 1;
-  }
   msg::Override ov;
   ov.seq(unique_seq());
   ov.action(components::to_msg(a));
-  w.write(ov);
-  if (!acknowledged(w)) {
-    fmt::print(stderr, "engram-console: engram-planner did not acknowledge the override within 5 s\n");
-    return 1;
-  }
+  if (!send_to_planner(p, "hri/override", ov)) return 1;
   fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
   return 0;
 }
