@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The demo: the whole robot loop in simulation as five processes over Fast DDS.
 #   deploy/demo.sh [--headless] [--train-steps N] [--goals G] [--seed S] [--report FILE] [--world FILE]
+#                  [--profile realistic|ideal]  (perception: realistic, the default, or exact repeats)
 # Installs and builds what is missing, launches the fast simulation profile
 # (deploy/sim-fast.yaml), explores to train, then a scripted operator shows
 # goal images and answers help requests with one-cycle overrides. Prints as
@@ -18,6 +19,8 @@ while [ $# -gt 0 ]; do
     --seed) SEED=${2:?--seed needs a number}; shift ;;
     --report) REPORT=${2:?--report needs a file}; shift ;;
     --world) WORLD=$(realpath "${2:?--world needs a file}"); shift ;;
+    --profile) PROFILE=${2:?--profile needs realistic or ideal}; shift
+               case "$PROFILE" in realistic|ideal) ;; *) echo "demo: --profile is realistic or ideal, got $PROFILE" >&2; exit 2 ;; esac ;;
     -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
     *) echo "demo: unknown option $1 (try --help)" >&2; exit 2 ;;
   esac
@@ -37,6 +40,7 @@ cmake --build build -j 2 > /tmp/engram-demo-build.log 2>&1 || { tail -30 /tmp/en
 
 export ENGRAM_STATE_DIR=$(mktemp -d /tmp/engram-demo.XXXXXX)
 export ENGRAM_WORLD="$WORLD"
+export ENGRAM_SIM_PROFILE=${PROFILE:-realistic}
 export ENGRAM_DOMAIN=${ENGRAM_DOMAIN:-42}
 LOG="$ENGRAM_STATE_DIR/launch.log"
 LAUNCH="" WATCH=""
@@ -56,7 +60,7 @@ if [ "$HEADLESS" = 0 ]; then
   (sleep 2; build/bin/engram-console watch | grep --line-buffered -E '^(HELP|GOAL)' | sed -u 's/^/   console: /') &
   WATCH=$!
 fi
-ARGS=(--set "world=$WORLD" --set "train_steps=$TRAIN" --set "goals=$GOALS" --set "seed=$SEED")
+ARGS=(--set "world=$WORLD" --set "train_steps=$TRAIN" --set "goals=$GOALS" --set "seed=$SEED" --set "sim.profile=$ENGRAM_SIM_PROFILE")
 [ -n "$REPORT" ] && ARGS+=(--set "report=$REPORT")
 build/bin/engram-demo-operator "${ARGS[@]}"
 RC=$?
