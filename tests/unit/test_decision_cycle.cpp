@@ -45,15 +45,23 @@ TEST(Belief, PredictionThroughTheChainThenCorrectionByTheMatches) {
   EXPECT_NEAR(b.probability(0), 0.0, 1e-12);
   EXPECT_NEAR(b.probability(1), 0.75, 1e-12);
   EXPECT_NEAR(b.probability(2), 0.25, 1e-12);
-  // Winner 2 at distance 1, then 1 at distance 2. First correction: the mean
-  // winner d^2 is 1, so s^2 = 1 and L(d) = exp(-(d^2 - 1) / 2):
-  // L(2) = 1, L(1) = exp(-1.5). Posterior ~ (0.75 e^-1.5, 0.25).
+  // Winner 2 at distance 1, then 1 at distance 2. With sharpness 1,
+  // L(n) = d_min / d_n: L(2) = 1, L(1) = 1/2. Posterior ~ (0.75 / 2, 0.25).
   const Match m[2] = {{2, 1.0f}, {1, 2.0f}};
   b.correct(m);
-  const double w1 = 0.75 * std::exp(-1.5), w2 = 0.25;
+  const double w1 = 0.75 * 0.5, w2 = 0.25;
   EXPECT_NEAR(b.probability(1), w1 / (w1 + w2), 1e-9);
   EXPECT_NEAR(b.probability(2), w2 / (w1 + w2), 1e-9);
-  EXPECT_EQ(b.best(), 2u);
+  EXPECT_EQ(b.best(), 1u);  // the prediction outweighs a percept only twice as near
+  // Sharper (15): the percept wins.
+  BeliefConfig sharp = bc;
+  sharp.sharpness = 15.0;
+  Belief c(3, sharp);
+  c.reset_to(0);
+  c.predict(chain, 0);
+  c.correct(m);
+  EXPECT_EQ(c.best(), 2u);
+  EXPECT_NEAR(c.probability(2), 0.25 / (0.25 + 0.75 * std::pow(0.5, 15)), 1e-9);
   // Merges carry the mass: 2 into 1, node 2 was the last (nothing moves).
   b.merge(1, 2, 2);
   EXPECT_NEAR(b.probability(1), 1.0, 1e-9);

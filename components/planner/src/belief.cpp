@@ -61,18 +61,11 @@ void Belief::predict(const MarkovChain& chain, std::uint32_t action) noexcept {
 
 void Belief::correct(std::span<const clustering::Match> matches) noexcept {
   if (matches.empty() || matches[0].node >= p_.size()) return;
-  const double d0 = static_cast<double>(matches[0].distance);
-  const double d02 = d0 * d0;
-  // The scale follows the winner's typical squared distance (a running mean
-  // over the first thousand percepts, then an exponential one).
-  ++corrections_;
-  const double rate = std::max(1.0 / static_cast<double>(corrections_), 1e-3);
-  mean_d2_ += rate * (d02 - mean_d2_);
-  const double s2 = std::max(1e-12, cfg_.sharpness * mean_d2_);
-  auto weight = [&](float d) {
-    const double dd = static_cast<double>(d);
-    return std::exp(-(dd * dd - d02) / (2.0 * s2));
-  };
+  // L(n) = (d_min / d_n)^sharpness: a ratio of distances, so the same
+  // setting holds for any feature scale. A node as near as the winner weighs
+  // as much; one 20% farther weighs 1.2^-sharpness.
+  const double d0 = std::max(1e-12, static_cast<double>(matches[0].distance));
+  auto weight = [&](float d) { return std::pow(d0 / std::max(d0, static_cast<double>(d)), cfg_.sharpness); };
   // With a single match the percept names one node and nothing else.
   const double far = matches.size() > 1 ? weight(matches.back().distance) : 0.0;
   // Observation-only distribution over the matches, for recovery.

@@ -61,6 +61,14 @@ void DecisionCycle::relocated() noexcept {
   asked_where_ = false;
 }
 
+void DecisionCycle::correct_with(const PerceptInput& p) noexcept {
+  if (corrected_any_ && p.frame_seq == corrected_frame_) return;  // once per frame
+  const std::uint32_t k = std::clamp<std::uint32_t>(p.match_count, 1, kMaxMatches);
+  belief_.correct(std::span<const clustering::Match>(p.matches.data(), k));
+  corrected_frame_ = p.frame_seq;
+  corrected_any_ = true;
+}
+
 const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   out_ = CycleOutput{};
   if (!started_) {
@@ -77,11 +85,12 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
     if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns) {
       // The frame was captured after the action finished: a true outcome.
       const auto a = static_cast<std::uint32_t>(index_of(in_flight_action_));
+      // Predict with what the chain knew before this outcome, then learn it.
+      if (cfg_.use_belief) belief_.predict(chain_, a);
       if (cfg_.learning && prev_node_ != kNoNode && p->node < chain_.nodes()) {
         chain_.record(prev_node_, a, p->node);
         ++learned_;
       }
-      if (cfg_.use_belief) belief_.predict(chain_, a);
       in_flight_ = false;
     } else if (in.now_ns - in_flight_since_ > cfg_.action_timeout_ns) {
       in_flight_ = false;  // no outcome in time: do not learn it
@@ -94,13 +103,7 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
 
   // 2. The percept corrects the belief, once per frame.
   const bool have = p && !lost && p->node < chain_.nodes();
-  if (have && cfg_.use_belief && (!corrected_any_ || p->frame_seq != corrected_frame_)) {
-    const std::uint32_t k = std::min<std::uint32_t>(p->match_count, kMaxMatches);
-    if (k > 0) belief_.correct(std::span<const clustering::Match>(p->matches.data(), k));
-    else belief_.correct(std::span<const clustering::Match>(p->matches.data(), 1));
-    corrected_frame_ = p->frame_seq;
-    corrected_any_ = true;
-  }
+  if (have && cfg_.use_belief) correct_with(*p);
   std::uint32_t node = kNoNode;
   float node_p = 0;
   if (have) {

@@ -59,7 +59,7 @@ void add_policy_schema(ConfigSchema& s) {
 
 void add_belief_schema(ConfigSchema& s) {
   s.add_bool("belief.enabled", true, "keep a belief over nodes (prediction through the chain, correction by the percept's matches)");
-  s.add_double("belief.sharpness", 0.05, 1e-4, 100.0, "likelihood scale s^2 as a fraction of the mean squared winner distance");
+  s.add_double("belief.sharpness", 15.0, 0.0, 1000.0, "likelihood of a node: (winner's distance / its distance)^sharpness");
   s.add_double("belief.recovery", 0.05, 0.0, 1.0, "fraction of the belief taken from the percept alone each cycle");
   s.add_double("belief.ambiguous_below", 0.3, 0.0, 1.0, "seeking with the best node below this probability ...");
   s.add_int("belief.ambiguous_cycles", 8, 1, 100000, "... for this many decisions in a row: ask where the robot is");

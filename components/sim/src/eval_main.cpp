@@ -136,6 +136,7 @@ void print_table(const sim::EvalResult& r) {
   fmt::print(stderr, "  help requests        {}\n  overrides            {}\n", help, r.overrides);
   fmt::print(stderr, "  quantization error   {:.4f}   topographic error {:.4f}\n", r.quantization_error,
              r.topographic_error);
+  fmt::print(stderr, "  place purity         {:.3f}   ({:.2f} nodes per place)\n", r.place_purity, r.nodes_per_place);
   fmt::print(stderr, "  speed                {:.0f} training steps/s, {:.0f} closed-loop steps/s\n",
              r.train_steps_per_second, r.steps_per_second);
 }

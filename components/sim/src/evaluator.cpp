@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <random>
+#include <set>
 
 #include "engram/sim/optimal_paths.hpp"
 
@@ -76,10 +78,11 @@ std::string EvalResult::json() const {
       "\"goals\": {}, \"seed\": {}, \"operator\": \"{}\", \"success_rate\": {}, \"goal_node_rate\": {}, "
       "\"steps_ratio_mean\": {}, \"steps_ratio_median\": {}, \"help_requests\": {}, \"overrides\": {}, "
       "\"quantization_error\": {}, \"topographic_error\": {}, \"train_steps_per_second\": {}, "
-      "\"steps_per_second\": {}, \"total_steps\": {}}}",
+      "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, overrides, num(quantization_error),
-      num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps);
+      num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(place_purity),
+      num(nodes_per_place));
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
@@ -178,6 +181,38 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     }
     r.quantization_error = clustering::quantization_error(*memory, views, features.dims());
     r.topographic_error = clustering::topographic_error(*memory, views, features.dims());
+    // Place purity: three fresh views of every reachable state; a view counts
+    // when its node stands mostly for its own state (the node's majority).
+    const std::size_t n_states = std::min<std::size_t>(reachable.size(), 2000);
+    std::vector<std::uint32_t> view_node(n_states * 3);
+    std::map<std::uint32_t, std::map<std::size_t, std::uint32_t>> by_node;
+    double distinct = 0;
+    for (std::size_t s2 = 0; s2 < n_states; ++s2) {
+      std::set<std::uint32_t> nodes;
+      for (std::size_t k = 0; k < 3; ++k) {
+        (void)features.extract(renderer.render(kin.jitter(reachable[s2]), see.frame + 1 + s2 * 3 + k), see.x.data());
+        const std::uint32_t n = memory->classify(see.x.data()).node;
+        view_node[s2 * 3 + k] = n;
+        ++by_node[n][s2];
+        nodes.insert(n);
+      }
+      distinct += static_cast<double>(nodes.size());
+    }
+    std::size_t pure = 0;
+    for (std::size_t s2 = 0; s2 < n_states; ++s2)
+      for (std::size_t k = 0; k < 3; ++k) {
+        const auto& counts = by_node[view_node[s2 * 3 + k]];
+        std::size_t major = s2;
+        std::uint32_t best_c = 0;
+        for (const auto& [st, c] : counts)
+          if (c > best_c) {
+            best_c = c;
+            major = st;
+          }
+        pure += major == s2;
+      }
+    r.place_purity = n_states ? static_cast<double>(pure) / static_cast<double>(n_states * 3) : 0;
+    r.nodes_per_place = n_states ? distinct / static_cast<double>(n_states) : 0;
   }
   // The oracle operator's answer to "where am I": the node of the exact view
   // of the true pose.

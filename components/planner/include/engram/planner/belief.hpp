@@ -8,9 +8,8 @@
 //    have moved). Only nodes holding mass are visited, each with at most
 //    max_successors successors: O(M + M * S), bounded by configuration.
 //  - correct(matches): the percept's best few matches with their distances
-//    weigh the prediction: L(n) = exp(-(d_n^2 - d_min^2) / (2 s^2)), where s^2 is
-//    `sharpness` times a running mean of the winner's squared distance (so
-//    the scale follows the features, not a constant tuned to one world);
+//    weigh the prediction: L(n) = (d_min / d_n)^sharpness, a ratio of
+//    distances, so no constant depends on the features' scale or the world;
 //    nodes outside the matches get the weight of the farthest match. A
 //    fraction `recovery` of the mass is then taken from the percept alone,
 //    so a robot that was carried somewhere else (or a wrong belief) recovers
@@ -29,7 +28,7 @@
 namespace engram::planner {
 
 struct BeliefConfig {
-  double sharpness = 0.05;  // s^2 = sharpness x mean winner d^2
+  double sharpness = 15.0;  // L(n) = (d_min / d_n)^sharpness
   double recovery = 0.05;   // mass taken from the percept alone, each correction
   double floor = 1e-6;      // probabilities below this are dropped
 };
@@ -63,8 +62,6 @@ class Belief {
   double best_probability() const noexcept { return probability(best_); }
   /// Real-time safe. Writes up to out.size() most probable nodes, most probable first; returns how many.
   std::size_t top(std::span<Hypothesis> out) const noexcept;
-  /// The current likelihood scale s^2 (for diagnostics).
-  double scale2() const noexcept { return cfg_.sharpness * mean_d2_; }
 
  private:
   void normalise() noexcept;
@@ -72,8 +69,6 @@ class Belief {
   std::vector<double> p_, next_;
   std::uint32_t best_ = clustering::kNoNode;
   bool valid_ = false;
-  double mean_d2_ = 0;
-  std::uint64_t corrections_ = 0;
 };
 
 }  // namespace engram::planner

@@ -113,6 +113,7 @@ class DecisionCycle {
   std::uint64_t ambiguous_asked() const noexcept { return ambiguous_asked_; }
 
  private:
+  void correct_with(const PerceptInput& p) noexcept;
   static void follow(std::uint32_t& id, std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
     if (id == removed) id = kept;
     else if (id == moved && moved != removed) id = removed;

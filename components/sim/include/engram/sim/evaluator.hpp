@@ -10,6 +10,7 @@
 // planner::DecisionCycle, the class engram-planner runs.
 // Not real-time code (it runs flat out); the same seed gives the same result.
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -48,6 +49,11 @@ struct EvalResult {
   std::map<std::string, std::uint32_t> help_requests;  // by reason
   std::uint32_t overrides = 0;
   double quantization_error = 0, topographic_error = 0;
+  /// Fraction of fresh views whose node stands mostly for their own state,
+  /// and how many distinct nodes three views of one state fall on (NaN for
+  /// the oracle memory).
+  double place_purity = std::numeric_limits<double>::quiet_NaN();
+  double nodes_per_place = std::numeric_limits<double>::quiet_NaN();
   double train_steps_per_second = 0, steps_per_second = 0;
   std::uint64_t total_steps = 0;
   /// One JSON object (NaN as null).
