@@ -55,5 +55,6 @@ int bench_som(const Args& a);
 int bench_plan(const Args& a);
 int bench_constant_time(const Args& a);
 int bench_render(const Args& a);
+int bench_cycle(const Args& a);
 
 }  // namespace engram::bench

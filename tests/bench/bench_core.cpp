@@ -1,11 +1,13 @@
 // Cognitive core benchmarks: clusterer learn/classify, Dijkstra, and the
 // constant-time check (per-step cost early and late in a run).
 #include <random>
+#include <span>
 
 #include "engram/sim/optimal_paths.hpp"
 
 #include "bench_common.hpp"
 #include "engram/clustering/memory.hpp"
+#include "engram/planner/decision_cycle.hpp"
 #include "engram/planner/planner.hpp"
 #include "engram/runtime/clock.hpp"
 #include "engram/sim/renderer.hpp"
@@ -197,6 +199,113 @@ int bench_constant_time(const Args& a) {
       .num("late_us", late)
       .num("ratio", late / early)
       .integer("chain_transitions", static_cast<long long>(chain.transitions()))
+      .integer("fifo", a.num("fifo", 0))
+      .print();
+  return 0;
+}
+
+// The whole decision cycle as engram-eval and engram-planner run it, on
+// realistic frames of the default world (noise, drift, jitter; rendered
+// outside the timed part, as the camera does): features, learn, belief and
+// plan, timed per step over a window after 1 000 steps and again after
+// --steps (default 100 000). The robot seeks a goal that changes every 50
+// steps, so every step plans.
+int bench_cycle(const Args& a) {
+  apply_fifo(a);
+  auto world = sim::load_world(a.str("world", std::string(kSourceDir) + "/config/worlds/default.yaml"));
+  if (!world) {
+    fmt::print(stderr, "engram-bench: {}\n", world.error().message);
+    return 2;
+  }
+  const auto nodes = static_cast<std::uint32_t>(a.num("nodes", 512));
+  sim::RenderConfig rc;
+  rc.noise = 4;
+  rc.drift = 0.2;
+  sim::KinematicsConfig kc;
+  kc.slip = 0.05;
+  kc.position_jitter = 0.1;
+  kc.heading_jitter_deg = 3;
+  sim::Kinematics kin(*world, kc);
+  sim::Renderer renderer(*world, kc.headings, rc);
+  clustering::FeatureExtractor fx(clustering::FeatureConfig{});
+  ClustererConfig ccfg;
+  if (!clustering::parse_clusterer_kind(a.str("clusterer", "bsoc"), ccfg.kind)) {
+    fmt::print(stderr, "engram-bench: --clusterer must be touzet, kohonen or bsoc\n");
+    return 2;
+  }
+  ccfg.nodes = nodes;
+  auto made = clustering::make_clusterer(ccfg, fx.dims(), fx.tag());
+  if (!made) {
+    fmt::print(stderr, "engram-bench: {}\n", made.error().message);
+    return 2;
+  }
+  auto memory = std::move(made).value();
+  planner::DecisionCycleConfig dc;
+  dc.chain = planner::ChainConfig{nodes, static_cast<std::uint32_t>(kin.actions()), 16};
+  dc.policy.actions = dc.chain.actions;
+  dc.policy.hop_penalty = 0.1f;
+  dc.ambiguous_below = 0;  // measure the cycle, not a robot waiting for an answer
+  planner::DecisionCycle cycle(dc);
+  struct Forward final : clustering::MergeListener {
+    planner::DecisionCycle* c;
+    void on_merge(std::uint32_t k, std::uint32_t r, std::uint32_t m) noexcept override { c->apply_merge(k, r, m); }
+  } forward;
+  forward.c = &cycle;
+  memory->add_merge_listener(&forward);
+  cycle.set_mode(planner::Mode::Explore, true);
+  std::vector<float> x(static_cast<std::size_t>(fx.dims()));
+  sim::Pose pose = kin.jitter(world->start);
+  planner::ActuatorInput act;
+  std::int64_t now = 0;
+  std::mt19937_64 rng(3);
+  auto step = [&](long long i, bool timed, std::vector<double>& us) {
+    const cv::Mat& img = renderer.render(pose, static_cast<std::uint64_t>(i));
+    const auto t0 = rt::monotonic_ns();
+    planner::PerceptInput p;
+    p.frame_seq = static_cast<std::uint64_t>(i) + 1;
+    p.frame_stamp_ns = now;
+    (void)fx.extract(img, x.data());
+    p.node = memory->learn(x.data()).node;
+    p.match_count = static_cast<std::uint32_t>(memory->last_matches(std::span(p.matches.data(), planner::kMaxMatches)));
+    planner::CycleInput in;
+    in.now_ns = now;
+    in.percept = &p;
+    in.percept_fresh = true;
+    in.actuator = &act;
+    const planner::CycleOutput& out = cycle.step(in);
+    if (timed) us.push_back(static_cast<double>(rt::monotonic_ns() - t0) / 1e3);
+    now += 10'000'000;
+    if (i == 1000) cycle.set_mode(planner::Mode::Seek, true);
+    if (i >= 1000 && i % 50 == 0) cycle.set_goal(static_cast<std::uint32_t>(rng() % memory->node_count()));
+    if (out.decided && out.decision.action != planner::Action::Stop) {
+      pose = kin.step(pose, out.decision.action).pose;
+      act = planner::ActuatorInput{out.decision_seq, true, now - 5'000'000};
+    } else if (out.decided && out.decision.help != planner::HelpReason::None) {
+      cycle.set_mode(planner::Mode::Explore, true);  // no operator here: wander on, seek again at the next goal
+      cycle.set_mode(planner::Mode::Seek, true);
+    }
+  };
+  const long long window = 2000, steps = a.num("steps", 100'000);
+  std::vector<double> none, early, late;
+  for (long long i = 0; i < 1000; ++i) step(i, false, none);
+  for (long long i = 1000; i < 1000 + window; ++i) step(i, true, early);
+  fmt::print(stderr, "cycle: early window done, running to {} steps\n", steps);
+  for (long long i = 1000 + window; i < steps; ++i) step(i, false, none);
+  for (long long i = steps; i < steps + window; ++i) step(i, true, late);
+  const Summary e = summarize(early), l = summarize(late);
+  Json()
+      .str("bench", "cycle")
+      .str("clusterer", a.str("clusterer", "bsoc"))
+      .integer("nodes", nodes)
+      .integer("dims", fx.dims())
+      .integer("steps", steps)
+      .num("early_p50_us", e.p50)
+      .num("early_p99_us", e.p99)
+      .num("late_p50_us", l.p50)
+      .num("late_p99_us", l.p99)
+      .num("late_max_us", l.max)
+      .num("ratio_p50", l.p50 / e.p50)
+      .integer("transitions", static_cast<long long>(cycle.chain().transitions()))
       .integer("fifo", a.num("fifo", 0))
       .print();
   return 0;

@@ -84,6 +84,7 @@ void usage(FILE* f) {
              "  som      --clusterer touzet|kohonen|bsoc --nodes N --dims D --updates K\n"
              "  plan     --nodes N --actions A    Dijkstra over a random chain\n"
              "  constant-time                     learn+plan cost early vs late\n"
+             "  cycle    [--nodes N] [--clusterer K] [--steps S]   the whole decision cycle (features, learn, belief, plan), early vs late\n"
              "  render   [--world F] [--width W --height H] [--frames N]   simulator frames per second\n");
 }
 }  // namespace
@@ -104,6 +105,7 @@ int main(int argc, char** argv) {
   if (cmd == "som") return bench_som(Args(argc, argv, 2, {"clusterer", "nodes", "dims", "updates", "seed"}));
   if (cmd == "plan") return bench_plan(Args(argc, argv, 2, {"nodes", "actions", "count", "seed"}));
   if (cmd == "constant-time") return bench_constant_time(Args(argc, argv, 2, {"nodes", "dims", "actions"}));
+  if (cmd == "cycle") return bench_cycle(Args(argc, argv, 2, {"nodes", "clusterer", "steps", "world"}));
   if (cmd == "render") return bench_render(Args(argc, argv, 2, {"world", "width", "height", "frames"}));
 #endif
   fmt::print(stderr, "engram-bench: unknown subcommand '{}'\n", cmd);

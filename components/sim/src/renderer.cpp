@@ -23,7 +23,9 @@ struct Noise {
 }  // namespace
 
 Renderer::Renderer(const World& world, int headings, const RenderConfig& cfg)
-    : world_(&world), headings_(headings), cfg_(cfg), tex_by_id_(256, nullptr) {
+    : world_(&world), headings_(headings), cfg_(cfg), tex_by_id_(256, nullptr), normal_table_(kNormalTable) {
+  Noise table{0x5DEECE66Dull};
+  for (float& v : normal_table_) v = table.normal();
   out_.create(cfg_.height, cfg_.width, CV_8UC3);
   for (const auto& [id, m] : world.textures) tex_by_id_[static_cast<unsigned char>(id)] = &m;
   // Floor and ceiling: rows farther from the horizon show nearer ground, lit more.
@@ -142,11 +144,25 @@ void Renderer::render_into(const Pose& pose, std::uint64_t frame, cv::Mat& out) 
     }
   }
   if (cfg_.noise > 0) {
+    // Pixel noise from a table of normal samples, five 12-bit indices per
+    // 64-bit draw: a quarter of the work of summing uniforms per pixel.
     Noise n{(cfg_.seed + 1) * 0x9E3779B97F4A7C15ull ^ (frame + 1) * 0xD1B54A32D192ED03ull};
     const auto sigma = static_cast<float>(cfg_.noise);
+    std::uint64_t bits = 0;
+    int left = 0;
     for (int y = 0; y < H; ++y) {
       auto* p = out.ptr<std::uint8_t>(y);
-      for (int k = 0; k < W * 3; ++k) p[k] = clamp8(static_cast<float>(p[k]) + sigma * n.normal());
+      for (int k = 0; k < W * 3; ++k) {
+        if (left == 0) {
+          n.uniform();
+          bits = n.s * 2685821657736338717ull;
+          left = 5;
+        }
+        const float g = normal_table_[bits & (kNormalTable - 1)];
+        bits >>= 12;
+        --left;
+        p[k] = clamp8(static_cast<float>(p[k]) + sigma * g);
+      }
     }
   }
 }
