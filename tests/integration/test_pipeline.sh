@@ -8,7 +8,8 @@
 set -uo pipefail
 BIN=${1:?usage: test_pipeline.sh BIN_DIR SOURCE_DIR}
 SRC=${2:?}
-export ENGRAM_DOMAIN=$(( 100 + $$ % 100 ))
+# A domain no other test uses (test_dds 40-139, components 150-205).
+export ENGRAM_DOMAIN=$(( 210 + $$ % 20 ))
 export ENGRAM_STATE_DIR=$(mktemp -d)
 export ENGRAM_WORLD=$SRC/tests/integration/worlds/closed.yaml
 export ENGRAM_GOAL_MATCH_MAX=4.0
