@@ -113,6 +113,9 @@ TEST(MemoryFiles, EachDamageIsRefusedWithItsMessageAndFileUntouched) {
   auto version = good;
   version[8] = 9;
   expect_refused(version, "format version 9");
+  auto older = good;
+  older[8] = 1;  // the first wave's format: no record of the features
+  expect_refused(older, "format version 1, this build reads version 2 (an older memory: it cannot be converted");
   expect_refused({}, "not an engram memory file");
 
   // Mismatched configuration: kind, dimensions, node count.
@@ -167,4 +170,25 @@ TEST(MemoryFiles, OriginalSurvivesAFailedSave) {
   auto missing = load_clusterer(tmp("nope.mem"), *b);
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error().message.find("cannot be read"), std::string::npos);
+}
+
+// A memory learned with one kind of feature vector is never read as another.
+TEST(MemoryFiles, AMemoryLearnedWithOtherFeaturesIsRefusedNamingBoth) {
+  ClustererConfig cfg;
+  cfg.kind = ClustererKind::Bsoc;
+  cfg.nodes = 8;
+  auto a = std::move(make_clusterer(cfg, 6, "3x2 grey raw").value());
+  std::vector<float> x(6, 0.5f);
+  (void)a->learn(x.data());
+  const auto path = tmp("tag.mem");
+  ASSERT_TRUE(save_clusterer(path, *a));
+  auto same = std::move(make_clusterer(cfg, 6, "3x2 grey raw").value());
+  EXPECT_TRUE(load_clusterer(path, *same));
+  auto other = std::move(make_clusterer(cfg, 6, "3x2 grey patch8").value());
+  auto st = load_clusterer(path, *other);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("learned with features \"3x2 grey raw\", configured \"3x2 grey patch8\""),
+            std::string::npos)
+      << st.error().message;
+  EXPECT_EQ(other->node_count(), 0u);
 }

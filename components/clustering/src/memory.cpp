@@ -7,8 +7,6 @@
 
 namespace engram::clustering {
 
-Result<std::unique_ptr<Clusterer>> make_clusterer_untagged(const ClustererConfig& cfg, int dims);
-
 Grid grid_for(std::uint32_t nodes, int grid_width) {
   Grid g;
   if (grid_width > 0) {
@@ -24,13 +22,8 @@ Grid grid_for(std::uint32_t nodes, int grid_width) {
   return g;
 }
 
-Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims, const std::string& feature_tag) {
-  auto made = make_clusterer_untagged(cfg, dims);
-  if (made) made.value()->set_feature_tag(feature_tag);
-  return made;
-}
-
-Result<std::unique_ptr<Clusterer>> make_clusterer_untagged(const ClustererConfig& cfg, int dims) {
+namespace {
+Result<std::unique_ptr<Clusterer>> make_untagged(const ClustererConfig& cfg, int dims) {
   if (cfg.nodes < 1) return make_error("memory.nodes must be at least 1", 2);
   if (dims < 1) return make_error("feature dimensions must be at least 1", 2);
   if (cfg.kind == ClustererKind::Bsoc) {
@@ -60,6 +53,14 @@ Result<std::unique_ptr<Clusterer>> make_clusterer_untagged(const ClustererConfig
   p.init = cfg.init;
   p.seed = cfg.seed;
   return std::unique_ptr<Clusterer>(std::make_unique<KohonenSom>(dims, p));
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims, const std::string& feature_tag) {
+  auto made = make_untagged(cfg, dims);
+  if (made) made.value()->set_feature_tag(feature_tag);
+  return made;
 }
 
 void add_memory_schema(ConfigSchema& s) {
