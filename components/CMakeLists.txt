@@ -9,7 +9,7 @@ target_link_libraries(engram-camera PRIVATE engram_components engram_sim engram_
 add_executable(engram-clustering clustering/app/clustering_main.cpp)
 target_link_libraries(engram-clustering PRIVATE engram_components engram_clustering engram_warnings)
 add_executable(engram-planner planner/app/planner_main.cpp)
-target_link_libraries(engram-planner PRIVATE engram_components engram_sim engram_warnings)
+target_link_libraries(engram-planner PRIVATE engram_components engram_planning engram_warnings)
 add_executable(engram-actuator actuator/actuator_main.cpp)
 target_link_libraries(engram-actuator PRIVATE engram_components engram_sim engram_warnings)
 add_executable(engram-console hri_console/console_main.cpp)

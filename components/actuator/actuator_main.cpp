@@ -137,7 +137,7 @@ class Actuator final : public rt::Component {
       planner::Action a = planner::Action::Stop;
       components::from_msg(newest->action(), a);
       last_valid_ns_ = now;
-      watchdog_tripped_ = false;
+      watchdog_tripped_.store(false, std::memory_order_relaxed);
       const std::int64_t applied = rt::realtime_ns();
       if (a == planner::Action::Stop) driver_->stop();
       else driver_->apply(a);
@@ -152,8 +152,8 @@ class Actuator final : public rt::Component {
       pending_ = false;
       publish_state(pending_cmd_, true, false);
     }
-    if (!watchdog_tripped_ && now - last_valid_ns_ > watchdog_ns_) {
-      watchdog_tripped_ = true;
+    if (!watchdog_tripped_.load(std::memory_order_relaxed) && now - last_valid_ns_ > watchdog_ns_) {
+      watchdog_tripped_.store(true, std::memory_order_relaxed);
       driver_->stop();
       watchdog_stops_.fetch_add(1, std::memory_order_relaxed);
       msg::ActionCommand stop;
@@ -187,7 +187,7 @@ class Actuator final : public rt::Component {
     }
     std::fflush(stdout);
     h.status(fmt::format("{} commands applied, {} watchdog stops{}", applied_.load(), watchdog_stops_.load(),
-                         watchdog_tripped_ ? ", stopped by watchdog" : ""));
+                         watchdog_tripped_.load(std::memory_order_relaxed) ? ", stopped by watchdog" : ""));
   }
 
  private:
@@ -217,7 +217,8 @@ class Actuator final : public rt::Component {
   rt::LatencyHistogram e2e_;
   std::int64_t watchdog_ns_ = 0, action_ns_ = 0, last_valid_ns_ = 0, done_at_ = 0, applied_ns_ = 0;
   std::uint64_t last_seq_ = 0;
-  bool watchdog_tripped_ = false, pending_ = false;
+  std::atomic<bool> watchdog_tripped_{false};  // written by the cycle, read by the health thread
+  bool pending_ = false;
   msg::ActionCommand pending_cmd_;
   std::atomic<std::uint64_t> rejected_{0}, applied_{0}, watchdog_stops_{0};
 };

@@ -5,6 +5,7 @@ add_library(engram_planning STATIC
   src/decision_cycle.cpp
   src/markov_chain.cpp
   src/planner.cpp
+  src/planner_config.cpp
   src/policy.cpp)
 target_include_directories(engram_planning PUBLIC include)
 target_link_libraries(engram_planning PUBLIC engram_clustering engram_runtime PRIVATE engram_warnings)

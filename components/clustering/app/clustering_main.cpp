@@ -35,7 +35,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
     if (!made) return made.error();
     memory_ = std::move(made).value();
     memory_file_ = cfg.get_string("memory.file");
-    learning_ = cfg.get_bool("memory.learn");
+    learning_.store(cfg.get_bool("memory.learn"), std::memory_order_relaxed);
     goal_match_max_ = static_cast<float>(cfg.get_double("memory.goal_match_max"));
     if (!memory_file_.empty() && std::filesystem::exists(memory_file_)) {
       // A damaged or mismatched file is refused and left as it is: the
@@ -102,7 +102,8 @@ class Clustering final : public rt::Component, private clustering::MergeListener
   }
 
   CycleResult on_cycle(const rt::CycleInfo& info) override {
-    if (modes_.read_latest() == rt::ReadStatus::NewData) learning_ = modes_.latest().learning();
+    if (modes_.read_latest() == rt::ReadStatus::NewData) learning_.store(modes_.latest().learning(), std::memory_order_relaxed);
+    const bool learning = learning_.load(std::memory_order_relaxed);
     if (frames_.read_latest() == rt::ReadStatus::NewData) {
       const msg::Frame& f = frames_.latest();
       const auto fmt_ = f.encoding() == msg::GRAY8 ? clustering::PixelFormat::Gray8
@@ -110,8 +111,8 @@ class Clustering final : public rt::Component, private clustering::MergeListener
                                                     : clustering::PixelFormat::Yuyv;
       if (fx_->extract(f.data().data(), f.data().size(), static_cast<int>(f.width()), static_cast<int>(f.height()),
                        fmt_, x_.data())) {
-        const clustering::Match m = learning_ ? memory_->learn(x_.data()) : memory_->classify(x_.data());
-        if (learning_) learn_steps_.fetch_add(1, std::memory_order_relaxed);
+        const clustering::Match m = learning ? memory_->learn(x_.data()) : memory_->classify(x_.data());
+        if (learning) learn_steps_.fetch_add(1, std::memory_order_relaxed);
         have_view_ = true;
         if (msg::Percept* p = percepts_.begin_publish()) {
           p->frame_seq(f.seq());
@@ -120,7 +121,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
           p->distance(m.distance);
           p->node_count(memory_->node_count());
           p->memory_version(memory_->version());
-          p->learned(learning_);
+          p->learned(learning);
           p->has_pose(f.has_pose());
           p->pose(f.pose());
           const std::size_t k = memory_->last_matches(std::span(matches_.data(), matches_.size()));
@@ -171,7 +172,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
       fmt::print(stderr, "engram-clustering: dropped {} frames of impossible size or encoding\n", bad - reported_bad_);
       reported_bad_ = bad;
     }
-    h.status(fmt::format("{} nodes, learning {}, {} merges sent", node_count_.load(), learning_ ? "on" : "off",
+    h.status(fmt::format("{} nodes, learning {}, {} merges sent", node_count_.load(), learning_.load(std::memory_order_relaxed) ? "on" : "off",
                          merges_sent_.load()));
     if (saver_ && saver_->failures() > save_failures_) {
       save_failures_ = saver_->failures();
@@ -264,7 +265,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
   std::unique_ptr<clustering::Clusterer> memory_;
   std::unique_ptr<rt::SnapshotSaver<std::unique_ptr<clustering::Clusterer>>> saver_;
   std::string memory_file_;
-  bool learning_ = true;
+  std::atomic<bool> learning_{true};  // written by the cycle, read by the health thread
   bool have_view_ = false;
   float goal_match_max_ = 0;
   std::uint64_t save_every_ = 0, view_every_ = 0, merge_seq_ = 0, reported_bad_ = 0, save_failures_ = 0;

@@ -18,7 +18,7 @@
 #include "engram/planner/decision_cycle.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/snapshot_saver.hpp"
-#include "engram/sim/eval_config.hpp"
+#include "engram/planner/planner_config.hpp"
 
 using namespace engram;
 using engram::rt::CycleResult;
@@ -36,10 +36,10 @@ class Planner final : public rt::Component {
                                     static_cast<std::uint32_t>(cfg.get_int("planner.actions")),
                                     static_cast<std::uint32_t>(cfg.get_int("policy.max_successors"))};
     chain_cfg_ = dc.chain;
-    dc.policy = sim::policy_config_from(cfg);
+    dc.policy = planner::policy_config_from(cfg);
     dc.policy.actions = chain_cfg_.actions;
     dc.policy.seed = static_cast<std::uint64_t>(cfg.get_int("planner.seed"));
-    sim::belief_config_into(cfg, dc);
+    planner::belief_config_into(cfg, dc);
     dc.learning = cfg.get_bool("planner.learn");
     dc.perception_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.perception_timeout_s") * 1e9);
     dc.action_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.action_timeout_s") * 1e9);
@@ -308,8 +308,8 @@ int main(int argc, char** argv) {
   schema.add_int("planner.seed", 1, 0, 2'000'000'000, "seed of the exploration");
   schema.add_double("planner.perception_timeout_s", 2.0, 0.05, 3600.0, "no percept for this long: stop and ask for help");
   schema.add_double("planner.action_timeout_s", 2.0, 0.05, 3600.0, "no outcome for an action for this long: give up on it");
-  sim::add_policy_schema(schema);
-  sim::add_belief_schema(schema);
+  planner::add_policy_schema(schema);
+  planner::add_belief_schema(schema);
   Planner c;
   return rt::run_component(c, schema, argc, argv, "planner: the decision cycle");
 }

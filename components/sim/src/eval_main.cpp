@@ -39,8 +39,8 @@ ConfigSchema eval_schema() {
   s.add_bool("oracle_memory", false, "test aid: a perfect memory (node = true state) instead of the clusterer");
   clustering::add_memory_schema(s);
   sim::add_sim_schema(s);
-  sim::add_policy_schema(s);
-  sim::add_belief_schema(s);
+  planner::add_policy_schema(s);
+  planner::add_belief_schema(s);
   return s;
 }
 
@@ -100,7 +100,7 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.features = clustering::feature_config_from(c);
   e.render = sim::render_config_from(c);
   e.kinematics = sim::kinematics_config_from(c);
-  e.policy = sim::policy_config_from(c);
+  e.policy = planner::policy_config_from(c);
   e.max_successors = static_cast<std::uint32_t>(c.get_int("policy.max_successors"));
   e.train_steps = static_cast<std::uint32_t>(c.get_int("train_steps"));
   e.goals = static_cast<std::uint32_t>(c.get_int("goals"));
@@ -109,7 +109,7 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.learn_in_episodes = c.get_bool("learn_in_episodes");
   e.step_limit = c.get_double("step_limit");
   e.oracle_memory = c.get_bool("oracle_memory");
-  sim::belief_config_into(c, e.decision);
+  planner::belief_config_into(c, e.decision);
   e.clusterer.seed = e.seed;
   e.render.seed = e.seed;
   e.kinematics.seed = e.seed;

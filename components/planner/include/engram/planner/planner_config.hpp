@@ -1,0 +1,17 @@
+#pragma once
+// The configuration keys of the decision cycle (policy.*, belief.*), shared
+// by engram-planner and engram-eval so that both read the same settings the
+// same way. Not real-time safe.
+#include "engram/planner/decision_cycle.hpp"
+#include "engram/runtime/config.hpp"
+
+namespace engram::planner {
+
+/// policy.* keys.
+void add_policy_schema(ConfigSchema& s);
+PolicyConfig policy_config_from(const Config& c);
+/// belief.* keys (the decision cycle's belief and ambiguity rule).
+void add_belief_schema(ConfigSchema& s);
+void belief_config_into(const Config& c, DecisionCycleConfig& d);
+
+}  // namespace engram::planner

@@ -1,0 +1,48 @@
+#include "engram/planner/planner_config.hpp"
+
+namespace engram::planner {
+
+void add_policy_schema(ConfigSchema& s) {
+  s.add_string("policy.explore", "novelty", "exploration rule", {"random", "novelty"});
+  s.add_double("policy.novelty_c", 0.2, 0.001, 1e6, "novelty: chance of action a is c / (c + n(i, a))");
+  s.add_string("policy.estimate", "slack", "step budget rule", {"slack", "patience"});
+  s.add_double("policy.slack", 2.0, 1.0, 100.0, "budget = plan length x slack");
+  s.add_int("policy.min_budget", 4, 0, 100000, "steps allowed at least before asking for help");
+  s.add_double("policy.p_min", 0.95, 0.01, 0.999999, "patience rule: wanted chance of success");
+  s.add_int("policy.goal_hold_cycles", 1, 1, 1000, "cycles on the goal node that count as reached");
+  s.add_string("policy.edge_cost", "log-probability", "planner edge weight", {"log-probability", "hops"});
+  s.add_double("policy.hop_penalty", 0.1, 0.0, 10.0, "added to -log P per edge, so the shortest of the most probable paths wins");
+  s.add_int("policy.max_successors", 16, 1, 255, "successors kept per (node, action) in the chain");
+}
+
+void add_belief_schema(ConfigSchema& s) {
+  s.add_bool("belief.enabled", true, "keep a belief over nodes (prediction through the chain, correction by the percept's matches)");
+  s.add_double("belief.sharpness", 15.0, 0.0, 1000.0, "likelihood of a node: (winner's distance / its distance)^sharpness");
+  s.add_double("belief.recovery", 0.05, 0.0, 1.0, "fraction of the belief taken from the percept alone each cycle");
+  s.add_double("belief.ambiguous_below", 0.3, 0.0, 1.0, "seeking with the best node below this probability ...");
+  s.add_int("belief.ambiguous_cycles", 8, 1, 100000, "... for this many decisions in a row: ask where the robot is");
+}
+
+void belief_config_into(const Config& c, DecisionCycleConfig& d) {
+  d.use_belief = c.get_bool("belief.enabled");
+  d.belief.sharpness = c.get_double("belief.sharpness");
+  d.belief.recovery = c.get_double("belief.recovery");
+  d.ambiguous_below = c.get_double("belief.ambiguous_below");
+  d.ambiguous_cycles = static_cast<std::uint32_t>(c.get_int("belief.ambiguous_cycles"));
+}
+
+PolicyConfig policy_config_from(const Config& c) {
+  PolicyConfig p;
+  p.explore = c.get_string("policy.explore") == "random" ? ExploreRule::Random : ExploreRule::Novelty;
+  p.novelty_c = c.get_double("policy.novelty_c");
+  p.estimate = c.get_string("policy.estimate") == "patience" ? EstimateRule::Patience : EstimateRule::Slack;
+  p.slack = c.get_double("policy.slack");
+  p.min_budget = static_cast<std::uint32_t>(c.get_int("policy.min_budget"));
+  p.p_min = c.get_double("policy.p_min");
+  p.goal_hold_cycles = static_cast<std::uint32_t>(c.get_int("policy.goal_hold_cycles"));
+  p.edge_cost = c.get_string("policy.edge_cost") == "hops" ? EdgeCost::Hops : EdgeCost::LogProbability;
+  p.hop_penalty = static_cast<float>(c.get_double("policy.hop_penalty"));
+  return p;
+}
+
+}  // namespace engram::planner
