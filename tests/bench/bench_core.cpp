@@ -228,18 +228,7 @@ int bench_cycle(const Args& a) {
   sim::Kinematics kin(*world, kc);
   sim::Renderer renderer(*world, kc.headings, rc);
   clustering::FeatureExtractor fx(clustering::FeatureConfig{});
-  ClustererConfig ccfg;
-  if (!clustering::parse_clusterer_kind(a.str("clusterer", "bsoc"), ccfg.kind)) {
-    fmt::print(stderr, "engram-bench: --clusterer must be touzet, kohonen or bsoc\n");
-    return 2;
-  }
-  ccfg.nodes = nodes;
-  auto made = clustering::make_clusterer(ccfg, fx.dims(), fx.tag());
-  if (!made) {
-    fmt::print(stderr, "engram-bench: {}\n", made.error().message);
-    return 2;
-  }
-  auto memory = std::move(made).value();
+  auto memory = make(a.str("clusterer", "bsoc"), nodes, fx.dims());
   planner::DecisionCycleConfig dc;
   dc.chain = planner::ChainConfig{nodes, static_cast<std::uint32_t>(kin.actions()), 16};
   dc.policy.actions = dc.chain.actions;
