@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 namespace engram::planner {
 
@@ -81,9 +82,12 @@ void Belief::correct(std::span<const clustering::Match> matches) noexcept {
   }
   // Posterior: prediction times likelihood; nodes not among the matches are
   // at least as far as the farthest one.
+  double prior[16];
+  const std::size_t k = std::min<std::size_t>(matches.size(), 16);
+  for (std::size_t i = 0; i < k; ++i) prior[i] = matches[i].node < p_.size() ? p_[matches[i].node] : 0.0;
   for (double& v : p_) v *= far;
-  for (const auto& m : matches)
-    if (m.node < p_.size() && far > 0) p_[m.node] *= weight(m.distance) / far;
+  for (std::size_t i = 0; i < k; ++i)
+    if (matches[i].node < p_.size()) p_[matches[i].node] = prior[i] * weight(matches[i].distance);
   double sum = 0;
   for (double v : p_) sum += v;
   if (!(sum > 0)) {

@@ -51,7 +51,7 @@ class Belief {
   void reset_to(std::uint32_t node) noexcept;
   /// Real-time safe. Moves the mass through the chain for `action`.
   void predict(const MarkovChain& chain, std::uint32_t action) noexcept;
-  /// Real-time safe. Weighs by the percept's matches (nearest first).
+  /// Real-time safe. Weighs by the percept's matches (nearest first; the first 16 count).
   void correct(std::span<const clustering::Match> matches) noexcept;
   /// Real-time safe.
   void merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept;
