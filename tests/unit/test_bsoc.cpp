@@ -148,3 +148,37 @@ TEST(Bsoc, MatchesBruteForceOnRandomData) {
     }
   }
 }
+
+// Shift-tolerant matching: a view slid sideways by one column matches its
+// place exactly (edge columns repeat), and learning it keeps the prototype
+// sharp instead of averaging the two positions.
+TEST(Bsoc, ShiftTolerantMatchingAlignsAViewSlidSideways) {
+  const std::vector<float> x = {0, 0, 1, 5, 2, 0, 0, 0};
+  const std::vector<float> y = {0, 0, 0, 1, 5, 2, 0, 0};  // x slid one column right
+  const std::vector<float> far = {9, 9, 9, 9, 9, 9, 9, 9};
+  Bsoc plain(8, 2);
+  plain.learn(x.data());
+  plain.learn(far.data());
+  EXPECT_GT(plain.classify(y.data()).distance, 1.0f);
+
+  Bsoc b(8, 2);
+  ASSERT_TRUE(b.set_alignment(Alignment{8, 1, 1, 2}));
+  b.learn(x.data());
+  b.learn(far.data());
+  const Match m = b.classify(y.data());
+  EXPECT_EQ(m.node, 0u);
+  EXPECT_FLOAT_EQ(m.distance, 0.0f);
+  // Learned: y joins node 0 (distance 0 after alignment), whose prototype stays x.
+  EXPECT_EQ(b.learn(y.data()).node, 0u);
+  EXPECT_EQ(b.node_count(), 2u);
+  for (std::size_t i = 0; i < x.size(); ++i) EXPECT_FLOAT_EQ(b.prototype(0)[i], x[i]) << i;
+}
+
+TEST(Bsoc, AlignmentRefusesAGeometryThatDoesNotFit) {
+  Bsoc b(8, 2);
+  EXPECT_FALSE(b.set_alignment(Alignment{4, 1, 1, 1}));   // 4 x 1 x 1 != 8 values
+  EXPECT_FALSE(b.set_alignment(Alignment{8, 1, 1, 8}));   // a shift as wide as the image
+  EXPECT_FALSE(b.set_alignment(Alignment{8, 1, 1, -1}));
+  EXPECT_TRUE(b.set_alignment(Alignment{4, 2, 1, 1}));
+  EXPECT_TRUE(b.set_alignment(Alignment{0, 0, 0, 0}));    // off
+}

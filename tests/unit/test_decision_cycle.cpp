@@ -216,3 +216,28 @@ TEST(DecisionCycle, AStepWithBeliefAndLearningAllocatesNothing) {
   for (int k = 0; k < 500; ++k) step(t += 10, act);
   EXPECT_EQ(g_allocs.load() - before_seek, 0) << "allocations in 500 seek steps (plan, belief, help)";
 }
+
+// The memory's learn step with shift-tolerant matching on: full memory
+// (every step merges), no allocation.
+TEST(DecisionCycle, ShiftTolerantMemoryLearnsWithoutAllocating) {
+  constexpr int W = 8, H = 2;
+  clustering::Bsoc memory(W * H, 16);
+  ASSERT_TRUE(memory.set_alignment(clustering::Alignment{W, H, 1, 2}));
+  std::vector<float> x(W * H);
+  std::uint32_t s = 1;
+  auto next = [&] {
+    for (float& v : x) v = static_cast<float>((s = s * 1103515245u + 12345u) >> 16 & 0xff) / 255.0f;
+  };
+  for (int i = 0; i < 64; ++i) {  // warm up: full, merging
+    next();
+    memory.learn(x.data());
+  }
+  const long before = g_allocs.load();
+  for (int i = 0; i < 500; ++i) {
+    next();
+    memory.learn(x.data());
+    (void)memory.classify(x.data());
+  }
+  EXPECT_EQ(g_allocs.load() - before, 0);
+  EXPECT_EQ(memory.node_count(), 16u);
+}

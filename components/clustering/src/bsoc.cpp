@@ -52,7 +52,8 @@ void Bsoc::move_node(std::uint32_t from, std::uint32_t to) noexcept {
 Match Bsoc::learn(const float* x) noexcept {
   ++steps_;
   // Distances from x to every node (classify fills dist2_ for them).
-  if (node_count_ > 0) classify(x);
+  // With alignment on, the node learns the input as aligned to its winner.
+  if (node_count_ > 0) x = aligned_input(classify(x).node, x);
   const std::uint32_t t = node_count_;
   copy_row(protos_, t, x, dims_);
   counts_[t] = 1;

@@ -2,6 +2,8 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
+
 namespace engram::clustering {
 
 const char* to_string(ClustererKind k) noexcept {
@@ -29,9 +31,63 @@ Clusterer::Clusterer(ClustererKind kind, int dims, std::uint32_t capacity, std::
       counts_(capacity + extra_rows, 0),
       dist2_(Vec::Zero(capacity + extra_rows)) {}
 
+bool Clusterer::set_alignment(const Alignment& a) {
+  if (a.max_shift < 0 || a.max_shift > 127) return false;
+  if (a.max_shift > 0 && (a.width <= a.max_shift || a.height <= 0 || a.channels <= 0 ||
+                          a.width * a.height * a.channels != dims_)) {
+    return false;
+  }
+  align_ = a;
+  const auto d = static_cast<std::size_t>(dims_);
+  shifted_.assign(a.max_shift > 0 ? static_cast<std::size_t>(2 * a.max_shift + 1) * d : 0, 0.0f);
+  shift_.assign(static_cast<std::size_t>(dist2_.size()), 0);
+  aligned_.assign(a.max_shift > 0 ? d : 0, 0.0f);
+  return true;
+}
+
+const float* Clusterer::aligned_input(std::uint32_t node, const float* x) noexcept {
+  if (align_.max_shift == 0 || node >= node_count_) return x;
+  const auto d = static_cast<std::size_t>(dims_);
+  const auto k = static_cast<std::size_t>(shift_[node] + align_.max_shift);
+  std::copy(shifted_.data() + k * d, shifted_.data() + (k + 1) * d, aligned_.data());
+  return aligned_.data();
+}
+
 Match Clusterer::classify(const float* x) const noexcept {
   Match m;
   if (node_count_ == 0) return m;
+  if (align_.max_shift > 0) {
+    // The input shifted by every s, edge columns repeated; then each node's
+    // distance is the least over the copies.
+    const int S = align_.max_shift;
+    const auto d = static_cast<std::size_t>(dims_);
+    for (int s = -S; s <= S; ++s) shift_columns(align_, x, s, shifted_.data() + static_cast<std::size_t>(s + S) * d);
+    std::uint32_t best = 0;
+    float best_d2 = std::numeric_limits<float>::infinity();
+    for (std::uint32_t i = 0; i < node_count_; ++i) {
+      const ConstVecMap p(protos_.row(i).data(), dims_);
+      float d2 = std::numeric_limits<float>::infinity();
+      int bs = 0;
+      // Shift 0 first, so that a tie keeps the unshifted input.
+      for (int k = 0; k <= 2 * S; ++k) {
+        const int s = k == 0 ? 0 : (k % 2 == 1 ? (k + 1) / 2 : -(k / 2));
+        const float v = (ConstVecMap(shifted_.data() + static_cast<std::size_t>(s + S) * d, dims_) - p).squaredNorm();
+        if (v < d2) {
+          d2 = v;
+          bs = s;
+        }
+      }
+      dist2_[i] = d2;
+      shift_[i] = static_cast<std::int8_t>(bs);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = i;
+      }
+    }
+    m.node = best;
+    m.distance = std::sqrt(best_d2);
+    return m;
+  }
   // Row by row over contiguous memory: Eigen vectorises each squaredNorm.
   const ConstVecMap xv(x, dims_);
   std::uint32_t best = 0;

@@ -36,6 +36,7 @@ Match KohonenSom::learn(const float* x) noexcept {
     return Match{n, 0.0f};
   }
   const Match m = classify(x);
+  x = aligned_input(m.node, x);  // the input as aligned to its winner (alignment on)
   const float alpha = alpha_at(step), sigma = sigma_at(step);
   const int reach = static_cast<int>(std::ceil(3.0f * sigma));
   const int gx = p_.grid.x(m.node), gy = p_.grid.y(m.node);

@@ -59,7 +59,16 @@ Result<std::unique_ptr<Clusterer>> make_untagged(const ClustererConfig& cfg, int
 
 Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims, const std::string& feature_tag) {
   auto made = make_untagged(cfg, dims);
-  if (made) made.value()->set_feature_tag(feature_tag);
+  if (!made) return made;
+  made.value()->set_feature_tag(feature_tag);
+  if (cfg.alignment.max_shift > 0 && !made.value()->set_alignment(cfg.alignment)) {
+    return make_error(fmt::format("memory.max_shift {} needs features at least {} columns wide (features are {}x{}x{} = {} values, "
+                                  "the memory {})",
+                                  cfg.alignment.max_shift, cfg.alignment.max_shift + 1, cfg.alignment.width,
+                                  cfg.alignment.height, cfg.alignment.channels,
+                                  cfg.alignment.width * cfg.alignment.height * cfg.alignment.channels, dims),
+                      2);
+  }
   return made;
 }
 
@@ -72,6 +81,8 @@ void add_memory_schema(ConfigSchema& s) {
                "BSOC: which edge merges: distance (noisy repeats first) or count (max(n_a, n_b) x distance, as published)",
                {"distance", "count"});
   s.add_bool("memory.bsoc_keep_norm", true, "BSOC: a merged prototype keeps its members' mean length (spherical merge)");
+  s.add_int("memory.max_shift", 0, 0, 16,
+            "shift-tolerant matching: the most feature columns a view may slide sideways and still match (0 = plain distance)");
   s.add_int("memory.grid_width", 0, 0, 4096, "SOM grid width (0 = as square as possible)");
   s.add_double("memory.alpha_winner", 0.9, 0.0, 1.0, "Touzet: winner learning rate");
   s.add_double("memory.alpha_neighbour", 0.4, 0.0, 1.0, "Touzet: cardinal neighbours' learning rate");
@@ -104,6 +115,8 @@ ClustererConfig clusterer_config_from(const Config& c) {
   k.seed = static_cast<std::uint64_t>(c.get_int("memory.seed"));
   k.bsoc_keep_norm = c.get_bool("memory.bsoc_keep_norm");
   k.bsoc_merge = c.get_string("memory.bsoc_merge") == "count" ? BsocMerge::Count : BsocMerge::Distance;
+  const FeatureConfig f = feature_config_from(c);
+  k.alignment = Alignment{f.width, f.height, f.color == FeatureColor::Grey ? 1 : 3, static_cast<int>(c.get_int("memory.max_shift"))};
   return k;
 }
 

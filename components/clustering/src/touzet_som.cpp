@@ -35,6 +35,7 @@ Match TouzetSom::learn(const float* x) noexcept {
     return Match{n, 0.0f};
   }
   const Match m = classify(x);
+  x = aligned_input(m.node, x);  // the input as aligned to its winner (alignment on)
   const int gx = p_.grid.x(m.node), gy = p_.grid.y(m.node);
   pull(m.node, x, p_.alpha_winner);
   const int W = p_.grid.width, H = p_.grid.height;

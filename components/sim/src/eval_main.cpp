@@ -348,13 +348,26 @@ int run_separability(int argc, char** argv) {
   for (std::size_t s = 0; s < states.size(); ++s)
     for (std::size_t k = 1; k < Ks; ++k)
       for (std::size_t i = 0; i < D; ++i) proto[s * D + i] += v[(s * Ks + k) * D + i] / static_cast<float>(Ks - 1);
+  // Matched as the memory matches: the least distance over the sideways
+  // shifts memory.max_shift allows (the query shifted, edges repeated).
+  const clustering::Alignment align = clustering::clusterer_config_from(cfg).alignment;
+  std::vector<float> shifted(D);
   auto dist = [&](std::size_t q, std::size_t p) {
-    double sum = 0;
-    for (std::size_t i = 0; i < D; ++i) {
-      const double d = v[q * Ks * D + i] - proto[p * D + i];
-      sum += d * d;
+    double best = std::numeric_limits<double>::infinity();
+    for (int s = -align.max_shift; s <= align.max_shift; ++s) {
+      const float* x = &v[q * Ks * D];
+      if (s != 0) {
+        clustering::shift_columns(align, x, s, shifted.data());
+        x = shifted.data();
+      }
+      double sum = 0;
+      for (std::size_t i = 0; i < D; ++i) {
+        const double d = x[i] - proto[p * D + i];
+        sum += d * d;
+      }
+      best = std::min(best, sum);
     }
-    return std::sqrt(sum);
+    return std::sqrt(best);
   };
   std::vector<double> same, other, ratio;
   std::size_t wrong = 0, wrong_near = 0;
@@ -382,7 +395,8 @@ int run_separability(int argc, char** argv) {
     std::sort(x.begin(), x.end());
     return x.empty() ? 0.0 : x[std::min(x.size() - 1, static_cast<std::size_t>(q * static_cast<double>(x.size())))];
   };
-  fmt::print("{}: {} states, prototype = mean of {} views, features {}\n", world->name, states.size(), K - 1, fx.tag());
+  fmt::print("{}: {} states, prototype = mean of {} views, features {}, max_shift {}\n", world->name, states.size(), K - 1,
+             fx.tag(), align.max_shift);
   fmt::print("  to own prototype      p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(same, 0.1), pct(same, 0.5), pct(same, 0.9));
   fmt::print("  to nearest other one  p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(other, 0.1), pct(other, 0.5), pct(other, 0.9));
   fmt::print("  nearest prototype is another state's: {:.1f}% ({:.1f}% one action away), ratio p50 {:.3f} p90 {:.3f}\n",

@@ -57,6 +57,11 @@ class Clusterer {
   /// Bumped whenever the node set or ids change (merge, new node).
   std::uint64_t version() const noexcept { return version_; }
 
+  /// Not real-time safe (allocates the shifted copies). Refused (false) when
+  /// the geometry does not give dims() or the shift is not below the width.
+  bool set_alignment(const Alignment& a);
+  const Alignment& alignment() const noexcept { return align_; }
+
   /// Real-time safe. Winner for x without learning.
   Match classify(const float* x) const noexcept;
   /// Real-time safe. The nearest nodes to the input of the last classify()
@@ -108,6 +113,10 @@ class Clusterer {
   void notify_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
     for (auto* l : listeners_) l->on_merge(kept, removed, moved);
   }
+  /// Real-time safe. After classify(x): x aligned (shifted) to `node`, in a
+  /// buffer of the clusterer's own that the next classify() leaves alone;
+  /// x itself when alignment is off.
+  const float* aligned_input(std::uint32_t node, const float* x) noexcept;
   /// Pulls row i of the prototypes toward x by alpha. Real-time safe.
   void pull(std::uint32_t i, const float* x, float alpha) noexcept {
     protos_.row(i) += alpha * (Eigen::Map<const Eigen::RowVectorXf>(x, dims_) - protos_.row(i));
@@ -122,6 +131,10 @@ class Clusterer {
   Prototypes protos_;                  // (capacity + extra_rows) x dims
   std::vector<std::uint64_t> counts_;  // wins (or merged counts for BSOC)
   mutable Vec dist2_;                  // scratch: squared distances
+  Alignment align_;
+  mutable std::vector<float> shifted_;      // (2 max_shift + 1) shifted copies of the input
+  mutable std::vector<std::int8_t> shift_;  // best shift per node, from the last classify()
+  std::vector<float> aligned_;              // the input aligned to a node
   std::vector<MergeListener*> listeners_;
   std::string feature_tag_;
 };

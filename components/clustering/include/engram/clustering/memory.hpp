@@ -26,6 +26,7 @@ struct ClustererConfig {
   BsocMerge bsoc_merge = BsocMerge::Distance;
   bool bsoc_keep_norm = true;
   std::uint64_t seed = 1;
+  Alignment alignment;  // geometry from features.*, shift from memory.max_shift
 };
 
 /// W x H for `nodes` (W = grid_width if set, else the divisor closest to sqrt).
