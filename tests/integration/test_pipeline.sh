@@ -59,7 +59,8 @@ for i in $(seq 1 100); do
 done
 kill $W 2>/dev/null; wait $W 2>/dev/null
 grep -q '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" && pass "goal reached over DDS" ||
-  { fail "goal not reached"; grep -v '"health"' "$ENGRAM_STATE_DIR/watch1.json" | tail -12; }
+  { fail "goal not reached"; grep -E '"event": "(help|goal|mode)' "$ENGRAM_STATE_DIR/watch1.json" | head -20
+    grep -c '"event": "command"' "$ENGRAM_STATE_DIR/watch1.json"; grep -v '"health"' "$ENGRAM_STATE_DIR/watch1.json" | tail -12; }
 
 # Override: exactly one command with source operator.
 con mode teleop > /dev/null
