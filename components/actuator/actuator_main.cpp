@@ -89,12 +89,8 @@ class Actuator final : public rt::Component {
     watchdog_ns_ = static_cast<std::int64_t>(cfg.get_double("actuator.watchdog_s") * 1e9);
     action_ns_ = static_cast<std::int64_t>(cfg.get_double("actuator.action_s") * 1e9);
     const std::string driver = cfg.get_string("actuator.driver");
-    auto action_ok = [](const msg::ActionCommand& c) {
-      planner::Action a;
-      return components::from_msg(c.action(), a);
-    };
     Status st;
-    if (!(st = commands_.open(participant(), "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 32, action_ok)) ||
+    if (!(st = commands_.open(participant(), "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 32, components::command_ok)) ||
         !(st = states_.open(participant(), "actuator/state", rt::QosPreset::Commands, 8)))
       return st;
     if (driver == "sim") {

@@ -68,20 +68,12 @@ class Clustering final : public rt::Component, private clustering::MergeListener
     auto reserve_goal = [](msg::Goal& g) { g.image().reserve(msg::MAX_FRAME_BYTES); };
     // Validators run on the listener thread: impossible samples never reach the loop.
     auto frame_ok = [this](const msg::Frame& f) {
-      const bool ok = components::image_ok(f.width(), f.height(), f.encoding(), f.data().size());
+      const bool ok = components::frame_ok(f);
       if (!ok) bad_frames_.fetch_add(1, std::memory_order_relaxed);
       return ok;
     };
     const std::uint32_t cap = memory_->capacity();
-    auto goal_ok = [cap](const msg::Goal& g) {
-      switch (g.kind()) {
-        case msg::GOAL_IMAGE: return components::image_ok(g.width(), g.height(), g.encoding(), g.image().size());
-        case msg::GOAL_NODE: return g.node() < cap;
-        case msg::GOAL_CURRENT_VIEW:
-        case msg::GOAL_CLEAR: return true;
-      }
-      return false;
-    };
+    auto goal_ok = [cap](const msg::Goal& g) { return components::goal_ok(g, cap); };
     Status st;
     if ((st = frames_.open(participant(), "camera/frame", rt::QosPreset::Frames, rt::Delivery::Latest, 1, frame_ok, reserve_frame)) &&
         (st = goals_.open(participant(), "hri/goal", rt::QosPreset::Latched, rt::Delivery::Latest, 1, goal_ok, reserve_goal)) &&

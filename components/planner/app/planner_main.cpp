@@ -66,26 +66,9 @@ class Planner final : public rt::Component {
     save_every_ = static_cast<std::uint64_t>(cfg.get_double("planner.save_period_s") * 1e9 / static_cast<double>(period));
 
     const std::uint32_t n = chain_cfg_.nodes;
-    auto goal_ok = [n](const msg::GoalNode& g) { return !g.valid() || g.node() < n; };
-    auto merge_ok = [n](const msg::NodeMerge& m) { return m.kept() < n && m.removed() < n && m.kept() != m.removed(); };
-    auto override_ok = [](const msg::Override& o) {
-      planner::Action a;
-      return components::from_msg(o.action(), a);
-    };
-    auto mode_ok = [](const msg::ModeRequest& r) {
-      planner::Mode mm;
-      return components::from_msg(r.mode(), mm);
-    };
-    auto percept_ok = [n](const msg::Percept& p) {
-      if (p.node() >= n || p.match_nodes().size() != p.match_distances().size()) return false;
-      if (!p.match_nodes().empty() && p.match_nodes()[0] != p.node()) return false;
-      for (std::size_t i = 0; i < p.match_nodes().size(); ++i) {
-        const float d = p.match_distances()[i];
-        if (p.match_nodes()[i] >= n || !std::isfinite(d) || d < 0) return false;
-        if (i > 0 && d < p.match_distances()[i - 1]) return false;  // nearest first
-      }
-      return std::isfinite(p.distance()) && p.distance() >= 0;
-    };
+    auto goal_ok = [n](const msg::GoalNode& g) { return components::goal_node_ok(g, n); };
+    auto merge_ok = [n](const msg::NodeMerge& m) { return components::merge_ok(m, n); };
+    auto percept_ok = [n](const msg::Percept& p) { return components::percept_ok(p, n); };
     auto reserve_percept = [](msg::Percept& p) {
       p.match_nodes().reserve(msg::MAX_MATCHES);
       p.match_distances().reserve(msg::MAX_MATCHES);
@@ -94,11 +77,11 @@ class Planner final : public rt::Component {
     if ((st = percepts_.open(participant(), "memory/percept", rt::QosPreset::Commands, rt::Delivery::Latest, 1,
                              percept_ok, reserve_percept)) &&
         (st = locates_.open(participant(), "hri/locate", rt::QosPreset::Commands, rt::Delivery::Latest, 1,
-                            [n](const msg::Locate& l) { return l.node() < n; })) &&
+                            [n](const msg::Locate& l) { return components::locate_ok(l, n); })) &&
         (st = goal_nodes_.open(participant(), "memory/goal_node", rt::QosPreset::Latched, rt::Delivery::Latest, 1, goal_ok)) &&
         (st = merges_.open(participant(), "memory/merge", rt::QosPreset::Events, rt::Delivery::Queue, 256, merge_ok)) &&
-        (st = overrides_.open(participant(), "hri/override", rt::QosPreset::Commands, rt::Delivery::Queue, 16, override_ok)) &&
-        (st = modes_.open(participant(), "hri/mode", rt::QosPreset::Latched, rt::Delivery::Latest, 1, mode_ok)) &&
+        (st = overrides_.open(participant(), "hri/override", rt::QosPreset::Commands, rt::Delivery::Queue, 16, components::override_ok)) &&
+        (st = modes_.open(participant(), "hri/mode", rt::QosPreset::Latched, rt::Delivery::Latest, 1, components::mode_ok)) &&
         (st = states_.open(participant(), "actuator/state", rt::QosPreset::Commands, rt::Delivery::Latest)) &&
         (st = commands_.open(participant(), "planner/command", rt::QosPreset::Commands, 8)) &&
         (st = helps_.open(participant(), "planner/help", rt::QosPreset::Events, 8, [](msg::HelpRequest& h) {

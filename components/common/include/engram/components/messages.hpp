@@ -1,6 +1,7 @@
 #pragma once
 // Glue between the topic types and the core libraries: enum conversions and
 // the validators that reject samples with impossible values. Real-time safe.
+#include <cmath>
 #include <cstdint>
 
 #include "engram/planner/policy.hpp"
@@ -71,6 +72,56 @@ inline std::size_t bytes_per_pixel(msg::Encoding e) noexcept {
 inline bool image_ok(std::uint32_t w, std::uint32_t h, msg::Encoding e, std::size_t bytes) noexcept {
   const std::size_t bpp = bytes_per_pixel(e);
   return bpp != 0 && w > 0 && h > 0 && w <= 640 && h <= 480 && bytes == static_cast<std::size_t>(w) * h * bpp;
+}
+
+
+// Sample validators: each reader runs one on its listener thread, so a
+// sample with impossible values is counted and dropped before any loop sees
+// it. `nodes` is the receiving memory's or chain's node bound. Real-time
+// safe. (tests/fuzz/fuzz_samples.cpp feeds them arbitrary bytes.)
+inline bool pose_ok(const msg::SimPose& p) noexcept {
+  return std::isfinite(p.off_x()) && std::isfinite(p.off_y()) && std::isfinite(p.off_heading_deg());
+}
+inline bool frame_ok(const msg::Frame& f) noexcept {
+  return image_ok(f.width(), f.height(), f.encoding(), f.data().size()) && (!f.has_pose() || pose_ok(f.pose()));
+}
+inline bool goal_ok(const msg::Goal& g, std::uint32_t nodes) noexcept {
+  switch (g.kind()) {
+    case msg::GOAL_IMAGE: return image_ok(g.width(), g.height(), g.encoding(), g.image().size());
+    case msg::GOAL_NODE: return g.node() < nodes;
+    case msg::GOAL_CURRENT_VIEW:
+    case msg::GOAL_CLEAR: return true;
+  }
+  return false;
+}
+inline bool goal_node_ok(const msg::GoalNode& g, std::uint32_t nodes) noexcept { return !g.valid() || g.node() < nodes; }
+inline bool merge_ok(const msg::NodeMerge& m, std::uint32_t nodes) noexcept {
+  return m.kept() < nodes && m.removed() < nodes && m.kept() != m.removed();
+}
+inline bool override_ok(const msg::Override& o) noexcept {
+  planner::Action a;
+  return from_msg(o.action(), a);
+}
+inline bool mode_ok(const msg::ModeRequest& r) noexcept {
+  planner::Mode m;
+  return from_msg(r.mode(), m);
+}
+inline bool locate_ok(const msg::Locate& l, std::uint32_t nodes) noexcept { return l.node() < nodes; }
+inline bool command_ok(const msg::ActionCommand& c) noexcept {
+  planner::Action a;
+  return from_msg(c.action(), a);
+}
+/// The winner and its best matches: ids in range, distances finite, not
+/// negative and nearest first, matches[0] the winner.
+inline bool percept_ok(const msg::Percept& p, std::uint32_t nodes) noexcept {
+  if (p.node() >= nodes || p.match_nodes().size() != p.match_distances().size()) return false;
+  if (!p.match_nodes().empty() && p.match_nodes()[0] != p.node()) return false;
+  for (std::size_t i = 0; i < p.match_nodes().size(); ++i) {
+    const float d = p.match_distances()[i];
+    if (p.match_nodes()[i] >= nodes || !std::isfinite(d) || d < 0) return false;
+    if (i > 0 && d < p.match_distances()[i - 1]) return false;
+  }
+  return std::isfinite(p.distance()) && p.distance() >= 0 && (!p.has_pose() || pose_ok(p.pose()));
 }
 
 }  // namespace engram::components

@@ -1,0 +1,95 @@
+// The sample validators: what each reader drops before a loop sees it.
+#include "engram/components/messages.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+using namespace engram;
+using components::percept_ok;
+
+namespace {
+msg::Percept percept(std::uint32_t node, std::vector<std::uint32_t> nodes, std::vector<float> dists) {
+  msg::Percept p;
+  p.node(node);
+  p.distance(dists.empty() ? 0.0f : dists[0]);
+  p.match_nodes(nodes);
+  p.match_distances(dists);
+  return p;
+}
+}  // namespace
+
+TEST(Messages, PerceptMatchesMustBeInRangeFiniteAndNearestFirst) {
+  EXPECT_TRUE(percept_ok(percept(3, {3, 1}, {0.5f, 0.7f}), 8));
+  EXPECT_TRUE(percept_ok(percept(3, {}, {}), 8));
+  EXPECT_FALSE(percept_ok(percept(8, {8}, {0.5f}), 8));                  // node beyond the memory
+  EXPECT_FALSE(percept_ok(percept(3, {3, 9}, {0.5f, 0.7f}), 8));         // a match beyond it
+  EXPECT_FALSE(percept_ok(percept(3, {1, 3}, {0.5f, 0.7f}), 8));         // matches[0] is not the winner
+  EXPECT_FALSE(percept_ok(percept(3, {3, 1}, {0.7f, 0.5f}), 8));         // not nearest first
+  EXPECT_FALSE(percept_ok(percept(3, {3, 1}, {0.5f}), 8));               // lengths disagree
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(percept_ok(percept(3, {3, 1}, {0.5f, nan}), 8));
+  EXPECT_FALSE(percept_ok(percept(3, {3}, {-1.0f}), 8));
+  msg::Percept p = percept(3, {3}, {0.5f});
+  p.has_pose(true);
+  p.pose().off_x(std::numeric_limits<float>::infinity());
+  EXPECT_FALSE(percept_ok(p, 8));
+}
+
+TEST(Messages, FramesAndGoalImagesMustHaveTheBytesTheirSizeSays) {
+  msg::Frame f;
+  f.width(4);
+  f.height(2);
+  f.encoding(msg::RGB8);
+  f.data().resize(24);
+  EXPECT_TRUE(components::frame_ok(f));
+  f.data().resize(23);
+  EXPECT_FALSE(components::frame_ok(f));
+  f.data().resize(24);
+  f.encoding(static_cast<msg::Encoding>(7));
+  EXPECT_FALSE(components::frame_ok(f));
+  f.encoding(msg::RGB8);
+  f.width(0);
+  EXPECT_FALSE(components::frame_ok(f));
+
+  msg::Goal g;
+  g.kind(msg::GOAL_NODE);
+  g.node(511);
+  EXPECT_TRUE(components::goal_ok(g, 512));
+  g.node(512);
+  EXPECT_FALSE(components::goal_ok(g, 512));
+  g.kind(static_cast<msg::GoalKind>(9));
+  EXPECT_FALSE(components::goal_ok(g, 512));
+  g.kind(msg::GOAL_IMAGE);
+  g.width(2);
+  g.height(2);
+  g.encoding(msg::GRAY8);
+  g.image().resize(4);
+  EXPECT_TRUE(components::goal_ok(g, 512));
+}
+
+TEST(Messages, EnumsAndNodeIdsOutOfRangeAreRefused) {
+  msg::Override o;
+  o.action(static_cast<msg::Action>(99));
+  EXPECT_FALSE(components::override_ok(o));
+  msg::ModeRequest m;
+  m.mode(static_cast<msg::Mode>(4));
+  EXPECT_FALSE(components::mode_ok(m));
+  m.mode(msg::MODE_SEEK);
+  EXPECT_TRUE(components::mode_ok(m));
+  msg::NodeMerge nm;
+  nm.kept(2);
+  nm.removed(2);
+  EXPECT_FALSE(components::merge_ok(nm, 8));  // a node merged into itself
+  nm.removed(7);
+  EXPECT_TRUE(components::merge_ok(nm, 8));
+  msg::Locate l;
+  l.node(8);
+  EXPECT_FALSE(components::locate_ok(l, 8));
+  msg::GoalNode gn;
+  gn.valid(false);
+  gn.node(1000);
+  EXPECT_TRUE(components::goal_node_ok(gn, 8));  // "no node" carries no id
+  gn.valid(true);
+  EXPECT_FALSE(components::goal_node_ok(gn, 8));
+}
