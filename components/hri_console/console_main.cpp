@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "engram/components/goal_image.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/version.hpp"
@@ -89,17 +90,12 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
   g.goal_seq(unique_seq());
   if (o.kv.count("image")) {
     const std::string file = o.kv.at("image");
-    cv::Mat bgr = cv::imread(file, cv::IMREAD_COLOR);
-    if (bgr.empty()) {
-      fmt::print(stderr, "engram-console: {} is not a readable image\n", file);
+    auto img = components::load_goal_image(file);
+    if (!img) {
+      fmt::print(stderr, "engram-console: {}\n", img.error().message);
       return 2;
     }
-    cv::Mat rgb;
-    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-    if (rgb.cols > 640 || rgb.rows > 480) {
-      const double f = std::min(640.0 / rgb.cols, 480.0 / rgb.rows);
-      cv::resize(rgb, rgb, cv::Size(), f, f, cv::INTER_AREA);
-    }
+    const cv::Mat& rgb = img.value();
     g.kind(msg::GOAL_IMAGE);
     g.width(static_cast<std::uint32_t>(rgb.cols));
     g.height(static_cast<std::uint32_t>(rgb.rows));
@@ -401,9 +397,12 @@ int main(int argc, char** argv) {
   }
   if (o.cmd == "locate" && (!o.kv.count("node") || node_arg(o) < 0))
     return usage_error(o.kv.count("node") ? "--node needs a node number, got '" + o.kv.at("node") + "'" : "locate needs --node N");
-  if (o.cmd == "goal" && o.kv.count("image") && cv::imread(o.kv.at("image")).empty()) {
-    fmt::print(stderr, "engram-console: {} is not a readable image\n", o.kv.at("image"));
-    return 2;
+  if (o.cmd == "goal" && o.kv.count("image")) {
+    // Checked before joining DDS, so a bad file fails fast.
+    if (auto img = components::load_goal_image(o.kv.at("image")); !img) {
+      fmt::print(stderr, "engram-console: {}\n", img.error().message);
+      return 2;
+    }
   }
   int rc = 1;
   {

@@ -99,11 +99,15 @@ Result<std::vector<char>> load_blob(const std::string& path, const std::string& 
     all.insert(all.end(), buf, buf + n);
   }
   ::close(fd);
-  if (all.size() < sizeof kMagic || std::memcmp(all.data(), kMagic, sizeof kMagic) != 0) {
+  return parse_blob(all.data(), all.size(), kind, path);
+}
+
+Result<std::vector<char>> parse_blob(const char* data, std::size_t n, const std::string& kind, const std::string& path) {
+  if (n < sizeof kMagic || std::memcmp(data, kMagic, sizeof kMagic) != 0) {
     return make_error(fmt::format("memory file {} is not an engram memory file (bad magic)", path));
   }
-  if (all.size() < kHeader) return make_error(fmt::format("memory file {} is truncated (header incomplete)", path));
-  const char* p = all.data() + sizeof kMagic;
+  if (n < kHeader) return make_error(fmt::format("memory file {} is truncated (header incomplete)", path));
+  const char* p = data + sizeof kMagic;
   std::uint32_t version = 0;
   std::memcpy(&version, p, 4);
   p += 4;
@@ -121,19 +125,19 @@ Result<std::vector<char>> load_blob(const std::string& path, const std::string& 
   p += 8;
   std::uint32_t crc = 0;
   std::memcpy(&crc, p, 4);
-  if (all.size() - kHeader < size) {
-    return make_error(fmt::format("memory file {} is truncated: {} payload bytes of {}", path, all.size() - kHeader, size));
+  if (n - kHeader < size) {
+    return make_error(fmt::format("memory file {} is truncated: {} payload bytes of {}", path, n - kHeader, size));
   }
-  if (all.size() - kHeader > size) {
-    return make_error(fmt::format("memory file {} has {} bytes of trailing garbage", path, all.size() - kHeader - size));
+  if (n - kHeader > size) {
+    return make_error(fmt::format("memory file {} has {} bytes of trailing garbage", path, n - kHeader - size));
   }
-  if (crc32(all.data() + kHeader, size) != crc) {
+  if (crc32(data + kHeader, size) != crc) {
     return make_error(fmt::format("memory file {} is corrupted (checksum mismatch)", path));
   }
   if (file_kind != kind) {
     return make_error(fmt::format("memory file {} holds a '{}', expected a '{}'", path, file_kind, kind));
   }
-  return std::vector<char>(all.begin() + static_cast<std::ptrdiff_t>(kHeader), all.end());
+  return std::vector<char>(data + kHeader, data + n);
 }
 
 }  // namespace engram::persist

@@ -14,7 +14,9 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 
 #include "engram/runtime/clock.hpp"
 
@@ -237,11 +239,18 @@ void clean_shm() {
 }  // namespace
 
 Result<LaunchSpec> load_launch_file(const std::string& path, const std::string& self_dir) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error(fmt::format("launch file {} cannot be read", path), 2);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return make_error(fmt::format("launch file {} cannot be read", path), 2);
+  return load_launch_text(text.str(), path, self_dir);
+}
+
+Result<LaunchSpec> load_launch_text(const std::string& text, const std::string& path, const std::string& self_dir) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    return make_error(fmt::format("launch file {} cannot be read", path), 2);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     return make_error(fmt::format("launch file {}: not valid YAML: {} (line {})", path, e.msg, e.mark.line + 1), 2);
   }

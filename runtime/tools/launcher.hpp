@@ -37,6 +37,9 @@ struct LaunchSpec {
 /// `bin_dir` (the launch file's `bin_dir`, else the folder of engram-launch),
 /// then on PATH.
 Result<LaunchSpec> load_launch_file(const std::string& path, const std::string& self_dir);
+/// The same from the file's text; `path` names it in messages and gives the
+/// folder relative paths are taken from.
+Result<LaunchSpec> load_launch_text(const std::string& text, const std::string& path, const std::string& self_dir);
 
 /// Runs until every component has ended, a required one fails for good
 /// (exit 1), or SIGINT/SIGTERM (children get SIGTERM, then SIGKILL after

@@ -81,7 +81,7 @@ TEST(Console, UnknownActionOrUnreadableImageExitsTwo) {
   EXPECT_NE(r.out.find("unknown action 'jump'"), std::string::npos) << r.out;
   r = run(kBin + "/engram-console goal --image /nonexistent/photo.png");
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("/nonexistent/photo.png is not a readable image"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("/nonexistent/photo.png cannot be read"), std::string::npos) << r.out;
   r = run(kBin + "/engram-console mode fly");
   EXPECT_EQ(r.code, 2) << r.out;
   r = run(kBin + "/engram-console frobnicate");

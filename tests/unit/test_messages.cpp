@@ -1,4 +1,5 @@
 // The sample validators: what each reader drops before a loop sees it.
+#include "engram/components/goal_image.hpp"
 #include "engram/components/messages.hpp"
 
 #include <gtest/gtest.h>
@@ -92,4 +93,23 @@ TEST(Messages, EnumsAndNodeIdsOutOfRangeAreRefused) {
   EXPECT_TRUE(components::goal_node_ok(gn, 8));  // "no node" carries no id
   gn.valid(true);
   EXPECT_FALSE(components::goal_node_ok(gn, 8));
+}
+
+// Found by reading for the fuzz targets: a 20000 x 1 photo shrank to 640 x 0
+// and OpenCV's resize threw, ending engram-console with an uncaught exception.
+TEST(GoalImage, AVeryThinPhotoKeepsOnePixelAndBytesThatAreNoImageAreRefused) {
+  cv::Mat wide(1, 20000, CV_8UC3, cv::Scalar(10, 20, 30));
+  std::vector<std::uint8_t> png;
+  ASSERT_TRUE(cv::imencode(".png", wide, png));
+  auto img = components::decode_goal_image(png, "wide.png");
+  ASSERT_TRUE(img) << img.error().message;
+  EXPECT_EQ(img.value().cols, 640);
+  EXPECT_EQ(img.value().rows, 1);
+  EXPECT_EQ(img.value().at<cv::Vec3b>(0, 0), cv::Vec3b(30, 20, 10));  // BGR file, RGB out
+
+  auto bad = components::decode_goal_image({'n', 'o', 't', ' ', 'p', 'n', 'g'}, "x.png");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, 2);
+  EXPECT_NE(bad.error().message.find("x.png is not a readable image"), std::string::npos);
+  EXPECT_FALSE(components::decode_goal_image({}, "empty.png"));
 }

@@ -97,5 +97,7 @@ Status save_atomic(const std::string& path, const std::string& kind, const std::
 
 /// Reads `path`, checks magic, version, size, checksum and kind; returns the payload.
 Result<std::vector<char>> load_blob(const std::string& path, const std::string& kind);
+/// The same checks on a file's bytes already in memory; `path` names it in messages.
+Result<std::vector<char>> parse_blob(const char* data, std::size_t n, const std::string& kind, const std::string& path);
 
 }  // namespace engram::persist
