@@ -11,6 +11,7 @@ endif()
 
 option(ENGRAM_WERROR "Treat warnings as errors" OFF)
 option(ENGRAM_RUNTIME_ONLY "Build only the runtime and its tests (sanitizer builds)" OFF)
+option(ENGRAM_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; everything with ASan+UBSan)" OFF)
 set(ENGRAM_SANITIZE "" CACHE STRING "Sanitizer build: '' | address (ASan+UBSan) | thread (TSan)")
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -47,6 +48,14 @@ elseif(NOT ENGRAM_SANITIZE STREQUAL "")
   message(FATAL_ERROR "ENGRAM_SANITIZE must be '', address or thread")
 endif()
 
+if(ENGRAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ENGRAM_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 set(ENGRAM_SOURCE_DIR ${CMAKE_SOURCE_DIR})
 configure_file(runtime/version.hpp.in ${CMAKE_BINARY_DIR}/generated/engram/version.hpp @ONLY)
 
@@ -57,3 +66,6 @@ if(NOT ENGRAM_RUNTIME_ONLY AND EXISTS ${CMAKE_SOURCE_DIR}/components/CMakeLists.
   add_subdirectory(components)
 endif()
 add_subdirectory(tests)
+if(ENGRAM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

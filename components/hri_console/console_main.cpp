@@ -51,14 +51,17 @@ struct Opts {
 
 std::uint64_t unique_seq() { return static_cast<std::uint64_t>(rt::realtime_ns()); }
 
-// Waits for the first matched reader, then until the number of matched
-// readers has stayed the same for half a second: a topic may have several
-// readers (hri/mode: clustering and planner), and a sample written before one
-// of them matched would never reach it once this short-lived process is gone.
+// Waits until `expected` readers matched (hri/mode has two: clustering and
+// planner; a sample written before one of them matched would never reach it
+// once this short-lived process is gone). Under load discovery can take
+// seconds, so waiting for a count to settle is not enough. After the
+// expected count, or if it never comes (an older robot with fewer readers),
+// it also waits until the count has stayed the same for half a second, for
+// extra readers (a web console). False only when no reader matched at all.
 template <typename W>
-bool wait_matched(W& w, double seconds) {
+bool wait_matched(W& w, double seconds, int expected = 1) {
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
-  while (Clock::now() < end && w.matched() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (Clock::now() < end && w.matched() < expected) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   if (w.matched() == 0) return false;
   int last = w.matched();
   auto stable_since = Clock::now();
@@ -242,7 +245,7 @@ int cmd_mode(rt::Participant& p, const Opts& o) {
   r.learning(learn == "on");
   rt::Writer<msg::ModeRequest> w;
   if (auto st = w.open(p, "hri/mode", rt::QosPreset::Latched); !st) return 1;
-  if (!wait_matched(w, 5.0)) {
+  if (!wait_matched(w, 10.0, 2)) {
     fmt::print(stderr, "engram-console: nobody is listening on hri/mode (is the robot running?)\n");
     return 1;
   }

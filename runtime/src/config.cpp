@@ -252,7 +252,14 @@ Result<Config> load_config_text(const ConfigSchema& schema, const std::string& y
                                     e.mark.line + 1, e.mark.column + 1), 2);
     }
     if (!root.IsNull()) {
-      if (auto st = walk(schema, root, "", name, cfg.values_); !st) return st.error();
+      try {
+        if (auto st = walk(schema, root, "", name, cfg.values_); !st) return st.error();
+      } catch (const YAML::Exception& e) {
+        // A key that is itself a list or mapping, or a list item that is not
+        // a plain value: valid YAML, but no config.
+        return make_error(fmt::format("config error in {}: line {}, column {}: expected plain keys and values ({})", name,
+                                      e.mark.line + 1, e.mark.column + 1, e.msg), 2);
+      }
     }
   }
   for (const auto& s : sets) {

@@ -34,7 +34,10 @@ extern "C" void on_signal(int sig) {
   errno = saved;
 }
 
-bool executable(const fs::path& p) { return access(p.c_str(), X_OK) == 0 && fs::is_regular_file(p); }
+bool executable(const fs::path& p) {
+  std::error_code ec;  // a name too long to look up is simply not an executable
+  return access(p.c_str(), X_OK) == 0 && fs::is_regular_file(p, ec);
+}
 
 std::string resolve_binary(const std::string& bin, const fs::path& base, const fs::path& bin_dir) {
   if (bin.find('/') != std::string::npos) {
@@ -247,7 +250,25 @@ Result<LaunchSpec> load_launch_file(const std::string& path, const std::string& 
   return load_launch_text(text.str(), path, self_dir);
 }
 
+namespace {
+Result<LaunchSpec> parse_launch_text(const std::string& text, const std::string& path, const std::string& self_dir);
+}
+
 Result<LaunchSpec> load_launch_text(const std::string& text, const std::string& path, const std::string& self_dir) {
+  try {
+    return parse_launch_text(text, path, self_dir);
+  } catch (const YAML::Exception& e) {
+    // Valid YAML of the wrong shape the checks below did not foresee (a key
+    // that is itself a list, found by tests/fuzz/fuzz_launch).
+    return make_error(fmt::format("launch file {}: line {}, column {}: expected plain keys and values ({})", path,
+                                  e.mark.line + 1, e.mark.column + 1, e.msg), 2);
+  } catch (const std::exception& e) {
+    return make_error(fmt::format("launch file {}: {}", path, e.what()), 2);
+  }
+}
+
+namespace {
+Result<LaunchSpec> parse_launch_text(const std::string& text, const std::string& path, const std::string& self_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -258,7 +279,8 @@ Result<LaunchSpec> load_launch_text(const std::string& text, const std::string& 
   if (auto st = check_keys(root, {"name", "bin_dir", "shm_clean", "stop_timeout_s", "backoff_initial_s",
                                   "backoff_max_s", "components"}, "the top level", path); !st)
     return st.error();
-  const fs::path base = fs::absolute(path).parent_path();
+  std::error_code abs_ec;
+  const fs::path base = fs::absolute(path, abs_ec).parent_path();
   g_launch_dir = base.lexically_normal().string();
   LaunchSpec spec;
   fs::path bin_dir = self_dir;
@@ -309,13 +331,15 @@ Result<LaunchSpec> load_launch_text(const std::string& text, const std::string& 
     if (!names.insert(c.name).second) {
       return make_error(fmt::format("launch file {}: component name '{}' appears twice", path, c.name), 2);
     }
-    if (!c.config.empty() && !fs::exists(c.config)) {
+    std::error_code ec;
+    if (!c.config.empty() && !fs::exists(c.config, ec)) {
       return make_error(fmt::format("launch file {}: {}: config file {} does not exist", path, c.name, c.config), 2);
     }
     spec.components.push_back(std::move(c));
   }
   return spec;
 }
+}  // namespace
 
 int run_launch(const LaunchSpec& spec) {
   if (pipe2(g_signal_pipe, O_CLOEXEC | O_NONBLOCK) != 0) return 1;

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstring>
+#include <functional>
+#include <vector>
 #include <thread>
 
 #include "engram/version.hpp"
@@ -306,4 +309,69 @@ TEST(DdsParticipant, BadProfileFileAndNameAreClearErrors) {
   auto q = Participant::create(profile(), "no_such_profile", "x");
   ASSERT_FALSE(q);
   EXPECT_NE(q.error().message.find("no_such_profile"), std::string::npos);
+}
+
+namespace {
+// A writer that puts arbitrary bytes on the wire under engram's type name, as
+// anyone on a shared network can: the payload is whatever `bytes` holds.
+class RawModeType : public m::ModeRequestPubSubType {
+ public:
+  std::vector<std::uint8_t> bytes;
+  bool serialize(void*, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
+    if (bytes.size() > payload->max_size) return false;
+    std::memcpy(payload->data, bytes.data(), bytes.size());
+    payload->length = static_cast<std::uint32_t>(bytes.size());
+    return true;
+  }
+  std::function<std::uint32_t()> getSerializedSizeProvider(void*) override {
+    return [n = bytes.size()] { return static_cast<std::uint32_t>(n); };
+  }
+};
+}  // namespace
+
+// Found by tests/fuzz/fuzz_samples: a payload whose encapsulation header is
+// not CDR made the generated type support throw inside take_next_sample, on
+// the listener thread, ending the process. Now the sample is dropped and the
+// reader goes on to the next good one.
+TEST(DdsReader, ASampleOfDamagedBytesIsDroppedAndTheReaderGoesOn) {
+  Participant a = make("a");
+  Participant hostile = make("hostile");
+  Participant b = make("b");
+  const std::string topic = "test/hostile";
+  Writer<m::ModeRequest> good;
+  Reader<m::ModeRequest> r;
+  ASSERT_TRUE(good.open(a, topic, QosPreset::Events));
+  ASSERT_TRUE(r.open(b, topic, QosPreset::Events, Delivery::Queue, 8));
+
+  namespace fdds = eprosima::fastdds::dds;
+  auto* raw_type = new RawModeType();
+  fdds::TypeSupport ts(raw_type);
+  ASSERT_EQ(ts.register_type(hostile.raw()), ReturnCode_t::RETCODE_OK);
+  fdds::Topic* t = hostile.raw()->create_topic(topic, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  ASSERT_NE(t, nullptr);
+  fdds::Publisher* pub = hostile.raw()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  ASSERT_NE(pub, nullptr);
+  fdds::DataWriter* bad = pub->create_datawriter(t, good.raw()->get_qos());
+  ASSERT_NE(bad, nullptr);
+  for (int i = 0; i < 500 && (r.matched() < 2 || good.matched() < 1); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(r.matched(), 2);
+
+  m::ModeRequest dummy;
+  raw_type->bytes = {0x07, 0x01, 0x00, 0x00, 1, 2, 3, 4, 5, 6, 7, 8};  // encapsulation byte 0 must be 0
+  ASSERT_TRUE(bad->write(&dummy));
+  raw_type->bytes = {0x00, 0x01, 0x00, 0x00, 1, 2};  // CDR, but ends inside the first field
+  ASSERT_TRUE(bad->write(&dummy));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  m::ModeRequest ok;
+  ok.seq(77);
+  ok.mode(m::MODE_SEEK);
+  ASSERT_TRUE(good.write(ok));
+  const m::ModeRequest* got = nullptr;
+  for (int i = 0; i < 300 && !(got = r.front()); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_NE(got, nullptr);
+  EXPECT_EQ(got->seq(), 77u);
+  EXPECT_EQ(got->mode(), m::MODE_SEEK);
+  pub->delete_datawriter(bad);
+  hostile.raw()->delete_publisher(pub);
+  hostile.raw()->delete_topic(t);
 }

@@ -126,3 +126,13 @@ TEST(Launch, BadLaunchFileExitsTwo) {
   EXPECT_EQ(l.wait_exit(), 2);
   EXPECT_NE(l.out.find("unknown key 'restrat'"), std::string::npos) << l.out;
 }
+
+// Found by tests/fuzz/fuzz_launch: a key that is itself a list threw
+// yaml-cpp's bad conversion out of the parser and ended engram-launch.
+TEST(Launch, AKeyThatIsAListExitsTwoWithAMessage) {
+  const auto file = write_launch("complex_key.yaml", "components:\n  - ? [name, x]\n    : a\n");
+  Launch l;
+  l.start(file);
+  EXPECT_EQ(l.wait_exit(), 2);
+  EXPECT_NE(l.out.find("expected plain keys and values"), std::string::npos) << l.out;
+}

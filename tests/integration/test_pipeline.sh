@@ -40,7 +40,7 @@ sleep 15
 
 # A goal the robot has seen: reached over DDS.
 "$BIN/engram-eval" view --set sim.profile=ideal --world "$ENGRAM_WORLD" --pose 3,2,4 --out "$ENGRAM_STATE_DIR/goal.png"
-con mode seek > /dev/null
+con mode seek > /dev/null || fail "mode seek"
 con watch --json --seconds 20 > "$ENGRAM_STATE_DIR/watch1.json" &
 W=$!
 sleep 0.5
@@ -63,7 +63,7 @@ grep -q '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" && pass "goal reached o
     grep -c '"event": "command"' "$ENGRAM_STATE_DIR/watch1.json"; grep -v '"health"' "$ENGRAM_STATE_DIR/watch1.json" | tail -12; }
 
 # Override: exactly one command with source operator.
-con mode teleop > /dev/null
+con mode teleop > /dev/null || fail "mode teleop"
 sleep 0.3
 con watch --json --seconds 3 > "$ENGRAM_STATE_DIR/watch2.json" &
 W=$!
@@ -76,7 +76,7 @@ A=$(grep '"source": "operator"' "$ENGRAM_STATE_DIR/watch2.json" | grep -c '"acti
 
 # Unreachable goal: an image from inside the sealed cell.
 "$BIN/engram-eval" view --set sim.profile=ideal --world "$ENGRAM_WORLD" --pose 7,2,0 --out "$ENGRAM_STATE_DIR/closed.png"
-con mode seek > /dev/null
+con mode seek > /dev/null || fail "mode seek (2)"
 con watch --json --seconds 5 > "$ENGRAM_STATE_DIR/watch3.json" &
 W=$!
 sleep 0.5
@@ -84,14 +84,20 @@ con goal --image "$ENGRAM_STATE_DIR/closed.png"
 wait $W
 grep -q '"event": "help"' "$ENGRAM_STATE_DIR/watch3.json" && pass "help requested for an unreachable goal" || fail "no help request for an unreachable goal"
 
-# SIGKILL the planner: the watchdog stops the robot, the launcher restarts the planner.
-con mode explore > /dev/null
+# SIGSTOP the planner: its commands stop, so the actuator's watchdog stops
+# the robot (a killed planner is restarted within the watchdog's 0.5 s on a
+# fast machine, so freezing it is what shows the watchdog).
+con mode explore > /dev/null || fail "mode explore (2)"
 sleep 1
 PLANNER=$(grep -o 'started planner pid [0-9]*' "$LOG" | tail -1 | awk '{print $4}')
-kill -KILL "$PLANNER"
-sleep 0.9   # watchdog 0.5 s
+kill -STOP "$PLANNER"
+sleep 1.2   # watchdog 0.5 s
 con status --timeout 2 > "$ENGRAM_STATE_DIR/status.txt" 2>&1
+kill -CONT "$PLANNER"
 grep -qE 'stopped by watchdog| [1-9][0-9]* watchdog stops' "$ENGRAM_STATE_DIR/status.txt" && pass "actuator stopped by its watchdog" || { cat "$ENGRAM_STATE_DIR/status.txt"; fail "no watchdog stop"; }
+# SIGKILL it: the launcher restarts it and it reloads its chain.
+sleep 0.5
+kill -KILL "$PLANNER"
 for i in $(seq 1 40); do [ "$(grep -c 'started planner pid' "$LOG")" -ge 2 ] && break; sleep 0.25; done
 [ "$(grep -c 'started planner pid' "$LOG")" -ge 2 ] && pass "launcher restarted the planner" || fail "planner not restarted"
 for i in $(seq 1 40); do grep -q 'loaded a chain of' "$LOG" && break; sleep 0.25; done

@@ -78,3 +78,16 @@ TEST(Config, BadYamlAndBadSet) {
   EXPECT_NE(f.error().message.find("/nonexistent/engram.yaml"), std::string::npos);
 }
 
+
+// Found by tests/fuzz/fuzz_config (reproducer in tests/fuzz/corpus/fuzz_config):
+// valid YAML whose key is itself a list, or a cpu list holding a mapping,
+// threw yaml-cpp's bad conversion out of load_config_text.
+TEST(Config, AKeyOrListItemThatIsNotAPlainValueIsAnErrorNotAThrow) {
+  auto k = load_config_text(schema(), "? [loop, x]\n: 3\n", "k.yaml", {});
+  ASSERT_FALSE(k);
+  EXPECT_EQ(k.error().code, 2);
+  EXPECT_NE(k.error().message.find("k.yaml"), std::string::npos);
+  auto l = load_config_text(schema(), "rt:\n  cpus: [0, {a: 1}]\n", "l.yaml", {});
+  ASSERT_FALSE(l);
+  EXPECT_NE(l.error().message.find("expected plain keys and values"), std::string::npos);
+}

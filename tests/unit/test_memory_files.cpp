@@ -2,6 +2,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -191,4 +192,40 @@ TEST(MemoryFiles, AMemoryLearnedWithOtherFeaturesIsRefusedNamingBoth) {
             std::string::npos)
       << st.error().message;
   EXPECT_EQ(other->node_count(), 0u);
+}
+
+// Found by tests/fuzz/fuzz_memory_file (reproducers in tests/fuzz/corpus/):
+// a prototype of huge but finite magnitude loaded, then its distances
+// overflowed to infinity and BSOC's next merge indexed a node that does not
+// exist; and an empty array read memcpy'd through a null pointer.
+TEST(MemoryFiles, APrototypeOfImpossibleMagnitudeIsRefused) {
+  ClustererConfig cfg;
+  cfg.kind = ClustererKind::Bsoc;
+  cfg.nodes = 4;
+  auto a = std::move(make_clusterer(cfg, 2).value());
+  const float x[2] = {0.25f, 0.75f};
+  a->learn(x);
+  std::vector<char> payload = a->serialize();
+  const float marker = 0.25f, huge = 3e30f;
+  bool patched = false;
+  for (std::size_t i = 0; i + sizeof(float) <= payload.size() && !patched; ++i) {
+    if (std::memcmp(&payload[i], &marker, sizeof marker) == 0) {
+      std::memcpy(&payload[i], &huge, sizeof huge);
+      patched = true;
+    }
+  }
+  ASSERT_TRUE(patched);
+  auto b = std::move(make_clusterer(cfg, 2).value());
+  const Status st = b->deserialize(payload, "memory file m.mem");
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("beyond any feature value"), std::string::npos) << st.error().message;
+  EXPECT_EQ(b->node_count(), 0u);  // nothing half-loaded
+
+  // An empty array (here the feature tag "") reads back as empty.
+  persist::BlobWriter w;
+  w.put_string("");
+  persist::BlobReader r(w.bytes().data(), w.bytes().size(), "blob");
+  std::string s = "x";
+  ASSERT_TRUE(r.get_string(s));
+  EXPECT_TRUE(s.empty());
 }

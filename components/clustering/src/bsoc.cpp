@@ -82,6 +82,12 @@ Match Bsoc::learn(const float* x) noexcept {
   for (std::uint32_t k = 0; k < t; ++k)
     if (best_[k].weight < best_[a].weight) a = k;
   std::uint32_t b = best_[a].partner;
+  if (b == kNoNode) {
+    // Every distance overflowed (prototypes of huge magnitude): nothing to
+    // merge with, so the input is not kept. The bound on nodes holds.
+    node_count_ = t;
+    return classify(x);
+  }
   if (b < a) std::swap(a, b);
   const auto na = static_cast<float>(counts_[a]), nb = static_cast<float>(counts_[b]);
   // The count-weighted mean, written as a step from a toward b: for equal

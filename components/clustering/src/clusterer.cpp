@@ -185,8 +185,14 @@ Status Clusterer::deserialize(const std::vector<char>& payload, const std::strin
     return make_error(fmt::format("{}: prototype or count arrays do not match {} nodes", what, count));
   }
   if (!r.at_end()) return make_error(fmt::format("{}: unexpected bytes after the memory", what));
+  // Features are scaled to [0, 1] or patch-normalised (a few units); a value
+  // beyond this bound is damage, and its squared distances would overflow.
+  constexpr float kMaxMagnitude = 1e6f;
   for (float v : protos) {
     if (!std::isfinite(v)) return make_error(fmt::format("{}: a prototype holds a non-finite value", what));
+    if (std::abs(v) > kMaxMagnitude) {
+      return make_error(fmt::format("{}: a prototype holds {}, beyond any feature value (damaged)", what, v));
+    }
   }
   node_count_ = count;
   steps_ = steps;

@@ -68,7 +68,8 @@ class BlobReader {
                                      std::to_string(max_n) + " allowed");
     if (static_cast<std::uint64_t>(end_ - p_) < n * sizeof(T)) return truncated();
     out.resize(static_cast<std::size_t>(n));
-    std::memcpy(out.data(), p_, static_cast<std::size_t>(n) * sizeof(T));
+    // An empty array: out.data() may be null, and memcpy from or to null is undefined even for 0 bytes.
+    if (n > 0) std::memcpy(out.data(), p_, static_cast<std::size_t>(n) * sizeof(T));
     p_ += n * sizeof(T);
     return {};
   }
