@@ -12,6 +12,10 @@ PACKAGES=(
   opencv-doc
 )
 # opencv-doc: its sample photographs are the walls of config/worlds/photos.yaml.
+# clang: its libFuzzer builds tests/fuzz (tests/fuzz/run.sh; CI runs it).
+if [ "${ENGRAM_FUZZ_TOOLS:-0}" = 1 ] || [ "${CI:-}" = true ]; then
+  PACKAGES+=(clang libclang-rt-14-dev)  # the runtime (libFuzzer, ASan) is only a Recommends
+fi
 # Tools the benchmarks use for reference figures; optional for the tests.
 if [ "${ENGRAM_BENCH_TOOLS:-0}" = 1 ]; then
   PACKAGES+=(stress-ng rt-tests)
