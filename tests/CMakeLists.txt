@@ -38,3 +38,7 @@ if(NOT ENGRAM_RUNTIME_ONLY)
   endif()
   add_subdirectory(bench)
 endif()
+
+# Writes impossible and damaged samples for the fault-injection test.
+add_executable(engram-test-hostile integration/test_hostile_main.cpp)
+target_link_libraries(engram-test-hostile PRIVATE engram_runtime engram_warnings)

@@ -17,3 +17,7 @@ add_test(NAME pipeline_five_processes
 set_tests_properties(pipeline_five_processes PROPERTIES LABELS "components;integration" TIMEOUT 120 RUN_SERIAL TRUE)
 engram_test(test_decision_cycle LABEL core SOURCES unit/test_decision_cycle.cpp LIBS engram_planning)
 engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS engram_planning engram_components)
+add_test(NAME faults_pipeline
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults" TIMEOUT 180 RUN_SERIAL TRUE)
+add_dependencies(test_components engram-test-hostile)

@@ -1,0 +1,141 @@
+// engram-test-hostile SECONDS: what anyone on the robot's network can send,
+// for the fault-injection test. For SECONDS it writes, at about 100 Hz per
+// topic, samples of impossible values through the typed API (a frame of
+// 100000 x 1, an action and a mode out of range, a percept with a NaN
+// distance) and payloads of damaged bytes under engram's type names (an
+// encapsulation that is not CDR, a length that lies). Domain from
+// ENGRAM_DOMAIN. Exits 0 when done, 1 if DDS would not start.
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <thread>
+#include <vector>
+
+#include "engram/runtime/dds.hpp"
+#include "engram/version.hpp"
+
+using namespace engram;
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+// Puts `bytes` on the wire, whatever sample it is given.
+template <typename Generated>
+class RawType : public Generated {
+ public:
+  std::vector<std::uint8_t> bytes;
+  bool serialize(void*, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
+    if (bytes.size() > payload->max_size) return false;
+    std::memcpy(payload->data, bytes.data(), bytes.size());
+    payload->length = static_cast<std::uint32_t>(bytes.size());
+    return true;
+  }
+  std::function<std::uint32_t()> getSerializedSizeProvider(void*) override {
+    return [n = bytes.size()] { return static_cast<std::uint32_t>(n); };
+  }
+};
+
+template <typename T, typename Generated>
+struct RawWriter {
+  RawType<Generated>* type = nullptr;
+  fdds::Topic* topic = nullptr;
+  fdds::Publisher* pub = nullptr;
+  fdds::DataWriter* writer = nullptr;
+  fdds::DomainParticipant* part = nullptr;
+  bool open(rt::Participant& p, const std::string& name, const fdds::DataWriterQos& qos) {
+    part = p.raw();
+    type = new RawType<Generated>();
+    fdds::TypeSupport ts(type);
+    if (ts.register_type(part) != ReturnCode_t::RETCODE_OK) return false;
+    topic = part->create_topic(name, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    pub = topic ? part->create_publisher(fdds::PUBLISHER_QOS_DEFAULT) : nullptr;
+    writer = pub ? pub->create_datawriter(topic, qos) : nullptr;
+    return writer != nullptr;
+  }
+  void write(const std::vector<std::uint8_t>& b) {
+    T dummy;
+    type->bytes = b;
+    writer->write(&dummy);
+  }
+  void close() {
+    if (pub && writer) pub->delete_datawriter(writer);
+    if (part && pub) part->delete_publisher(pub);
+    if (part && topic) part->delete_topic(topic);
+  }
+};
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double seconds = argc > 1 ? std::atof(argv[1]) : 3.0;
+  const char* d = std::getenv("ENGRAM_DOMAIN");
+  const int domain = d ? std::atoi(d) : 0;
+  const std::string profile = std::string(kSourceDir) + "/config/dds/local.xml";
+  auto typed = rt::Participant::create(profile, "engram_local", "hostile-typed", domain);
+  auto raw = rt::Participant::create(profile, "engram_local", "hostile-raw", domain);
+  if (!typed || !raw) {
+    fmt::print(stderr, "engram-test-hostile: {}\n", !typed ? typed.error().message : raw.error().message);
+    return 1;
+  }
+  std::uint64_t sent = 0;
+  {
+    rt::Writer<msg::Frame> frames;
+    rt::Writer<msg::ActionCommand> commands;
+    rt::Writer<msg::ModeRequest> modes;
+    rt::Writer<msg::Percept> percepts;
+    if (!frames.open(*typed, "camera/frame", rt::QosPreset::Frames) ||
+        !commands.open(*typed, "planner/command", rt::QosPreset::Commands) ||
+        !modes.open(*typed, "hri/mode", rt::QosPreset::Latched) ||
+        !percepts.open(*typed, "memory/percept", rt::QosPreset::Commands)) {
+      fmt::print(stderr, "engram-test-hostile: cannot open the typed writers\n");
+      return 1;
+    }
+    RawWriter<msg::Frame, msg::FramePubSubType> raw_frames;
+    RawWriter<msg::ActionCommand, msg::ActionCommandPubSubType> raw_commands;
+    if (!raw_frames.open(*raw, "camera/frame", frames.raw()->get_qos()) ||
+        !raw_commands.open(*raw, "planner/command", commands.raw()->get_qos())) {
+      fmt::print(stderr, "engram-test-hostile: cannot open the raw writers\n");
+      return 1;
+    }
+    msg::Frame f;
+    f.width(100000);
+    f.height(1);
+    f.encoding(msg::GRAY8);
+    f.data(std::vector<std::uint8_t>(16, 0));
+    msg::ActionCommand c;
+    c.action(static_cast<msg::Action>(99));
+    msg::ModeRequest m;
+    m.mode(static_cast<msg::Mode>(42));
+    msg::Percept p;
+    p.node(1);
+    p.distance(std::numeric_limits<float>::quiet_NaN());
+    // CDR little-endian header, then a sequence length of 4 GB with 8 bytes behind it.
+    const std::vector<std::uint8_t> lying = {0x00, 0x01, 0x00, 0x00, 1, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0,
+                                             0,    0,    0,    0,    1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0xff,
+                                             0xff, 0xff, 0xff, 1,    2, 3, 4, 5, 6, 7, 8};
+    const std::vector<std::uint8_t> not_cdr = {0x09, 0x07, 0x00, 0x00, 1, 2, 3, 4, 5, 6, 7, 8};
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    std::uint64_t i = 0;
+    while (std::chrono::steady_clock::now() < end) {
+      f.seq(++i);
+      c.decision_seq(i);
+      m.seq(i);
+      p.frame_seq(i);
+      frames.write(f);
+      commands.write(c);
+      modes.write(m);
+      percepts.write(p);
+      raw_frames.write(i % 2 ? lying : not_cdr);
+      raw_commands.write(i % 2 ? not_cdr : lying);
+      sent += 6;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    raw_frames.close();
+    raw_commands.close();
+  }
+  fmt::print("engram-test-hostile: sent {} bad samples\n", sent);
+  return 0;
+}
