@@ -2,6 +2,7 @@
 # (the configuration that reaches its goals in both simulated worlds).
 loop:
   period_us: 20000
+  release: data          # a cycle as soon as a frame arrives (and at least every period)
 memory:
   clusterer: bsoc
   nodes: 512

@@ -93,6 +93,7 @@ class Actuator final : public rt::Component {
     if (!(st = commands_.open(participant(), "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 32, components::command_ok)) ||
         !(st = states_.open(participant(), "actuator/state", rt::QosPreset::Commands, 8)))
       return st;
+    commands_.release_loop(loop());  // loop.release: data applies a command as soon as it arrives
     if (driver == "sim") {
       auto w = sim::load_world(cfg.get_string("actuator.world"));
       if (!w) return w.error();

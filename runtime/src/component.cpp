@@ -46,6 +46,10 @@ ConfigSchema Component::base_schema(std::int64_t default_period_us) {
   ConfigSchema s;
   s.add_int("loop.period_us", default_period_us, 100, 10'000'000, "period of the real-time loop in microseconds");
   s.add_string("loop.overrun", "skip", "what to do when a cycle overruns its deadline", {"skip", "catch-up", "stop"});
+  s.add_string("loop.release", "period",
+               "when a cycle runs: period (on the period grid) or data (as soon as an input arrives, and at least every period)",
+               {"period", "data"});
+  s.add_int("loop.min_gap_us", 0, 0, 10'000'000, "data release: least time between two cycles (0 = a quarter period)");
   s.add_int("rt.fifo_priority", 0, 0, 99, "SCHED_FIFO priority of the loop thread (0 = normal scheduler)");
   s.add_int_list("rt.cpus", "", 0, 1023, "CPUs to pin the loop thread to (comma list; empty = any)");
   s.add_bool("rt.lock_memory", false, "mlockall the process");
@@ -69,6 +73,8 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
   LoopConfig lc;
   lc.period_ns = cfg.get_int("loop.period_us") * 1000;
   parse_overrun_policy(cfg.get_string("loop.overrun"), lc.overrun);
+  parse_release(cfg.get_string("loop.release"), lc.release);
+  lc.min_gap_ns = cfg.get_int("loop.min_gap_us") > 0 ? cfg.get_int("loop.min_gap_us") * 1000 : lc.period_ns / 4;
   c.loop_ = std::make_unique<PeriodicLoop>(lc);
   g_component.store(&c);
   if (g_stop.load()) c.request_stop();

@@ -10,6 +10,13 @@ bool parse_overrun_policy(std::string_view s, OverrunPolicy& out) noexcept {
   return true;
 }
 
+bool parse_release(std::string_view s, Release& out) noexcept {
+  if (s == "period") out = Release::Period;
+  else if (s == "data") out = Release::Data;
+  else return false;
+  return true;
+}
+
 const char* to_string(OverrunPolicy p) noexcept {
   switch (p) {
     case OverrunPolicy::Skip: return "skip";

@@ -70,7 +70,12 @@ for k in 1 2 3; do
   CLU=$(grep -o 'started clustering pid [0-9]*' "$LOG" | tail -1 | awk '{print $4}')
   sleep "0.$(( (RANDOM % 9) + 1 ))"
   kill -KILL "$CLU"
-  for i in $(seq 1 60); do [ "$(started clustering)" -gt "$k" ] && grep -qE "loaded [0-9]+ nodes|memory file" <(tail -n 5 "$LOG") && break; sleep 0.1; done
+  # The restarted clustering loads the file (or refuses it) before the next kill.
+  for i in $(seq 1 100); do
+    [ "$(grep -c "engram-clustering: loaded [0-9]* nodes" "$LOG")" -ge "$k" ] && break
+    grep -qE "\[clustering\].*move it away" "$LOG" && break
+    sleep 0.1
+  done
   sleep 0.5
 done
 loads=$(grep -c "engram-clustering: loaded [0-9]* nodes" "$LOG")

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <climits>
 #include <thread>
 
 using namespace engram::rt;
@@ -114,4 +117,91 @@ TEST(PeriodicLoop, ParsesPolicies) {
   EXPECT_TRUE(parse_overrun_policy("catch-up", p));
   EXPECT_EQ(p, OverrunPolicy::CatchUp);
   EXPECT_FALSE(parse_overrun_policy("never", p));
+}
+
+// Data release: an input releases a cycle at once (here within a period of
+// 1 s, so a cycle that came from the timer instead would be obvious), and
+// with no input the loop still runs every period.
+TEST(PeriodicLoopData, AnInputReleasesACycleLongBeforeThePeriod) {
+  LoopConfig cfg;
+  cfg.period_ns = 1'000'000'000;
+  cfg.release = Release::Data;
+  cfg.max_cycles = 5;
+  PeriodicLoop loop(cfg);
+  std::thread feeder([&] {
+    for (int i = 0; i < 5; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      loop.trigger();
+    }
+  });
+  int triggered = 0;
+  const std::int64_t t0 = monotonic_ns();
+  const auto exit = loop.run([&](const CycleInfo& c) {
+    triggered += c.triggered;
+    EXPECT_GE(c.woke_ns, c.scheduled_ns);
+    return CycleResult::Continue;
+  });
+  feeder.join();
+  EXPECT_EQ(exit, LoopExit::MaxCycles);
+  EXPECT_EQ(triggered, 5);
+  EXPECT_EQ(loop.stats().triggered_cycles.load(), 5u);
+  EXPECT_LT(monotonic_ns() - t0, cfg.period_ns);  // five cycles in far less than one period
+}
+
+TEST(PeriodicLoopData, WithoutInputTheLoopStillRunsEveryPeriod) {
+  LoopConfig cfg;
+  cfg.period_ns = 5'000'000;
+  cfg.release = Release::Data;
+  cfg.max_cycles = 20;
+  PeriodicLoop loop(cfg);
+  std::int64_t prev = 0;
+  int triggered = 0;
+  loop.run([&](const CycleInfo& c) {
+    triggered += c.triggered;
+    if (prev) EXPECT_GE(c.woke_ns - prev, cfg.period_ns);  // released by the period: never sooner
+    prev = c.woke_ns;
+    return CycleResult::Continue;
+  });
+  EXPECT_EQ(triggered, 0);
+  EXPECT_EQ(loop.stats().cycles.load(), 20u);
+}
+
+// A burst of input cannot run the body faster than min_gap.
+TEST(PeriodicLoopData, ABurstOfInputIsBoundedByTheMinimumGap) {
+  LoopConfig cfg;
+  cfg.period_ns = 100'000'000;
+  cfg.min_gap_ns = 10'000'000;
+  cfg.release = Release::Data;
+  PeriodicLoop loop(cfg);
+  std::atomic<bool> run{true};
+  std::thread flood([&] {
+    while (run.load()) loop.trigger();  // far faster than 1 per 10 ms
+  });
+  std::int64_t prev = 0, min_gap_seen = INT64_MAX;
+  loop.run([&](const CycleInfo& c) {
+    if (prev && c.triggered) min_gap_seen = std::min(min_gap_seen, c.woke_ns - prev);
+    prev = c.woke_ns;
+    if (c.cycle + 1 >= 20) {
+      run.store(false);
+      return CycleResult::Stop;
+    }
+    return CycleResult::Continue;
+  });
+  flood.join();
+  EXPECT_GE(min_gap_seen, cfg.min_gap_ns);
+}
+
+TEST(PeriodicLoopData, StopWakesALoopWaitingForInput) {
+  LoopConfig cfg;
+  cfg.period_ns = 10'000'000'000;  // 10 s: only the stop can end the wait soon
+  cfg.release = Release::Data;
+  PeriodicLoop loop(cfg);
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    loop.request_stop();
+  });
+  const std::int64_t t0 = monotonic_ns();
+  EXPECT_EQ(loop.run([](const CycleInfo&) { return CycleResult::Continue; }), LoopExit::Stopped);
+  stopper.join();
+  EXPECT_LT(monotonic_ns() - t0, 5'000'000'000);
 }

@@ -88,6 +88,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
           v.counts().reserve(msg::MAX_VIEW_NODES);
           v.thumbs().reserve(msg::MAX_THUMB_BYTES);
         }))) {
+      frames_.release_loop(loop());  // loop.release: data runs a cycle per frame
       return {};
     }
     return st;

@@ -54,6 +54,9 @@ class Component {
 
   Participant& participant() { return participant_; }
   const PeriodicLoop* loop() const { return loop_.get(); }
+  /// The loop, for readers whose arrivals release a cycle (loop.release:
+  /// data; Reader::release_loop). Set before on_configure.
+  PeriodicLoop* loop() { return loop_.get(); }
   LifecycleState state() const { return state_.load(); }
   /// Any thread / signal handler.
   void request_stop() noexcept;

@@ -42,7 +42,9 @@
 #include "engram/runtime/clock.hpp"
 #include "engram/runtime/mailbox.hpp"
 #include "engram/runtime/msgs.hpp"
+#include "engram/runtime/periodic_loop.hpp"
 #include "engram/runtime/result.hpp"
+#include "engram/runtime/wakeup.hpp"
 #include "engram/runtime/slot_queue.hpp"
 
 namespace engram::rt {
@@ -101,36 +103,6 @@ template <typename T>
 Result<dds::Topic*> Participant::topic(const std::string& name) {
   return topic_impl(name, dds::TypeSupport(new typename TopicTraits<T>::PubSubType()));
 }
-
-/// Counting semaphore for waking non-real-time threads. post() is real-time
-/// safe (a futex wake); wait is not.
-class Wakeup {
- public:
-  Wakeup() { sem_init(&sem_, 0, 0); }
-  ~Wakeup() { sem_destroy(&sem_); }
-  Wakeup(const Wakeup&) = delete;
-  Wakeup& operator=(const Wakeup&) = delete;
-  void post() noexcept { sem_post(&sem_); }
-  /// Returns false on timeout. Posts that piled up while nobody waited are
-  /// taken together, so a waiter that drains its queue after each wake-up
-  /// is not woken again for samples it already took.
-  bool wait_for(std::int64_t timeout_ns) noexcept {
-    timespec ts{};
-    clock_gettime(CLOCK_REALTIME, &ts);
-    const std::int64_t t = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec + timeout_ns;
-    ts = to_timespec(t);
-    int rc;
-    while ((rc = sem_timedwait(&sem_, &ts)) != 0 && errno == EINTR) {
-    }
-    if (rc == 0)
-      while (sem_trywait(&sem_) == 0) {
-      }
-    return rc == 0;
-  }
-
- private:
-  sem_t sem_;
-};
 
 template <typename T>
 class Writer {
@@ -281,6 +253,10 @@ class Reader : private dds::DataReaderListener {
   std::uint64_t received() const noexcept { return received_.load(std::memory_order_relaxed); }
   std::uint64_t drops() const noexcept { return drops_.load(std::memory_order_relaxed); }
   std::uint64_t rejected() const noexcept { return rejected_.load(std::memory_order_relaxed); }
+  /// Not real-time safe; call before samples flow (in on_configure). Every
+  /// accepted sample then releases a cycle of `loop` (a no-op unless its
+  /// release is Data).
+  void release_loop(PeriodicLoop* loop) noexcept { loop_.store(loop, std::memory_order_release); }
   /// Not real-time safe.
   int matched() const {
     dds::SubscriptionMatchedStatus st;
@@ -321,6 +297,7 @@ class Reader : private dds::DataReaderListener {
       if (mailbox_) mailbox_->publish();
       else queue_->commit();
       wake_.post();
+      if (PeriodicLoop* l = loop_.load(std::memory_order_acquire)) l->trigger();
     }
   }
 
@@ -331,6 +308,7 @@ class Reader : private dds::DataReaderListener {
   T scratch_{};
   Validator validator_;
   Wakeup wake_;
+  std::atomic<PeriodicLoop*> loop_{nullptr};
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> drops_{0};
   std::atomic<std::uint64_t> rejected_{0};
