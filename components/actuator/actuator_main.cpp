@@ -4,6 +4,7 @@
 // command arrived within actuator.watchdog_s. Commands with unknown actions
 // or a seq that does not increase are rejected and counted.
 // Drivers: sim (moves the simulated body, publishes sim/pose), log (prints).
+#include <array>
 #include <fmt/core.h>
 
 #include "engram/components/messages.hpp"
@@ -143,7 +144,15 @@ class Actuator final : public rt::Component {
       pending_cmd_ = latest;
       applied_ns_ = applied;
       done_at_ = now + action_ns_;
-      if (newest->frame_stamp_ns() > 0) e2e_.record(applied - newest->frame_stamp_ns());
+      if (newest->frame_stamp_ns() > 0) {
+        e2e_.record(applied - newest->frame_stamp_ns());
+        // Per hop, where the stamps are there and in order (a stage that
+        // does not stamp, or clocks that disagree across hosts, leave gaps).
+        const std::int64_t t[msg::HOPS + 1] = {newest->frame_stamp_ns(), newest->frame_taken_ns(), newest->percept_published_ns(),
+                                               newest->percept_taken_ns(), newest->decided_ns(), applied};
+        for (std::size_t h = 0; h < msg::HOPS; ++h)
+          if (t[h] > 0 && t[h + 1] >= t[h]) hops_[h].record(t[h + 1] - t[h]);
+      }
     }
     if (pending_ && now >= done_at_) {
       pending_ = false;
@@ -176,6 +185,13 @@ class Actuator final : public rt::Component {
     h.e2e_p99_us(e.p99_us);
     h.e2e_max_us(e.max_us);
     h.e2e_count(e.count);
+    h.hop_p50_us().clear();
+    h.hop_p99_us().clear();
+    for (const auto& hop : hops_) {
+      const auto p = hop.percentiles();
+      h.hop_p50_us().push_back(p.p50_us);
+      h.hop_p99_us().push_back(p.p99_us);
+    }
     h.rejected(rejected_.load() + commands_.rejected());
     h.queue_drops(commands_.drops() + states_.drops());
     while (planner::Action* a = log_.front()) {
@@ -212,6 +228,7 @@ class Actuator final : public rt::Component {
   rt::Writer<msg::ActuatorState> states_;
   rt::Writer<msg::SimPose> poses_;
   rt::LatencyHistogram e2e_;
+  std::array<rt::LatencyHistogram, msg::HOPS> hops_;
   std::int64_t watchdog_ns_ = 0, action_ns_ = 0, last_valid_ns_ = 0, done_at_ = 0, applied_ns_ = 0;
   std::uint64_t last_seq_ = 0;
   std::atomic<bool> watchdog_tripped_{false};  // written by the cycle, read by the health thread

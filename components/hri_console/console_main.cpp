@@ -352,6 +352,18 @@ int cmd_status(rt::Participant& p, const Opts& o) {
                h.period_us(), h.cycles(), h.deadline_misses(), h.exec_p99_us(), h.wake_p99_us(), h.rejected(),
                h.status().to_string());
   }
+  // The actuator's end-to-end figures, total and per hop.
+  for (std::size_t i = 0; i < readers.size(); ++i) {
+    if (!got[i] || readers[i]->latest().e2e_count() == 0) continue;
+    const msg::Health& h = readers[i]->latest();
+    fmt::print("\nend to end, frame capture -> command applied ({} commands): p50 {:.1f}us  p99 {:.1f}us  max {:.1f}us\n",
+               h.e2e_count(), h.e2e_p50_us(), h.e2e_p99_us(), h.e2e_max_us());
+    static const char* hops[msg::HOPS] = {"capture -> clustering took it", "clustering (features, memory)",
+                                          "percept -> planner took it", "planner (belief, plan)", "decision -> actuator applied it"};
+    const std::size_t n = std::min<std::size_t>({h.hop_p50_us().size(), h.hop_p99_us().size(), msg::HOPS});
+    for (std::size_t k = 0; k < n; ++k)
+      fmt::print("  hop {} {:<32} p50 {:>8.1f}us  p99 {:>8.1f}us\n", k, hops[k], h.hop_p50_us()[k], h.hop_p99_us()[k]);
+  }
   return missing ? 1 : 0;
 }
 

@@ -98,6 +98,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
     if (modes_.read_latest() == rt::ReadStatus::NewData) learning_.store(modes_.latest().learning(), std::memory_order_relaxed);
     const bool learning = learning_.load(std::memory_order_relaxed);
     if (frames_.read_latest() == rt::ReadStatus::NewData) {
+      const std::int64_t taken = rt::realtime_ns();
       const msg::Frame& f = frames_.latest();
       const auto fmt_ = f.encoding() == msg::GRAY8 ? clustering::PixelFormat::Gray8
                         : f.encoding() == msg::RGB8 ? clustering::PixelFormat::Rgb8
@@ -110,6 +111,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
         if (msg::Percept* p = percepts_.begin_publish()) {
           p->frame_seq(f.seq());
           p->frame_stamp_ns(f.stamp_ns());
+          p->frame_taken_ns(taken);
           p->node(m.node);
           p->distance(m.distance);
           p->node_count(memory_->node_count());
@@ -124,6 +126,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
             p->match_nodes()[i] = matches_[i].node;
             p->match_distances()[i] = matches_[i].distance;
           }
+          p->published_ns(rt::realtime_ns());
           percepts_.commit_publish();
         }
       } else {

@@ -142,6 +142,9 @@ class Planner final : public rt::Component {
       const msg::Percept& p = percepts_.latest();
       percept_.frame_seq = p.frame_seq();
       percept_.frame_stamp_ns = p.frame_stamp_ns();
+      percept_.frame_taken_ns = p.frame_taken_ns();
+      percept_.published_ns = p.published_ns();
+      if (ps == rt::ReadStatus::NewData) percept_.taken_ns = rt::realtime_ns();
       percept_.node = p.node();
       const std::size_t k = std::min<std::size_t>(p.match_nodes().size(), planner::kMaxMatches);
       for (std::size_t i = 0; i < k; ++i) percept_.matches[i] = clustering::Match{p.match_nodes()[i], p.match_distances()[i]};
@@ -175,6 +178,9 @@ class Planner final : public rt::Component {
       c->source(components::to_msg(d.source));
       c->frame_seq(out.frame_seq);
       c->frame_stamp_ns(out.frame_stamp_ns);
+      c->frame_taken_ns(out.frame_taken_ns);
+      c->percept_published_ns(out.percept_published_ns);
+      c->percept_taken_ns(out.percept_taken_ns);
       c->decided_ns(rt::realtime_ns());
       c->plan_length(d.plan_length);
       c->goal_reached(d.goal_reached);

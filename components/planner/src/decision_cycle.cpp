@@ -157,6 +157,9 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   out_.node_probability = node_p;
   out_.frame_seq = p ? p->frame_seq : 0;
   out_.frame_stamp_ns = p ? p->frame_stamp_ns : 0;
+  out_.frame_taken_ns = p ? p->frame_taken_ns : 0;
+  out_.percept_published_ns = p ? p->published_ns : 0;
+  out_.percept_taken_ns = p ? p->taken_ns : 0;
   if (d.action != Action::Stop) {
     in_flight_ = true;
     in_flight_seq_ = out_.decision_seq;

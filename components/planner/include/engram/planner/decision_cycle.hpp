@@ -45,6 +45,9 @@ struct DecisionCycleConfig {
 struct PerceptInput {
   std::uint64_t frame_seq = 0;
   std::int64_t frame_stamp_ns = 0;  // capture time
+  std::int64_t frame_taken_ns = 0;  // hop stamps, passed on to the command (see msg::HOPS)
+  std::int64_t published_ns = 0;
+  std::int64_t taken_ns = 0;        // when the planner took this percept
   std::uint32_t node = clustering::kNoNode;  // the memory's winner
   std::array<clustering::Match, kMaxMatches> matches{};  // nearest first; matches[0] is the winner
   std::uint32_t match_count = 0;
@@ -73,6 +76,7 @@ struct CycleOutput {
   float node_probability = 0;
   std::uint64_t frame_seq = 0;
   std::int64_t frame_stamp_ns = 0;
+  std::int64_t frame_taken_ns = 0, percept_published_ns = 0, percept_taken_ns = 0;  // the percept's hop stamps
   /// Ambiguous help requests: the most probable places, most probable first.
   std::array<Hypothesis, kMaxCandidates> candidates{};
   std::uint32_t candidate_count = 0;
