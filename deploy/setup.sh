@@ -18,7 +18,7 @@ if [ "${ENGRAM_FUZZ_TOOLS:-0}" = 1 ] || [ "${CI:-}" = true ]; then
 fi
 # Tools the benchmarks use for reference figures; optional for the tests.
 if [ "${ENGRAM_BENCH_TOOLS:-0}" = 1 ]; then
-  PACKAGES+=(stress-ng rt-tests)
+  PACKAGES+=(stress-ng rt-tests python3)  # python3: tests/bench/e2e.sh adds up its JSON
 fi
 
 missing=()

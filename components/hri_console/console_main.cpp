@@ -4,7 +4,7 @@
 //   engram-console locate --node N          (answer "where am I": the robot is at node N)
 //   engram-console mode idle|explore|seek|teleop [--learn on|off]
 //   engram-console watch [--json] [--seconds S]
-//   engram-console status [--timeout S]
+//   engram-console status [--json] [--timeout S]
 // Common: --profile FILE, --domain N. Bad arguments, unknown actions and
 // unreadable images exit with code 2.
 #include <fmt/core.h>
@@ -34,7 +34,7 @@ const char* kUsage =
     "  locate --node N        tell the robot where it is (the answer to an 'ambiguous' help request)\n"
     "  mode idle|explore|seek|teleop [--learn on|off]\n"
     "  watch [--json] [--seconds S]   print help requests, goals reached, commands, health\n"
-    "  status [--timeout S]   one snapshot of every component's health (exit 1 if one is missing)\n"
+    "  status [--json] [--timeout S]   one snapshot of every component's health, with the end-to-end and per-hop latency (exit 1 if one is missing)\n"
     "Options: --profile FILE (Fast DDS XML), --domain N\n";
 
 int usage_error(const std::string& msg) {
@@ -336,6 +336,31 @@ int cmd_status(rt::Participant& p, const Opts& o) {
     for (std::size_t i = 0; i < readers.size(); ++i)
       if (readers[i]->read_latest() == rt::ReadStatus::NewData) got[i] = true;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (o.json) {
+    // One JSON object: every component's figures, for scripts (tests/bench/e2e.sh).
+    std::string out = "{";
+    int missing = 0;
+    for (std::size_t i = 0; i < readers.size(); ++i) {
+      if (i) out += ", ";
+      if (!got[i]) {
+        out += fmt::format("\"{}\": null", kComponents[i]);
+        ++missing;
+        continue;
+      }
+      const msg::Health& h = readers[i]->latest();
+      std::string hops;
+      for (std::size_t k = 0; k < std::min(h.hop_p50_us().size(), h.hop_p99_us().size()); ++k)
+        hops += fmt::format("{}{{\"p50\": {:.1f}, \"p99\": {:.1f}}}", k ? ", " : "", h.hop_p50_us()[k], h.hop_p99_us()[k]);
+      out += fmt::format(
+          "\"{}\": {{\"state\": {}, \"period_us\": {:.0f}, \"cycles\": {}, \"deadline_misses\": {}, \"exec_p99_us\": {:.1f}, "
+          "\"wake_p99_us\": {:.1f}, \"rejected\": {}, \"queue_drops\": {}, \"e2e_us\": {{\"p50\": {:.1f}, \"p99\": {:.1f}, "
+          "\"max\": {:.1f}, \"count\": {}}}, \"hops_us\": [{}]}}",
+          kComponents[i], h.state(), h.period_us(), h.cycles(), h.deadline_misses(), h.exec_p99_us(), h.wake_p99_us(),
+          h.rejected(), h.queue_drops(), h.e2e_p50_us(), h.e2e_p99_us(), h.e2e_max_us(), h.e2e_count(), hops);
+    }
+    fmt::print("{}}}\n", out);
+    return missing ? 1 : 0;
   }
   fmt::print("{:<11} {:>6} {:>9} {:>8} {:>10} {:>10} {:>10} {:>8}  {}\n", "component", "state", "period_us", "cycles",
              "misses", "exec_p99", "wake_p99", "rejected", "status");

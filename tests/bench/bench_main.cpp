@@ -1,9 +1,15 @@
 // engram-bench SUBCOMMAND [--key value]...: each prints one JSON object on
 // stdout (progress on stderr).
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstring>
+#include <string>
+#include <vector>
 #include <stdexcept>
 
 #include "bench_common.hpp"
+#include "engram/version.hpp"
 #include "engram/runtime/rt_setup.hpp"
 
 namespace engram::bench {
@@ -85,7 +91,9 @@ void usage(FILE* f) {
              "  plan     --nodes N --actions A    Dijkstra over a random chain\n"
              "  constant-time                     learn+plan cost early vs late\n"
              "  cycle    [--nodes N] [--clusterer K] [--steps S]   the whole decision cycle (features, learn, belief, plan), early vs late\n"
-             "  render   [--world F] [--width W --height H] [--frames N]   simulator frames per second\n");
+             "  render   [--world F] [--width W --height H] [--frames N]   simulator frames per second\n"
+             "  e2e      [--seconds N] [--load none|cpu2] [--fifo P]   the robot pipeline's end-to-end and per-hop latency\n"
+             "           (runs tests/bench/e2e.sh, with cyclictest and raw DDS hops alongside)\n");
 }
 }  // namespace
 
@@ -96,6 +104,20 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string cmd = argv[1];
+  if (cmd == "e2e") {
+    // Orchestrates processes (launch, stress-ng, cyclictest, console): a script.
+    const std::string script = std::string(engram::kSourceDir) + "/tests/bench/e2e.sh";
+    const std::string bin = argv[0];
+    const std::string build = bin.substr(0, bin.rfind('/')) + "/..";
+    std::vector<char*> args{const_cast<char*>("bash"), const_cast<char*>(script.c_str())};
+    for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+    args.push_back(const_cast<char*>("--build"));
+    args.push_back(const_cast<char*>(build.c_str()));
+    args.push_back(nullptr);
+    execvp("bash", args.data());
+    fmt::print(stderr, "engram-bench: cannot run {}: {}\n", script, std::strerror(errno));
+    return 1;
+  }
   if (cmd == "dds-raw" || cmd == "dds-hop") {
     return bench_dds(cmd, Args(argc, argv, 2, {"bytes", "count", "role", "domain"}), argv[0]);
   }

@@ -92,8 +92,11 @@ class Planner final : public rt::Component {
           p.nodes().reserve(msg::MAX_PATH_NODES);
           p.actions().reserve(msg::MAX_PATH_NODES);
         }))) {
-      // loop.release: data decides as soon as a percept (or an operator's override) arrives.
+      // loop.release: data decides as soon as a percept, the actuator's
+      // "done" (a percept captured after it may already be waiting) or an
+      // operator's override arrives.
       percepts_.release_loop(loop());
+      states_.release_loop(loop());
       overrides_.release_loop(loop());
       return {};
     }
