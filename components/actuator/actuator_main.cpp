@@ -144,7 +144,12 @@ class Actuator final : public rt::Component {
       pending_cmd_ = latest;
       applied_ns_ = applied;
       done_at_ = now + action_ns_;
-      if (newest->frame_stamp_ns() > 0) {
+      loop()->release_at(done_at_);  // data release: report "done" on time, not at the next period
+      // Frame to wheel: the first command made from each frame. A planner
+      // that decides again from the same percept (a stop while it waits,
+      // say) adds no new latency sample: its frame is not new.
+      if (newest->frame_stamp_ns() > 0 && newest->frame_seq() != last_e2e_frame_) {
+        last_e2e_frame_ = newest->frame_seq();
         e2e_.record(applied - newest->frame_stamp_ns());
         // Per hop, where the stamps are there and in order (a stage that
         // does not stamp, or clocks that disagree across hosts, leave gaps).
@@ -229,6 +234,7 @@ class Actuator final : public rt::Component {
   rt::Writer<msg::SimPose> poses_;
   rt::LatencyHistogram e2e_;
   std::array<rt::LatencyHistogram, msg::HOPS> hops_;
+  std::uint64_t last_e2e_frame_ = 0;
   std::int64_t watchdog_ns_ = 0, action_ns_ = 0, last_valid_ns_ = 0, done_at_ = 0, applied_ns_ = 0;
   std::uint64_t last_seq_ = 0;
   std::atomic<bool> watchdog_tripped_{false};  // written by the cycle, read by the health thread

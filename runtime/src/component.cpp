@@ -49,7 +49,8 @@ ConfigSchema Component::base_schema(std::int64_t default_period_us) {
   s.add_string("loop.release", "period",
                "when a cycle runs: period (on the period grid) or data (as soon as an input arrives, and at least every period)",
                {"period", "data"});
-  s.add_int("loop.min_gap_us", 0, 0, 10'000'000, "data release: least time between two cycles (0 = a quarter period)");
+  s.add_int("loop.min_gap_us", 0, 0, 10'000'000,
+            "data release: least time between two input-released cycles (0 = a quarter period, at most 500 us)");
   s.add_int("rt.fifo_priority", 0, 0, 99, "SCHED_FIFO priority of the loop thread (0 = normal scheduler)");
   s.add_int_list("rt.cpus", "", 0, 1023, "CPUs to pin the loop thread to (comma list; empty = any)");
   s.add_bool("rt.lock_memory", false, "mlockall the process");
@@ -74,10 +75,23 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
   lc.period_ns = cfg.get_int("loop.period_us") * 1000;
   parse_overrun_policy(cfg.get_string("loop.overrun"), lc.overrun);
   parse_release(cfg.get_string("loop.release"), lc.release);
-  lc.min_gap_ns = cfg.get_int("loop.min_gap_us") > 0 ? cfg.get_int("loop.min_gap_us") * 1000 : lc.period_ns / 4;
+  lc.min_gap_ns = cfg.get_int("loop.min_gap_us") > 0 ? cfg.get_int("loop.min_gap_us") * 1000
+                                                     : std::min<std::int64_t>(lc.period_ns / 4, 500'000);
   c.loop_ = std::make_unique<PeriodicLoop>(lc);
   g_component.store(&c);
   if (g_stop.load()) c.request_stop();
+
+  // RT settings first: the loop runs on this (main) thread, and the threads
+  // made from here on inherit its policy: Fast DDS's receive and event
+  // threads and the outbox senders, which carry every hop of a frame's chain.
+  // Left at the normal scheduler they wait behind any load (a DDS hop's p99
+  // went from 0.4 ms raw to 2-3 ms in the pipeline under stress-ng). The
+  // health and saver threads return to the normal scheduler themselves.
+  RtSettings rs;
+  rs.fifo_priority = static_cast<int>(cfg.get_int("rt.fifo_priority"));
+  for (auto cpu : cfg.get_int_list("rt.cpus")) rs.cpus.push_back(static_cast<int>(cpu));
+  rs.lock_memory = cfg.get_bool("rt.lock_memory");
+  apply_rt_settings(rs, bin.c_str());
 
   auto part = Participant::create(cfg.get_string("dds.profile_file"), cfg.get_string("dds.profile"), bin,
                                   static_cast<int>(cfg.get_int("dds.domain")));
@@ -101,6 +115,7 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
       Wakeup health_wake;
       const auto health_period = static_cast<std::int64_t>(cfg.get_double("health.period_s") * 1e9);
       std::thread health_thread([&] {
+        use_normal_scheduler();
         msg::Health h;
         h.name(c.name());
         while (health_run.load()) {
@@ -125,12 +140,6 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
         }
       });
 
-      // The loop runs on this (main) thread, so RT settings apply to it.
-      RtSettings rs;
-      rs.fifo_priority = static_cast<int>(cfg.get_int("rt.fifo_priority"));
-      for (auto cpu : cfg.get_int_list("rt.cpus")) rs.cpus.push_back(static_cast<int>(cpu));
-      rs.lock_memory = cfg.get_bool("rt.lock_memory");
-      apply_rt_settings(rs, bin.c_str());
 
       const LoopExit exit = c.loop_->run([&c](const CycleInfo& info) { return c.on_cycle(info); });
       c.state_.store(LifecycleState::Inactive);

@@ -39,3 +39,13 @@ std::vector<std::string> apply_rt_settings(const RtSettings& s, const char* who)
 }
 
 }  // namespace engram::rt
+
+namespace engram::rt {
+
+void use_normal_scheduler() noexcept {
+  sched_param sp{};
+  sp.sched_priority = 0;
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+}
+
+}  // namespace engram::rt

@@ -205,3 +205,26 @@ TEST(PeriodicLoopData, StopWakesALoopWaitingForInput) {
   stopper.join();
   EXPECT_LT(monotonic_ns() - t0, 5'000'000'000);
 }
+
+// release_at: the body asks for its next cycle sooner than the period (an
+// action that ends then); the loop honours it without any input.
+TEST(PeriodicLoopData, ReleaseAtBringsTheNextCycleForward) {
+  LoopConfig cfg;
+  cfg.period_ns = 1'000'000'000;
+  cfg.release = Release::Data;
+  cfg.max_cycles = 3;
+  PeriodicLoop loop(cfg);
+  loop.trigger();  // the first cycle at once
+  int triggered = 0;
+  std::int64_t first = 0, last = 0;
+  loop.run([&](const CycleInfo& c) {
+    triggered += c.triggered;
+    if (c.cycle == 0) first = c.woke_ns;
+    last = c.woke_ns;
+    loop.release_at(c.woke_ns + 20'000'000);
+    return CycleResult::Continue;
+  });
+  EXPECT_EQ(triggered, 1);  // only the first
+  EXPECT_GE(last - first, 40'000'000);
+  EXPECT_LT(last - first, cfg.period_ns);  // two more cycles in far less than one period
+}

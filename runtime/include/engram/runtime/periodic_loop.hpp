@@ -86,6 +86,12 @@ class PeriodicLoop {
     return cfg_.release == Release::Data ? run_data(body) : run_period(body);
   }
 
+  /// Data release, from the body: the next cycle runs no later than the
+  /// CLOCK_MONOTONIC time `at` (an action that ends then, a timeout), even
+  /// if no input comes and the period has not run out. Real-time safe; a
+  /// no-op under Period release.
+  void release_at(std::int64_t at) noexcept { release_at_ = at; }
+
   /// Data release: an input arrived. Real-time safe and async-signal-safe;
   /// a no-op under Period release.
   void trigger() noexcept {
@@ -186,6 +192,10 @@ class PeriodicLoop {
       last = info.woke_ns;
       last_triggered = triggered;
       next = last + cfg_.period_ns;
+      if (release_at_ > 0) {
+        next = std::min(next, std::max(release_at_, last));
+        release_at_ = 0;
+      }
       if (end > info.scheduled_ns + cfg_.period_ns) {  // one period after its release, the body still ran
         stats_.deadline_misses.fetch_add(1, std::memory_order_relaxed);
         if (cfg_.overrun == OverrunPolicy::Stop) return LoopExit::Overrun;
@@ -200,6 +210,7 @@ class PeriodicLoop {
   std::atomic<bool> stop_{false};
   Wakeup trigger_;
   std::atomic<std::int64_t> posted_ns_{0};
+  std::int64_t release_at_ = 0;  // the loop's own thread only
 };
 
 }  // namespace engram::rt

@@ -17,4 +17,10 @@ struct RtSettings {
 /// will run it. Returns one warning per refused request (also printed).
 std::vector<std::string> apply_rt_settings(const RtSettings& s, const char* who);
 
+/// Not real-time safe. The calling thread leaves SCHED_FIFO for the normal
+/// scheduler (threads inherit their creator's policy): for the health and
+/// saver threads of a component whose loop, DDS threads and outbox senders
+/// run under FIFO.
+void use_normal_scheduler() noexcept;
+
 }  // namespace engram::rt

@@ -11,6 +11,7 @@
 
 #include "engram/runtime/dds.hpp"
 #include "engram/runtime/result.hpp"
+#include "engram/runtime/rt_setup.hpp"
 
 namespace engram::rt {
 
@@ -20,7 +21,10 @@ class SnapshotSaver {
   using SaveFn = std::function<Status(const T&)>;
   /// Not real-time safe. `snapshot` is the preallocated copy target.
   SnapshotSaver(T snapshot, SaveFn save) : snap_(std::move(snapshot)), save_(std::move(save)) {
-    thread_ = std::thread([this] { run(); });
+    thread_ = std::thread([this] {
+      use_normal_scheduler();  // file writes never compete with a FIFO loop
+      run();
+    });
   }
   ~SnapshotSaver() { stop(); }
   SnapshotSaver(const SnapshotSaver&) = delete;
