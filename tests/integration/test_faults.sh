@@ -111,13 +111,17 @@ fi
 echo "== 4. a frame burst at 10x the camera's rate from a second writer"
 status
 clu_cycles0=$(field clustering 4); clu_miss0=$(field clustering 5)
+super0=$(grep -oE "[0-9]+ frames superseded" "$STATE/status.txt" | awk '{print $1}')
 "$BIN/engram-camera" --config "$SRC/config/camera.yaml" --set loop.period_us=800 --set rt.fifo_priority=0 \
   --set "camera.source=sim:$ENGRAM_WORLD" --set sim.profile=ideal > "$STATE/camera2.log" 2>&1 &
 CAM2=$!
 sleep 3
 kill -TERM $CAM2; wait $CAM2 2>/dev/null
 status
-echo "   clustering cycles $clu_cycles0 -> $(field clustering 4), deadline misses $clu_miss0 -> $(field clustering 5)"
+super1=$(grep -oE "[0-9]+ frames superseded" "$STATE/status.txt" | awk '{print $1}')
+echo "   clustering cycles $clu_cycles0 -> $(field clustering 4), deadline misses $clu_miss0 -> $(field clustering 5)," \
+     "frames superseded (newer one came first) ${super0:-?} -> ${super1:-?}"
+[ "${super1:-0}" -gt "${super0:-0}" ] && pass "the burst's extra frames are counted as superseded" || fail "superseded frames not counted"
 [ "$(field clustering 2)" = active ] && pass "clustering runs on through the burst" || fail "clustering not active after the burst"
 
 echo "== 5. a hostile writer: impossible values and damaged bytes"

@@ -158,7 +158,9 @@ TEST(PeriodicLoopData, WithoutInputTheLoopStillRunsEveryPeriod) {
   int triggered = 0;
   loop.run([&](const CycleInfo& c) {
     triggered += c.triggered;
-    if (prev) EXPECT_GE(c.woke_ns - prev, cfg.period_ns);  // released by the period: never sooner
+    if (prev) {
+      EXPECT_GE(c.woke_ns - prev, cfg.period_ns);  // released by the period: never sooner
+    }
     prev = c.woke_ns;
     return CycleResult::Continue;
   });
@@ -179,7 +181,9 @@ TEST(PeriodicLoopData, ABurstOfInputIsBoundedByTheMinimumGap) {
   });
   std::int64_t prev = 0, min_gap_seen = INT64_MAX;
   loop.run([&](const CycleInfo& c) {
-    if (prev && c.triggered) min_gap_seen = std::min(min_gap_seen, c.woke_ns - prev);
+    if (prev && c.triggered) {
+      min_gap_seen = std::min(min_gap_seen, c.woke_ns - prev);
+    }
     prev = c.woke_ns;
     if (c.cycle + 1 >= 20) {
       run.store(false);

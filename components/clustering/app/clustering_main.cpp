@@ -168,8 +168,8 @@ class Clustering final : public rt::Component, private clustering::MergeListener
       fmt::print(stderr, "engram-clustering: dropped {} frames of impossible size or encoding\n", bad - reported_bad_);
       reported_bad_ = bad;
     }
-    h.status(fmt::format("{} nodes, learning {}, {} merges sent", node_count_.load(), learning_.load(std::memory_order_relaxed) ? "on" : "off",
-                         merges_sent_.load()));
+    h.status(fmt::format("{} nodes, learning {}, {} merges sent, {} frames superseded", node_count_.load(),
+                         learning_.load(std::memory_order_relaxed) ? "on" : "off", merges_sent_.load(), frames_.superseded()));
     if (saver_ && saver_->failures() > save_failures_) {
       save_failures_ = saver_->failures();
       fmt::print(stderr, "engram-clustering: saving the memory failed: {}\n", saver_->last_error());

@@ -239,7 +239,17 @@ class Reader : private dds::DataReaderListener {
   // ---- consumer side (one thread; real-time safe) ----
 
   /// Latest delivery: swaps in the newest sample. Real-time safe.
-  ReadStatus read_latest() noexcept { return mailbox_->read(); }
+  ReadStatus read_latest() noexcept {
+    const ReadStatus st = mailbox_->read();
+    if (st == ReadStatus::NewData) taken_.fetch_add(1, std::memory_order_relaxed);
+    return st;
+  }
+  /// Latest delivery: accepted samples a newer one replaced before the
+  /// consumer read them (what a burst costs; by design, counted). Any thread.
+  std::uint64_t superseded() const noexcept {
+    const std::uint64_t accepted = received() - rejected(), taken = taken_.load(std::memory_order_relaxed);
+    return accepted > taken ? accepted - taken : 0;
+  }
   /// Latest delivery: the sample read_latest() left. Real-time safe.
   const T& latest() const noexcept { return mailbox_->value(); }
   /// Queue delivery: oldest sample or nullptr. Real-time safe.
@@ -310,6 +320,7 @@ class Reader : private dds::DataReaderListener {
   Wakeup wake_;
   std::atomic<PeriodicLoop*> loop_{nullptr};
   std::atomic<std::uint64_t> received_{0};
+  std::atomic<std::uint64_t> taken_{0};
   std::atomic<std::uint64_t> drops_{0};
   std::atomic<std::uint64_t> rejected_{0};
 };
