@@ -1,25 +1,27 @@
 # All five components on one host, simulated robot, normal periods.
 # Run: build/bin/engram-launch deploy/local.yaml   (then drive it with engram-console)
-# Memory files go to ${ENGRAM_STATE_DIR} (default /tmp/engram).
+# Memory files go to ${ENGRAM_STATE_DIR} (default /tmp/engram); ${ENGRAM_FIFO} is the
+# SCHED_FIFO priority of every loop (default 0: the normal scheduler).
 name: local
 bin_dir: ../build/bin
 components:
   - name: actuator
     binary: engram-actuator
     config: ../config/actuator.yaml
+    set: ["rt.fifo_priority=${ENGRAM_FIFO:-0}"]
     restart: on-failure
   - name: camera
     binary: engram-camera
     config: ../config/camera.yaml
-    set: ["camera.source=sim:${ENGRAM_WORLD:-${launch_dir}/../config/worlds/default.yaml}"]
+    set: ["camera.source=sim:${ENGRAM_WORLD:-${launch_dir}/../config/worlds/default.yaml}", "rt.fifo_priority=${ENGRAM_FIFO:-0}"]
     restart: on-failure
   - name: clustering
     binary: engram-clustering
     config: ../config/clustering.yaml
-    set: ["memory.file=${ENGRAM_STATE_DIR:-/tmp/engram}/clustering.mem"]
+    set: ["memory.file=${ENGRAM_STATE_DIR:-/tmp/engram}/clustering.mem", "rt.fifo_priority=${ENGRAM_FIFO:-0}"]
     restart: on-failure
   - name: planner
     binary: engram-planner
     config: ../config/planner.yaml
-    set: ["planner.chain_file=${ENGRAM_STATE_DIR:-/tmp/engram}/chain.mem"]
+    set: ["planner.chain_file=${ENGRAM_STATE_DIR:-/tmp/engram}/chain.mem", "rt.fifo_priority=${ENGRAM_FIFO:-0}"]
     restart: on-failure
