@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "engram/version.hpp"
+#include "../support/raw_type.hpp"
 
 using namespace engram;
 using namespace engram::rt;
@@ -311,23 +312,7 @@ TEST(DdsParticipant, BadProfileFileAndNameAreClearErrors) {
   EXPECT_NE(q.error().message.find("no_such_profile"), std::string::npos);
 }
 
-namespace {
-// A writer that puts arbitrary bytes on the wire under engram's type name, as
-// anyone on a shared network can: the payload is whatever `bytes` holds.
-class RawModeType : public m::ModeRequestPubSubType {
- public:
-  std::vector<std::uint8_t> bytes;
-  bool serialize(void*, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
-    if (bytes.size() > payload->max_size) return false;
-    std::memcpy(payload->data, bytes.data(), bytes.size());
-    payload->length = static_cast<std::uint32_t>(bytes.size());
-    return true;
-  }
-  std::function<std::uint32_t()> getSerializedSizeProvider(void*) override {
-    return [n = bytes.size()] { return static_cast<std::uint32_t>(n); };
-  }
-};
-}  // namespace
+using RawModeType = engram::test::RawType<m::ModeRequestPubSubType>;
 
 // Found by tests/fuzz/fuzz_samples: a payload whose encapsulation header is
 // not CDR made the generated type support throw inside take_next_sample, on

@@ -18,26 +18,13 @@
 
 #include "engram/runtime/dds.hpp"
 #include "engram/version.hpp"
+#include "../support/raw_type.hpp"
 
 using namespace engram;
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {
-// Puts `bytes` on the wire, whatever sample it is given.
-template <typename Generated>
-class RawType : public Generated {
- public:
-  std::vector<std::uint8_t> bytes;
-  bool serialize(void*, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
-    if (bytes.size() > payload->max_size) return false;
-    std::memcpy(payload->data, bytes.data(), bytes.size());
-    payload->length = static_cast<std::uint32_t>(bytes.size());
-    return true;
-  }
-  std::function<std::uint32_t()> getSerializedSizeProvider(void*) override {
-    return [n = bytes.size()] { return static_cast<std::uint32_t>(n); };
-  }
-};
+using engram::test::RawType;
 
 template <typename T, typename Generated>
 struct RawWriter {
