@@ -102,7 +102,12 @@ if [ $TMPFS = 1 ]; then
   for i in $(seq 1 60); do [ "$(grep -c "engram-clustering: loaded [0-9]* nodes" "$LOG")" -gt "$before" ] && break; sleep 0.1; done
   [ "$(grep -c "engram-clustering: loaded [0-9]* nodes" "$LOG")" -gt "$before" ] && pass "the surviving file loads" || fail "the surviving file does not load"
   rm -f "$ENGRAM_STATE_DIR/fill"
-  sleep 2
+  # The restarted clustering saves every 0.5 s once it runs; on a busy machine
+  # its start (participant, discovery, load) can take seconds.
+  for i in $(seq 1 150); do
+    [ "$(md5sum < "$ENGRAM_STATE_DIR/clustering.mem")" != "$SUM" ] && break
+    sleep 0.1
+  done
   [ "$(md5sum < "$ENGRAM_STATE_DIR/clustering.mem")" != "$SUM" ] && pass "saving resumes once there is room" || fail "no save after the disk was freed"
 else
   echo "   skipped: needs root to mount a small tmpfs"
