@@ -28,6 +28,7 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED)  # DDS Security: checks certificates and signed documents before Fast DDS reads them
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 # Warnings for our own code (generated code gets none, see idl/).

@@ -1,6 +1,6 @@
 // engram-console: the operator's command line.
 //   engram-console goal --image FILE | --node N | --here | --clear
-//   engram-console override ACTION          (forward, spin_left, spin_right, back, stop)
+//   engram-console override ACTION [--wait]  (forward, spin_left, spin_right, back, stop; --wait: confirm, round trip)
 //   engram-console locate --node N          (answer "where am I": the robot is at node N)
 //   engram-console mode idle|explore|seek|teleop [--learn on|off]
 //   engram-console watch [--json] [--seconds S]
@@ -31,11 +31,14 @@ const char* kUsage =
     "Usage: engram-console COMMAND [options]\n"
     "  goal --image FILE | --node N | --here | --clear   show the robot where to go\n"
     "  override ACTION        replace the robot's next action (forward, spin_left, spin_right, back, stop)\n"
+    "    --wait               wait until the actuator applied it; print the round trip\n"
     "  locate --node N        tell the robot where it is (the answer to an 'ambiguous' help request)\n"
     "  mode idle|explore|seek|teleop [--learn on|off]\n"
     "  watch [--json] [--seconds S]   print help requests, goals reached, commands, health\n"
     "  status [--json] [--timeout S]   one snapshot of every component's health, with the end-to-end and per-hop latency (exit 1 if one is missing)\n"
-    "Options: --profile FILE (Fast DDS XML), --domain N\n";
+    "Options: --profile FILE (Fast DDS XML), --domain N,\n"
+    "  --security-dir DIR (DDS Security, from deploy/make-certs.sh; env ENGRAM_SECURITY_DIR),\n"
+    "  --identity NAME (its identity in DIR; env ENGRAM_IDENTITY; default console)\n";
 
 int usage_error(const std::string& msg) {
   fmt::print(stderr, "engram-console: {}\n{}", msg, kUsage);
@@ -225,9 +228,71 @@ int cmd_override(rt::Participant& p, const Opts& o) {
   msg::Override ov;
   ov.seq(unique_seq());
   ov.action(components::to_msg(a));
-  if (!send_to_planner(p, "hri/override", ov)) return 1;
-  fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
-  return 0;
+  const bool wait = o.kv.count("wait") > 0;
+  // --wait: watch the planner's commands and the actuator's state, so the
+  // operator learns that the override was applied, once, and how long the
+  // round trip took (console -> planner -> actuator -> console).
+  rt::Reader<msg::ActionCommand> cmds;
+  rt::Reader<msg::ActuatorState> states;
+  if (wait && (!cmds.open(p, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 512) ||
+               !states.open(p, "actuator/state", rt::QosPreset::Status, rt::Delivery::Queue, 512))) {
+    return 1;
+  }
+  if (wait) {
+    for (int i = 0; i < 100 && (cmds.matched() == 0 || states.matched() == 0); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (!wait) {
+    if (!send_to_planner(p, "hri/override", ov)) return 1;
+    fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
+    return 0;
+  }
+  // The writer lives until the effect is seen (no acknowledgement wait: it
+  // comes with the next heartbeat, up to 100 ms later).
+  rt::Writer<msg::Override> w;
+  if (auto st = w.open(p, "hri/override", rt::QosPreset::Commands); !st) {
+    fmt::print(stderr, "engram-console: {}\n", st.error().message);
+    return 1;
+  }
+  if (!wait_matched(w, 5.0)) {
+    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
+    return 1;
+  }
+  const auto t0 = Clock::now();
+  w.write(ov);
+  const double timeout = o.kv.count("timeout") ? std::stod(o.kv.at("timeout")) : 3.0;
+  std::uint64_t seq = 0;
+  int operator_cmds = 0;
+  double planner_ms = -1, actuator_ms = -1;
+  auto ms_since = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
+  // After the first operator command, watch a little longer to count repeats.
+  while (ms_since() < timeout * 1000 && !(actuator_ms >= 0 && ms_since() > actuator_ms + 500)) {
+    cmds.wait(5'000'000);
+    while (msg::ActionCommand* c = cmds.front()) {
+      if (c->source() == msg::SOURCE_OPERATOR && c->action() == ov.action()) {
+        if (++operator_cmds == 1) {
+          seq = c->decision_seq();
+          planner_ms = ms_since();
+        }
+      }
+      cmds.pop();
+    }
+    while (msg::ActuatorState* s2 = states.front()) {
+      if (seq != 0 && s2->command_seq() == seq && actuator_ms < 0) actuator_ms = ms_since();
+      states.pop();
+    }
+  }
+  if (planner_ms < 0) {
+    fmt::print(stderr, "engram-console: the planner made no operator command of {} within {} s\n", planner::to_string(a), timeout);
+    return 1;
+  }
+  if (actuator_ms < 0) {
+    fmt::print(stderr, "engram-console: the planner decided {} (command {}) but the actuator did not report it within {} s\n",
+               planner::to_string(a), seq, timeout);
+    return 1;
+  }
+  fmt::print("override applied: {} as command {}; round trip: planner {:.2f} ms, actuator {:.2f} ms; operator commands {}\n",
+             planner::to_string(a), seq, planner_ms, actuator_ms, operator_cmds);
+  return operator_cmds == 1 ? 0 : 1;
 }
 
 int cmd_mode(rt::Participant& p, const Opts& o) {
@@ -409,13 +474,14 @@ int main(int argc, char** argv) {
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json") o.json = true;
-    else if (a == "--here" || a == "--clear") o.kv[a.substr(2)] = "1";
+    else if (a == "--here" || a == "--clear" || a == "--wait") o.kv[a.substr(2)] = "1";
     else if (a.rfind("--", 0) == 0) {
       if (i + 1 >= argc) return usage_error(a + " needs a value");
       o.kv[a.substr(2)] = argv[++i];
     } else o.pos.push_back(a);
   }
-  static const std::set<std::string> known{"image", "node", "here", "clear", "learn", "seconds", "timeout", "profile", "domain"};
+  static const std::set<std::string> known{"image", "node", "here", "clear", "learn", "seconds", "timeout", "profile", "domain",
+                                            "security-dir", "identity", "wait"};
   for (const auto& [k, v] : o.kv)
     if (!known.count(k)) return usage_error("unknown option --" + k);
   const std::string profile = o.kv.count("profile") ? o.kv.at("profile")
@@ -446,7 +512,10 @@ int main(int argc, char** argv) {
   }
   int rc = 1;
   {
-    auto p = rt::Participant::create(profile, "engram_local", "engram-console", domain);
+    rt::SecurityConfig sec = rt::security_from_env("console");
+    if (o.kv.count("security-dir")) sec.dir = o.kv.at("security-dir");
+    if (o.kv.count("identity")) sec.identity = o.kv.at("identity");
+    auto p = rt::Participant::create(profile, "engram_local", "engram-console", domain, sec);
     if (!p) {
       fmt::print(stderr, "engram-console: {}\n", p.error().message);
       return 1;

@@ -58,6 +58,10 @@ ConfigSchema Component::base_schema(std::int64_t default_period_us) {
   s.add_string("dds.profile", "engram_local", "participant profile name in that file");
   const char* env_domain = std::getenv("ENGRAM_DOMAIN");
   s.add_int("dds.domain", env_domain ? std::atoi(env_domain) : 0, 0, 232, "DDS domain id (env ENGRAM_DOMAIN)");
+  const char* env_sec = std::getenv("ENGRAM_SECURITY_DIR");
+  s.add_string("dds.security_dir", env_sec ? env_sec : "",
+               "DDS Security: folder from deploy/make-certs.sh (empty = off; env ENGRAM_SECURITY_DIR)");
+  s.add_string("dds.identity", "", "DDS Security: identity file stem in that folder (empty = the component's name)");
   s.add_double("health.period_s", 1.0, 0.05, 60.0, "how often health/<name> is published");
   return s;
 }
@@ -93,8 +97,11 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
   rs.lock_memory = cfg.get_bool("rt.lock_memory");
   apply_rt_settings(rs, bin.c_str());
 
+  SecurityConfig sec;
+  sec.dir = cfg.get_string("dds.security_dir");
+  sec.identity = cfg.get_string("dds.identity").empty() ? c.name() : cfg.get_string("dds.identity");
   auto part = Participant::create(cfg.get_string("dds.profile_file"), cfg.get_string("dds.profile"), bin,
-                                  static_cast<int>(cfg.get_int("dds.domain")));
+                                  static_cast<int>(cfg.get_int("dds.domain")), sec);
   if (!part) return fail(part.error(), "DDS setup");
   c.participant_ = std::move(part).value();
 

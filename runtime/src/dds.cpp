@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastrtps/rtps/attributes/PropertyPolicy.h>
 #include <set>
 
 namespace engram::rt {
@@ -64,11 +65,15 @@ ParticipantState::~ParticipantState() {
 }
 
 Result<Participant> Participant::create(const std::string& xml_file, const std::string& profile,
-                                        const std::string& name, int domain) {
+                                        const std::string& name, int domain, const SecurityConfig& security) {
   static std::mutex load_mutex;
   static std::set<std::string> loaded;
   auto* factory = dds::DomainParticipantFactory::get_instance();
   auto st = std::make_shared<ParticipantState>();
+  if (security.enabled()) {
+    if (auto ok = check_security(security); !ok) return ok.error();
+  }
+  dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
   if (!xml_file.empty()) {
     std::lock_guard<std::mutex> lock(load_mutex);
     if (!loaded.count(xml_file)) {
@@ -79,18 +84,38 @@ Result<Participant> Participant::create(const std::string& xml_file, const std::
       }
       loaded.insert(xml_file);
     }
-    dds::DomainParticipantQos qos;
     if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
       return make_error(fmt::format("DDS profile '{}' not found in {}", profile, xml_file));
     }
-    qos.name(name);
-    st->participant = factory->create_participant(static_cast<dds::DomainId_t>(domain), qos);
-  } else {
-    dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
-    qos.name(name);
-    st->participant = factory->create_participant(static_cast<dds::DomainId_t>(domain), qos);
+  }
+  qos.name(name);
+  if (security.enabled()) {
+    // Set in code, after the profile: Fast DDS 2.9 expands no variables in
+    // XML, and a property lost on the way would start an open participant.
+    const auto props = security_properties(security_files(security));
+    for (const auto& [k, v] : props) {
+      bool replaced = false;
+      for (auto& p : qos.properties().properties()) {
+        if (p.name() == k) {
+          p.value() = v;
+          replaced = true;
+        }
+      }
+      if (!replaced) qos.properties().properties().emplace_back(k, v);
+    }
+    for (const auto& [k, v] : props) {
+      const std::string* got = eprosima::fastrtps::rtps::PropertyPolicyHelper::find_property(qos.properties(), k);
+      if (!got || *got != v) return make_error(fmt::format("security: property {} did not reach the participant", k));
+    }
+  }
+  st->participant = factory->create_participant(static_cast<dds::DomainId_t>(domain), qos);
+  if (!st->participant && security.enabled()) {
+    return make_error(fmt::format("cannot create the secure DDS participant '{}' (identity '{}' in {}): Fast DDS refused "
+                                  "the files that engram's own checks accepted; see its log above",
+                                  name, security.identity, security.dir));
   }
   if (!st->participant) return make_error(fmt::format("cannot create DDS participant (profile '{}')", profile));
+  if (security.enabled()) st->identity = security.identity;
   st->publisher = st->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   st->subscriber = st->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!st->publisher || !st->subscriber) return make_error("cannot create DDS publisher/subscriber");

@@ -72,6 +72,9 @@ int main(int argc, char** argv) {
   schema.add_double("goal_timeout_s", 60.0, 1.0, 3600.0, "a goal fails after this long");
   schema.add_string("report", "", "write the summary as JSON to this file");
   schema.add_string("unreachable", "", "x,y,heading: show one goal from this closed-off pose and expect a help request");
+  schema.add_string("dds.security_dir", std::getenv("ENGRAM_SECURITY_DIR") ? std::getenv("ENGRAM_SECURITY_DIR") : "",
+                    "DDS Security folder from deploy/make-certs.sh (empty = off; env ENGRAM_SECURITY_DIR)");
+  schema.add_string("dds.identity", "console", "DDS Security identity (an operator's: console)");
   schema.add_int("dds.domain", std::getenv("ENGRAM_DOMAIN") ? std::atoi(std::getenv("ENGRAM_DOMAIN")) : 0, 0, 232, "DDS domain");
   schema.add_string("dds.profile_file", std::string(kSourceDir) + "/config/dds/local.xml", "Fast DDS XML profile");
   sim::add_sim_schema(schema);
@@ -95,7 +98,8 @@ int main(int argc, char** argv) {
   {
     Net net;
     auto p = rt::Participant::create(cfg.get_string("dds.profile_file"), "engram_local", "engram-demo-operator",
-                                     static_cast<int>(cfg.get_int("dds.domain")));
+                                     static_cast<int>(cfg.get_int("dds.domain")),
+                                     rt::SecurityConfig{cfg.get_string("dds.security_dir"), cfg.get_string("dds.identity")});
     if (!p) {
       fmt::print(stderr, "engram-demo-operator: {}\n", p.error().message);
       return 1;

@@ -17,6 +17,7 @@
 // before main() returns (never in static destructors).
 #include <semaphore.h>
 
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <cstdint>
@@ -44,6 +45,7 @@
 #include "engram/runtime/msgs.hpp"
 #include "engram/runtime/periodic_loop.hpp"
 #include "engram/runtime/result.hpp"
+#include "engram/runtime/security.hpp"
 #include "engram/runtime/wakeup.hpp"
 #include "engram/runtime/slot_queue.hpp"
 
@@ -71,8 +73,11 @@ class Participant {
  public:
   /// Loads the XML (once per process per file) and creates the participant.
   /// An empty xml_file uses Fast DDS defaults. Errors have code 1.
+  /// With `security` enabled, its files are checked first (an error names
+  /// the file and the reason) and the participant is created with the nine
+  /// DDS Security properties; it never starts without them.
   static Result<Participant> create(const std::string& xml_file, const std::string& profile,
-                                    const std::string& name, int domain = 0);
+                                    const std::string& name, int domain = 0, const SecurityConfig& security = {});
   Participant() = default;
   bool valid() const { return state_ != nullptr; }
   dds::DomainParticipant* raw() const;
@@ -96,7 +101,14 @@ struct ParticipantState {
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
   std::mutex mutex;  // topic creation only (configure time)
+  std::string identity;  // DDS Security identity; empty when security is off
   ~ParticipantState();
+  /// Why an entity could not be made, for messages.
+  std::string refusal(const char* what, const std::string& topic) const {
+    if (identity.empty()) return std::string("cannot create ") + what + " for " + topic;
+    return std::string("cannot create ") + what + " for " + topic + ": DDS Security refused it (identity '" + identity +
+           "' is not granted to " + (what[4] == 'W' ? "publish" : "subscribe to") + " " + topic + " in its permissions)";
+  }
 };
 
 template <typename T>
@@ -120,7 +132,7 @@ class Writer {
     if (!topic) return topic.error();
     state_ = p.state_;
     writer_ = state_->publisher->create_datawriter(*topic, writer_qos(preset));
-    if (!writer_) return make_error("cannot create DataWriter for " + topic_name);
+    if (!writer_) return make_error(state_->refusal("DataWriter", topic_name));
     topic_name_ = topic_name;
     if (outbox > 0) {
       outbox_ = std::make_unique<SlotQueue<T>>(outbox, prepare);
@@ -208,6 +220,12 @@ class Writer {
 
 enum class Delivery : std::uint8_t { Queue, Latest };
 
+/// Which DataWriter a sample came from (its publication handle).
+struct Origin {
+  std::array<std::uint8_t, 16> handle{};
+  bool operator==(const Origin&) const = default;
+};
+
 template <typename T>
 class Reader : private dds::DataReaderListener {
  public:
@@ -228,11 +246,14 @@ class Reader : private dds::DataReaderListener {
     if (!topic) return topic.error();
     state_ = p.state_;
     validator_ = std::move(validator);
-    if (delivery == Delivery::Queue) queue_ = std::make_unique<SlotQueue<T>>(capacity, prepare);
+    if (delivery == Delivery::Queue) {
+      queue_ = std::make_unique<SlotQueue<T>>(capacity, prepare);
+      origins_.assign(capacity, Origin{});
+    }
     else mailbox_ = std::make_unique<Mailbox<T>>(prepare);
     if (prepare) prepare(scratch_);
     reader_ = state_->subscriber->create_datareader(*topic, reader_qos(preset), this);
-    if (!reader_) return make_error("cannot create DataReader for " + topic_name);
+    if (!reader_) return make_error(state_->refusal("DataReader", topic_name));
     return {};
   }
 
@@ -254,6 +275,8 @@ class Reader : private dds::DataReaderListener {
   const T& latest() const noexcept { return mailbox_->value(); }
   /// Queue delivery: oldest sample or nullptr. Real-time safe.
   T* front() noexcept { return queue_->front(); }
+  /// Queue delivery: the writer front() came from. Real-time safe.
+  const Origin& front_origin() const noexcept { return origins_[queue_->index_of(queue_->front())]; }
   /// Queue delivery: releases front(). Real-time safe.
   void pop() noexcept { queue_->pop(); }
 
@@ -304,8 +327,13 @@ class Reader : private dds::DataReaderListener {
         drops_.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
-      if (mailbox_) mailbox_->publish();
-      else queue_->commit();
+      if (mailbox_) {
+        mailbox_->publish();
+      } else {
+        auto& o = origins_[queue_->index_of(dst)].handle;
+        for (std::size_t i = 0; i < o.size(); ++i) o[i] = info.publication_handle.value[i];
+        queue_->commit();
+      }
       wake_.post();
       if (PeriodicLoop* l = loop_.load(std::memory_order_acquire)) l->trigger();
     }
@@ -315,6 +343,7 @@ class Reader : private dds::DataReaderListener {
   dds::DataReader* reader_ = nullptr;
   std::unique_ptr<SlotQueue<T>> queue_;
   std::unique_ptr<Mailbox<T>> mailbox_;
+  std::vector<Origin> origins_;  // per queue slot, written before its commit
   T scratch_{};
   Validator validator_;
   Wakeup wake_;

@@ -63,6 +63,10 @@ class SlotQueue {
     [[maybe_unused]] bool ok = free_.try_push(idx);
   }
 
+  /// Real-time safe. The slot number of a pointer acquire() or front() gave
+  /// (for side data kept per slot).
+  std::size_t index_of(const T* slot) const noexcept { return static_cast<std::size_t>(slot - slots_.data()); }
+
   std::size_t size() const noexcept { return ready_.size(); }
   std::size_t capacity() const noexcept { return slots_.size(); }
 
