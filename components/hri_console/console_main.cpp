@@ -1,5 +1,6 @@
 // engram-console: the operator's command line.
 //   engram-console goal --image FILE | --node N | --here | --clear
+//   engram-console drive ACTION [--seconds S] [--rate HZ]  (hold-to-move, then stop)
 //   engram-console override ACTION [--wait]  (forward, spin_left, spin_right, back, stop; --wait: confirm, round trip)
 //   engram-console locate --node N          (answer "where am I": the robot is at node N)
 //   engram-console mode idle|explore|seek|teleop [--learn on|off]
@@ -32,6 +33,7 @@ const char* kUsage =
     "  goal --image FILE | --node N | --here | --clear   show the robot where to go\n"
     "  override ACTION        replace the robot's next action (forward, spin_left, spin_right, back, stop)\n"
     "    --wait               wait until the actuator applied it; print the round trip\n"
+    "  drive ACTION [--seconds S] [--rate HZ]   hold-to-move: overrides at HZ (20) for S s (or until Ctrl-C), then stop\n"
     "  locate --node N        tell the robot where it is (the answer to an 'ambiguous' help request)\n"
     "  mode idle|explore|seek|teleop [--learn on|off]\n"
     "  watch [--json] [--seconds S]   print help requests, goals reached, commands, health\n"
@@ -295,6 +297,51 @@ int cmd_override(rt::Participant& p, const Opts& o) {
   return operator_cmds == 1 ? 0 : 1;
 }
 
+// Hold-to-move: one override every 1/rate s while held (--seconds, or until
+// Ctrl-C), then a stop. Each override moves the robot for one decision
+// cycle, so when the overrides stop arriving (the key released, the console
+// killed, the link cut) the planner stops the robot at its next cycle, and
+// the actuator's watchdog stops it if nothing arrives at all.
+int cmd_drive(rt::Participant& p, const Opts& o) {
+  if (o.pos.size() != 1) return usage_error("drive needs one ACTION");
+  planner::Action a;
+  if (!planner::parse_action(o.pos[0], a)) {
+    fmt::print(stderr, "engram-console: unknown action '{}' (forward, spin_left, spin_right, back, stop)\n", o.pos[0]);
+    return 2;
+  }
+  const double seconds = o.kv.count("seconds") ? std::stod(o.kv.at("seconds")) : 0;
+  const double rate = o.kv.count("rate") ? std::stod(o.kv.at("rate")) : 20.0;
+  if (!(rate > 0 && rate <= 1000)) return usage_error("--rate is in (0, 1000] overrides per second");
+  rt::Writer<msg::Override> w;
+  if (auto st = w.open(p, "hri/override", rt::QosPreset::Commands); !st) {
+    fmt::print(stderr, "engram-console: {}\n", st.error().message);
+    return 1;
+  }
+  if (!wait_matched(w, 5.0)) {
+    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
+    return 1;
+  }
+  std::signal(SIGINT, on_sig);
+  std::signal(SIGTERM, on_sig);
+  msg::Override ov;
+  ov.action(components::to_msg(a));
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  const auto gap = std::chrono::duration<double>(1.0 / rate);
+  std::uint64_t sent = 0;
+  while (!g_stop && (seconds <= 0 || Clock::now() < end)) {
+    ov.seq(unique_seq());
+    w.write(ov);
+    ++sent;
+    std::this_thread::sleep_for(gap);
+  }
+  ov.seq(unique_seq());
+  ov.action(msg::ACTION_STOP);
+  w.write(ov);
+  (void)acknowledged(w);
+  fmt::print("drove {} ({} overrides), then stop\n", planner::to_string(a), sent);
+  return 0;
+}
+
 int cmd_mode(rt::Participant& p, const Opts& o) {
   if (o.pos.size() != 1) return usage_error("mode needs one of idle, explore, seek, teleop");
   msg::ModeRequest r;
@@ -365,8 +412,9 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
         else fmt::print("GOAL  reached at node {}\n", c->node());
       }
       if (o.json)
-        fmt::print("{{\"event\": \"command\", \"decision\": {}, \"action\": \"{}\", \"source\": \"{}\", \"node\": {}, \"frame\": {}, \"plan_length\": {}}}\n",
-                   c->decision_seq(), planner::to_string(a), components::source_name(c->source()), c->node(), c->frame_seq(), c->plan_length());
+        fmt::print("{{\"event\": \"command\", \"t_ms\": {}, \"decision\": {}, \"action\": \"{}\", \"source\": \"{}\", \"node\": {}, \"frame\": {}, \"plan_length\": {}}}\n",
+                   rt::realtime_ns() / 1'000'000, c->decision_seq(), planner::to_string(a), components::source_name(c->source()), c->node(),
+                   c->frame_seq(), c->plan_length());
       else if (a != planner::Action::Stop || c->source() == msg::SOURCE_OPERATOR)
         fmt::print("CMD   #{} {} ({}) at node {}, plan {}\n", c->decision_seq(), planner::to_string(a),
                    components::source_name(c->source()), c->node(), c->plan_length());
@@ -481,7 +529,7 @@ int main(int argc, char** argv) {
     } else o.pos.push_back(a);
   }
   static const std::set<std::string> known{"image", "node", "here", "clear", "learn", "seconds", "timeout", "profile", "domain",
-                                            "security-dir", "identity", "wait"};
+                                            "security-dir", "identity", "wait", "rate"};
   for (const auto& [k, v] : o.kv)
     if (!known.count(k)) return usage_error("unknown option --" + k);
   const std::string profile = o.kv.count("profile") ? o.kv.at("profile")
@@ -490,11 +538,11 @@ int main(int argc, char** argv) {
   int domain = 0;
   if (o.kv.count("domain")) domain = std::atoi(o.kv.at("domain").c_str());
   else if (const char* d = std::getenv("ENGRAM_DOMAIN")) domain = std::atoi(d);
-  if (o.cmd != "goal" && o.cmd != "override" && o.cmd != "mode" && o.cmd != "watch" && o.cmd != "status" &&
-      o.cmd != "locate")
+  if (o.cmd != "goal" && o.cmd != "override" && o.cmd != "drive" && o.cmd != "mode" && o.cmd != "watch" &&
+      o.cmd != "status" && o.cmd != "locate")
     return usage_error("unknown command '" + o.cmd + "'");
   // Check what can be checked before joining the network.
-  if (o.cmd == "override" && o.pos.size() == 1) {
+  if ((o.cmd == "override" || o.cmd == "drive") && o.pos.size() == 1) {
     planner::Action a;
     if (!planner::parse_action(o.pos[0], a)) {
       fmt::print(stderr, "engram-console: unknown action '{}' (forward, spin_left, spin_right, back, stop)\n", o.pos[0]);
@@ -522,6 +570,7 @@ int main(int argc, char** argv) {
     }
     if (o.cmd == "goal") rc = cmd_goal(*p, o);
     else if (o.cmd == "override") rc = cmd_override(*p, o);
+    else if (o.cmd == "drive") rc = cmd_drive(*p, o);
     else if (o.cmd == "mode") rc = cmd_mode(*p, o);
     else if (o.cmd == "watch") rc = cmd_watch(*p, o);
     else if (o.cmd == "locate") rc = cmd_locate(*p, o);

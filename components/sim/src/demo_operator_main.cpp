@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
                     "DDS Security folder from deploy/make-certs.sh (empty = off; env ENGRAM_SECURITY_DIR)");
   schema.add_string("dds.identity", "console", "DDS Security identity (an operator's: console)");
   schema.add_int("dds.domain", std::getenv("ENGRAM_DOMAIN") ? std::atoi(std::getenv("ENGRAM_DOMAIN")) : 0, 0, 232, "DDS domain");
-  schema.add_string("dds.profile_file", std::string(kSourceDir) + "/config/dds/local.xml", "Fast DDS XML profile");
+  schema.add_string("dds.profile_file", std::getenv("ENGRAM_DDS_PROFILE") ? std::getenv("ENGRAM_DDS_PROFILE") : std::string(kSourceDir) + "/config/dds/local.xml",
+                    "Fast DDS XML profile (env ENGRAM_DDS_PROFILE)");
   sim::add_sim_schema(schema);
   const Config cfg = load_config_or_exit(schema, argc, argv, "engram-demo-operator", "a scripted operator for the simulated robot");
   std::signal(SIGINT, on_sig);
