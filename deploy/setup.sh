@@ -9,6 +9,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libopencv-dev libeigen3-dev zlib1g-dev libyaml-cpp-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcpp-httplib-dev
+  libssl-dev openssl iproute2 util-linux
   opencv-doc
 )
 # opencv-doc: its sample photographs are the walls of config/worlds/photos.yaml.

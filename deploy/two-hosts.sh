@@ -41,8 +41,9 @@ for n in "$GOALS" "$SEED" "$TRAIN" "$OVERRIDES"; do
 done
 [ "$(id -u)" = 0 ] || { echo "two-hosts: needs root (network and mount namespaces)" >&2; exit 2; }
 command -v ip > /dev/null || { echo "two-hosts: needs iproute2 (apt-get install iproute2)" >&2; exit 2; }
+BIN=${ENGRAM_BIN_DIR:-$ROOT/build/bin}
 for b in engram-launch engram-console engram-demo-operator engram-camera engram-clustering engram-planner engram-actuator; do
-  [ -x "build/bin/$b" ] || { echo "two-hosts: build/bin/$b is missing: build first (deploy/test.sh or cmake --build build)" >&2; exit 2; }
+  [ -x "$BIN/$b" ] || { echo "two-hosts: $BIN/$b is missing: build first (deploy/test.sh, or cmake --build build)" >&2; exit 2; }
 done
 
 TAG=$$
@@ -109,7 +110,7 @@ mkdir -p "$STATE/robot"
 ROBOT_LOG="$STATE/robot.log"
 # The fast simulation periods of deploy/sim-fast.yaml, so training takes a minute.
 # (exec: $! is then the launcher itself, in the robot's namespaces)
-EXEC=exec robot build/bin/engram-launch deploy/robot.yaml \
+EXEC=exec robot "$BIN"/engram-launch deploy/robot.yaml \
   --set "camera:camera.source=sim:$WORLD" --set "camera:sim.profile=$PROFILE" --set camera:loop.period_us=8000 \
   --set actuator:actuator.driver=sim --set "actuator:actuator.world=$WORLD" --set "actuator:sim.profile=$PROFILE" \
   --set actuator:loop.period_us=4000 --set clustering:loop.period_us=4000 --set clustering:memory.save_period_s=5 \
@@ -125,7 +126,7 @@ veth_bytes() { ip netns exec "$NS_R" cat "/sys/class/net/$VR/statistics/$1_bytes
 # The console on the laptop must see every robot component across the link.
 ok=0
 for _ in $(seq 1 30); do
-  if laptop build/bin/engram-console status --timeout 2 > "$STATE/status0.txt" 2>&1; then ok=1; break; fi
+  if laptop "$BIN"/engram-console status --timeout 2 > "$STATE/status0.txt" 2>&1; then ok=1; break; fi
   kill -0 "$ROBOT_PID" 2> /dev/null || break
 done
 if [ $ok = 0 ]; then
@@ -138,7 +139,7 @@ rx0=$(veth_bytes rx) tx0=$(veth_bytes tx)
 
 # Train and show goals from the laptop (images rendered there, as a person's photos).
 say "== laptop: training ($TRAIN steps), then $GOALS goals by image"
-laptop build/bin/engram-demo-operator --set "world=$WORLD" --set "train_steps=$TRAIN" --set "goals=$GOALS" \
+laptop "$BIN"/engram-demo-operator --set "world=$WORLD" --set "train_steps=$TRAIN" --set "goals=$GOALS" \
   --set "seed=$SEED" --set "sim.profile=$PROFILE" --set "report=$STATE/demo.json" > "$STATE/demo.log" 2>&1
 DEMO_RC=$?
 [ "$HEADLESS" = 1 ] || grep -E "^(goal|goals reached|end-to-end)" "$STATE/demo.log" | sed 's/^/   /' | tail -n $((GOALS + 3))
@@ -146,15 +147,15 @@ DEMO_RC=$?
 
 # Overrides from the laptop: each applied once; the round trip console -> planner -> actuator -> console.
 say "== laptop: $OVERRIDES overrides with their round trip"
-laptop build/bin/engram-console mode explore > /dev/null 2>&1 || fail "mode explore from the laptop"
+laptop "$BIN"/engram-console mode explore > /dev/null 2>&1 || fail "mode explore from the laptop"
 : > "$STATE/rtt.txt"
 once=0
 for i in $(seq 1 "$OVERRIDES"); do
-  if out=$(laptop build/bin/engram-console override spin_left --wait 2>&1); then
+  if out=$(laptop "$BIN"/engram-console override spin_left --wait 2>&1); then
     once=$((once + 1))
     echo "$out" | grep -oE 'actuator [0-9.]+ ms' | awk '{print $2}' >> "$STATE/rtt.txt"
   else
-    echo "   $out" >&2
+    echo "   override $i not applied exactly once: $out"
   fi
 done
 [ "$once" = "$OVERRIDES" ] && say "   every override was applied exactly once" || fail "$((OVERRIDES - once)) of $OVERRIDES overrides not applied exactly once"
@@ -165,14 +166,14 @@ say "   round trip: p50 $RTT50 ms, p99 $RTT99 ms"
 CUT_JSON="null"
 if [ "$CUT" = 1 ]; then
   say "== link cut: drive forward from the laptop, then take the link down"
-  laptop build/bin/engram-console mode teleop > /dev/null 2>&1 || fail "mode teleop from the laptop"
+  laptop "$BIN"/engram-console mode teleop > /dev/null 2>&1 || fail "mode teleop from the laptop"
   # The watcher joins the robot's own namespaces (network and /dev/shm), as a
   # process on the robot would.
   nsenter -t "$ROBOT_PID" -m -n env ENGRAM_SECURITY_DIR="$SEC_ROBOT" ENGRAM_IDENTITY=observer \
-    "$ROOT/build/bin/engram-console" watch --json --seconds 9 > "$STATE/watch.json" 2> "$STATE/watch.err" &
+    "$BIN/engram-console" watch --json --seconds 9 > "$STATE/watch.json" 2> "$STATE/watch.err" &
   WATCH=$!
   sleep 1.5
-  laptop build/bin/engram-console drive forward --seconds 7 --rate 20 > /dev/null 2>&1 &
+  laptop "$BIN"/engram-console drive forward --seconds 7 --rate 20 > /dev/null 2>&1 &
   DRIVE=$!
   sleep 2.5
   T_CUT=$(date +%s%3N)
@@ -197,7 +198,7 @@ if [ "$CUT" = 1 ]; then
   [ "$during" = 0 ] || fail "the robot moved on during the cut ($during commands after the watchdog's 0.5 s + one cycle)"
   # Restored: the console reaches the robot again, nothing restarted.
   sleep 1
-  if laptop build/bin/engram-console override spin_left --wait --timeout 10 > "$STATE/reconnect.txt" 2>&1; then
+  if laptop "$BIN"/engram-console override spin_left --wait --timeout 10 > "$STATE/reconnect.txt" 2>&1; then
     say "   link restored: $(cat "$STATE/reconnect.txt")"
     RECON=true
   else

@@ -20,4 +20,14 @@ engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS e
 add_test(NAME faults_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults" TIMEOUT 180 RUN_SERIAL TRUE)
-add_dependencies(test_components engram-test-hostile)
+add_dependencies(test_components engram-test-hostile engram-test-intruder engram-demo-operator engram-launch)
+
+# DDS Security against the running pipeline: an intruder, an ungranted identity, broken files.
+add_test(NAME security_pipeline
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_security.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+set_tests_properties(security_pipeline PROPERTIES LABELS "components;security" TIMEOUT 180 RUN_SERIAL TRUE)
+
+# Robot and laptop in two network namespaces, secure, with a link cut (root; skipped otherwise).
+add_test(NAME two_hosts
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_two_hosts.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+set_tests_properties(two_hosts PROPERTIES LABELS "components;two_hosts" TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

@@ -1,0 +1,106 @@
+// engram-test-intruder: someone on the robot's network, for the security test.
+//   engram-test-intruder [--seconds S]            join, read camera/frame, and write
+//        planner/command (action back, decision_seq from kMarker up) and
+//        hri/override (back) at 50 Hz each
+//   engram-test-intruder --observe [--seconds S]  count actuator/state samples whose
+//        command_seq is a marked one (an intruder's command applied) and
+//        planner/command samples of source operator (an override obeyed)
+// Security from ENGRAM_SECURITY_DIR / ENGRAM_IDENTITY (none when unset),
+// domain from ENGRAM_DOMAIN, profile from ENGRAM_DDS_PROFILE. Prints one line
+// of key=value; exits 0, or 1 when DDS would not start.
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+#include "engram/runtime/dds.hpp"
+#include "engram/runtime/msgs.hpp"
+#include "engram/version.hpp"
+
+using namespace engram;
+
+namespace {
+constexpr std::uint64_t kMarker = 1ull << 62;
+}
+
+int main(int argc, char** argv) {
+  double seconds = 5;
+  bool observe = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--observe") observe = true;
+    else if (a == "--seconds" && i + 1 < argc) seconds = std::atof(argv[++i]);
+    else {
+      fmt::print(stderr, "usage: engram-test-intruder [--observe] [--seconds S]\n");
+      return 2;
+    }
+  }
+  const char* prof = std::getenv("ENGRAM_DDS_PROFILE");
+  const std::string profile = prof ? prof : std::string(kSourceDir) + "/config/dds/local.xml";
+  const char* d = std::getenv("ENGRAM_DOMAIN");
+  const int domain = d ? std::atoi(d) : 0;
+  int rc = 0;
+  {
+    auto p = rt::Participant::create(profile, "engram_local", observe ? "observer" : "intruder", domain,
+                                     rt::security_from_env(observe ? "observer" : "intruder"));
+    if (!p) {
+      fmt::print(stderr, "engram-test-intruder: {}\n", p.error().message);
+      return 1;
+    }
+    rt::Reader<msg::Frame> frames;
+    if (auto st = frames.open(*p, "camera/frame", rt::QosPreset::Frames, rt::Delivery::Latest); !st) {
+      fmt::print("frames_reader=refused\n");
+    }
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    if (observe) {
+      rt::Reader<msg::ActuatorState> states;
+      rt::Reader<msg::ActionCommand> cmds;
+      if (!states.open(*p, "actuator/state", rt::QosPreset::Status, rt::Delivery::Queue, 1024) ||
+          !cmds.open(*p, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 1024)) {
+        fmt::print(stderr, "engram-test-intruder: cannot open the observer's readers\n");
+        return 1;
+      }
+      std::uint64_t marked = 0, operator_cmds = 0, seen_states = 0;
+      while (std::chrono::steady_clock::now() < end) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        while (msg::ActuatorState* s = states.front()) {
+          ++seen_states;
+          if (s->command_seq() >= kMarker) ++marked;
+          states.pop();
+        }
+        while (msg::ActionCommand* c = cmds.front()) {
+          if (c->source() == msg::SOURCE_OPERATOR) ++operator_cmds;
+          cmds.pop();
+        }
+        (void)frames.read_latest();
+      }
+      fmt::print("frames={} states={} marked_states={} operator_commands={}\n", frames.received(), seen_states, marked,
+                 operator_cmds);
+    } else {
+      rt::Writer<msg::ActionCommand> cmd;
+      rt::Writer<msg::Override> ov;
+      const bool cmd_ok = static_cast<bool>(cmd.open(*p, "planner/command", rt::QosPreset::Commands));
+      const bool ov_ok = static_cast<bool>(ov.open(*p, "hri/override", rt::QosPreset::Commands));
+      msg::ActionCommand c;
+      c.action(msg::ACTION_BACK);
+      c.source(msg::SOURCE_AUTONOMOUS);
+      msg::Override o;
+      o.action(msg::ACTION_BACK);
+      std::uint64_t n = 0;
+      while (std::chrono::steady_clock::now() < end) {
+        ++n;
+        c.decision_seq(kMarker + n);
+        o.seq(kMarker + n);
+        if (cmd_ok) cmd.write(c);
+        if (ov_ok) ov.write(o);
+        (void)frames.read_latest();
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      fmt::print("frames={} command_writer={} override_writer={} written={}\n", frames.received(), cmd_ok ? "ok" : "refused",
+                 ov_ok ? "ok" : "refused", n);
+    }
+  }
+  return rc;
+}

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Robot and laptop as two network namespaces (deploy/two-hosts.sh), with DDS
+# Security, exact-repeat perception and a link cut (ctest label "two_hosts").
+# Checks: goals shown from the laptop by image are reached on the robot, each
+# override from the laptop is applied exactly once, bytes crossed the veth,
+# the robot stops moving within the watchdog when the link is cut, and the
+# console reaches it again once the link is back, nothing restarted.
+# Needs root (namespaces): without it, exit 77 (skipped) with the reason.
+# Usage: test_two_hosts.sh BIN_DIR SOURCE_DIR
+set -uo pipefail
+BIN=$1 SRC=$2
+if [ "$(id -u)" != 0 ]; then echo "SKIP: needs root for network namespaces"; exit 77; fi
+command -v ip > /dev/null || { echo "SKIP: iproute2 is not installed"; exit 77; }
+R=$(mktemp /tmp/engram-two-hosts-report.XXXXXX)
+trap 'rm -f "$R"' EXIT
+ENGRAM_DOMAIN=231 ENGRAM_BIN_DIR=$BIN "$SRC/deploy/two-hosts.sh" --goals 3 --train-steps 1500 --overrides 5 \
+  --secure --cut-link --profile ideal --report "$R"
+RC=$?
+cat "$R" 2> /dev/null; echo
+[ $RC = 0 ] || { echo "FAIL: deploy/two-hosts.sh exited $RC"; exit 1; }
+num() { grep -oE "\"$1\": [0-9]+" "$R" | head -1 | awk '{print $2}'; }
+FAILS=0
+[ "$(num reached)" -ge 1 ] && echo "PASS: $(num reached) of 3 goals set from the laptop reached on the robot" || { echo "FAIL: no goal reached"; FAILS=1; }
+[ "$(num overrides_applied_once)" = 5 ] && echo "PASS: 5 overrides from the laptop, each applied exactly once" || { echo "FAIL: overrides"; FAILS=1; }
+[ "$(num robot_rx)" -gt 0 ] && [ "$(num robot_tx)" -gt 0 ] && echo "PASS: traffic crossed the veth ($(num robot_rx) B in, $(num robot_tx) B out)" || { echo "FAIL: no veth traffic"; FAILS=1; }
+[ "$(num moving_during_cut)" = 0 ] && echo "PASS: the robot stopped within the watchdog when the link was cut" || { echo "FAIL: moved during the cut"; FAILS=1; }
+grep -q '"reconnected": true' "$R" && [ "$(num restarts)" = 0 ] && echo "PASS: the console reconnected, nothing restarted" || { echo "FAIL: reconnect"; FAILS=1; }
+exit $FAILS
