@@ -10,7 +10,8 @@
 # Grants: camera publishes camera/*, clustering memory/*, planner planner/*,
 # actuator actuator/* (and sim/pose in simulation), each its health/NAME;
 # only console publishes hri/*;
-# observer publishes nothing. Everyone may read everything.
+# observer publishes nothing; bench publishes bench/* (engram-bench). Everyone
+# may read everything.
 # Usage: deploy/make-certs.sh DIR [--days N]
 # Then: --set dds.security_dir=DIR on each component (or ENGRAM_SECURITY_DIR=DIR),
 #       engram-console --security-dir DIR ... on the laptop.
@@ -133,7 +134,8 @@ identity planner 'planner/*' 'health/planner'
 identity actuator 'actuator/*' 'sim/pose' 'health/actuator'  # sim/pose: the simulated body's true pose
 identity console 'hri/*'
 identity observer
+identity bench 'bench/*'  # engram-bench dds-hop --secure
 rm -f ca.srl ca.cnf id.cnf
 chmod 644 ./*.pem ./*.p7s ./*.xml
 chmod 600 ./*.key.pem
-echo "DDS Security files in $(pwd): CA, governance, identities camera clustering planner actuator console observer"
+echo "DDS Security files in $(pwd): CA, governance, identities camera clustering planner actuator console observer bench"

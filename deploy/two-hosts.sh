@@ -8,6 +8,8 @@
 # overrides with their round trip).
 #   deploy/two-hosts.sh [--headless] [--goals G] [--seed S] [--train-steps N] [--report FILE]
 #                       [--secure] [--cut-link] [--overrides N] [--profile realistic|ideal] [--world FILE]
+#                       [--load cpu2]
+# --load cpu2: stress-ng --cpu 2 on the machine for the whole run (both hosts' cores).
 # --secure: DDS Security on both hosts (certificates from deploy/make-certs.sh).
 # --cut-link: afterwards, drive the robot from the laptop, take the link down
 #   and measure how long the robot kept moving; bring it up and check that the
@@ -17,7 +19,7 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
-HEADLESS=0 GOALS=5 SEED=1 TRAIN=3000 REPORT="" SECURE=0 CUT=0 OVERRIDES=20 PROFILE=realistic
+LOAD=none HEADLESS=0 GOALS=5 SEED=1 TRAIN=3000 REPORT="" SECURE=0 CUT=0 OVERRIDES=20 PROFILE=realistic
 WORLD="$ROOT/config/worlds/default.yaml"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -31,7 +33,9 @@ while [ $# -gt 0 ]; do
     --overrides) OVERRIDES=${2:?--overrides needs a number}; shift ;;
     --profile) PROFILE=${2:?--profile needs realistic or ideal}; shift ;;
     --world) WORLD=$(realpath "${2:?--world needs a file}"); shift ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    --load) LOAD=${2:?--load needs none or cpu2}; shift
+            case "$LOAD" in none|cpu2) ;; *) echo "two-hosts: --load is none or cpu2" >&2; exit 2 ;; esac ;;
+    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
     *) echo "two-hosts: unknown option $1 (try --help)" >&2; exit 2 ;;
   esac
   shift
@@ -51,9 +55,10 @@ NS_R="engram-robot-$TAG" NS_L="engram-laptop-$TAG"
 VR="er$TAG" VL="el$TAG"
 NET="10.$(( 200 + TAG % 50 )).$(( (TAG / 50) % 250 ))"
 STATE=$(mktemp -d /tmp/engram-two-hosts.XXXXXX)
-ROBOT_PID=""
+ROBOT_PID="" STRESS=""
 say() { [ "$HEADLESS" = 1 ] || echo "$@"; }
 cleanup() {
+  [ -n "$STRESS" ] && kill "$STRESS" 2> /dev/null
   if [ -n "$ROBOT_PID" ] && kill -0 "$ROBOT_PID" 2> /dev/null; then
     kill -TERM "$ROBOT_PID" 2> /dev/null
     for _ in $(seq 1 100); do kill -0 "$ROBOT_PID" 2> /dev/null || break; sleep 0.1; done
@@ -70,6 +75,11 @@ cleanup() {
 trap cleanup EXIT
 trap 'echo "two-hosts: interrupted"; exit 130' INT TERM
 
+if [ "$LOAD" = cpu2 ]; then
+  command -v stress-ng > /dev/null || { echo "two-hosts: --load cpu2 needs stress-ng (ENGRAM_BENCH_TOOLS=1 deploy/setup.sh)" >&2; exit 2; }
+  stress-ng --cpu 2 --quiet &
+  STRESS=$!
+fi
 ip netns add "$NS_R" && ip netns add "$NS_L" || { echo "two-hosts: cannot make namespaces" >&2; exit 1; }
 ip link add "$VR" type veth peer name "$VL" || { echo "two-hosts: cannot make the veth pair" >&2; exit 1; }
 ip link set "$VR" netns "$NS_R" && ip link set "$VL" netns "$NS_L"
@@ -215,7 +225,7 @@ RX=$((rx1 - rx0)) TX=$((tx1 - tx0))
 say "== veth (robot side): received $RX bytes from the laptop, sent $TX bytes to it"
 kill -0 "$ROBOT_PID" 2> /dev/null || fail "the robot's launcher died"
 DEMO_JSON=$(cat "$STATE/demo.json" 2> /dev/null || echo null)
-JSON="{\"secure\": $([ $SECURE = 1 ] && echo true || echo false), \"goals\": $GOALS, \"seed\": $SEED, \"demo\": $DEMO_JSON, \
+JSON="{\"secure\": $([ $SECURE = 1 ] && echo true || echo false), \"load\": \"$LOAD\", \"goals\": $GOALS, \"seed\": $SEED, \"demo\": $DEMO_JSON, \
 \"overrides\": $OVERRIDES, \"overrides_applied_once\": $once, \"override_round_trip_ms\": {\"p50\": $RTT50, \"p99\": $RTT99}, \
 \"veth_bytes\": {\"robot_rx\": $RX, \"robot_tx\": $TX}, \"link_cut\": $CUT_JSON, \"failures\": $FAILS}"
 if [ -n "$REPORT" ]; then echo "$JSON" > "$REPORT"; say "report written to $REPORT"; fi

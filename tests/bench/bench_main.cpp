@@ -84,7 +84,8 @@ void usage(FILE* f) {
   fmt::print(f,
              "Usage: engram-bench SUBCOMMAND [--key value]...   (every subcommand takes --fifo PRIO)\n"
              "  dds-raw  --bytes N --count K     raw Fast DDS ping-pong between two processes\n"
-             "  dds-hop  --bytes N --count K     the same through the runtime's Writer/Reader and queue\n"
+             "  dds-hop  --bytes N --count K [--secure DIR]   the same through the runtime's Writer/Reader and queue\n"
+             "           (--secure: with DDS Security, identity bench in DIR from deploy/make-certs.sh)\n"
              "  loop     --period-us P --seconds S   PeriodicLoop wake-up latency\n"
              "  spsc     [--count N]              SpscQueue throughput and round trip\n"
              "  som      --clusterer touzet|kohonen|bsoc --nodes N --dims D --updates K\n"
@@ -119,7 +120,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (cmd == "dds-raw" || cmd == "dds-hop") {
-    return bench_dds(cmd, Args(argc, argv, 2, {"bytes", "count", "role", "domain"}), argv[0]);
+    return bench_dds(cmd, Args(argc, argv, 2, {"bytes", "count", "role", "domain", "secure"}), argv[0]);
   }
   if (cmd == "loop") return bench_loop(Args(argc, argv, 2, {"period-us", "seconds"}));
   if (cmd == "spsc") return bench_spsc(Args(argc, argv, 2, {"count"}));

@@ -83,8 +83,8 @@ struct HopEnd {
   rt::Participant part;
   rt::Writer<Frame> writer;
   rt::Reader<Frame> reader;
-  bool open(int domain, const char* in, const char* out, std::size_t bytes) {
-    auto p = rt::Participant::create(profile_file(), "engram_local", "bench", domain);
+  bool open(int domain, const char* in, const char* out, std::size_t bytes, const std::string& secure_dir) {
+    auto p = rt::Participant::create(profile_file(), "engram_local", "bench", domain, rt::SecurityConfig{secure_dir, "bench"});
     if (!p) {
       fmt::print(stderr, "{}\n", p.error().message);
       return false;
@@ -101,7 +101,7 @@ struct HopEnd {
 volatile sig_atomic_t g_quit = 0;
 extern "C" void on_quit(int) { g_quit = 1; }
 
-int pong(const std::string& mode, int domain) {
+int pong(const std::string& mode, int domain, const std::string& secure_dir) {
   signal(SIGTERM, on_quit);
   if (mode == "dds-raw") {
     RawEnd end(domain, "bench/ping", "bench/pong", true);
@@ -109,7 +109,7 @@ int pong(const std::string& mode, int domain) {
     return 0;
   }
   HopEnd end;
-  if (!end.open(domain, "bench/ping", "bench/pong", 921600)) return 1;
+  if (!end.open(domain, "bench/ping", "bench/pong", 921600, secure_dir)) return 1;
   while (!g_quit) {
     if (!end.reader.wait(50'000'000)) continue;
     while (Frame* f = end.reader.front()) {
@@ -125,7 +125,12 @@ int pong(const std::string& mode, int domain) {
 int bench_dds(const std::string& mode, const Args& a, const char* self) {
   const int domain = static_cast<int>(a.num("domain", 30 + getpid() % 50));
   apply_fifo(a);
-  if (a.str("role", "ping") == "pong") return pong(mode, domain);
+  const std::string secure = a.str("secure", "");
+  if (!secure.empty() && mode != "dds-hop") {
+    fmt::print(stderr, "engram-bench: --secure DIR is for dds-hop\n");
+    return 2;
+  }
+  if (a.str("role", "ping") == "pong") return pong(mode, domain, secure);
 
   const auto bytes = static_cast<std::size_t>(a.num("bytes", 64));
   const long long count = a.num("count", 10000);
@@ -136,8 +141,11 @@ int bench_dds(const std::string& mode, const Args& a, const char* self) {
   const pid_t child = fork();
   if (child == 0) {
     const std::string d = std::to_string(domain), f = std::to_string(a.num("fifo", 0));
-    execl(self, self, mode.c_str(), "--role", "pong", "--domain", d.c_str(), "--fifo", f.c_str(),
-          static_cast<char*>(nullptr));
+    if (secure.empty())
+      execl(self, self, mode.c_str(), "--role", "pong", "--domain", d.c_str(), "--fifo", f.c_str(), static_cast<char*>(nullptr));
+    else
+      execl(self, self, mode.c_str(), "--role", "pong", "--domain", d.c_str(), "--fifo", f.c_str(), "--secure", secure.c_str(),
+            static_cast<char*>(nullptr));
     _exit(127);
   }
   Frame ping;
@@ -152,7 +160,7 @@ int bench_dds(const std::string& mode, const Args& a, const char* self) {
     if (mode == "dds-raw") raw = std::make_unique<RawEnd>(domain, "bench/pong", "bench/ping", false);
     else {
       hop = std::make_unique<HopEnd>();
-      if (!hop->open(domain, "bench/pong", "bench/ping", bytes)) rc = 1;
+      if (!hop->open(domain, "bench/pong", "bench/ping", bytes, secure)) rc = 1;
     }
     auto matched = [&] { return raw ? raw->matched() : hop->matched(); };
     for (int i = 0; rc == 0 && i < 1000 && !matched(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -197,6 +205,7 @@ int bench_dds(const std::string& mode, const Args& a, const char* self) {
   Json()
       .str("bench", mode)
       .integer("bytes", static_cast<long long>(bytes))
+      .str("security", secure.empty() ? "off" : "on")
       .integer("count", static_cast<long long>(one_way_us.size()))
       .num("p50_us", s.p50)
       .num("p99_us", s.p99)
