@@ -2,6 +2,7 @@ add_subdirectory(common)
 add_subdirectory(clustering)
 add_subdirectory(planner)
 add_subdirectory(sim)
+add_subdirectory(ros2_bridge)
 
 # The five processes: thin mains over the libraries above and the runtime.
 add_executable(engram-camera camera/camera_main.cpp)

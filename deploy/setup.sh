@@ -9,10 +9,13 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libopencv-dev libeigen3-dev zlib1g-dev libyaml-cpp-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcpp-httplib-dev
-  libssl-dev openssl iproute2 util-linux
+  libssl-dev openssl iproute2 util-linux cyclonedds-dev cyclonedds-tools
   opencv-doc
 )
 # opencv-doc: its sample photographs are the walls of config/worlds/photos.yaml.
+# libssl-dev, openssl: DDS Security (certificates checked before Fast DDS reads them; make-certs.sh).
+# iproute2, util-linux: deploy/two-hosts.sh (network namespaces, unshare, nsenter).
+# cyclonedds-dev, cyclonedds-tools: an independent DDS that the ROS 2 bridge is tested against.
 # clang: its libFuzzer builds tests/fuzz (tests/fuzz/run.sh; CI runs it).
 if [ "${ENGRAM_FUZZ_TOOLS:-0}" = 1 ] || [ "${CI:-}" = true ]; then
   PACKAGES+=(clang libclang-rt-14-dev)  # the runtime (libFuzzer, ASan) is only a Recommends

@@ -37,12 +37,14 @@ if(NOT ENGRAM_RUNTIME_ONLY)
     include(core.cmake)
   endif()
   add_subdirectory(bench)
+  add_subdirectory(ros2)
+  # Someone on the robot's network (with or without an identity), for the
+  # security and ROS 2 tests.
+  add_executable(engram-test-intruder integration/test_intruder_main.cpp)
+  target_link_libraries(engram-test-intruder PRIVATE engram_components engram_warnings)
 endif()
 
 # Writes impossible and damaged samples for the fault-injection test.
 add_executable(engram-test-hostile integration/test_hostile_main.cpp)
 target_link_libraries(engram-test-hostile PRIVATE engram_runtime engram_warnings)
 
-# Someone on the robot's network (with or without an identity), for the security test.
-add_executable(engram-test-intruder integration/test_intruder_main.cpp)
-target_link_libraries(engram-test-intruder PRIVATE engram_runtime engram_warnings)

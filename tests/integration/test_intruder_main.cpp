@@ -2,9 +2,13 @@
 //   engram-test-intruder [--seconds S]            join, read camera/frame, and write
 //        planner/command (action back, decision_seq from kMarker up) and
 //        hri/override (back) at 50 Hz each
+//   engram-test-intruder --commands A,B,... [--gap S]  publish planner/command
+//        with each action in turn, S s apart (a scripted planner), printing
+//        "sent ACTION T_MS" for each
 //   engram-test-intruder --observe [--seconds S]  count actuator/state samples whose
 //        command_seq is a marked one (an intruder's command applied) and
-//        planner/command samples of source operator (an override obeyed)
+//        planner/command samples of source operator (an override obeyed),
+//        and memory/percept samples
 // Security from ENGRAM_SECURITY_DIR / ENGRAM_IDENTITY (none when unset),
 // domain from ENGRAM_DOMAIN, profile from ENGRAM_DDS_PROFILE. Prints one line
 // of key=value; exits 0, or 1 when DDS would not start.
@@ -15,6 +19,7 @@
 #include <string>
 #include <thread>
 
+#include "engram/components/messages.hpp"
 #include "engram/runtime/dds.hpp"
 #include "engram/runtime/msgs.hpp"
 #include "engram/version.hpp"
@@ -28,12 +33,16 @@ constexpr std::uint64_t kMarker = 1ull << 62;
 int main(int argc, char** argv) {
   double seconds = 5;
   bool observe = false;
+  std::string script;
+  double gap = 0.5;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--observe") observe = true;
     else if (a == "--seconds" && i + 1 < argc) seconds = std::atof(argv[++i]);
+    else if (a == "--commands" && i + 1 < argc) script = argv[++i];
+    else if (a == "--gap" && i + 1 < argc) gap = std::atof(argv[++i]);
     else {
-      fmt::print(stderr, "usage: engram-test-intruder [--observe] [--seconds S]\n");
+      fmt::print(stderr, "usage: engram-test-intruder [--observe | --commands A,B,...] [--seconds S] [--gap S]\n");
       return 2;
     }
   }
@@ -54,9 +63,41 @@ int main(int argc, char** argv) {
       fmt::print("frames_reader=refused\n");
     }
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    if (!script.empty()) {
+      rt::Writer<msg::ActionCommand> cmd;
+      if (auto st = cmd.open(*p, "planner/command", rt::QosPreset::Commands); !st) {
+        fmt::print(stderr, "engram-test-intruder: {}\n", st.error().message);
+        return 1;
+      }
+      for (int i = 0; i < 500 && cmd.matched() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      std::uint64_t seq = 0;
+      std::size_t at = 0;
+      while (at <= script.size()) {
+        const std::size_t comma = std::min(script.find(',', at), script.size());
+        const std::string name = script.substr(at, comma - at);
+        at = comma + 1;
+        planner::Action a;
+        if (!planner::parse_action(name, a)) {
+          fmt::print(stderr, "engram-test-intruder: unknown action '{}'\n", name);
+          return 2;
+        }
+        msg::ActionCommand c;
+        c.decision_seq(++seq);
+        c.action(components::to_msg(a));
+        c.source(msg::SOURCE_AUTONOMOUS);
+        cmd.write(c);
+        fmt::print("sent {} {}\n", name, rt::realtime_ns() / 1'000'000);
+        std::fflush(stdout);
+        std::this_thread::sleep_for(std::chrono::duration<double>(gap));
+      }
+      return 0;
+    }
     if (observe) {
       rt::Reader<msg::ActuatorState> states;
       rt::Reader<msg::ActionCommand> cmds;
+      rt::Reader<msg::Percept> percepts;
+      (void)percepts.open(*p, "memory/percept", rt::QosPreset::Commands, rt::Delivery::Latest);
       if (!states.open(*p, "actuator/state", rt::QosPreset::Status, rt::Delivery::Queue, 1024) ||
           !cmds.open(*p, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 1024)) {
         fmt::print(stderr, "engram-test-intruder: cannot open the observer's readers\n");
@@ -76,8 +117,8 @@ int main(int argc, char** argv) {
         }
         (void)frames.read_latest();
       }
-      fmt::print("frames={} states={} marked_states={} operator_commands={}\n", frames.received(), seen_states, marked,
-                 operator_cmds);
+      fmt::print("frames={} states={} marked_states={} operator_commands={} percepts={}\n", frames.received(), seen_states, marked,
+                 operator_cmds, percepts.received());
     } else {
       rt::Writer<msg::ActionCommand> cmd;
       rt::Writer<msg::Override> ov;
