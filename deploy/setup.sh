@@ -32,8 +32,22 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# Node.js (with npm) for the MCAP read-back test; Debian's, where none is installed.
+command -v npm > /dev/null || { command -v node > /dev/null || missing+=(nodejs); missing+=(npm); }
+
+# npm packages, pinned by tests/record/package-lock.json: @mcap/core, the MCAP
+# format's reference reader, reads engram-record's files back in the tests.
+npm_packages() {
+  local dir
+  dir="$(cd "$(dirname "$0")/.." && pwd)/tests/record"
+  [ -d "$dir/node_modules/@mcap/core" ] && return 0
+  (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error > /dev/null) ||
+    echo "setup: npm ci in tests/record failed: the MCAP read-back test will be skipped" >&2
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#PACKAGES[@]} packages present"
+  npm_packages
   exit 0
 fi
 
@@ -47,4 +61,5 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+npm_packages
 echo "setup: done"

@@ -21,7 +21,7 @@ engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS e
 add_test(NAME faults_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults" TIMEOUT 180 RUN_SERIAL TRUE)
-add_dependencies(test_components engram-test-hostile engram-test-intruder engram-demo-operator engram-launch)
+add_dependencies(test_components engram-test-hostile engram-test-intruder engram-demo-operator engram-launch engram-record engram-ros2-bridge)
 
 # DDS Security against the running pipeline: an intruder, an ungranted identity, broken files.
 add_test(NAME security_pipeline
@@ -32,3 +32,8 @@ set_tests_properties(security_pipeline PROPERTIES LABELS "components;security" T
 add_test(NAME two_hosts
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_two_hosts.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(two_hosts PROPERTIES LABELS "components;two_hosts" TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+# engram-record: MCAP files read back by @mcap/core under Node (skipped without node).
+add_test(NAME record_mcap
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/record/test_record.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+set_tests_properties(record_mcap PROPERTIES LABELS "components;record" TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# engram-record against the running sim pipeline, read back with @mcap/core
+# (the format's reference reader, from npm; ctest label "record"):
+#  1. a 4 s recording: engram's types carry omgidl schemas, cmd_vel a
+#     ros2msg one; every channel is cdr; camera/frame, memory/percept,
+#     planner/command and actuator/state have messages; the indexed reader's
+#     count equals the summary's and the recorder's;
+#  2. a recorder killed with SIGKILL: the file it leaves is still read, up to
+#     its last complete chunk, by the streaming reader.
+# Usage: test_record.sh BIN_DIR SOURCE_DIR
+set -uo pipefail
+BIN=$1 SRC=$2
+command -v node > /dev/null || { echo "SKIP: node is not installed"; exit 77; }
+[ -d "$SRC/tests/record/node_modules/@mcap/core" ] || { echo "SKIP: @mcap/core not installed (deploy/setup.sh runs npm ci in tests/record)"; exit 77; }
+T=$(mktemp -d /tmp/engram-record.XXXXXX)
+export ENGRAM_DOMAIN=204 ENGRAM_STATE_DIR=$T ENGRAM_FIFO=0 ENGRAM_SIM_PROFILE=ideal
+export ENGRAM_WORLD=$SRC/config/worlds/default.yaml
+unset ENGRAM_SECURITY_DIR
+FAILS=0 LAUNCH=""
+pass() { echo "PASS: $*"; }
+fail() { echo "FAIL: $*"; FAILS=$((FAILS + 1)); }
+cleanup() { [ -n "$LAUNCH" ] && { kill -TERM "$LAUNCH" 2> /dev/null; wait "$LAUNCH" 2> /dev/null; }; rm -rf "$T"; }
+trap cleanup EXIT
+READ="node $SRC/tests/record/read_mcap.mjs"
+"$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$T/launch.log" 2>&1 &
+LAUNCH=$!
+for _ in $(seq 1 30); do "$BIN/engram-console" status --timeout 1 > /dev/null 2>&1 && break; done
+"$BIN/engram-console" mode explore > /dev/null || fail "mode explore"
+
+echo "== 1. a 4 s recording"
+"$BIN/engram-record" --out "$T/run.mcap" --seconds 4 > "$T/rec.txt" 2> "$T/rec.err" || fail "engram-record: $(cat "$T/rec.err")"
+echo "   $(cat "$T/rec.txt")"
+$READ "$T/run.mcap" > "$T/read.json" 2> "$T/read.err" && pass "@mcap/core reads the file (indexed: summary, chunk indexes, messages)" ||
+  fail "@mcap/core: $(cat "$T/read.err")"
+j=$(cat "$T/read.json")
+has() { echo "$j" | grep -q -- "$1"; }
+count() { echo "$j" | grep -oE "\"$1\":\{\"messages\":[0-9]+" | grep -oE '[0-9]+$'; }
+has '"engram::msg::Frame":"omgidl"' && has '"engram::msg::ActionCommand":"omgidl"' && pass "engram's types have omgidl schemas" || fail "schemas: $j"
+has '"geometry_msgs/msg/Twist":"ros2msg"' && pass "cmd_vel has a ros2msg schema" || fail "no ros2msg schema"
+! echo "$j" | grep -oE '"encoding":"[a-z0-9]*"' | grep -qv '"cdr"' && pass "every channel is cdr" || fail "a channel is not cdr"
+for t in camera/frame memory/percept planner/command actuator/state; do
+  n=$(count "$t")
+  [ "${n:-0}" -gt 10 ] && pass "$t: $n messages" || fail "$t: ${n:-0} messages"
+done
+total=$(echo "$j" | grep -oE '"messages":[0-9]+,"statistics' | grep -oE '[0-9]+')
+stats=$(echo "$j" | grep -oE '"statistics_messages":[0-9]+' | grep -oE '[0-9]+$')
+said=$(grep -oE '^engram-record: [0-9]+ messages' "$T/rec.txt" | grep -oE '[0-9]+')
+[ -n "$total" ] && [ "$total" = "$stats" ] && [ "$total" = "$said" ] && pass "$total messages read = the summary's = the recorder's" ||
+  fail "messages read ${total:-?}, summary ${stats:-?}, recorder ${said:-?}"
+
+echo "== 2. a recorder killed with SIGKILL"
+"$BIN/engram-record" --out "$T/cut.mcap" --seconds 30 > /dev/null 2>&1 &
+REC=$!
+sleep 3.5
+kill -KILL $REC; wait $REC 2> /dev/null
+$READ "$T/cut.mcap" --stream > "$T/cut.json" 2> "$T/cut.err" && pass "the cut-short file is read by the streaming reader" ||
+  fail "stream read of the cut file: $(cat "$T/cut.err")"
+n=$(grep -oE '"messages":[0-9]+,"complete"' "$T/cut.json" | grep -oE '[0-9]+')
+[ "${n:-0}" -gt 100 ] && pass "$n messages survive, up to the last complete chunk" || fail "only ${n:-0} messages survived: $(head -c 300 "$T/cut.json")"
+[ $FAILS = 0 ]
