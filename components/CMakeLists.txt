@@ -4,6 +4,7 @@ add_subdirectory(planner)
 add_subdirectory(sim)
 add_subdirectory(ros2_bridge)
 add_subdirectory(record)
+add_subdirectory(web)
 
 # The five processes: thin mains over the libraries above and the runtime.
 add_executable(engram-camera camera/camera_main.cpp)

@@ -43,9 +43,10 @@ export ENGRAM_WORLD="$WORLD"
 export ENGRAM_SIM_PROFILE=${PROFILE:-realistic}
 export ENGRAM_DOMAIN=${ENGRAM_DOMAIN:-42}
 LOG="$ENGRAM_STATE_DIR/launch.log"
-LAUNCH="" WATCH=""
+LAUNCH="" WATCH="" WEB=""
 stop_all() {
   [ -n "$WATCH" ] && kill "$WATCH" 2>/dev/null
+  [ -n "$WEB" ] && kill "$WEB" 2>/dev/null
   if [ -n "$LAUNCH" ] && kill -0 "$LAUNCH" 2>/dev/null; then
     kill -TERM "$LAUNCH"; wait "$LAUNCH" 2>/dev/null
   fi
@@ -56,6 +57,16 @@ echo "== launching camera, clustering, planner, actuator (world $(basename "$WOR
 build/bin/engram-launch deploy/sim-fast.yaml > "$LOG" 2>&1 &
 LAUNCH=$!
 if [ "$HEADLESS" = 0 ]; then
+  # The web console: the robot learning, live, in a browser.
+  build/bin/engram-web --set "web.port=${ENGRAM_WEB_PORT:-8080}" --set "web.url_file=$ENGRAM_STATE_DIR/url" \
+    > "$ENGRAM_STATE_DIR/web.log" 2>&1 &
+  WEB=$!
+  for _ in $(seq 1 30); do [ -s "$ENGRAM_STATE_DIR/url" ] && break; sleep 0.1; done
+  if [ -s "$ENGRAM_STATE_DIR/url" ]; then
+    echo "== watch it live: open $(cat "$ENGRAM_STATE_DIR/url")"
+  else
+    echo "== (the web console did not start: $(tail -1 "$ENGRAM_STATE_DIR/web.log"))"
+  fi
   # The console: help requests and goals as they happen.
   (sleep 2; build/bin/engram-console watch | grep --line-buffered -E '^(HELP|GOAL)' | sed -u 's/^/   console: /') &
   WATCH=$!

@@ -9,13 +9,14 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libopencv-dev libeigen3-dev zlib1g-dev libyaml-cpp-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcpp-httplib-dev
-  libssl-dev openssl iproute2 util-linux cyclonedds-dev cyclonedds-tools
+  libssl-dev openssl iproute2 util-linux cyclonedds-dev cyclonedds-tools nlohmann-json3-dev chromium
   opencv-doc
 )
 # opencv-doc: its sample photographs are the walls of config/worlds/photos.yaml.
 # libssl-dev, openssl: DDS Security (certificates checked before Fast DDS reads them; make-certs.sh).
 # iproute2, util-linux: deploy/two-hosts.sh (network namespaces, unshare, nsenter).
 # cyclonedds-dev, cyclonedds-tools: an independent DDS that the ROS 2 bridge is tested against.
+# nlohmann-json3-dev: engram-web's JSON; chromium: the browser its test drives.
 # clang: its libFuzzer builds tests/fuzz (tests/fuzz/run.sh; CI runs it).
 if [ "${ENGRAM_FUZZ_TOOLS:-0}" = 1 ] || [ "${CI:-}" = true ]; then
   PACKAGES+=(clang libclang-rt-14-dev)  # the runtime (libFuzzer, ASan) is only a Recommends
@@ -35,14 +36,18 @@ done
 # Node.js (with npm) for the MCAP read-back test; Debian's, where none is installed.
 command -v npm > /dev/null || { command -v node > /dev/null || missing+=(nodejs); missing+=(npm); }
 
-# npm packages, pinned by tests/record/package-lock.json: @mcap/core, the MCAP
-# format's reference reader, reads engram-record's files back in the tests.
+# npm packages, pinned by their package-lock.json files: @mcap/core, the MCAP
+# format's reference reader, reads engram-record's files back
+# (tests/record); playwright-core drives chromium in the web test (tests/web).
 npm_packages() {
-  local dir
-  dir="$(cd "$(dirname "$0")/.." && pwd)/tests/record"
-  [ -d "$dir/node_modules/@mcap/core" ] && return 0
-  (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error > /dev/null) ||
-    echo "setup: npm ci in tests/record failed: the MCAP read-back test will be skipped" >&2
+  local root dir pkg
+  root="$(cd "$(dirname "$0")/.." && pwd)"
+  for pair in "tests/record:@mcap/core" "tests/web:playwright-core"; do
+    dir="$root/${pair%%:*}" pkg=${pair#*:}
+    [ -d "$dir/node_modules/$pkg" ] && continue
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error > /dev/null) ||
+      echo "setup: npm ci in ${pair%%:*} failed: its test will be skipped" >&2
+  done
 }
 
 if [ ${#missing[@]} -eq 0 ]; then

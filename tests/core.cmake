@@ -21,7 +21,7 @@ engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS e
 add_test(NAME faults_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults" TIMEOUT 180 RUN_SERIAL TRUE)
-add_dependencies(test_components engram-test-hostile engram-test-intruder engram-demo-operator engram-launch engram-record engram-ros2-bridge)
+add_dependencies(test_components engram-test-hostile engram-test-intruder engram-demo-operator engram-launch engram-record engram-ros2-bridge engram-web)
 
 # DDS Security against the running pipeline: an intruder, an ungranted identity, broken files.
 add_test(NAME security_pipeline
@@ -37,3 +37,9 @@ set_tests_properties(two_hosts PROPERTIES LABELS "components;two_hosts" TIMEOUT 
 add_test(NAME record_mcap
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/record/test_record.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(record_mcap PROPERTIES LABELS "components;record" TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+# engram-web's HTTP layer (cpp-httplib's client, in process) and, in a real browser, the page.
+engram_test(test_web LABEL web SOURCES integration/test_web.cpp LIBS engram_web PkgConfig::HTTPLIB)
+add_test(NAME web_browser
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/web/test_web.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(web_browser PROPERTIES LABELS "components;web" TIMEOUT 180 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

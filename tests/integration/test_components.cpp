@@ -203,11 +203,15 @@ TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
   f.encoding(m::RGB8);
   f.data().assign(10, 0);
   frames.write(f);
-  // A command with an unknown action, and one whose seq goes backwards
-  // (the planner's seqs start at the wall clock in microseconds).
+  // A command with an unknown action, and one whose seq goes backwards.
+  // Seqs are per writer (one writer's numbers never lock out another's), so
+  // this writer first sends a newer one, then an older one.
   m::ActionCommand c;
   c.decision_seq(5000);
   c.action(static_cast<m::Action>(42));
+  commands.write(c);
+  c.decision_seq(before + 1000);
+  c.action(m::ACTION_STOP);
   commands.write(c);
   c.decision_seq(before - 1);
   c.action(m::ACTION_FORWARD);

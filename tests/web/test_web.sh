@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# engram-web in a real browser against the sim pipeline (ctest label "web"):
+# starts the fast sim pipeline and engram-web, then tests/web/browser.mjs
+# drives Debian's chromium through playwright-core. Screenshots go to
+# BUILD_DIR/web-screenshots. Skipped (77) without node, chromium or the npm
+# package (deploy/setup.sh installs all three).
+# Usage: test_web.sh BIN_DIR SOURCE_DIR BUILD_DIR
+set -uo pipefail
+BIN=$1 SRC=$2 BUILD=$3
+command -v node > /dev/null || { echo "SKIP: node is not installed"; exit 77; }
+CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
+[ -x "$CHROMIUM" ] || { echo "SKIP: $CHROMIUM is not installed (apt-get install chromium)"; exit 77; }
+[ -d "$SRC/tests/web/node_modules/playwright-core" ] || { echo "SKIP: playwright-core not installed (deploy/setup.sh runs npm ci in tests/web)"; exit 77; }
+T=$(mktemp -d /tmp/engram-web.XXXXXX)
+export ENGRAM_DOMAIN=205 ENGRAM_STATE_DIR=$T ENGRAM_FIFO=0 ENGRAM_SIM_PROFILE=ideal
+export ENGRAM_WORLD=$SRC/config/worlds/default.yaml
+# Goal photos match no place unless nearly identical: the test's photo asks for help.
+export ENGRAM_GOAL_MATCH_MAX=0.001
+unset ENGRAM_SECURITY_DIR
+LAUNCH="" WEB=""
+cleanup() {
+  [ -n "$WEB" ] && { kill -TERM "$WEB" 2> /dev/null; wait "$WEB" 2> /dev/null; }
+  [ -n "$LAUNCH" ] && { kill -TERM "$LAUNCH" 2> /dev/null; wait "$LAUNCH" 2> /dev/null; }
+  rm -rf "$T"
+}
+trap cleanup EXIT
+"$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" --set clustering:memory.view_period_s=0.5 > "$T/launch.log" 2>&1 &
+LAUNCH=$!
+"$BIN/engram-web" --set web.port=0 --set "web.url_file=$T/url" > "$T/web.log" 2>&1 &
+WEB=$!
+for _ in $(seq 1 50); do [ -s "$T/url" ] && break; sleep 0.1; done
+[ -s "$T/url" ] || { echo "FAIL: engram-web did not start: $(cat "$T/web.log")"; exit 1; }
+for _ in $(seq 1 30); do "$BIN/engram-console" status --timeout 1 > /dev/null 2>&1 && break; done
+# A photo of nothing the robot has seen (a flat grey card).
+printf 'P6\n64 48\n255\n' > "$T/card.ppm"; head -c $((64 * 48 * 3)) /dev/zero | tr '\0' '\200' >> "$T/card.ppm"
+export ENGRAM_TEST_PHOTO=$T/card.ppm CHROMIUM
+node "$SRC/tests/web/browser.mjs" "$(cat "$T/url")" "$BUILD/web-screenshots"
+RC=$?
+[ $RC = 0 ] || { echo "---- engram-web ----"; tail -5 "$T/web.log"; echo "---- launch ----"; tail -10 "$T/launch.log"; }
+exit $RC
