@@ -251,8 +251,16 @@ class Clustering final : public rt::Component, private clustering::MergeListener
         for (int xx = 0; xx < fw; ++xx) thumb_src_.at<float>(y, xx) = p[(y * fw + xx) * ch];  // grey or Y
       cv::resize(thumb_src_, thumb_, thumb_.size(), 0, 0, cv::INTER_AREA);
       std::uint8_t* dst = v->thumbs().data() + static_cast<std::size_t>(i) * kThumbW * kThumbH;
+      // Stretched to the thumbnail's own range: patch-normalised features
+      // lie around zero, raw ones in [0, 1]; either way the picture shows.
+      float lo = thumb_.at<float>(0), hi = lo;
+      for (std::uint32_t k = 1; k < kThumbW * kThumbH; ++k) {
+        lo = std::min(lo, thumb_.at<float>(static_cast<int>(k)));
+        hi = std::max(hi, thumb_.at<float>(static_cast<int>(k)));
+      }
+      const float scale = hi > lo ? 255.0f / (hi - lo) : 0.0f;
       for (std::uint32_t k = 0; k < kThumbW * kThumbH; ++k)
-        dst[k] = static_cast<std::uint8_t>(std::clamp(thumb_.at<float>(static_cast<int>(k)) * 255.0f, 0.0f, 255.0f));
+        dst[k] = static_cast<std::uint8_t>(std::clamp((thumb_.at<float>(static_cast<int>(k)) - lo) * scale, 0.0f, 255.0f));
     }
     views_.commit_publish();
   }

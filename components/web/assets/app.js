@@ -16,9 +16,10 @@ async function post(path, body, raw) {
   return r;
 }
 
-// ---- camera: one fetch in flight at most ----
-let fetching = false;
+// ---- camera: one fetch in flight at most, the next as soon as one is shown ----
+let fetching = false, latestSeq = 0;
 async function fetchFrame(seq) {
+  latestSeq = Math.max(latestSeq, seq);
   if (fetching || seq === engram.lastSeq) return;
   fetching = true;
   try {
@@ -31,6 +32,12 @@ async function fetchFrame(seq) {
       await new Promise((ok) => { img.onload = ok; img.onerror = ok; img.src = url; });
       requestAnimationFrame(() => {
         const painted = performance.timeOrigin + performance.now();
+        if (shownSeq === engram.lastSeq) {  // nothing newer yet
+          URL.revokeObjectURL(url);
+          fetching = false;
+          setTimeout(() => fetchFrame(latestSeq + 1), 20);
+          return;
+        }
         if (stamp > 0) {
           engram.cameraLatencyMs.push(painted - stamp / 1e6);
           if (engram.cameraLatencyMs.length > 5000) engram.cameraLatencyMs.shift();
@@ -40,11 +47,17 @@ async function fetchFrame(seq) {
         img.dataset.seq = String(shownSeq);
         $("camera-info").textContent = `frame ${shownSeq}`;
         URL.revokeObjectURL(url);
+        fetching = false;
+        // The camera runs faster than the event stream: ask again at once
+        // (the server answers with its newest frame; older ones are skipped).
+        setTimeout(() => fetchFrame(latestSeq + 1), 15);
       });
+      return;
     }
-  } finally {
-    fetching = false;
+  } catch (_) {
+    /* the link is down: the event stream reports it */
   }
+  fetching = false;
 }
 
 // ---- memory mosaic ----
@@ -156,7 +169,8 @@ function showHelp(h) {
   if (!h || h.seq === dismissed) { $("help").classList.add("hidden"); return; }
   $("help").classList.remove("hidden");
   $("help-reason").textContent = `The robot asks for help: ${h.reason.replace("_", " ")}`;
-  $("help-text").textContent = `at node ${h.node}, goal node ${h.goal}, ${h.steps} steps taken of ${h.estimate}`;
+  const none = (n) => (n === 4294967295 ? "none" : n);
+  $("help-text").textContent = `at node ${none(h.node)}, goal node ${none(h.goal)}, ${h.steps} steps taken of ${h.estimate}`;
   engram.help = h;
   if (h.seq !== helpSeq) {
     helpSeq = h.seq;
