@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <thread>
@@ -33,6 +34,10 @@ class Camera final : public rt::Component {
   Camera() : Component("camera") {}
 
   Status on_configure(const Config& cfg) override {
+    // OpenCV's parallel loops (resize, colour conversion) would hand work
+    // from the SCHED_FIFO cycle to its own thread pool at normal priority;
+    // in the calling thread they are bounded by the cycle's own time.
+    cv::setNumThreads(0);
     const std::string src = cfg.get_string("camera.source");
     width_ = static_cast<int>(cfg.get_int("camera.width"));
     height_ = static_cast<int>(cfg.get_int("camera.height"));

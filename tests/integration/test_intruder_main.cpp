@@ -14,10 +14,12 @@
 // of key=value; exits 0, or 1 when DDS would not start.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "engram/components/messages.hpp"
 #include "engram/runtime/dds.hpp"
@@ -104,8 +106,15 @@ int main(int argc, char** argv) {
         return 1;
       }
       std::uint64_t marked = 0, operator_cmds = 0, seen_states = 0;
+      std::vector<double> percept_ms;  // frame stamp -> percept received
+      std::uint64_t last_frame = 0;
       while (std::chrono::steady_clock::now() < end) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        if (percepts.read_latest() == rt::ReadStatus::NewData && percepts.latest().frame_seq() != last_frame) {
+          last_frame = percepts.latest().frame_seq();
+          if (percepts.latest().frame_stamp_ns() > 0)
+            percept_ms.push_back(static_cast<double>(rt::realtime_ns() - percepts.latest().frame_stamp_ns()) / 1e6);
+        }
         while (msg::ActuatorState* s = states.front()) {
           ++seen_states;
           if (s->command_seq() >= kMarker) ++marked;
@@ -117,8 +126,10 @@ int main(int argc, char** argv) {
         }
         (void)frames.read_latest();
       }
-      fmt::print("frames={} states={} marked_states={} operator_commands={} percepts={}\n", frames.received(), seen_states, marked,
-                 operator_cmds, percepts.received());
+      std::sort(percept_ms.begin(), percept_ms.end());
+      auto pct = [&](double q) { return percept_ms.empty() ? 0.0 : percept_ms[std::min(percept_ms.size() - 1, static_cast<std::size_t>(q * static_cast<double>(percept_ms.size())))]; };
+      fmt::print("frames={} states={} marked_states={} operator_commands={} percepts={} percept_ms_p50={:.2f} percept_ms_p99={:.2f}\n",
+                 frames.received(), seen_states, marked, operator_cmds, percepts.received(), pct(0.5), pct(0.99));
     } else {
       rt::Writer<msg::ActionCommand> cmd;
       rt::Writer<msg::Override> ov;

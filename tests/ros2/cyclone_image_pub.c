@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "dds/dds.h"
 #include "ros2_types.h"
@@ -60,8 +61,11 @@ int main(int argc, char** argv) {
     m.data._buffer = buf;
     m.data._length = m.data._maximum = w * h * 3;
     m.data._release = false;
-    m.header.stamp.sec = 0;
-    m.header.stamp.nanosec = 0;
+    /* The capture time, as a camera driver stamps it (the percept carries it on). */
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    m.header.stamp.sec = (int32_t)ts.tv_sec;
+    m.header.stamp.nanosec = (uint32_t)ts.tv_nsec;
     if (f >= frames) {
       switch ((f - frames) % 3) {
         case 0: m.encoding = "bayer_rggb8"; break;

@@ -10,6 +10,7 @@
 #include <span>
 
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "engram/clustering/memory.hpp"
@@ -29,6 +30,10 @@ class Clustering final : public rt::Component, private clustering::MergeListener
   Clustering() : Component("clustering") {}
 
   Status on_configure(const Config& cfg) override {
+    // OpenCV's parallel loops (resize, colour conversion) would hand work
+    // from the SCHED_FIFO cycle to its own thread pool at normal priority;
+    // in the calling thread they are bounded by the cycle's own time.
+    cv::setNumThreads(0);
     fx_ = std::make_unique<clustering::FeatureExtractor>(clustering::feature_config_from(cfg));
     const auto kc = clustering::clusterer_config_from(cfg);
     auto made = clustering::make_clusterer(kc, fx_->dims(), fx_->tag());
