@@ -13,14 +13,14 @@ if [ "$(id -u)" != 0 ]; then echo "SKIP: needs root for network namespaces"; exi
 command -v ip > /dev/null || { echo "SKIP: iproute2 is not installed"; exit 77; }
 R=$(mktemp /tmp/engram-two-hosts-report.XXXXXX)
 trap 'rm -f "$R"' EXIT
-ENGRAM_DOMAIN=231 ENGRAM_BIN_DIR=$BIN "$SRC/deploy/two-hosts.sh" --goals 3 --train-steps 1500 --overrides 5 \
+ENGRAM_DOMAIN=231 ENGRAM_BIN_DIR=$BIN "$SRC/deploy/two-hosts.sh" --goals 4 --train-steps 3000 --overrides 5 \
   --secure --cut-link --profile ideal --report "$R"
 RC=$?
 cat "$R" 2> /dev/null; echo
 [ $RC = 0 ] || { echo "FAIL: deploy/two-hosts.sh exited $RC"; exit 1; }
 num() { grep -oE "\"$1\": [0-9]+" "$R" | head -1 | awk '{print $2}'; }
 FAILS=0
-[ "$(num reached)" -ge 1 ] && echo "PASS: $(num reached) of 3 goals set from the laptop reached on the robot" || { echo "FAIL: no goal reached"; FAILS=1; }
+[ "$(num reached)" -ge 1 ] && echo "PASS: $(num reached) of 4 goals set from the laptop reached on the robot" || { echo "FAIL: no goal reached"; FAILS=1; }
 [ "$(num overrides_applied_once)" = 5 ] && echo "PASS: 5 overrides from the laptop, each applied exactly once" || { echo "FAIL: overrides"; FAILS=1; }
 [ "$(num robot_rx)" -gt 0 ] && [ "$(num robot_tx)" -gt 0 ] && echo "PASS: traffic crossed the veth ($(num robot_rx) B in, $(num robot_tx) B out)" || { echo "FAIL: no veth traffic"; FAILS=1; }
 [ "$(num moving_during_cut)" = 0 ] && echo "PASS: the robot stopped within the watchdog when the link was cut" || { echo "FAIL: moved during the cut"; FAILS=1; }
