@@ -58,6 +58,8 @@ if(ENGRAM_FUZZ)
 endif()
 
 set(ENGRAM_SOURCE_DIR ${CMAKE_SOURCE_DIR})
+include(GNUInstallDirs)
+set(ENGRAM_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/engram)
 configure_file(runtime/version.hpp.in ${CMAKE_BINARY_DIR}/generated/engram/version.hpp @ONLY)
 
 enable_testing()
@@ -69,4 +71,28 @@ endif()
 add_subdirectory(tests)
 if(ENGRAM_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+
+# Installing: the programs, and the files they read by default (component
+# configs, DDS profiles, worlds) under PREFIX/share/engram, where installed
+# binaries look for them (rt::data_file: ENGRAM_CONFIG_DIR, the source tree
+# they were built from, then PREFIX/share/engram).
+if(NOT ENGRAM_RUNTIME_ONLY AND NOT ENGRAM_FUZZ)
+  install(TARGETS engram-camera engram-clustering engram-planner engram-actuator engram-console engram-launch
+                  engram-eval engram-demo-operator engram-web engram-record engram-ros2-bridge
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/engram/config)
+  install(PROGRAMS deploy/make-certs.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/engram)
+  install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+  # cpack -G DEB (in the build folder): a Debian package whose dependencies
+  # dpkg-shlibdeps reads off the binaries.
+  set(CPACK_PACKAGE_NAME engram)
+  set(CPACK_PACKAGE_VENDOR engram)
+  set(CPACK_PACKAGE_CONTACT "engram developers <engram@localhost>")
+  set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "real-time robot middleware: a camera robot that learns places and plans to a goal image")
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+  set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+  set(CPACK_DEBIAN_PACKAGE_SECTION science)
+  set(CPACK_STRIP_FILES ON)
+  include(CPack)
 endif()

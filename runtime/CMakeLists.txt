@@ -6,6 +6,7 @@ add_library(engram_runtime STATIC
   src/periodic_loop.cpp
   src/persist.cpp
   src/rt_setup.cpp
+  src/paths.cpp
   src/security.cpp)
 target_include_directories(engram_runtime PUBLIC include ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(engram_runtime PUBLIC engram_msgs fmt::fmt yaml-cpp Threads::Threads PRIVATE ZLIB::ZLIB OpenSSL::Crypto engram_warnings)

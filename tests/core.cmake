@@ -43,3 +43,7 @@ engram_test(test_web LABEL web SOURCES integration/test_web.cpp LIBS engram_web 
 add_test(NAME web_browser
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/web/test_web.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(web_browser PROPERTIES LABELS "components;web" TIMEOUT 180 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+# cmake --install: installed binaries find their files under PREFIX/share/engram.
+add_test(NAME install_tree COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_install.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_tree PROPERTIES LABELS "install" TIMEOUT 120)

@@ -7,6 +7,7 @@
 #include <array>
 #include <fmt/core.h>
 
+#include "engram/runtime/paths.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/sim/eval_config.hpp"
@@ -273,7 +274,7 @@ class Actuator final : public rt::Component {
 int main(int argc, char** argv) {
   auto schema = rt::Component::base_schema(10'000);
   schema.add_string("actuator.driver", "sim", "sim (moves the simulated body) or log (prints)", {"sim", "log"});
-  schema.add_string("actuator.world", std::string(kSourceDir) + "/config/worlds/default.yaml", "sim driver: world file");
+  schema.add_string("actuator.world", rt::data_file("config/worlds/default.yaml"), "sim driver: world file");
   schema.add_double("actuator.watchdog_s", 0.5, 0.01, 60.0, "stop when no valid command arrived for this long");
   schema.add_double("actuator.action_s", 0.0, 0.0, 60.0, "time an action takes before it is reported done");
   schema.add_int("actuator.seed", 1, 0, 2'000'000'000, "sim driver: seed of the slip");

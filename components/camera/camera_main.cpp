@@ -15,6 +15,7 @@
 #include <opencv2/videoio.hpp>
 #include <thread>
 
+#include "engram/runtime/paths.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/sim/eval_config.hpp"
@@ -293,7 +294,7 @@ class Camera final : public rt::Component {
 
 int main(int argc, char** argv) {
   auto schema = rt::Component::base_schema(50'000);
-  schema.add_string("camera.source", "sim:" + std::string(kSourceDir) + "/config/worlds/default.yaml",
+  schema.add_string("camera.source", "sim:" + rt::data_file("config/worlds/default.yaml"),
                     "v4l2:/dev/videoN | file:PATH (video or image folder) | sim:WORLD | pattern");
   schema.add_int("camera.width", 160, 8, 640, "frame width");
   schema.add_int("camera.height", 120, 6, 480, "frame height");

@@ -18,6 +18,7 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "engram/runtime/paths.hpp"
 #include "engram/components/goal_image.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/runtime/component.hpp"
@@ -534,7 +535,7 @@ int main(int argc, char** argv) {
     if (!known.count(k)) return usage_error("unknown option --" + k);
   const std::string profile = o.kv.count("profile") ? o.kv.at("profile")
                               : std::getenv("ENGRAM_DDS_PROFILE") ? std::getenv("ENGRAM_DDS_PROFILE")
-                                                                  : std::string(kSourceDir) + "/config/dds/local.xml";
+                                                                  : rt::data_file("config/dds/local.xml");
   int domain = 0;
   if (o.kv.count("domain")) domain = std::atoi(o.kv.at("domain").c_str());
   else if (const char* d = std::getenv("ENGRAM_DOMAIN")) domain = std::atoi(d);

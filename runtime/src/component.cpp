@@ -1,3 +1,4 @@
+#include "engram/runtime/paths.hpp"
 #include "engram/runtime/component.hpp"
 
 #include <fmt/core.h>
@@ -21,7 +22,7 @@ extern "C" void on_stop_signal(int) {
 
 std::string default_profile_file() {
   if (const char* env = std::getenv("ENGRAM_DDS_PROFILE")) return env;
-  return std::string(kSourceDir) + "/config/dds/local.xml";
+  return rt::data_file("config/dds/local.xml");
 }
 
 }  // namespace

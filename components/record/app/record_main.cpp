@@ -28,6 +28,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "engram/runtime/paths.hpp"
 #include "engram/record/mcap_writer.hpp"
 #include "engram/record/schemas.hpp"
 #include "engram/ros2/msg/ros2PubSubTypes.h"
@@ -194,7 +195,7 @@ int main(int argc, char** argv) {
   int rc = 0;
   const auto t0 = std::chrono::steady_clock::now();
   {
-    auto p = rt::Participant::create(prof ? prof : std::string(kSourceDir) + "/config/dds/local.xml", "engram_local", "engram-record",
+    auto p = rt::Participant::create(prof ? prof : rt::data_file("config/dds/local.xml"), "engram_local", "engram-record",
                                      dom ? std::atoi(dom) : 0, rt::security_from_env("observer"));
     if (!p) {
       fmt::print(stderr, "engram-record: {}\n", p.error().message);

@@ -16,6 +16,7 @@
 #include <atomic>
 #include <cstdlib>
 
+#include "engram/runtime/paths.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/ros2/bridge.hpp"
 #include "engram/ros2/msg/ros2.h"
@@ -196,7 +197,7 @@ int main(int argc, char** argv) {
   const char* ros_domain = std::getenv("ROS_DOMAIN_ID");
   schema.add_int("ros2.domain", ros_domain ? std::atoi(ros_domain) : -1, -1, 232,
                  "DDS domain of the ROS 2 side (env ROS_DOMAIN_ID; -1 = dds.domain)");
-  schema.add_string("ros2.profile_file", std::string(kSourceDir) + "/config/dds/ros2.xml",
+  schema.add_string("ros2.profile_file", rt::data_file("config/dds/ros2.xml"),
                     "Fast DDS profile of the ROS 2 side (profile engram_ros2: UDP only)");
   schema.add_string("ros2.cmd_vel_topic", "cmd_vel", "ROS 2 topic of the velocity commands (published as rt/NAME)");
   schema.add_string("ros2.image_topic", "", "ROS 2 image topic to bring in as camera/frame (rt/NAME; empty = none)");

@@ -16,6 +16,7 @@
 #include <random>
 #include <thread>
 
+#include "engram/runtime/paths.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/runtime/cli.hpp"
 #include "engram/runtime/dds.hpp"
@@ -64,7 +65,7 @@ double mean(const std::vector<double>& v) {
 
 int main(int argc, char** argv) {
   ConfigSchema schema;
-  schema.add_string("world", std::string(kSourceDir) + "/config/worlds/default.yaml", "the world the robot is in");
+  schema.add_string("world", rt::data_file("config/worlds/default.yaml"), "the world the robot is in");
   schema.add_int("train_steps", 3000, 0, 10'000'000, "exploration steps before the goals");
   schema.add_int("goals", 10, 0, 100'000, "goal images to show");
   schema.add_int("seed", 1, 0, 2'000'000'000, "seed of the goals");
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
                     "DDS Security folder from deploy/make-certs.sh (empty = off; env ENGRAM_SECURITY_DIR)");
   schema.add_string("dds.identity", "console", "DDS Security identity (an operator's: console)");
   schema.add_int("dds.domain", std::getenv("ENGRAM_DOMAIN") ? std::atoi(std::getenv("ENGRAM_DOMAIN")) : 0, 0, 232, "DDS domain");
-  schema.add_string("dds.profile_file", std::getenv("ENGRAM_DDS_PROFILE") ? std::getenv("ENGRAM_DDS_PROFILE") : std::string(kSourceDir) + "/config/dds/local.xml",
+  schema.add_string("dds.profile_file", std::getenv("ENGRAM_DDS_PROFILE") ? std::getenv("ENGRAM_DDS_PROFILE") : rt::data_file("config/dds/local.xml"),
                     "Fast DDS XML profile (env ENGRAM_DDS_PROFILE)");
   sim::add_sim_schema(schema);
   const Config cfg = load_config_or_exit(schema, argc, argv, "engram-demo-operator", "a scripted operator for the simulated robot");

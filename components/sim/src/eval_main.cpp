@@ -18,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "engram/runtime/paths.hpp"
 #include "engram/runtime/cli.hpp"
 #include "engram/sim/eval_config.hpp"
 #include "engram/sim/optimal_paths.hpp"
@@ -29,7 +30,7 @@ namespace {
 
 ConfigSchema eval_schema() {
   ConfigSchema s;
-  s.add_string("world", std::string(kSourceDir) + "/config/worlds/default.yaml", "world file");
+  s.add_string("world", rt::data_file("config/worlds/default.yaml"), "world file");
   s.add_int("train_steps", 5000, 0, 100'000'000, "exploration steps before the goals");
   s.add_int("goals", 50, 0, 1'000'000, "goal episodes");
   s.add_int("seed", 1, 0, 2'000'000'000, "seed for everything random");

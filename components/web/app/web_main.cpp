@@ -7,6 +7,7 @@
 #include <csignal>
 #include <thread>
 
+#include "engram/runtime/paths.hpp"
 #include "engram/runtime/cli.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/config.hpp"
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
   schema.add_int("web.threads", 64, 4, 1024, "HTTP worker threads (each live page's event stream holds one)");
   schema.add_string("web.url_file", "", "also write the URL (with the token) to this file");
   const char* prof = std::getenv("ENGRAM_DDS_PROFILE");
-  schema.add_string("dds.profile_file", prof ? prof : std::string(kSourceDir) + "/config/dds/local.xml", "Fast DDS XML profile (env ENGRAM_DDS_PROFILE)");
+  schema.add_string("dds.profile_file", prof ? prof : rt::data_file("config/dds/local.xml"), "Fast DDS XML profile (env ENGRAM_DDS_PROFILE)");
   const char* dom = std::getenv("ENGRAM_DOMAIN");
   schema.add_int("dds.domain", dom ? std::atoi(dom) : 0, 0, 232, "DDS domain (env ENGRAM_DOMAIN)");
   const char* sec = std::getenv("ENGRAM_SECURITY_DIR");
