@@ -91,6 +91,9 @@ if(NOT ENGRAM_RUNTIME_ONLY AND NOT ENGRAM_FUZZ)
   set(CPACK_PACKAGE_CONTACT "engram developers <engram@localhost>")
   set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "real-time robot middleware: a camera robot that learns places and plans to a goal image")
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+  # The package installs where the binaries look for their data (configure
+  # with -DCMAKE_INSTALL_PREFIX=/usr for a system package).
+  set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
   set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
   set(CPACK_DEBIAN_PACKAGE_SECTION science)
   set(CPACK_STRIP_FILES ON)
