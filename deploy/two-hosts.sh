@@ -183,7 +183,9 @@ if [ "$CUT" = 1 ]; then
     "$BIN/engram-console" watch --json --seconds 9 > "$STATE/watch.json" 2> "$STATE/watch.err" &
   WATCH=$!
   sleep 1.5
-  laptop "$BIN"/engram-console drive forward --seconds 7 --rate 20 > /dev/null 2>&1 &
+  # The drive ends during the cut: whatever moves the robot after the link
+  # returns would be an override queued while it was down, applied late.
+  laptop "$BIN"/engram-console drive forward --seconds 4 --rate 20 > /dev/null 2>&1 &
   DRIVE=$!
   sleep 2.5
   T_CUT=$(date +%s%3N)
@@ -203,9 +205,10 @@ if [ "$CUT" = 1 ]; then
   last=$(times | awk -v a="$T_CUT" -v b="$T_UP" '$1 >= a && $1 < b' | tail -1)
   after=$(times | awk -v t="$T_UP" '$1 >= t' | grep -c .)
   AFTER=0; [ -n "$last" ] && AFTER=$((last - T_CUT))
-  say "   moving commands from the laptop: $before before the cut, the last $AFTER ms after it, $during later in the cut, $after after the link came back"
+  say "   moving commands from the laptop: $before before the cut, the last $AFTER ms after it, $during later in the cut, $after (stale) after the link came back"
   [ "$before" -gt 0 ] || fail "no moving commands from the laptop were seen on the robot before the cut"
   [ "$during" = 0 ] || fail "the robot moved on during the cut ($during commands after the watchdog's 0.5 s + one cycle)"
+  [ "$after" = 0 ] || fail "$after overrides queued during the cut moved the robot after the link came back"
   # Restored: the console reaches the robot again, nothing restarted.
   sleep 1
   if laptop "$BIN"/engram-console override spin_left --wait --timeout 10 > "$STATE/reconnect.txt" 2>&1; then

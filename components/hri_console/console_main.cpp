@@ -157,9 +157,10 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
 
 // One reliable command sample to engram-planner, acknowledged; says why not.
 template <typename T>
-bool send_to_planner(rt::Participant& p, const std::string& topic, const T& sample) {
+bool send_to_planner(rt::Participant& p, const std::string& topic, const T& sample,
+                     rt::QosPreset preset = rt::QosPreset::Commands) {
   rt::Writer<T> w;
-  if (auto st = w.open(p, topic, rt::QosPreset::Commands); !st) {
+  if (auto st = w.open(p, topic, preset); !st) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
     return false;
   }
@@ -245,14 +246,14 @@ int cmd_override(rt::Participant& p, const Opts& o) {
     for (int i = 0; i < 100 && (cmds.matched() == 0 || states.matched() == 0); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   if (!wait) {
-    if (!send_to_planner(p, "hri/override", ov)) return 1;
+    if (!send_to_planner(p, "hri/override", ov, rt::QosPreset::Operator)) return 1;
     fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
     return 0;
   }
   // The writer lives until the effect is seen (no acknowledgement wait: it
   // comes with the next heartbeat, up to 100 ms later).
   rt::Writer<msg::Override> w;
-  if (auto st = w.open(p, "hri/override", rt::QosPreset::Commands); !st) {
+  if (auto st = w.open(p, "hri/override", rt::QosPreset::Operator); !st) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
     return 1;
   }
@@ -314,7 +315,7 @@ int cmd_drive(rt::Participant& p, const Opts& o) {
   const double rate = o.kv.count("rate") ? std::stod(o.kv.at("rate")) : 20.0;
   if (!(rate > 0 && rate <= 1000)) return usage_error("--rate is in (0, 1000] overrides per second");
   rt::Writer<msg::Override> w;
-  if (auto st = w.open(p, "hri/override", rt::QosPreset::Commands); !st) {
+  if (auto st = w.open(p, "hri/override", rt::QosPreset::Operator); !st) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
     return 1;
   }

@@ -19,10 +19,12 @@ dds::DataWriterQos writer_qos(QosPreset p) {
       q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
       break;
     case QosPreset::Commands:
+    case QosPreset::Operator:
       q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
       q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
       q.history().depth = 8;
       q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+      if (p == QosPreset::Operator) q.lifespan().duration = eprosima::fastrtps::Duration_t(0, 500'000'000);
       break;
     case QosPreset::Events:
       q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;

@@ -24,5 +24,6 @@ FAILS=0
 [ "$(num overrides_applied_once)" = 5 ] && echo "PASS: 5 overrides from the laptop, each applied exactly once" || { echo "FAIL: overrides"; FAILS=1; }
 [ "$(num robot_rx)" -gt 0 ] && [ "$(num robot_tx)" -gt 0 ] && echo "PASS: traffic crossed the veth ($(num robot_rx) B in, $(num robot_tx) B out)" || { echo "FAIL: no veth traffic"; FAILS=1; }
 [ "$(num moving_during_cut)" = 0 ] && echo "PASS: the robot stopped within the watchdog when the link was cut" || { echo "FAIL: moved during the cut"; FAILS=1; }
+[ "$(num moving_after_restore)" = 0 ] && echo "PASS: no override queued during the cut was applied late" || { echo "FAIL: stale overrides after the cut"; FAILS=1; }
 grep -q '"reconnected": true' "$R" && [ "$(num restarts)" = 0 ] && echo "PASS: the console reconnected, nothing restarted" || { echo "FAIL: reconnect"; FAILS=1; }
 exit $FAILS

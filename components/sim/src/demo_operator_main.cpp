@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
     Status st;
     if (!(st = net.mode.open(net.part, "hri/mode", rt::QosPreset::Latched)) ||
         !(st = net.goal.open(net.part, "hri/goal", rt::QosPreset::Latched)) ||
-        !(st = net.override_.open(net.part, "hri/override", rt::QosPreset::Commands)) ||
+        !(st = net.override_.open(net.part, "hri/override", rt::QosPreset::Operator)) ||
         !(st = net.commands.open(net.part, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 1024)) ||
         !(st = net.help.open(net.part, "planner/help", rt::QosPreset::Events, rt::Delivery::Queue, 64)) ||
         !(st = net.pose.open(net.part, "sim/pose", rt::QosPreset::Status, rt::Delivery::Latest)) ||

@@ -107,7 +107,7 @@ struct WebServer::Impl {
           (st = commands.open(part, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 1024)) &&
           (st = goal_nodes.open(part, "memory/goal_node", rt::QosPreset::Latched, rt::Delivery::Latest)) &&
           (st = goal_w.open(part, "hri/goal", rt::QosPreset::Latched)) && (st = mode_w.open(part, "hri/mode", rt::QosPreset::Latched)) &&
-          (st = override_w.open(part, "hri/override", rt::QosPreset::Commands)) &&
+          (st = override_w.open(part, "hri/override", rt::QosPreset::Operator)) &&
           (st = locate_w.open(part, "hri/locate", rt::QosPreset::Commands))))
       return st;
     for (const char* c : kComponents) {

@@ -60,6 +60,9 @@ enum class QosPreset : std::uint8_t {
   Events,    // reliable, keep last 256: merges and help requests, none lost
   Latched,   // reliable, transient local, keep last 1: goals, mode; late joiners get the last
   Status,    // best effort, keep last 1: health, views, plans
+  Operator,  // as Commands, but a sample the writer could not deliver within 0.5 s
+             // is dropped (lifespan): an override queued during a cut link
+             // is not applied late when the link returns
 };
 
 dds::DataWriterQos writer_qos(QosPreset p);
