@@ -281,7 +281,10 @@ int cmd_override(rt::Participant& p, const Opts& o) {
       cmds.pop();
     }
     while (msg::ActuatorState* s2 = states.front()) {
-      if (seq != 0 && s2->command_seq() == seq && actuator_ms < 0) actuator_ms = ms_since();
+      // actuator/state is best effort: the state of this very command may be
+      // lost on the way, and a later one (seqs only grow) says it was applied too.
+      if (seq != 0 && s2->command_seq() >= seq && s2->command_seq() - seq < 1'000'000'000 && actuator_ms < 0)
+        actuator_ms = ms_since();
       states.pop();
     }
   }

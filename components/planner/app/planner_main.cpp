@@ -10,6 +10,8 @@
 // request says that perception is lost.
 #include <fmt/core.h>
 
+#include <array>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -161,6 +163,26 @@ class Planner final : public rt::Component {
       actuator_ = planner::ActuatorInput{s.command_seq(), s.done(), s.done_stamp_ns()};
       in.actuator = &actuator_;
     }
+    // The operator's newest intent wins: overrides that queued up behind it
+    // (presses faster than decisions, or a burst delivered late when a link
+    // comes back) are dropped and counted, never replayed one step each.
+    while (overrides_.queued() > 1) {
+      overrides_.pop();
+      overrides_superseded_.fetch_add(1, std::memory_order_relaxed);
+    }
+    // And an override that arrives late is dropped: operators stamp each
+    // with their wall clock (its seq), and one that took 0.5 s longer than
+    // the quickest from the same writer so far (clocks need not agree across
+    // hosts: only the difference counts) was held back, by a cut link, say.
+    if (msg::Override* o = overrides_.front()) {
+      const std::int64_t lag = rt::realtime_ns() - static_cast<std::int64_t>(o->seq());
+      std::int64_t& quickest = quickest_lag_of(overrides_.front_origin(), lag);
+      if (lag < quickest) quickest = lag;
+      if (lag - quickest > kOverrideMaxDelayNs) {
+        overrides_.pop();
+        overrides_superseded_.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
     if (msg::Override* o = overrides_.front()) {
       components::from_msg(o->action(), in.override_action);
       in.has_override = true;
@@ -261,7 +283,8 @@ class Planner final : public rt::Component {
   void fill_health(msg::Health& h) override {
     h.learn_steps(learned_.load());
     h.rejected(percepts_.rejected() + locates_.rejected() + goal_nodes_.rejected() + merges_.rejected() + overrides_.rejected() + modes_.rejected());
-    h.queue_drops(merges_.drops() + overrides_.drops() + commands_.drops() + helps_.drops());
+    // Superseded overrides count as queue drops: dropped by design, for the newest.
+    h.queue_drops(merges_.drops() + overrides_.drops() + commands_.drops() + helps_.drops() + overrides_superseded_.load());
     static const char* modes[] = {"idle", "explore", "seek", "teleop"};
     h.status(fmt::format("mode {}, {} learned, {} merges, {} unconfirmed, {} asked where, {} located",
                          modes[mode_.load() & 3], learned_.load(), merges_applied_.load(), unconfirmed_.load(),
@@ -286,7 +309,30 @@ class Planner final : public rt::Component {
   rt::Writer<msg::ActionCommand> commands_;
   rt::Writer<msg::HelpRequest> helps_;
   rt::Writer<msg::PlanView> plans_;
-  std::atomic<std::uint64_t> merges_applied_{0}, located_{0}, learned_{0}, unconfirmed_{0}, asked_where_{0};
+  std::atomic<std::uint64_t> merges_applied_{0}, located_{0}, learned_{0}, unconfirmed_{0}, asked_where_{0},
+      overrides_superseded_{0};
+  static constexpr std::int64_t kOverrideMaxDelayNs = 500'000'000;
+  // Per override writer: the quickest arrival so far (receive time minus its
+  // stamp). Fixed size, least recently used replaced: no allocation.
+  struct WriterLag {
+    rt::Origin origin;
+    std::int64_t quickest = 0;
+    std::uint64_t used = 0;
+  };
+  std::array<WriterLag, 8> override_writers_{};
+  std::uint64_t override_clock_ = 0;
+  std::int64_t& quickest_lag_of(const rt::Origin& o, std::int64_t lag) noexcept {
+    WriterLag* oldest = &override_writers_[0];
+    for (WriterLag& w : override_writers_) {
+      if (w.used > 0 && w.origin == o) {
+        w.used = ++override_clock_;
+        return w.quickest;
+      }
+      if (w.used < oldest->used) oldest = &w;
+    }
+    *oldest = WriterLag{o, lag, ++override_clock_};
+    return oldest->quickest;
+  }
   std::atomic<int> mode_{0};
 };
 

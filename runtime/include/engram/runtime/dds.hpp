@@ -280,6 +280,8 @@ class Reader : private dds::DataReaderListener {
   T* front() noexcept { return queue_->front(); }
   /// Queue delivery: the writer front() came from. Real-time safe.
   const Origin& front_origin() const noexcept { return origins_[queue_->index_of(queue_->front())]; }
+  /// Queue delivery: samples waiting. Real-time safe (consumer side).
+  std::size_t queued() const noexcept { return queue_->size(); }
   /// Queue delivery: releases front(). Real-time safe.
   void pop() noexcept { queue_->pop(); }
 
