@@ -130,7 +130,7 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
   rt::Reader<msg::GoalNode> answers;
   if (auto st = w.open(p, "hri/goal", rt::QosPreset::Latched); !st) return usage_error(st.error().message);
   if (auto st = answers.open(p, "memory/goal_node", rt::QosPreset::Latched, rt::Delivery::Queue, 16); !st) return 1;
-  if (!wait_matched(w, 5.0)) {
+  if (!wait_matched(w, 15.0)) {
     fmt::print(stderr, "engram-console: no engram-clustering is listening on hri/goal (is the robot running?)\n");
     return 1;
   }
@@ -164,7 +164,7 @@ bool send_to_planner(rt::Participant& p, const std::string& topic, const T& samp
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
     return false;
   }
-  if (!wait_matched(w, 5.0)) {
+  if (!wait_matched(w, 15.0)) {
     fmt::print(stderr, "engram-console: no engram-planner is listening on {}\n", topic);
     return false;
   }
@@ -257,7 +257,7 @@ int cmd_override(rt::Participant& p, const Opts& o) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
     return 1;
   }
-  if (!wait_matched(w, 5.0)) {
+  if (!wait_matched(w, 15.0)) {
     fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
     return 1;
   }
@@ -322,7 +322,7 @@ int cmd_drive(rt::Participant& p, const Opts& o) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
     return 1;
   }
-  if (!wait_matched(w, 5.0)) {
+  if (!wait_matched(w, 15.0)) {
     fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
     return 1;
   }
