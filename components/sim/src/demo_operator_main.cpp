@@ -169,7 +169,8 @@ int main(int argc, char** argv) {
     send_mode(msg::MODE_EXPLORE);
     bool dummy = false;
     const auto t_train = Clock::now();
-    long last_print = 0;
+    long last_print = 0, progress_steps = -1;
+    auto progress_at = Clock::now();
     while (!g_stop && sum.train_steps < train) {
       net.commands.wait(100'000'000);
       drain_commands(sum.train_steps, dummy);
@@ -179,8 +180,13 @@ int main(int argc, char** argv) {
                    static_cast<double>(sum.train_steps) / std::chrono::duration<double>(Clock::now() - t_train).count());
         std::fflush(stdout);
       }
-      if (Clock::now() - t_train > std::chrono::seconds(std::max(60L, train))) {
-        fmt::print(stderr, "engram-demo-operator: training made no progress (no commands from engram-planner)\n");
+      // No new step for 30 s: the planner is not exploring (or its commands do not arrive).
+      if (sum.train_steps != progress_steps) {
+        progress_steps = sum.train_steps;
+        progress_at = Clock::now();
+      } else if (Clock::now() - progress_at > std::chrono::seconds(30)) {
+        fmt::print(stderr, "engram-demo-operator: training made no progress for 30 s ({} of {} steps; no commands from engram-planner)\n",
+                   sum.train_steps, train);
         return 1;
       }
     }
