@@ -125,7 +125,7 @@ class Actuator final : public rt::Component {
     while (msg::ActionCommand* c = commands_.front()) {
       // Sequence numbers are per writer: one writer's huge seq (a planner
       // restarted, or anyone else on the network) does not lock out another.
-      std::uint64_t& last = writer_seq_.of(commands_.front_origin());
+      std::uint64_t& last = last_seq_of(commands_.front_origin());
       if (c->decision_seq() <= last) {
         rejected_.fetch_add(1, std::memory_order_relaxed);  // duplicate or out of order
       } else {
@@ -242,7 +242,27 @@ class Actuator final : public rt::Component {
   std::uint64_t last_e2e_frame_ = 0;
   std::int64_t watchdog_ns_ = 0, action_ns_ = 0, last_valid_ns_ = 0, done_at_ = 0, applied_ns_ = 0;
   std::uint64_t last_seq_ = 0;  // of the last applied command, whoever wrote it
-  rt::PerWriter<std::uint64_t> writer_seq_;  // the last seq of each writer seen recently
+  // The last seq of each writer seen recently; the least recently used
+  // entry makes room for a new writer. Fixed size: no allocation.
+  struct WriterSeq {
+    rt::Origin origin;
+    std::uint64_t seq = 0;
+    std::uint64_t used = 0;
+  };
+  std::array<WriterSeq, 8> writers_{};
+  std::uint64_t writer_clock_ = 0;
+  std::uint64_t& last_seq_of(const rt::Origin& o) noexcept {
+    WriterSeq* oldest = &writers_[0];
+    for (WriterSeq& w : writers_) {
+      if (w.used > 0 && w.origin == o) {
+        w.used = ++writer_clock_;
+        return w.seq;
+      }
+      if (w.used < oldest->used) oldest = &w;
+    }
+    *oldest = WriterSeq{o, 0, ++writer_clock_};
+    return oldest->seq;
+  }
   std::atomic<bool> watchdog_tripped_{false};  // written by the cycle, read by the health thread
   bool pending_ = false;
   msg::ActionCommand pending_cmd_;

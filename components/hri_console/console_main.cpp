@@ -222,19 +222,6 @@ int cmd_locate(rt::Participant& p, const Opts& o) {
   return 0;
 }
 
-// An operator's override writer, matched to the planner; false (said why) if not.
-bool open_override_writer(rt::Participant& p, rt::Writer<msg::Override>& w) {
-  if (auto st = w.open(p, "hri/override", rt::QosPreset::Operator); !st) {
-    fmt::print(stderr, "engram-console: {}\n", st.error().message);
-    return false;
-  }
-  if (!wait_matched(w, 15.0)) {
-    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
-    return false;
-  }
-  return true;
-}
-
 int cmd_override(rt::Participant& p, const Opts& o) {
   if (o.pos.size() != 1) return usage_error("override needs one ACTION");
   planner::Action a;
@@ -266,7 +253,14 @@ int cmd_override(rt::Participant& p, const Opts& o) {
   // The writer lives until the effect is seen (no acknowledgement wait: it
   // comes with the next heartbeat, up to 100 ms later).
   rt::Writer<msg::Override> w;
-  if (!open_override_writer(p, w)) return 1;
+  if (auto st = w.open(p, "hri/override", rt::QosPreset::Operator); !st) {
+    fmt::print(stderr, "engram-console: {}\n", st.error().message);
+    return 1;
+  }
+  if (!wait_matched(w, 15.0)) {
+    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
+    return 1;
+  }
   const auto t0 = Clock::now();
   w.write(ov);
   const double timeout = o.kv.count("timeout") ? std::stod(o.kv.at("timeout")) : 3.0;
@@ -324,7 +318,14 @@ int cmd_drive(rt::Participant& p, const Opts& o) {
   const double rate = o.kv.count("rate") ? std::stod(o.kv.at("rate")) : 20.0;
   if (!(rate > 0 && rate <= 1000)) return usage_error("--rate is in (0, 1000] overrides per second");
   rt::Writer<msg::Override> w;
-  if (!open_override_writer(p, w)) return 1;
+  if (auto st = w.open(p, "hri/override", rt::QosPreset::Operator); !st) {
+    fmt::print(stderr, "engram-console: {}\n", st.error().message);
+    return 1;
+  }
+  if (!wait_matched(w, 15.0)) {
+    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
+    return 1;
+  }
   std::signal(SIGINT, on_sig);
   std::signal(SIGTERM, on_sig);
   msg::Override ov;

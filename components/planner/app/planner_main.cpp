@@ -176,7 +176,7 @@ class Planner final : public rt::Component {
     // hosts: only the difference counts) was held back, by a cut link, say.
     if (msg::Override* o = overrides_.front()) {
       const std::int64_t lag = rt::realtime_ns() - static_cast<std::int64_t>(o->seq());
-      std::int64_t& quickest = override_lag_.of(overrides_.front_origin(), lag);
+      std::int64_t& quickest = quickest_lag_of(overrides_.front_origin(), lag);
       if (lag < quickest) quickest = lag;
       if (lag - quickest > kOverrideMaxDelayNs) {
         overrides_.pop();
@@ -312,8 +312,27 @@ class Planner final : public rt::Component {
   std::atomic<std::uint64_t> merges_applied_{0}, located_{0}, learned_{0}, unconfirmed_{0}, asked_where_{0},
       overrides_superseded_{0};
   static constexpr std::int64_t kOverrideMaxDelayNs = 500'000'000;
-  // Per override writer: the quickest arrival so far (receive time minus its stamp).
-  rt::PerWriter<std::int64_t> override_lag_;
+  // Per override writer: the quickest arrival so far (receive time minus its
+  // stamp). Fixed size, least recently used replaced: no allocation.
+  struct WriterLag {
+    rt::Origin origin;
+    std::int64_t quickest = 0;
+    std::uint64_t used = 0;
+  };
+  std::array<WriterLag, 8> override_writers_{};
+  std::uint64_t override_clock_ = 0;
+  std::int64_t& quickest_lag_of(const rt::Origin& o, std::int64_t lag) noexcept {
+    WriterLag* oldest = &override_writers_[0];
+    for (WriterLag& w : override_writers_) {
+      if (w.used > 0 && w.origin == o) {
+        w.used = ++override_clock_;
+        return w.quickest;
+      }
+      if (w.used < oldest->used) oldest = &w;
+    }
+    *oldest = WriterLag{o, lag, ++override_clock_};
+    return oldest->quickest;
+  }
   std::atomic<int> mode_{0};
 };
 

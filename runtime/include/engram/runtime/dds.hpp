@@ -229,36 +229,6 @@ struct Origin {
   bool operator==(const Origin&) const = default;
 };
 
-/// A value kept per writer (a sequence number, an arrival time) for the N
-/// writers seen most recently; a new writer takes the least recently used
-/// entry. Fixed size: real-time safe.
-template <typename V, std::size_t N = 8>
-class PerWriter {
- public:
-  /// Real-time safe. The value for `o`; a writer not held yet starts at `fresh`.
-  V& of(const Origin& o, const V& fresh = V{}) noexcept {
-    Entry* oldest = &entries_[0];
-    for (Entry& e : entries_) {
-      if (e.used > 0 && e.origin == o) {
-        e.used = ++clock_;
-        return e.value;
-      }
-      if (e.used < oldest->used) oldest = &e;
-    }
-    *oldest = Entry{o, fresh, ++clock_};
-    return oldest->value;
-  }
-
- private:
-  struct Entry {
-    Origin origin;
-    V value{};
-    std::uint64_t used = 0;
-  };
-  std::array<Entry, N> entries_{};
-  std::uint64_t clock_ = 0;
-};
-
 template <typename T>
 class Reader : private dds::DataReaderListener {
  public:
