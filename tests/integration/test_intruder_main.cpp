@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
       while (std::chrono::steady_clock::now() < end) {
         ++n;
         c.decision_seq(kMarker + n);
-        o.seq(kMarker + n);
+        o.seq(static_cast<std::uint64_t>(rt::realtime_ns()));  // stamped like an operator's
         if (cmd_ok) cmd.write(c);
         if (ov_ok) ov.write(o);
         (void)frames.read_latest();
