@@ -70,7 +70,7 @@ start: {x: 1, y: 1}
 
 TEST(Eval, OracleOperatorAnswersHelpWithOverrides) {
   const World w = load("default");
-  EvalConfig c = small(clustering::ClustererKind::Touzet);  // a weak memory: it will ask
+  EvalConfig c = small(clustering::ClustererKind::Kohonen);  // a weak memory: it will ask
   c.oracle = true;
   auto r = run_eval(w, c);
   ASSERT_TRUE(r) << r.error().message;

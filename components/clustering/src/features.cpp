@@ -10,14 +10,24 @@
 namespace engram::clustering {
 
 FeatureExtractor::FeatureExtractor(const FeatureConfig& cfg) : cfg_(cfg) {
-  if (cfg_.blur > 0) {
-    const int r = std::max(1, static_cast<int>(std::ceil(2.5f * cfg_.blur)));
+  const bool hog = cfg_.kind == FeatureKind::Hog;
+  const float sigma = hog ? cfg_.hog_blur : cfg_.blur;
+  if (sigma > 0) {
+    const int r = std::max(1, static_cast<int>(std::ceil(2.5f * sigma)));
     kernel_.resize(static_cast<std::size_t>(2 * r + 1));
     float sum = 0;
-    for (int i = -r; i <= r; ++i) sum += kernel_[static_cast<std::size_t>(i + r)] = std::exp(-0.5f * static_cast<float>(i * i) / (cfg_.blur * cfg_.blur));
+    for (int i = -r; i <= r; ++i) sum += kernel_[static_cast<std::size_t>(i + r)] = std::exp(-0.5f * static_cast<float>(i * i) / (sigma * sigma));
     for (float& k : kernel_) k /= sum;
-    tmp_.resize(static_cast<std::size_t>(cfg_.dims()));
   }
+  if (hog) {
+    const auto px = static_cast<std::size_t>(cfg_.width * cfg_.hog_cell) * static_cast<std::size_t>(cfg_.height * cfg_.hog_cell);
+    grey_.resize(px);
+    tmp_.resize(px);
+    small_.create(cfg_.height * cfg_.hog_cell, cfg_.width * cfg_.hog_cell, CV_8UC3);
+    cells_.create(cfg_.height, cfg_.width, CV_8UC3);
+    return;
+  }
+  if (cfg_.blur > 0) tmp_.resize(static_cast<std::size_t>(cfg_.dims()));
   small_.create(cfg_.height, cfg_.width, CV_8UC3);
   f32_.create(cfg_.height, cfg_.width, cfg_.color == FeatureColor::Grey ? CV_32FC1 : CV_32FC3);
 }
@@ -28,6 +38,7 @@ Status FeatureExtractor::extract(const cv::Mat& image, float* out) {
     return make_error(fmt::format("unsupported image type (need 8-bit grey or RGB, got {} channels of depth {})",
                                   image.channels(), image.depth()));
   }
+  if (cfg_.kind == FeatureKind::Hog) return extract_hog(image, out);
   cv::resize(image, small_, cv::Size(cfg_.width, cfg_.height), 0, 0, cv::INTER_AREA);
   const cv::Mat* src = &small_;
   if (cfg_.color == FeatureColor::Grey) {
@@ -47,7 +58,7 @@ Status FeatureExtractor::extract(const cv::Mat& image, float* out) {
   // Write straight into the caller's buffer: a Mat header over `out`.
   cv::Mat dst(cfg_.height, cfg_.width, cfg_.color == FeatureColor::Grey ? CV_32FC1 : CV_32FC3, out);
   src->convertTo(dst, dst.type(), 1.0 / 255.0);
-  if (cfg_.blur > 0) blur(out);
+  if (cfg_.blur > 0) blur(out, cfg_.width, cfg_.height, cfg_.color == FeatureColor::Grey ? 1 : 3);
   if (cfg_.normalize == FeatureNorm::Patch) normalise(out);
   return {};
 }
@@ -56,8 +67,7 @@ Status FeatureExtractor::extract(const cv::Mat& image, float* out) {
 // shifted by a pixel or two (the body never rests at exactly the same
 // heading) then changes the vector a little instead of flipping fine
 // texture in and out of phase.
-void FeatureExtractor::blur(float* out) noexcept {
-  const int W = cfg_.width, H = cfg_.height, C = cfg_.color == FeatureColor::Grey ? 1 : 3;
+void FeatureExtractor::blur(float* out, int W, int H, int C) noexcept {
   const int r = static_cast<int>(kernel_.size() / 2);
   auto at = [C](const float* b, int W_, int x, int y, int c) { return b[(y * W_ + x) * C + c]; };
   for (int y = 0; y < H; ++y)
@@ -106,7 +116,103 @@ void FeatureExtractor::normalise(float* out) const noexcept {
   }
 }
 
+Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
+  const int C = cfg_.hog_cell, NX = cfg_.width, NY = cfg_.height, B = cfg_.hog_bins, CH = cfg_.channels();
+  const int W = NX * C, H = NY * C;
+  cv::resize(image, small_, cv::Size(W, H), 0, 0, cv::INTER_AREA);
+  const cv::Mat* g8 = &small_;
+  if (small_.channels() == 3) {
+    cv::cvtColor(small_, conv_, cv::COLOR_RGB2GRAY);
+    g8 = &conv_;
+  }
+  for (int y = 0; y < H; ++y) {
+    const std::uint8_t* p = g8->ptr<std::uint8_t>(y);
+    for (int x = 0; x < W; ++x) grey_[static_cast<std::size_t>(y * W + x)] = static_cast<float>(p[x]) * (1.0f / 255.0f);
+  }
+  if (!kernel_.empty()) blur(grey_.data(), W, H, 1);
+  const auto dims = static_cast<std::size_t>(cfg_.dims());
+  std::fill(out, out + dims, 0.0f);
+  constexpr float kPi = 3.14159265358979f;
+  auto at = [&](int x, int y) { return grey_[static_cast<std::size_t>(std::clamp(y, 0, H - 1) * W + std::clamp(x, 0, W - 1))]; };
+  for (int y = 0; y < H; ++y) {
+    // Cell coordinates of the pixel centre, measured from the first cell's centre.
+    const float cy = (static_cast<float>(y) + 0.5f) / static_cast<float>(C) - 0.5f;
+    const int y0 = static_cast<int>(std::floor(cy));
+    const float fy = cy - static_cast<float>(y0);
+    for (int x = 0; x < W; ++x) {
+      const float gx = at(x + 1, y) - at(x - 1, y), gy = at(x, y + 1) - at(x, y - 1);
+      const float m = std::sqrt(gx * gx + gy * gy);
+      if (m <= 0.0f) continue;
+      float a = std::atan2(gy, gx);
+      if (a < 0) a += kPi;
+      const float b = a / kPi * static_cast<float>(B) - 0.5f;
+      int b0 = static_cast<int>(std::floor(b));
+      const float fb = b - static_cast<float>(b0);
+      const int b1 = (b0 + 1 + B) % B;
+      b0 = (b0 + B) % B;
+      const float cx = (static_cast<float>(x) + 0.5f) / static_cast<float>(C) - 0.5f;
+      const int x0 = static_cast<int>(std::floor(cx));
+      const float fx = cx - static_cast<float>(x0);
+      for (int j = 0; j < 2; ++j) {
+        const int yy = y0 + j;
+        if (yy < 0 || yy >= NY) continue;
+        const float wy = j ? fy : 1.0f - fy;
+        for (int i = 0; i < 2; ++i) {
+          const int xx = x0 + i;
+          if (xx < 0 || xx >= NX) continue;
+          const float w = m * wy * (i ? fx : 1.0f - fx);
+          float* cell = out + static_cast<std::size_t>((yy * NX + xx) * CH);
+          cell[b0] += w * (1.0f - fb);
+          cell[b1] += w * fb;
+        }
+      }
+    }
+  }
+  double edges = 0;
+  for (int k = 0; k < NX * NY; ++k)
+    for (int b = 0; b < B; ++b) {
+      float& v = out[k * CH + b];
+      v = std::sqrt(v);
+      edges += static_cast<double>(v) * v;
+    }
+  const float e_scale = edges > 0 ? static_cast<float>(1.0 / std::sqrt(edges)) : 0.0f;
+  for (int k = 0; k < NX * NY; ++k)
+    for (int b = 0; b < B; ++b) out[k * CH + b] *= e_scale;
+  if (cfg_.hog_color > 0) {
+    if (small_.channels() == 3) {
+      cv::resize(small_, cells_, cv::Size(NX, NY), 0, 0, cv::INTER_AREA);
+      cv::cvtColor(cells_, rgb_, cv::COLOR_RGB2YUV);
+      double chroma = 0;
+      for (int yy = 0; yy < NY; ++yy)
+        for (int xx = 0; xx < NX; ++xx) {
+          const cv::Vec3b p = rgb_.at<cv::Vec3b>(yy, xx);
+          float* cell = out + static_cast<std::size_t>((yy * NX + xx) * CH);
+          cell[B] = (static_cast<float>(p[1]) - 128.0f) / 128.0f;
+          cell[B + 1] = (static_cast<float>(p[2]) - 128.0f) / 128.0f;
+          chroma += static_cast<double>(cell[B]) * cell[B] + static_cast<double>(cell[B + 1]) * cell[B + 1];
+        }
+      // A grey scene has no chroma to scale: it stays zero rather than noise blown up.
+      const float c_scale = chroma > 1e-6 ? static_cast<float>(cfg_.hog_color / std::sqrt(chroma)) : 0.0f;
+      for (int k = 0; k < NX * NY; ++k) {
+        out[k * CH + B] *= c_scale;
+        out[k * CH + B + 1] *= c_scale;
+      }
+    }
+    // Edges weigh 1 and chroma hog_color: back to unit length overall.
+    double total = 0;
+    for (std::size_t i = 0; i < dims; ++i) total += static_cast<double>(out[i]) * out[i];
+    if (total > 0) {
+      const auto s = static_cast<float>(1.0 / std::sqrt(total));
+      for (std::size_t i = 0; i < dims; ++i) out[i] *= s;
+    }
+  }
+  return {};
+}
+
 std::string FeatureExtractor::tag() const {
+  if (cfg_.kind == FeatureKind::Hog)
+    return fmt::format("hog {}x{} cells of {} px, {} bins, blur{}, colour {}", cfg_.width, cfg_.height, cfg_.hog_cell,
+                       cfg_.hog_bins, cfg_.hog_blur, cfg_.hog_color);
   return fmt::format("{}x{} {} blur{} {}", cfg_.width, cfg_.height, cfg_.color == FeatureColor::Grey ? "grey" : "yuv", cfg_.blur,
                      cfg_.normalize == FeatureNorm::Patch ? fmt::format("patch{}/{}", cfg_.patch, cfg_.flat_std) : "raw");
 }

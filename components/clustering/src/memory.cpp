@@ -78,8 +78,9 @@ void add_memory_schema(ConfigSchema& s) {
   s.add_string("memory.clusterer", "bsoc", "clusterer kind", {"touzet", "kohonen", "bsoc"});
   s.add_int("memory.nodes", 512, 1, 4096, "number of nodes (BSOC: the bound M)");
   s.add_string("memory.bsoc_merge", "distance",
-               "BSOC: which edge merges: distance (noisy repeats first) or count (max(n_a, n_b) x distance, as published)",
-               {"distance", "count"});
+               "BSOC: which edge merges: distance (noisy repeats first), count (max(n_a, n_b) x distance, as published) "
+               "or ward (sqrt(n_a n_b / (n_a + n_b)) x distance: a stray view joins its place before two places join)",
+               {"distance", "count", "ward"});
   s.add_bool("memory.bsoc_keep_norm", true, "BSOC: a merged prototype keeps its members' mean length (spherical merge)");
   s.add_int("memory.max_shift", 0, 0, 16,
             "shift-tolerant matching: the most feature columns a view may slide sideways and still match (0 = plain distance)");
@@ -91,8 +92,15 @@ void add_memory_schema(ConfigSchema& s) {
   s.add_int("memory.kohonen_decay_steps", 5000, 1, 1'000'000'000, "Kohonen: steps over which rate and radius decay");
   s.add_string("memory.init", "first", "SOM initialisation: first inputs or seeded random", {"first", "random"});
   s.add_int("memory.seed", 1, 0, std::numeric_limits<std::int32_t>::max(), "seed for random initialisation");
-  s.add_int("features.width", 32, 2, 320, "feature image width");
-  s.add_int("features.height", 24, 2, 240, "feature image height");
+  s.add_string("features.kind", "pixels",
+               "pixels: a patch-normalised thumbnail; hog: histograms of oriented gradients on a coarse grid (tolerates small shifts)",
+               {"pixels", "hog"});
+  s.add_int("features.width", 32, 2, 320, "pixels: feature image width; hog: cells across");
+  s.add_int("features.height", 24, 2, 240, "pixels: feature image height; hog: cells down");
+  s.add_int("features.hog_cell", 16, 2, 128, "hog: pixels per cell side of the working image");
+  s.add_int("features.hog_bins", 9, 2, 36, "hog: orientation bins over 0-180 degrees");
+  s.add_double("features.hog_blur", 0.6, 0.0, 20.0, "hog: Gaussian std-dev in working pixels before the gradients (0 = none)");
+  s.add_double("features.hog_color", 0.5, 0.0, 10.0, "hog: weight of each cell's chroma against its edges (0 = edges only)");
   s.add_string("features.color", "grey", "feature colour space", {"grey", "yuv"});
   s.add_string("features.normalize", "patch", "patch: SeqSLAM patch normalisation (robust to lighting); none: raw [0, 1]",
                {"patch", "none"});
@@ -114,14 +122,20 @@ ClustererConfig clusterer_config_from(const Config& c) {
   k.init = c.get_string("memory.init") == "random" ? SomInit::Random : SomInit::FirstInputs;
   k.seed = static_cast<std::uint64_t>(c.get_int("memory.seed"));
   k.bsoc_keep_norm = c.get_bool("memory.bsoc_keep_norm");
-  k.bsoc_merge = c.get_string("memory.bsoc_merge") == "count" ? BsocMerge::Count : BsocMerge::Distance;
+  const std::string merge = c.get_string("memory.bsoc_merge");
+  k.bsoc_merge = merge == "count" ? BsocMerge::Count : merge == "ward" ? BsocMerge::Ward : BsocMerge::Distance;
   const FeatureConfig f = feature_config_from(c);
-  k.alignment = Alignment{f.width, f.height, f.color == FeatureColor::Grey ? 1 : 3, static_cast<int>(c.get_int("memory.max_shift"))};
+  k.alignment = Alignment{f.width, f.height, f.channels(), static_cast<int>(c.get_int("memory.max_shift"))};
   return k;
 }
 
 FeatureConfig feature_config_from(const Config& c) {
   FeatureConfig f;
+  f.kind = c.get_string("features.kind") == "hog" ? FeatureKind::Hog : FeatureKind::Pixels;
+  f.hog_cell = static_cast<int>(c.get_int("features.hog_cell"));
+  f.hog_bins = static_cast<int>(c.get_int("features.hog_bins"));
+  f.hog_blur = static_cast<float>(c.get_double("features.hog_blur"));
+  f.hog_color = static_cast<float>(c.get_double("features.hog_color"));
   f.width = static_cast<int>(c.get_int("features.width"));
   f.height = static_cast<int>(c.get_int("features.height"));
   f.color = c.get_string("features.color") == "yuv" ? FeatureColor::Yuv : FeatureColor::Grey;

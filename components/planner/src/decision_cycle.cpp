@@ -14,11 +14,7 @@ void DecisionCycle::apply_merge(std::uint32_t kept, std::uint32_t removed, std::
   chain_.merge(kept, removed, moved);
   belief_.merge(kept, removed, moved);
   follow(prev_node_, kept, removed, moved);
-  std::uint32_t goal = policy_.goal();
-  if (goal != kNoNode) {
-    follow(goal, kept, removed, moved);
-    if (goal != policy_.goal()) policy_.follow_goal(goal);
-  }
+  policy_.follow_goal(kept, removed, moved);
 }
 
 void DecisionCycle::set_mode(Mode m, bool learning) noexcept {
@@ -30,6 +26,23 @@ void DecisionCycle::set_mode(Mode m, bool learning) noexcept {
 
 void DecisionCycle::set_goal(std::uint32_t node) noexcept {
   policy_.set_goal(node);
+  unknown_goal_ = false;
+  unsure_ = 0;
+  asked_where_ = false;
+}
+
+void DecisionCycle::set_goal(std::span<const clustering::Match> matches) noexcept {
+  std::array<std::uint32_t, kMaxGoalNodes> nodes{};
+  std::size_t n = 0;
+  if (!matches.empty()) {
+    const float limit = matches[0].distance * static_cast<float>(cfg_.goal_ratio);
+    for (const clustering::Match& m : matches) {
+      if (n == nodes.size() || m.node == kNoNode) break;
+      if (n > 0 && !(m.distance <= limit)) break;  // nearest first: the rest are farther
+      nodes[n++] = m.node;
+    }
+  }
+  policy_.set_goals(std::span<const std::uint32_t>(nodes.data(), n));
   unknown_goal_ = false;
   unsure_ = 0;
   asked_where_ = false;
@@ -122,6 +135,8 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   pin.perception_lost = lost;
   pin.has_override = in.has_override;
   pin.override_action = in.override_action;
+  std::array<Hypothesis, kMaxCandidates> hyp{};
+  if (cfg_.use_belief && have && belief_.valid()) pin.hypotheses = std::span<const Hypothesis>(hyp.data(), belief_.top(hyp));
   bool ask_where = false;
   const bool seeking = policy_.mode() == Mode::Seek && policy_.goal() != kNoNode && !policy_.goal_reached();
   if (cfg_.use_belief && have && seeking && !in.has_override) {

@@ -1,5 +1,6 @@
 #include "engram/planner/planner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -49,14 +50,26 @@ Planner::Item Planner::pop() noexcept {
   return top;
 }
 
-const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::uint32_t goal, EdgeCost cost,
-                          float hop_penalty) noexcept {
+const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::span<const std::uint32_t> goals,
+                          EdgeCost cost, float hop_penalty) noexcept {
   plan_ = Plan{};
   plan_.nodes = path_nodes_.data();
   plan_.actions = path_actions_.data();
   const std::uint32_t n = cfg_.nodes;
-  if (from >= n || goal >= n || chain.nodes() != n) return plan_;
-  if (from == goal) {
+  if (from >= n || goals.empty() || chain.nodes() != n) return plan_;
+  bool any_valid = false, at_goal = false;
+  for (const std::uint32_t g : goals) {
+    any_valid |= g < n;
+    at_goal |= g == from;
+  }
+  if (!any_valid) return plan_;
+  auto is_goal = [&goals](std::uint32_t u) {
+    for (const std::uint32_t g : goals)
+      if (g == u) return true;
+    return false;
+  };
+  std::uint32_t goal = clustering::kNoNode;
+  if (at_goal) {
     plan_.found = true;
     plan_.probability = 1.0;
     path_nodes_[0] = from;
@@ -75,7 +88,10 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::uin
     const std::uint32_t u = it.node;
     if (done_[u] || it.key > dist_[u]) continue;  // a stale heap entry
     done_[u] = 1;
-    if (u == goal) break;
+    if (is_goal(u)) {
+      goal = u;
+      break;
+    }
     const Successor* slots = chain.node_slots(u);
     const std::uint8_t* used = chain.node_used(u);
     for (std::uint32_t a = 0; a < actions; ++a) {
@@ -94,7 +110,7 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::uin
       }
     }
   }
-  if (!done_[goal]) return plan_;
+  if (goal == clustering::kNoNode) return plan_;
   // Walk back from the goal, then reverse in place.
   std::uint32_t len = 0;
   for (std::uint32_t v = goal; v != from; v = prev_[v]) {
@@ -113,6 +129,121 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::uin
   plan_.length = len;
   plan_.probability = p;
   plan_.cost = dist_[goal];
+  return plan_;
+}
+
+ValuePlanner::ValuePlanner(const ChainConfig& cfg)
+    : cfg_(cfg), values_(cfg.nodes, static_cast<float>(cfg.nodes)), path_nodes_(cfg.nodes + 1), path_actions_(cfg.nodes + 1) {}
+
+void ValuePlanner::set_goals(std::span<const std::uint32_t> goals) noexcept {
+  goal_count_ = 0;
+  for (const std::uint32_t g : goals)
+    if (g < cfg_.nodes && goal_count_ < goals_.size() && !is_goal(g)) goals_[goal_count_++] = g;
+  std::fill(values_.begin(), values_.end(), cap());
+  for (std::uint32_t k = 0; k < goal_count_; ++k) values_[goals_[k]] = 0.0f;
+  converged_ = goal_count_ == 0;
+}
+
+float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a) const noexcept {
+  const std::uint64_t total = chain.total(i, a);
+  if (total == 0) return cap();
+  double self = 0, rest = 0;
+  for (const Successor& s : chain.successors(i, a)) {
+    const double p = static_cast<double>(s.count) / static_cast<double>(total);
+    if (s.node == i) self += p;
+    else rest += p * static_cast<double>(s.node < values_.size() ? values_[s.node] : cap());
+  }
+  if (self >= 1.0 - 1e-9) return cap();  // the action never leaves this node
+  return static_cast<float>(std::min<double>(cap(), (1.0 + rest) / (1.0 - self)));
+}
+
+bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps) noexcept {
+  if (goal_count_ == 0 || chain.nodes() != cfg_.nodes) return converged_ = true;
+  const std::uint32_t n = cfg_.nodes, actions = std::min(chain.actions(), cfg_.actions);
+  for (std::uint32_t sweep = 0; sweep < max_sweeps; ++sweep) {
+    float change = 0;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const std::uint32_t i = forward_ ? k : n - 1 - k;
+      if (is_goal(i)) continue;
+      float best = cap();
+      for (std::uint32_t a = 0; a < actions; ++a) best = std::min(best, q(chain, i, a));
+      change = std::max(change, std::abs(best - values_[i]));
+      values_[i] = best;
+    }
+    forward_ = !forward_;
+    ++sweeps_;
+    if (change < 1e-3f) return converged_ = true;
+  }
+  return converged_ = false;
+}
+
+void ValuePlanner::merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
+  const std::uint32_t n = cfg_.nodes;
+  // The goal ids follow the nodes they name; two goal nodes merged are one.
+  for (std::uint32_t k = 0; k < goal_count_; ++k) {
+    if (goals_[k] == removed) goals_[k] = kept;
+    else if (goals_[k] == moved && moved != removed) goals_[k] = removed;
+  }
+  std::uint32_t w = 0;
+  for (std::uint32_t k = 0; k < goal_count_; ++k) {
+    bool dup = false;
+    for (std::uint32_t j = 0; j < w; ++j) dup |= goals_[j] == goals_[k];
+    if (!dup) goals_[w++] = goals_[k];
+  }
+  goal_count_ = w;
+  if (kept < n && removed < n) values_[kept] = std::min(values_[kept], values_[removed]);
+  if (removed < n) values_[removed] = moved < n && moved != removed ? values_[moved] : cap();
+  if (moved < n && moved != removed) values_[moved] = cap();
+  for (std::uint32_t k = 0; k < goal_count_; ++k) values_[goals_[k]] = 0.0f;
+  converged_ = false;  // the next sweeps settle the rest
+}
+
+const Plan& ValuePlanner::plan(const MarkovChain& chain, std::uint32_t from) noexcept {
+  plan_ = Plan{};
+  plan_.nodes = path_nodes_.data();
+  plan_.actions = path_actions_.data();
+  const std::uint32_t n = cfg_.nodes;
+  if (from >= n || goal_count_ == 0 || chain.nodes() != n) return plan_;
+  path_nodes_[0] = from;
+  if (is_goal(from)) {
+    plan_.found = true;
+    plan_.probability = 1.0;
+    return plan_;
+  }
+  if (!(values_[from] < cap())) return plan_;
+  const std::uint32_t actions = std::min(chain.actions(), cfg_.actions);
+  // Follow each best action's likeliest outcome that leaves the node, up to
+  // the goal, a node with no way on, or `nodes` steps (a loop of likeliest
+  // outcomes, which expected costs allow).
+  std::uint32_t len = 0, at = from;
+  double prob = 1.0;
+  while (len < n && !is_goal(at)) {
+    std::uint32_t best_a = 0;
+    float best_q = cap();
+    for (std::uint32_t a = 0; a < actions; ++a)
+      if (const float v = q(chain, at, a); v < best_q) {
+        best_q = v;
+        best_a = a;
+      }
+    if (!(best_q < cap())) break;
+    const std::uint64_t total = chain.total(at, best_a);
+    std::uint32_t next = clustering::kNoNode, best_c = 0;
+    for (const Successor& s : chain.successors(at, best_a))
+      if (s.node != at && s.count > best_c) {
+        best_c = s.count;
+        next = s.node;
+      }
+    if (next == clustering::kNoNode || total == 0) break;
+    path_actions_[len] = action_of(static_cast<int>(best_a));
+    prob *= static_cast<double>(best_c) / static_cast<double>(total);
+    path_nodes_[++len] = next;
+    at = next;
+  }
+  if (len == 0) return plan_;
+  plan_.found = true;
+  plan_.length = len;
+  plan_.probability = prob;
+  plan_.cost = values_[from];
   return plan_;
 }
 

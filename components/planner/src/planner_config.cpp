@@ -12,6 +12,12 @@ void add_policy_schema(ConfigSchema& s) {
   s.add_int("policy.goal_hold_cycles", 1, 1, 1000, "cycles on the goal node that count as reached");
   s.add_string("policy.edge_cost", "log-probability", "planner edge weight", {"log-probability", "hops"});
   s.add_double("policy.hop_penalty", 0.1, 0.0, 10.0, "added to -log P per edge, so the shortest of the most probable paths wins");
+  s.add_double("policy.goal_ratio", 1.0, 1.0, 10.0,
+               "a goal image's nodes: every match within this x the nearest one's distance (1 = the nearest only)");
+  s.add_string("policy.plan", "value",
+               "value: fewest expected steps, every outcome weighed (value iteration); path: Dijkstra's most probable path",
+               {"value", "path"});
+  s.add_int("policy.value_sweeps", 16, 1, 100000, "value: most value-iteration sweeps per decision");
   s.add_int("policy.max_successors", 16, 1, 255, "successors kept per (node, action) in the chain");
 }
 
@@ -29,6 +35,7 @@ void belief_config_into(const Config& c, DecisionCycleConfig& d) {
   d.belief.recovery = c.get_double("belief.recovery");
   d.ambiguous_below = c.get_double("belief.ambiguous_below");
   d.ambiguous_cycles = static_cast<std::uint32_t>(c.get_int("belief.ambiguous_cycles"));
+  d.goal_ratio = c.get_double("policy.goal_ratio");
 }
 
 PolicyConfig policy_config_from(const Config& c) {
@@ -42,6 +49,8 @@ PolicyConfig policy_config_from(const Config& c) {
   p.goal_hold_cycles = static_cast<std::uint32_t>(c.get_int("policy.goal_hold_cycles"));
   p.edge_cost = c.get_string("policy.edge_cost") == "hops" ? EdgeCost::Hops : EdgeCost::LogProbability;
   p.hop_penalty = static_cast<float>(c.get_double("policy.hop_penalty"));
+  p.plan = c.get_string("policy.plan") == "path" ? PlanRule::Path : PlanRule::Value;
+  p.value_sweeps = static_cast<std::uint32_t>(c.get_int("policy.value_sweeps"));
   return p;
 }
 

@@ -33,7 +33,8 @@ const char* to_string(HelpReason r) noexcept {
   return "?";
 }
 
-Policy::Policy(const PolicyConfig& cfg, const ChainConfig& chain) : cfg_(cfg), planner_(chain), rng_(cfg.seed) {}
+Policy::Policy(const PolicyConfig& cfg, const ChainConfig& chain)
+    : cfg_(cfg), planner_(chain), values_(chain), rng_(cfg.seed) {}
 
 void Policy::set_mode(Mode m) noexcept {
   if (m != mode_) {
@@ -45,7 +46,15 @@ void Policy::set_mode(Mode m) noexcept {
 }
 
 void Policy::set_goal(std::uint32_t node) noexcept {
-  goal_ = node;
+  if (node == clustering::kNoNode) set_goals({});
+  else set_goals(std::span<const std::uint32_t>(&node, 1));
+}
+
+void Policy::set_goals(std::span<const std::uint32_t> nodes) noexcept {
+  goal_count_ = 0;
+  for (const std::uint32_t n : nodes)
+    if (n != clustering::kNoNode && goal_count_ < kMaxGoalNodes && !is_goal(n)) goals_[goal_count_++] = n;
+  values_.set_goals(goals());
   waiting_ = false;
   reached_ = false;
   budget_set_ = false;
@@ -53,7 +62,24 @@ void Policy::set_goal(std::uint32_t node) noexcept {
   hold_ = 0;
 }
 
-void Policy::clear_goal() noexcept { set_goal(clustering::kNoNode); }
+void Policy::clear_goal() noexcept { set_goals({}); }
+
+void Policy::follow_goal(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
+  for (std::uint32_t k = 0; k < goal_count_; ++k) {
+    std::uint32_t& g = goals_[k];
+    if (g == removed) g = kept;
+    else if (g == moved && moved != removed) g = removed;
+  }
+  // Two goal nodes that merged are one now (keep the first, in order).
+  std::uint32_t w = 0;
+  for (std::uint32_t k = 0; k < goal_count_; ++k) {
+    bool dup = false;
+    for (std::uint32_t j = 0; j < w; ++j) dup |= goals_[j] == goals_[k];
+    if (!dup) goals_[w++] = goals_[k];
+  }
+  goal_count_ = w;
+  values_.merge(kept, removed, moved);
+}
 
 std::uint32_t Policy::budget_for(std::uint32_t length, double probability) const noexcept {
   double b;
@@ -94,6 +120,28 @@ Action Policy::explore_action(const MarkovChain& chain, std::uint32_t node) noex
   return action_of(static_cast<int>(A - 1));
 }
 
+std::pair<Action, float> Policy::weighed_action(const MarkovChain& chain, std::span<const Hypothesis> h) const noexcept {
+  const std::uint32_t A = std::min<std::uint32_t>(cfg_.actions, chain.actions());
+  Action best = Action::Stop;
+  float best_e = values_.cap();
+  for (std::uint32_t a = 0; a < A; ++a) {
+    double e = 0, w = 0;
+    for (const Hypothesis& x : h) {
+      if (x.node >= chain.nodes() || !(x.probability > 0)) continue;
+      // At a goal node the goal is reached whatever the action: it adds no steps.
+      e += x.probability * (is_goal(x.node) ? 0.0 : static_cast<double>(values_.q(chain, x.node, a)));
+      w += x.probability;
+    }
+    if (!(w > 0)) continue;
+    const auto v = static_cast<float>(e / w);
+    if (v < best_e) {
+      best_e = v;
+      best = action_of(static_cast<int>(a));
+    }
+  }
+  return {best, best_e};
+}
+
 Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcept {
   Decision d;
   if (in.has_override) {
@@ -126,12 +174,12 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
     case Mode::Seek:
       break;
   }
-  if (goal_ == clustering::kNoNode || reached_ || waiting_) {
+  if (goal_count_ == 0 || reached_ || waiting_) {
     d.steps_taken = steps_;
     d.estimate = budget_;
     return d;
   }
-  if (in.node == goal_) {
+  if (is_goal(in.node)) {
     if (++hold_ >= cfg_.goal_hold_cycles) {
       reached_ = true;
       d.goal_reached = true;
@@ -141,19 +189,39 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
     return d;
   }
   hold_ = 0;
-  const Plan& p = planner_.plan(chain, in.node, goal_, cfg_.edge_cost, cfg_.hop_penalty);
+  const bool by_value = cfg_.plan == PlanRule::Value;
+  if (by_value) values_.update(chain, cfg_.value_sweeps);
+  // Whether any way leads there is Dijkstra's verdict, exact at once; the
+  // values, which may still be settling after a new goal or many merges,
+  // choose the step once they reach this node.
+  const Plan* chosen = &planner_.plan(chain, in.node, goals(), cfg_.edge_cost, cfg_.hop_penalty);
+  if (by_value && chosen->found) {
+    const Plan& v = values_.plan(chain, in.node);
+    if (v.found) chosen = &v;
+  }
+  // The step budget counts from the expected steps, not only the likeliest outcomes' path.
+  const std::uint32_t expected_len =
+      by_value && chosen->found ? static_cast<std::uint32_t>(std::ceil(std::min(values_.value(in.node), values_.cap()))) : 0;
+  const Plan& p = *chosen;
   d.plan = &p;
-  if (!p.found) {
+  Action act = p.first_action();
+  std::uint32_t length = std::max(p.length, expected_len);
+  bool found = p.found;
+  if (by_value && found && in.hypotheses.size() > 1) {
+    const auto [a, expected] = weighed_action(chain, in.hypotheses);
+    if (expected < values_.cap()) act = a;
+  }
+  if (!found) {
     waiting_ = true;
     d.help = HelpReason::NoPath;
     d.steps_taken = steps_;
     return d;
   }
   d.has_plan = true;
-  d.plan_length = p.length;
+  d.plan_length = length;
   d.plan_probability = p.probability;
   if (!budget_set_) {
-    budget_ = budget_for(p.length, p.probability);
+    budget_ = budget_for(length, p.probability);
     budget_set_ = true;
     steps_ = 0;
   }
@@ -166,7 +234,7 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
   }
   ++steps_;
   d.steps_taken = steps_;
-  d.action = p.first_action();
+  d.action = act;
   d.source = Source::Autonomous;
   return d;
 }

@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <cstdlib>
 
 #include "engram/sim/optimal_paths.hpp"
 
@@ -45,10 +46,38 @@ struct Perception {
   std::vector<float> x;
   std::uint64_t frame = 0;
   const OptimalPaths* oracle = nullptr;  // perfect memory: node = true state
+  const OptimalPaths* labels = nullptr;  // DIAG: prototypes per true state
+  std::vector<std::vector<float>> protos;
+  std::vector<double> counts;
+  std::uint32_t nearest(planner::PerceptInput* in) {
+    std::vector<std::pair<float, std::uint32_t>> d;
+    for (std::uint32_t s = 0; s < protos.size(); ++s) {
+      if (counts[s] == 0) continue;
+      double sum = 0;
+      for (std::size_t i = 0; i < x.size(); ++i) { const double e = x[i] - protos[s][i]; sum += e * e; }
+      d.push_back({static_cast<float>(std::sqrt(sum)), s});
+    }
+    std::sort(d.begin(), d.end());
+    if (d.empty()) return kNoNode;
+    if (in) {
+      in->match_count = static_cast<std::uint32_t>(std::min<std::size_t>(d.size(), planner::kMaxMatches));
+      for (std::uint32_t k = 0; k < in->match_count; ++k) in->matches[k] = clustering::Match{d[k].second, d[k].first};
+    }
+    return d[0].second;
+  }
   planner::PerceptInput see(const Pose& p, bool learn, std::int64_t stamp) {
     planner::PerceptInput in;
     in.frame_seq = ++frame;
     in.frame_stamp_ns = stamp;
+    if (labels) {
+      (void)features.extract(renderer.render(p, frame), x.data());
+      const std::size_t s = labels->state_index(p);
+      if (protos.empty()) { protos.assign(labels->states().size(), std::vector<float>(x.size(), 0.0f)); counts.assign(labels->states().size(), 0); }
+      if (learn) { counts[s] += 1; for (std::size_t i = 0; i < x.size(); ++i) protos[s][i] += (x[i] - protos[s][i]) / static_cast<float>(counts[s]); }
+      in.node = nearest(&in);
+      if (in.node == kNoNode) { in.node = static_cast<std::uint32_t>(s); in.matches[0] = clustering::Match{in.node, 0.0f}; in.match_count = 1; }
+      return in;
+    }
     if (oracle) {
       in.node = static_cast<std::uint32_t>(oracle->state_index(p));
       in.matches[0] = clustering::Match{in.node, 0.0f};
@@ -106,7 +135,8 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   const auto states = static_cast<std::uint32_t>(optimal.states().size());
   const auto actions = static_cast<std::uint32_t>(kin.actions());
   // The same decision cycle as engram-planner: what is scored drives the robot.
-  planner::DecisionCycle cycle(decision_config(cfg, cfg.oracle_memory ? states : memory->capacity(), actions));
+  const bool labelled = getenv("EVAL_LABELLED") != nullptr;
+  planner::DecisionCycle cycle(decision_config(cfg, cfg.oracle_memory || labelled ? states : memory->capacity(), actions));
   Renderer renderer(world, cfg.kinematics.headings, cfg.render);
   RenderConfig ideal_rc = cfg.render;
   ideal_rc.noise = 0;
@@ -118,7 +148,8 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   forward.goal = &goal_node;
   memory->add_merge_listener(&forward);
   Perception see{renderer, features, *memory, std::vector<float>(static_cast<std::size_t>(features.dims())), 0,
-                 cfg.oracle_memory ? &optimal : nullptr};
+                 cfg.oracle_memory ? &optimal : nullptr, nullptr, {}, {}};
+  if (labelled) see.labels = &optimal;
 
   EvalResult r;
   r.world = world.name;
@@ -137,8 +168,14 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   constexpr std::int64_t kCycleNs = 10'000'000;
   std::int64_t now = 0;
   planner::ActuatorInput act;
+  static const bool trace = getenv("EVAL_TRACE") != nullptr;
+  std::map<std::uint32_t, std::map<int, int>> node_states;
+  auto major_of = [&](std::uint32_t n) { int b = -1, bc = 0; for (auto& [st, c] : node_states[n]) if (c > bc) { bc = c; b = st; } return b; };
+  planner::PerceptInput last_percept;
   auto cycle_once = [&](const Pose& pose, bool learn, bool has_override, Action override_action) -> const planner::CycleOutput& {
     const planner::PerceptInput percept = see.see(pose, learn, now);
+    last_percept = percept;
+    if (learn) ++node_states[percept.node][optimal.state_index(pose)];
     planner::CycleInput in;
     in.now_ns = now;
     in.percept = &percept;
@@ -217,7 +254,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   // The oracle operator's answer to "where am I": the node of the exact view
   // of the true pose.
   auto true_node = [&](const Pose& p) {
-    if (cfg.oracle_memory) return static_cast<std::uint32_t>(optimal.state_index(p));
+    if (cfg.oracle_memory || labelled) return static_cast<std::uint32_t>(optimal.state_index(p));
     Pose exact = p;
     exact.off_x = exact.off_y = exact.off_heading_deg = 0;
     (void)features.extract(ideal.render(exact, 0), see.x.data());
@@ -243,7 +280,14 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     // The goal image: a view at the goal pose, as a person's photo of the place.
     (void)features.extract(renderer.render(kin.jitter(goal), see.frame + 1), goal_x.data());
     goal_node = cfg.oracle_memory ? static_cast<std::uint32_t>(optimal.state_index(goal)) : memory->classify(goal_x.data()).node;
-    cycle.set_goal(goal_node);
+    if (labelled) { see.x = goal_x; goal_node = see.nearest(nullptr); }
+    if (cfg.oracle_memory || labelled) {
+      cycle.set_goal(goal_node);
+    } else {
+      std::array<clustering::Match, planner::kMaxMatches> gm{};
+      const std::size_t gn = memory->last_matches(std::span(gm.data(), gm.size()));
+      cycle.set_goal(std::span<const clustering::Match>(gm.data(), gn));
+    }
     pose = kin.jitter(start);
     cycle.relocated();  // carried to the start: no transition to learn, no belief to keep
     const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best));
@@ -259,6 +303,11 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       if (!out.decided) continue;
       if (out.node == goal_node) reached_node = true;
       const planner::Decision& d = out.decision;
+      if (trace && g < 6)
+        fmt::print("g{} c{} true {:3d} d2goal {:2d} | percept {:4d} (maj {:3d}) belief {:4d} (maj {:3d}) p {:.2f} | act {} opt {} plen {} help {}\n", g, c,
+                   optimal.state_index(pose), optimal.distance(pose), last_percept.node, major_of(last_percept.node), out.node,
+                   major_of(out.node), out.node_probability, planner::to_string(d.action), planner::to_string(optimal.best_action(pose)),
+                   d.plan_length, planner::to_string(d.help));
       if (d.goal_reached) break;  // the robot believes it is there and stops
       if (d.help != planner::HelpReason::None) {
         ++r.help_requests[planner::to_string(d.help)];

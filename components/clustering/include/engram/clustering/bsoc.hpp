@@ -19,6 +19,7 @@
 // the merged node; nodes whose cached edge pointed at a merged node are
 // rescanned in O(M) each. All bounded by M and d, never by how many inputs
 // came before. Memory: an (M+1)^2 distance matrix.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -26,7 +27,7 @@
 
 namespace engram::clustering {
 
-enum class BsocMerge : std::uint8_t { Count, Distance };
+enum class BsocMerge : std::uint8_t { Count, Distance, Ward };
 
 class Bsoc final : public Clusterer {
  public:
@@ -53,6 +54,12 @@ class Bsoc final : public Clusterer {
   };
   float weight(std::uint32_t a, std::uint32_t b) const noexcept {
     if (rule_ == BsocMerge::Distance) return d(a, b);
+    if (rule_ == BsocMerge::Ward) {
+      // Ward's criterion, as a distance: the growth of the within-node spread
+      // if a and b became one, sqrt(na nb / (na + nb)) |a - b|.
+      const auto na = static_cast<float>(counts_[a]), nb = static_cast<float>(counts_[b]);
+      return std::sqrt(na * nb / (na + nb)) * d(a, b);
+    }
     const auto n = static_cast<float>(std::max(counts_[a], counts_[b]));
     return n * d(a, b);
   }

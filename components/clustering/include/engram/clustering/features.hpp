@@ -8,6 +8,22 @@
 // so a blank wall's pixel noise is not blown up into texture. Buffers are
 // preallocated; after the first frame of a given input size, extract() reuses
 // them.
+//
+// kind=hog instead describes the view by where its edges lie and which way
+// they run, as histograms of oriented gradients (Dalal and Triggs, CVPR
+// 2005) over a coarse grid of width x height cells, each cell hog_cell
+// pixels of a working image (so 4x3 cells of 16 px look at a 64x48
+// image). Each pixel's gradient votes, weighted by its magnitude, into the
+// two nearest of hog_bins orientation bins (0-180 degrees) of the four
+// nearest cells, so a view that slides by part of a cell (the body never
+// rests at exactly the same spot) moves its votes smoothly instead of
+// flipping them. The histograms are square-rooted (Hellinger) and scaled to
+// unit length; a change of brightness or contrast scales every gradient
+// alike and so leaves them unchanged. With hog_color > 0 each cell also
+// carries its mean chroma (U, V of YUV, scaled to unit length over the
+// image, so also brightness-free), weighted by hog_color against the edges.
+// Vectors are laid out cell by cell, [bins..., U, V] per cell, so that
+// shift-tolerant matching slides whole cells.
 #include <opencv2/core.hpp>
 #include <cstdint>
 #include <string>
@@ -19,17 +35,28 @@ namespace engram::clustering {
 
 enum class FeatureColor : std::uint8_t { Grey, Yuv };
 enum class FeatureNorm : std::uint8_t { None, Patch };
+enum class FeatureKind : std::uint8_t { Pixels, Hog };
 enum class PixelFormat : std::uint8_t { Gray8, Rgb8, Yuyv };
 
 struct FeatureConfig {
-  int width = 32;
+  FeatureKind kind = FeatureKind::Pixels;
+  int width = 32;         // pixels: feature image width; hog: cells across
   int height = 24;
   FeatureColor color = FeatureColor::Grey;
   FeatureNorm normalize = FeatureNorm::Patch;
   int patch = 8;          // block size in feature pixels
   float blur = 0.0f;      // Gaussian std-dev in feature pixels before normalising (0 = none)
   float flat_std = 0.02f; // std-dev floor of a block, in [0, 1] units
-  int dims() const { return width * height * (color == FeatureColor::Grey ? 1 : 3); }
+  int hog_cell = 16;      // hog: pixels per cell side in the working image
+  int hog_bins = 9;       // hog: orientation bins over 0-180 degrees
+  float hog_blur = 0.6f;  // hog: Gaussian std-dev in working pixels before the gradients
+  float hog_color = 0.5f; // hog: weight of the cells' chroma against their edges (0 = edges only)
+  /// Floats per cell (hog) or per pixel (pixels): the channels of a column.
+  int channels() const {
+    if (kind == FeatureKind::Hog) return hog_bins + (hog_color > 0 ? 2 : 0);
+    return color == FeatureColor::Grey ? 1 : 3;
+  }
+  int dims() const { return width * height * channels(); }
 };
 
 class FeatureExtractor {
@@ -51,11 +78,12 @@ class FeatureExtractor {
   Status extract(const std::uint8_t* data, std::size_t bytes, int width, int height, PixelFormat fmt, float* out);
 
  private:
+  Status extract_hog(const cv::Mat& image, float* out);
   void normalise(float* out) const noexcept;
-  void blur(float* out) noexcept;
-  std::vector<float> kernel_, tmp_;
+  void blur(float* buf, int W, int H, int C) noexcept;
+  std::vector<float> kernel_, tmp_, grey_;
   FeatureConfig cfg_;
-  cv::Mat rgb_, small_, conv_, f32_;
+  cv::Mat rgb_, small_, conv_, f32_, cells_;
 };
 
 }  // namespace engram::clustering

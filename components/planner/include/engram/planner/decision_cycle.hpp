@@ -40,6 +40,7 @@ struct DecisionCycleConfig {
   std::int64_t perception_timeout_ns = 2'000'000'000;
   std::int64_t action_timeout_ns = 2'000'000'000;
   bool learning = true;
+  double goal_ratio = 1.0;  // goal nodes: matches within this x the nearest distance (1 = the nearest only)
 };
 
 struct PerceptInput {
@@ -93,6 +94,11 @@ class DecisionCycle {
   void set_mode(Mode m, bool learning) noexcept;
   /// Real-time safe. A goal node (step budget and help state start afresh).
   void set_goal(std::uint32_t node) noexcept;
+  /// Real-time safe. The goal from a goal image's best matches (nearest
+  /// first): every node within goal_ratio x the nearest one's distance, up
+  /// to kMaxGoalNodes. A place the memory keeps in two nodes is then reached
+  /// by either.
+  void set_goal(std::span<const clustering::Match> matches) noexcept;
   void clear_goal() noexcept;
   /// Real-time safe. The goal image matches nothing in memory: the next decision asks for help (no path).
   void set_unknown_goal() noexcept;

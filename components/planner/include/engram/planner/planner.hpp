@@ -6,7 +6,9 @@
 // paths through it would tie and Dijkstra could return any of them, however
 // long. With it, the most probable path that is also shortest wins. The work area is allocated once; plan() is real-time safe and costs
 // O(E log E) for E = nodes * actions * max_successors, bounded by config.
+#include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "engram/planner/action.hpp"
@@ -32,6 +34,13 @@ class Planner {
   explicit Planner(const ChainConfig& cfg);
   /// Real-time safe. The returned plan's arrays stay valid until the next call.
   const Plan& plan(const MarkovChain& chain, std::uint32_t from, std::uint32_t goal,
+                   EdgeCost cost = EdgeCost::LogProbability, float hop_penalty = 0.01f) noexcept {
+    return plan(chain, from, std::span<const std::uint32_t>(&goal, 1), cost, hop_penalty);
+  }
+  /// Real-time safe. To whichever of several goal nodes is cheapest to reach
+  /// (the nodes a goal image matches about equally well: one place whose
+  /// views the memory keeps in more than one node).
+  const Plan& plan(const MarkovChain& chain, std::uint32_t from, std::span<const std::uint32_t> goals,
                    EdgeCost cost = EdgeCost::LogProbability, float hop_penalty = 0.01f) noexcept;
 
  private:
@@ -49,6 +58,63 @@ class Planner {
   std::vector<std::uint8_t> done_;
   std::vector<Item> heap_;
   std::size_t heap_size_ = 0;
+  std::vector<std::uint32_t> path_nodes_;
+  std::vector<Action> path_actions_;
+  Plan plan_;
+};
+
+/// Expected-steps planning: the stochastic shortest path to the goal nodes
+/// by value iteration over the chain (Bertsekas and Tsitsiklis 1991),
+///   V(goal) = 0,  V(i) = min_a Q(i, a),
+///   Q(i, a) = (1 + sum_{j != i} P(j | i, a) V(j)) / (1 - P(i | i, a)),
+/// capped at `nodes` steps (no known way there). Dijkstra on -log P follows
+/// the most probable chain of outcomes and takes a one-in-ten outcome as a
+/// shortcut: where perception is noisy, the chain holds such false edges,
+/// and the robot goes back and forth trying them. The expected cost weighs
+/// every outcome, so a false edge costs what it is worth.
+///
+/// The values are kept across cycles for the same goal and refined by a
+/// bounded number of Gauss-Seidel sweeps per cycle (alternating direction),
+/// so learning between cycles and merges are absorbed without a restart and
+/// each cycle costs at most sweeps x nodes x actions x max_successors.
+/// Every function but the constructor is real-time safe.
+class ValuePlanner {
+ public:
+  /// Not real-time safe: allocates values and plan arrays for the chain's shape.
+  explicit ValuePlanner(const ChainConfig& cfg);
+  /// Real-time safe. New goal nodes (kNoNode and out-of-range ids ignored): values start afresh.
+  void set_goals(std::span<const std::uint32_t> goals) noexcept;
+  /// Real-time safe. Up to `max_sweeps` sweeps, fewer once a sweep changes
+  /// no value by more than 1e-3 steps; returns whether the values have converged.
+  bool update(const MarkovChain& chain, std::uint32_t max_sweeps) noexcept;
+  /// Real-time safe. The best action from `from` and, for display and the
+  /// step budget, the path of each best action's likeliest outcome.
+  /// found = false when the goal cannot be reached by what the chain knows
+  /// (decided only once the values have converged; see converged()).
+  const Plan& plan(const MarkovChain& chain, std::uint32_t from) noexcept;
+  /// Real-time safe. The memory merged `removed` into `kept`; `moved` took id `removed`.
+  void merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept;
+  /// Real-time safe. Expected steps from a node to the goal (cap() when unknown).
+  float value(std::uint32_t node) const noexcept { return node < values_.size() ? values_[node] : cap(); }
+  /// Real-time safe. Q(node, a); cap() for an action never tried there.
+  float q(const MarkovChain& chain, std::uint32_t node, std::uint32_t action) const noexcept;
+  float cap() const noexcept { return static_cast<float>(cfg_.nodes); }
+  bool converged() const noexcept { return converged_; }
+  std::uint64_t sweeps() const noexcept { return sweeps_; }
+
+ private:
+  bool is_goal(std::uint32_t n) const noexcept {
+    for (std::uint32_t k = 0; k < goal_count_; ++k)
+      if (goals_[k] == n) return true;
+    return false;
+  }
+  ChainConfig cfg_;
+  std::vector<float> values_;
+  std::array<std::uint32_t, 8> goals_{};
+  std::uint32_t goal_count_ = 0;
+  bool converged_ = false;
+  bool forward_ = true;
+  std::uint64_t sweeps_ = 0;
   std::vector<std::uint32_t> path_nodes_;
   std::vector<Action> path_actions_;
   Plan plan_;

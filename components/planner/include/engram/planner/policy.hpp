@@ -17,10 +17,13 @@
 //    plan length x (k + 1) for the smallest k with (1 - p)^(k+1) < 1 - p_min,
 //    p the plan's probability.
 // decide() is real-time safe.
+#include <array>
 #include <cstdint>
+#include <span>
 #include <random>
 
 #include "engram/planner/action.hpp"
+#include "engram/planner/belief.hpp"
 #include "engram/planner/markov_chain.hpp"
 #include "engram/planner/planner.hpp"
 
@@ -31,6 +34,8 @@ enum class Source : std::uint8_t { Autonomous, Operator, Explore, Stop };
 enum class HelpReason : std::uint8_t { None, NoPath, OverEstimate, PerceptionLost, Ambiguous };
 enum class ExploreRule : std::uint8_t { Random, Novelty };
 enum class EstimateRule : std::uint8_t { Slack, Patience };
+// value: expected steps (ValuePlanner); path: Dijkstra's most probable path.
+enum class PlanRule : std::uint8_t { Value, Path };
 
 const char* to_string(Mode m) noexcept;
 const char* to_string(Source s) noexcept;
@@ -47,6 +52,8 @@ struct PolicyConfig {
   std::uint32_t goal_hold_cycles = 1;
   EdgeCost edge_cost = EdgeCost::LogProbability;
   float hop_penalty = 0.01f;  // added to -log P per edge: shortest among the most probable
+  PlanRule plan = PlanRule::Value;
+  std::uint32_t value_sweeps = 16;  // value: most sweeps per decision
   std::uint64_t seed = 1;
 };
 
@@ -55,6 +62,11 @@ struct PolicyInput {
   bool perception_lost = false;
   bool has_override = false;
   Action override_action = Action::Stop;
+  // The belief's most probable nodes (node first among them). With value
+  // planning the action is the one of fewest expected steps over them
+  // (QMDP, Littman, Cassandra and Kaelbling 1995), so a robot unsure between
+  // two places takes a step that is good from both.
+  std::span<const Hypothesis> hypotheses{};
 };
 
 struct Decision {
@@ -70,6 +82,8 @@ struct Decision {
   const Plan* plan = nullptr;
 };
 
+inline constexpr std::size_t kMaxGoalNodes = 8;
+
 class Policy {
  public:
   /// Not real-time safe.
@@ -80,16 +94,25 @@ class Policy {
   Mode mode() const noexcept { return mode_; }
   /// Real-time safe. A new goal node: step budget and help state start afresh.
   void set_goal(std::uint32_t node) noexcept;
+  /// Real-time safe. A goal that is any of several nodes (nodes[0] the
+  /// primary, what goal() returns); up to kMaxGoalNodes are kept.
+  void set_goals(std::span<const std::uint32_t> nodes) noexcept;
   void clear_goal() noexcept;
-  /// Real-time safe. The goal node's id changed (a memory merge): nothing else does.
-  void follow_goal(std::uint32_t node) noexcept { goal_ = node; }
+  /// Real-time safe. The goal nodes' ids changed (a memory merge): nothing else does.
+  void follow_goal(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept;
+  std::span<const std::uint32_t> goals() const noexcept { return {goals_.data(), goal_count_}; }
+  bool is_goal(std::uint32_t node) const noexcept {
+    for (std::uint32_t k = 0; k < goal_count_; ++k)
+      if (goals_[k] == node) return true;
+    return false;
+  }
   /// Real-time safe. The step budget starts afresh (the robot was told where it is).
   void restart_budget() noexcept {
     waiting_ = false;
     budget_set_ = false;
     steps_ = 0;
   }
-  std::uint32_t goal() const noexcept { return goal_; }
+  std::uint32_t goal() const noexcept { return goal_count_ ? goals_[0] : clustering::kNoNode; }
   bool waiting_for_help() const noexcept { return waiting_; }
   bool goal_reached() const noexcept { return reached_; }
 
@@ -101,12 +124,16 @@ class Policy {
 
  private:
   Action explore_action(const MarkovChain& chain, std::uint32_t node) noexcept;
+  // QMDP over the hypotheses: the best action and its expected steps (cap when none leads anywhere).
+  std::pair<Action, float> weighed_action(const MarkovChain& chain, std::span<const Hypothesis> h) const noexcept;
 
   PolicyConfig cfg_;
   Planner planner_;
+  ValuePlanner values_;
   std::mt19937_64 rng_;
   Mode mode_ = Mode::Idle;
-  std::uint32_t goal_ = clustering::kNoNode;
+  std::array<std::uint32_t, kMaxGoalNodes> goals_{};
+  std::uint32_t goal_count_ = 0;
   bool waiting_ = false;
   bool reached_ = false;
   bool budget_set_ = false;
