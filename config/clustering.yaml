@@ -1,12 +1,16 @@
-# engram-clustering defaults: BSOC with 512 nodes, 32x24 grey features
-# (the configuration that reaches its goals in both simulated worlds).
+# engram-clustering defaults: BSOC with 1024 nodes and Ward's merge rule,
+# over histograms of oriented gradients on a 4x3 grid with each cell's
+# chroma (the configuration that holds up best under camera noise, lighting
+# drift and a body that never stops at exactly the same spot; see README,
+# "Realistic perception").
 loop:
   period_us: 20000
   release: data          # a cycle as soon as a frame arrives (and at least every period)
 memory:
   clusterer: bsoc
-  nodes: 512
+  nodes: 1024
+  bsoc_merge: ward
 features:
-  width: 32
-  height: 24
-  color: grey
+  kind: hog
+  width: 4
+  height: 3

@@ -3,7 +3,7 @@ loop:
   period_us: 100000
   release: data          # decide as soon as a percept arrives (and at least every period)
 memory:
-  nodes: 512              # must match engram-clustering's memory.nodes
+  nodes: 1024             # must match engram-clustering's memory.nodes
 planner:
   actions: 3
   mode: idle

@@ -12,7 +12,9 @@ SRC=${2:?}
 export ENGRAM_DOMAIN=$(( 210 + $$ % 20 ))
 export ENGRAM_STATE_DIR=$(mktemp -d)
 export ENGRAM_WORLD=$SRC/tests/integration/worlds/closed.yaml
-export ENGRAM_GOAL_MATCH_MAX=4.0
+# HOG features are unit vectors: a view seen before (exact repeats) lies
+# within about 0.1 of its node, the sealed cell's view about 0.75 from any.
+export ENGRAM_GOAL_MATCH_MAX=0.4
 # Exact repeats: this test checks the plumbing (goals, overrides, help,
 # restarts), not perception; engram-eval measures the realistic profile.
 export ENGRAM_SIM_PROFILE=ideal

@@ -77,6 +77,8 @@ TEST(Eval, OracleOperatorAnswersHelpWithOverrides) {
   std::uint32_t help = 0;
   for (const auto& [k, v] : r->help_requests) help += v;
   EXPECT_GT(help, 0u);
-  EXPECT_EQ(r->overrides, help);  // one override per help request
+  // One override per help request, but "where am I" (ambiguous), which
+  // the oracle answers with the true node instead.
+  EXPECT_EQ(r->overrides, help - r->help_requests.at("ambiguous"));
   EXPECT_EQ(r->operator_kind, "oracle");
 }

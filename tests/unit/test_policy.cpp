@@ -56,9 +56,18 @@ TEST(Policy, GoalHoldCycles) {
 
 TEST(Policy, HelpWhenNoPath) {
   auto chain = line();
-  Policy pol(cfg(), chain.config());
+  PolicyConfig c = cfg();
+  c.lookaround = 2;
+  Policy pol(c, chain.config());
   pol.set_mode(Mode::Seek);
   pol.set_goal(4);  // never reached by any transition
+  // First it looks around: two exploring steps for a view that knows a way.
+  for (int k = 0; k < 2; ++k) {
+    const Decision e = pol.decide(chain, at(0));
+    EXPECT_EQ(e.help, HelpReason::None) << k;
+    EXPECT_EQ(e.source, Source::Explore) << k;
+    EXPECT_NE(e.action, Action::Stop) << k;
+  }
   const Decision d = pol.decide(chain, at(0));
   EXPECT_EQ(d.help, HelpReason::NoPath);
   EXPECT_EQ(d.action, Action::Stop);

@@ -25,6 +25,17 @@ FeatureExtractor::FeatureExtractor(const FeatureConfig& cfg) : cfg_(cfg) {
     tmp_.resize(px);
     small_.create(cfg_.height * cfg_.hog_cell, cfg_.width * cfg_.hog_cell, CV_8UC3);
     cells_.create(cfg_.height, cfg_.width, CV_8UC3);
+    auto place = [C = cfg_.hog_cell](int n, std::vector<int>& k0, std::vector<float>& f) {
+      k0.resize(static_cast<std::size_t>(n));
+      f.resize(static_cast<std::size_t>(n));
+      for (int p = 0; p < n; ++p) {
+        const float c = (static_cast<float>(p) + 0.5f) / static_cast<float>(C) - 0.5f;
+        k0[static_cast<std::size_t>(p)] = static_cast<int>(std::floor(c));
+        f[static_cast<std::size_t>(p)] = c - std::floor(c);
+      }
+    };
+    place(cfg_.width * cfg_.hog_cell, cell_x0_, cell_fx_);
+    place(cfg_.height * cfg_.hog_cell, cell_y0_, cell_fy_);
     return;
   }
   if (cfg_.blur > 0) tmp_.resize(static_cast<std::size_t>(cfg_.dims()));
@@ -69,21 +80,36 @@ Status FeatureExtractor::extract(const cv::Mat& image, float* out) {
 // texture in and out of phase.
 void FeatureExtractor::blur(float* out, int W, int H, int C) noexcept {
   const int r = static_cast<int>(kernel_.size() / 2);
-  auto at = [C](const float* b, int W_, int x, int y, int c) { return b[(y * W_ + x) * C + c]; };
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
+  const float* k = kernel_.data() + r;  // k[-r .. r]
+  const int row = W * C;
+  // Along rows: clamped taps only within r of either end.
+  for (int y = 0; y < H; ++y) {
+    const float* src = out + static_cast<std::ptrdiff_t>(y) * row;
+    float* dst = tmp_.data() + static_cast<std::ptrdiff_t>(y) * row;
+    for (int x = 0; x < W; ++x) {
+      const bool inside = x >= r && x + r < W;
       for (int c = 0; c < C; ++c) {
-        float s = 0;
-        for (int i = -r; i <= r; ++i) s += kernel_[static_cast<std::size_t>(i + r)] * at(out, W, std::clamp(x + i, 0, W - 1), y, c);
-        tmp_[static_cast<std::size_t>((y * W + x) * C + c)] = s;
+        float sum = 0;
+        if (inside) {
+          const float* p = src + x * C + c;
+          for (int i = -r; i <= r; ++i) sum += k[i] * p[i * C];
+        } else {
+          for (int i = -r; i <= r; ++i) sum += k[i] * src[std::clamp(x + i, 0, W - 1) * C + c];
+        }
+        dst[x * C + c] = sum;
       }
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      for (int c = 0; c < C; ++c) {
-        float s = 0;
-        for (int i = -r; i <= r; ++i) s += kernel_[static_cast<std::size_t>(i + r)] * at(tmp_.data(), W, x, std::clamp(y + i, 0, H - 1), c);
-        out[(y * W + x) * C + c] = s;
-      }
+    }
+  }
+  // Down columns: whole rows at a time, so the inner loop runs along memory.
+  for (int y = 0; y < H; ++y) {
+    float* dst = out + static_cast<std::ptrdiff_t>(y) * row;
+    std::fill(dst, dst + row, 0.0f);
+    for (int i = -r; i <= r; ++i) {
+      const float* src = tmp_.data() + static_cast<std::ptrdiff_t>(std::clamp(y + i, 0, H - 1)) * row;
+      const float w = k[i];
+      for (int j = 0; j < row; ++j) dst[j] += w * src[j];
+    }
+  }
 }
 
 void FeatureExtractor::normalise(float* out) const noexcept {
@@ -132,27 +158,29 @@ Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
   if (!kernel_.empty()) blur(grey_.data(), W, H, 1);
   const auto dims = static_cast<std::size_t>(cfg_.dims());
   std::fill(out, out + dims, 0.0f);
-  constexpr float kPi = 3.14159265358979f;
-  auto at = [&](int x, int y) { return grey_[static_cast<std::size_t>(std::clamp(y, 0, H - 1) * W + std::clamp(x, 0, W - 1))]; };
+  // Each pixel's two nearest cells along x and y and its weights between
+  // them (cell centres at (k + 0.5) C): the same for every image, so kept.
+  const float* g = grey_.data();
   for (int y = 0; y < H; ++y) {
-    // Cell coordinates of the pixel centre, measured from the first cell's centre.
-    const float cy = (static_cast<float>(y) + 0.5f) / static_cast<float>(C) - 0.5f;
-    const int y0 = static_cast<int>(std::floor(cy));
-    const float fy = cy - static_cast<float>(y0);
+    const int y0 = cell_y0_[static_cast<std::size_t>(y)];
+    const float fy = cell_fy_[static_cast<std::size_t>(y)];
+    const float* up = g + static_cast<std::ptrdiff_t>(std::max(0, y - 1)) * W;
+    const float* down = g + static_cast<std::ptrdiff_t>(std::min(H - 1, y + 1)) * W;
+    const float* mid = g + static_cast<std::ptrdiff_t>(y) * W;
     for (int x = 0; x < W; ++x) {
-      const float gx = at(x + 1, y) - at(x - 1, y), gy = at(x, y + 1) - at(x, y - 1);
+      const float gx = mid[std::min(W - 1, x + 1)] - mid[std::max(0, x - 1)], gy = down[x] - up[x];
       const float m = std::sqrt(gx * gx + gy * gy);
       if (m <= 0.0f) continue;
-      float a = std::atan2(gy, gx);
-      if (a < 0) a += kPi;
-      const float b = a / kPi * static_cast<float>(B) - 0.5f;
+      // cv::fastAtan2: degrees in [0, 360), to about 0.3 degrees.
+      float a = cv::fastAtan2(gy, gx);
+      if (a >= 180.0f) a -= 180.0f;
+      const float b = a / 180.0f * static_cast<float>(B) - 0.5f;
       int b0 = static_cast<int>(std::floor(b));
       const float fb = b - static_cast<float>(b0);
       const int b1 = (b0 + 1 + B) % B;
       b0 = (b0 + B) % B;
-      const float cx = (static_cast<float>(x) + 0.5f) / static_cast<float>(C) - 0.5f;
-      const int x0 = static_cast<int>(std::floor(cx));
-      const float fx = cx - static_cast<float>(x0);
+      const int x0 = cell_x0_[static_cast<std::size_t>(x)];
+      const float fx = cell_fx_[static_cast<std::size_t>(x)];
       for (int j = 0; j < 2; ++j) {
         const int yy = y0 + j;
         if (yy < 0 || yy >= NY) continue;

@@ -76,8 +76,8 @@ void add_memory_schema(ConfigSchema& s) {
   // Default: BSOC with 512 nodes, the configuration that reaches the goals
   // in both simulated worlds (see the README's sweep table for why).
   s.add_string("memory.clusterer", "bsoc", "clusterer kind", {"touzet", "kohonen", "bsoc"});
-  s.add_int("memory.nodes", 512, 1, 4096, "number of nodes (BSOC: the bound M)");
-  s.add_string("memory.bsoc_merge", "distance",
+  s.add_int("memory.nodes", 1024, 1, 4096, "number of nodes (BSOC: the bound M; about 2.5x the places x headings the robot will see)");
+  s.add_string("memory.bsoc_merge", "ward",
                "BSOC: which edge merges: distance (noisy repeats first), count (max(n_a, n_b) x distance, as published) "
                "or ward (sqrt(n_a n_b / (n_a + n_b)) x distance: a stray view joins its place before two places join)",
                {"distance", "count", "ward"});
@@ -92,11 +92,11 @@ void add_memory_schema(ConfigSchema& s) {
   s.add_int("memory.kohonen_decay_steps", 5000, 1, 1'000'000'000, "Kohonen: steps over which rate and radius decay");
   s.add_string("memory.init", "first", "SOM initialisation: first inputs or seeded random", {"first", "random"});
   s.add_int("memory.seed", 1, 0, std::numeric_limits<std::int32_t>::max(), "seed for random initialisation");
-  s.add_string("features.kind", "pixels",
+  s.add_string("features.kind", "hog",
                "pixels: a patch-normalised thumbnail; hog: histograms of oriented gradients on a coarse grid (tolerates small shifts)",
                {"pixels", "hog"});
-  s.add_int("features.width", 32, 2, 320, "pixels: feature image width; hog: cells across");
-  s.add_int("features.height", 24, 2, 240, "pixels: feature image height; hog: cells down");
+  s.add_int("features.width", 0, 0, 320, "pixels: feature image width; hog: cells across (0 = 32 pixels or 4 cells)");
+  s.add_int("features.height", 0, 0, 240, "pixels: feature image height; hog: cells down (0 = 24 pixels or 3 cells)");
   s.add_int("features.hog_cell", 16, 2, 128, "hog: pixels per cell side of the working image");
   s.add_int("features.hog_bins", 9, 2, 36, "hog: orientation bins over 0-180 degrees");
   s.add_double("features.hog_blur", 0.6, 0.0, 20.0, "hog: Gaussian std-dev in working pixels before the gradients (0 = none)");
@@ -136,8 +136,11 @@ FeatureConfig feature_config_from(const Config& c) {
   f.hog_bins = static_cast<int>(c.get_int("features.hog_bins"));
   f.hog_blur = static_cast<float>(c.get_double("features.hog_blur"));
   f.hog_color = static_cast<float>(c.get_double("features.hog_color"));
+  const bool hog = f.kind == FeatureKind::Hog;
   f.width = static_cast<int>(c.get_int("features.width"));
   f.height = static_cast<int>(c.get_int("features.height"));
+  if (f.width == 0) f.width = hog ? 4 : 32;
+  if (f.height == 0) f.height = hog ? 3 : 24;
   f.color = c.get_string("features.color") == "yuv" ? FeatureColor::Yuv : FeatureColor::Grey;
   f.normalize = c.get_string("features.normalize") == "none" ? FeatureNorm::None : FeatureNorm::Patch;
   f.patch = static_cast<int>(c.get_int("features.patch"));

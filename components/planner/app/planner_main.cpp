@@ -340,7 +340,7 @@ class Planner final : public rt::Component {
 
 int main(int argc, char** argv) {
   auto schema = rt::Component::base_schema(100'000);
-  schema.add_int("memory.nodes", 512, 1, 4096, "node count of the clustering memory (must match engram-clustering)");
+  schema.add_int("memory.nodes", 1024, 1, 4096, "node count of the clustering memory (must match engram-clustering)");
   schema.add_int("planner.actions", 3, 1, 4, "learnable actions: 3 (forward, spin_left, spin_right) or 4 (+ back)");
   schema.add_string("planner.chain_file", "", "chain file to load at start and save to (empty = none)");
   schema.add_double("planner.save_period_s", 30.0, 0.5, 86400.0, "how often the chain is saved");

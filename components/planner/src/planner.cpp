@@ -172,7 +172,7 @@ bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps) no
     }
     forward_ = !forward_;
     ++sweeps_;
-    if (change < 1e-3f) return converged_ = true;
+    if (change < 0.01f) return converged_ = true;
   }
   return converged_ = false;
 }

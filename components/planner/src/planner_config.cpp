@@ -3,7 +3,9 @@
 namespace engram::planner {
 
 void add_policy_schema(ConfigSchema& s) {
-  s.add_string("policy.explore", "novelty", "exploration rule", {"random", "novelty"});
+  s.add_string("policy.explore", "novelty",
+               "exploration rule: random, novelty (untried actions likelier), frontier (to the nearest node with an untried action)",
+               {"random", "novelty", "frontier"});
   s.add_double("policy.novelty_c", 0.2, 0.001, 1e6, "novelty: chance of action a is c / (c + n(i, a))");
   s.add_string("policy.estimate", "slack", "step budget rule", {"slack", "patience"});
   s.add_double("policy.slack", 2.0, 1.0, 100.0, "budget = plan length x slack");
@@ -17,6 +19,9 @@ void add_policy_schema(ConfigSchema& s) {
   s.add_string("policy.plan", "value",
                "value: fewest expected steps, every outcome weighed (value iteration); path: Dijkstra's most probable path",
                {"value", "path"});
+  s.add_double("policy.repeat_penalty", 1.0, 0.0, 1000.0,
+               "value: steps added to an action for each time it was already tried from the same node for this goal (breaks loops between look-alike places)");
+  s.add_int("policy.lookaround", 4, 0, 1000, "with no known way from here, steps taken to find a known view before asking for help");
   s.add_int("policy.value_sweeps", 16, 1, 100000, "value: most value-iteration sweeps per decision");
   s.add_int("policy.max_successors", 16, 1, 255, "successors kept per (node, action) in the chain");
 }
@@ -40,7 +45,8 @@ void belief_config_into(const Config& c, DecisionCycleConfig& d) {
 
 PolicyConfig policy_config_from(const Config& c) {
   PolicyConfig p;
-  p.explore = c.get_string("policy.explore") == "random" ? ExploreRule::Random : ExploreRule::Novelty;
+  const std::string explore = c.get_string("policy.explore");
+  p.explore = explore == "random" ? ExploreRule::Random : explore == "frontier" ? ExploreRule::Frontier : ExploreRule::Novelty;
   p.novelty_c = c.get_double("policy.novelty_c");
   p.estimate = c.get_string("policy.estimate") == "patience" ? EstimateRule::Patience : EstimateRule::Slack;
   p.slack = c.get_double("policy.slack");
@@ -51,6 +57,8 @@ PolicyConfig policy_config_from(const Config& c) {
   p.hop_penalty = static_cast<float>(c.get_double("policy.hop_penalty"));
   p.plan = c.get_string("policy.plan") == "path" ? PlanRule::Path : PlanRule::Value;
   p.value_sweeps = static_cast<std::uint32_t>(c.get_int("policy.value_sweeps"));
+  p.repeat_penalty = c.get_double("policy.repeat_penalty");
+  p.lookaround = static_cast<std::uint32_t>(c.get_int("policy.lookaround"));
   return p;
 }
 

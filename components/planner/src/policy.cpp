@@ -34,7 +34,15 @@ const char* to_string(HelpReason r) noexcept {
 }
 
 Policy::Policy(const PolicyConfig& cfg, const ChainConfig& chain)
-    : cfg_(cfg), planner_(chain), values_(chain), rng_(cfg.seed) {}
+    : cfg_(cfg),
+      planner_(chain),
+      values_(chain),
+      A_(chain.actions),
+      tries_(static_cast<std::size_t>(chain.nodes) * chain.actions, 0),
+      bfs_queue_(chain.nodes),
+      bfs_seen_(chain.nodes, 0),
+      bfs_first_(chain.nodes, 0),
+      rng_(cfg.seed) {}
 
 void Policy::set_mode(Mode m) noexcept {
   if (m != mode_) {
@@ -55,6 +63,8 @@ void Policy::set_goals(std::span<const std::uint32_t> nodes) noexcept {
   for (const std::uint32_t n : nodes)
     if (n != clustering::kNoNode && goal_count_ < kMaxGoalNodes && !is_goal(n)) goals_[goal_count_++] = n;
   values_.set_goals(goals());
+  lookaround_ = 0;
+  std::fill(tries_.begin(), tries_.end(), std::uint16_t{0});
   waiting_ = false;
   reached_ = false;
   budget_set_ = false;
@@ -79,6 +89,12 @@ void Policy::follow_goal(std::uint32_t kept, std::uint32_t removed, std::uint32_
   }
   goal_count_ = w;
   values_.merge(kept, removed, moved);
+  const std::size_t n = tries_.size() / A_;
+  for (std::size_t a = 0; a < A_; ++a) {
+    if (kept < n && removed < n) tries_[kept * A_ + a] = static_cast<std::uint16_t>(std::min(0xFFFF, tries_[kept * A_ + a] + tries_[removed * A_ + a]));
+    if (removed < n) tries_[removed * A_ + a] = moved < n && moved != removed ? tries_[moved * A_ + a] : std::uint16_t{0};
+    if (moved < n && moved != removed) tries_[moved * A_ + a] = 0;
+  }
 }
 
 std::uint32_t Policy::budget_for(std::uint32_t length, double probability) const noexcept {
@@ -100,9 +116,57 @@ std::uint32_t Policy::budget_for(std::uint32_t length, double probability) const
   return std::max(cfg_.min_budget, static_cast<std::uint32_t>(std::min(b, 1e6)));
 }
 
+Action Policy::frontier_action(const MarkovChain& chain, std::uint32_t node) noexcept {
+  const std::uint32_t A = std::min<std::uint32_t>(cfg_.actions, chain.actions());
+  const std::uint32_t n = std::min<std::uint32_t>(chain.nodes(), static_cast<std::uint32_t>(bfs_seen_.size()));
+  auto untried = [&](std::uint32_t v, std::uint32_t& count) {
+    count = 0;
+    for (std::uint32_t a = 0; a < A; ++a) count += chain.total(v, a) == 0;
+    return count > 0;
+  };
+  std::uint32_t k = 0;
+  if (untried(node, k)) {
+    // One of the untried actions here, at random.
+    std::uint32_t pick = std::uniform_int_distribution<std::uint32_t>(0, k - 1)(rng_);
+    for (std::uint32_t a = 0; a < A; ++a)
+      if (chain.total(node, a) == 0 && pick-- == 0) return action_of(static_cast<int>(a));
+  }
+  // Breadth first over every learned outcome; the first node reached with
+  // an untried action is the nearest frontier.
+  if (++bfs_stamp_ == 0) {
+    std::fill(bfs_seen_.begin(), bfs_seen_.end(), 0u);
+    bfs_stamp_ = 1;
+  }
+  std::uint32_t head = 0, tail = 0;
+  bfs_seen_[node] = bfs_stamp_;
+  for (std::uint32_t a = 0; a < A; ++a)
+    for (const Successor& s : chain.successors(node, a))
+      if (s.node < n && bfs_seen_[s.node] != bfs_stamp_) {
+        bfs_seen_[s.node] = bfs_stamp_;
+        bfs_first_[s.node] = static_cast<std::uint8_t>(a);
+        bfs_queue_[tail++] = s.node;
+      }
+  while (head < tail) {
+    const std::uint32_t v = bfs_queue_[head++];
+    if (untried(v, k)) return action_of(bfs_first_[v]);
+    for (std::uint32_t a = 0; a < A; ++a)
+      for (const Successor& s : chain.successors(v, a))
+        if (s.node < n && bfs_seen_[s.node] != bfs_stamp_ && tail < n) {
+          bfs_seen_[s.node] = bfs_stamp_;
+          bfs_first_[s.node] = bfs_first_[v];
+          bfs_queue_[tail++] = s.node;
+        }
+  }
+  return action_of(-1);  // none known: the caller falls back to novelty
+}
+
 Action Policy::explore_action(const MarkovChain& chain, std::uint32_t node) noexcept {
   const std::uint32_t A = std::min<std::uint32_t>(cfg_.actions, chain.actions());
-  if (cfg_.explore == ExploreRule::Random || node >= chain.nodes()) {
+  if (cfg_.explore == ExploreRule::Frontier && node < chain.nodes()) {
+    const Action a = frontier_action(chain, node);
+    if (index_of(a) >= 0) return a;
+  }
+  if (cfg_.explore == ExploreRule::Random || node >= chain.nodes()) {  // (frontier found nothing: novelty below)
     std::uniform_int_distribution<std::uint32_t> pick(0, A - 1);
     return action_of(static_cast<int>(pick(rng_)));
   }
@@ -129,7 +193,13 @@ std::pair<Action, float> Policy::weighed_action(const MarkovChain& chain, std::s
     for (const Hypothesis& x : h) {
       if (x.node >= chain.nodes() || !(x.probability > 0)) continue;
       // At a goal node the goal is reached whatever the action: it adds no steps.
-      e += x.probability * (is_goal(x.node) ? 0.0 : static_cast<double>(values_.q(chain, x.node, a)));
+      // Each earlier try of the same action from the same node in this
+      // episode adds repeat_penalty steps: where two places share a view, the
+      // chain cannot tell them apart and the expected costs would send the
+      // robot round the same loop; trying something else breaks it (as
+      // LRTA* raises the value of a state it keeps coming back to).
+      const double tried = cfg_.repeat_penalty * static_cast<double>(tries_[static_cast<std::size_t>(x.node) * A_ + a]);
+      e += x.probability * (is_goal(x.node) ? 0.0 : static_cast<double>(values_.q(chain, x.node, a)) + tried);
       w += x.probability;
     }
     if (!(w > 0)) continue;
@@ -194,11 +264,14 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
   // Whether any way leads there is Dijkstra's verdict, exact at once; the
   // values, which may still be settling after a new goal or many merges,
   // choose the step once they reach this node.
-  const Plan* chosen = &planner_.plan(chain, in.node, goals(), cfg_.edge_cost, cfg_.hop_penalty);
-  if (by_value && chosen->found) {
+  // (A finite value is itself proof of a way, so Dijkstra runs only where
+  // the value is not yet known.)
+  const Plan* chosen = nullptr;
+  if (by_value && values_.value(in.node) < values_.cap()) {
     const Plan& v = values_.plan(chain, in.node);
     if (v.found) chosen = &v;
   }
+  if (!chosen) chosen = &planner_.plan(chain, in.node, goals(), cfg_.edge_cost, cfg_.hop_penalty);
   // The step budget counts from the expected steps, not only the likeliest outcomes' path.
   const std::uint32_t expected_len =
       by_value && chosen->found ? static_cast<std::uint32_t>(std::ceil(std::min(values_.value(in.node), values_.cap()))) : 0;
@@ -207,9 +280,28 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
   Action act = p.first_action();
   std::uint32_t length = std::max(p.length, expected_len);
   bool found = p.found;
-  if (by_value && found && in.hypotheses.size() > 1) {
-    const auto [a, expected] = weighed_action(chain, in.hypotheses);
-    if (expected < values_.cap()) act = a;
+  if (by_value) {
+    // From the belief's hypotheses, which may know a way where the most
+    // probable node alone (a view the chain has seen little of) does not.
+    const Hypothesis here{in.node, 1.0f};
+    const auto [a, expected] =
+        weighed_action(chain, in.hypotheses.size() > 1 ? in.hypotheses : std::span<const Hypothesis>(&here, 1));
+    if (expected < values_.cap()) {
+      act = a;
+      if (!found) length = static_cast<std::uint32_t>(std::ceil(expected));
+      found = true;
+    }
+  }
+  if (!found && lookaround_ < cfg_.lookaround) {
+    // No way known from what it sees: a step elsewhere may show a view
+    // the chain knows (a misrecognised start, a view seen little). Only
+    // after `lookaround` such steps in a row does it ask.
+    ++lookaround_;
+    ++steps_;
+    d.action = explore_action(chain, in.node);
+    d.source = Source::Explore;
+    d.steps_taken = steps_;
+    return d;
   }
   if (!found) {
     waiting_ = true;
@@ -217,6 +309,7 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
     d.steps_taken = steps_;
     return d;
   }
+  lookaround_ = 0;
   d.has_plan = true;
   d.plan_length = length;
   d.plan_probability = p.probability;
@@ -236,6 +329,10 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
   d.steps_taken = steps_;
   d.action = act;
   d.source = Source::Autonomous;
+  if (by_value && in.node < chain.nodes() && index_of(act) >= 0) {
+    std::uint16_t& t = tries_[static_cast<std::size_t>(in.node) * A_ + static_cast<std::size_t>(index_of(act))];
+    if (t < 0xFFFF) ++t;
+  }
   return d;
 }
 

@@ -38,6 +38,9 @@ ConfigSchema eval_schema() {
   s.add_bool("learn_in_episodes", true, "keep learning while seeking goals");
   s.add_double("step_limit", 4.0, 1.0, 100.0, "episode ends after this many times the optimal steps");
   s.add_bool("oracle_memory", false, "test aid: a perfect memory (node = true state) instead of the clusterer");
+  s.add_bool("labelled_memory", false,
+             "diagnostic: one prototype per true state from labelled views, matched by the features (a perfect clusterer)");
+  s.add_int("trace_goals", 0, 0, 1000000, "diagnostic: print every cycle of the first N goals to stderr");
   clustering::add_memory_schema(s);
   sim::add_sim_schema(s);
   planner::add_policy_schema(s);
@@ -110,6 +113,8 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.learn_in_episodes = c.get_bool("learn_in_episodes");
   e.step_limit = c.get_double("step_limit");
   e.oracle_memory = c.get_bool("oracle_memory");
+  e.labelled_memory = c.get_bool("labelled_memory");
+  e.trace_goals = static_cast<std::uint32_t>(c.get_int("trace_goals"));
   planner::belief_config_into(c, e.decision);
   e.clusterer.seed = e.seed;
   e.render.seed = e.seed;

@@ -8,7 +8,6 @@
 #include <map>
 #include <random>
 #include <set>
-#include <cstdlib>
 
 #include "engram/sim/optimal_paths.hpp"
 
@@ -37,6 +36,40 @@ struct MergeForward final : clustering::MergeListener {
   }
 };
 
+// Diagnostic memory: the running mean of each true state's views.
+struct LabelledMemory {
+  std::size_t dims = 0;
+  std::vector<float> protos;  // states x dims
+  std::vector<double> counts;
+  std::vector<std::pair<float, std::uint32_t>> order;
+  void learn(std::size_t state, const float* x) {
+    counts[state] += 1;
+    float* p = &protos[state * dims];
+    for (std::size_t i = 0; i < dims; ++i) p[i] += (x[i] - p[i]) / static_cast<float>(counts[state]);
+  }
+  // The nearest learned states, nearest first, into the percept's matches.
+  std::uint32_t match(const float* x, planner::PerceptInput* in) {
+    order.clear();
+    for (std::size_t s = 0; s < counts.size(); ++s) {
+      if (counts[s] == 0) continue;
+      double sum = 0;
+      for (std::size_t i = 0; i < dims; ++i) {
+        const double e = x[i] - protos[s * dims + i];
+        sum += e * e;
+      }
+      order.emplace_back(static_cast<float>(std::sqrt(sum)), static_cast<std::uint32_t>(s));
+    }
+    if (order.empty()) return kNoNode;
+    const std::size_t k = std::min<std::size_t>(order.size(), planner::kMaxMatches);
+    std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k), order.end());
+    if (in) {
+      in->match_count = static_cast<std::uint32_t>(k);
+      for (std::size_t j = 0; j < k; ++j) in->matches[j] = clustering::Match{order[j].second, order[j].first};
+    }
+    return order[0].second;
+  }
+};
+
 // One closed-loop step's perception: render, features, learn or classify,
 // and the percept the clustering component would publish.
 struct Perception {
@@ -45,37 +78,18 @@ struct Perception {
   clustering::Clusterer& memory;
   std::vector<float> x;
   std::uint64_t frame = 0;
-  const OptimalPaths* oracle = nullptr;  // perfect memory: node = true state
-  const OptimalPaths* labels = nullptr;  // DIAG: prototypes per true state
-  std::vector<std::vector<float>> protos;
-  std::vector<double> counts;
-  std::uint32_t nearest(planner::PerceptInput* in) {
-    std::vector<std::pair<float, std::uint32_t>> d;
-    for (std::uint32_t s = 0; s < protos.size(); ++s) {
-      if (counts[s] == 0) continue;
-      double sum = 0;
-      for (std::size_t i = 0; i < x.size(); ++i) { const double e = x[i] - protos[s][i]; sum += e * e; }
-      d.push_back({static_cast<float>(std::sqrt(sum)), s});
-    }
-    std::sort(d.begin(), d.end());
-    if (d.empty()) return kNoNode;
-    if (in) {
-      in->match_count = static_cast<std::uint32_t>(std::min<std::size_t>(d.size(), planner::kMaxMatches));
-      for (std::uint32_t k = 0; k < in->match_count; ++k) in->matches[k] = clustering::Match{d[k].second, d[k].first};
-    }
-    return d[0].second;
-  }
+  const OptimalPaths* oracle = nullptr;    // perfect memory: node = true state
+  const OptimalPaths* states = nullptr;    // the simulator's labels, for the labelled memory
+  LabelledMemory* labelled = nullptr;      // diagnostic: per-state prototypes
   planner::PerceptInput see(const Pose& p, bool learn, std::int64_t stamp) {
     planner::PerceptInput in;
     in.frame_seq = ++frame;
     in.frame_stamp_ns = stamp;
-    if (labels) {
+    if (labelled) {
       (void)features.extract(renderer.render(p, frame), x.data());
-      const std::size_t s = labels->state_index(p);
-      if (protos.empty()) { protos.assign(labels->states().size(), std::vector<float>(x.size(), 0.0f)); counts.assign(labels->states().size(), 0); }
-      if (learn) { counts[s] += 1; for (std::size_t i = 0; i < x.size(); ++i) protos[s][i] += (x[i] - protos[s][i]) / static_cast<float>(counts[s]); }
-      in.node = nearest(&in);
-      if (in.node == kNoNode) { in.node = static_cast<std::uint32_t>(s); in.matches[0] = clustering::Match{in.node, 0.0f}; in.match_count = 1; }
+      const auto s = static_cast<std::size_t>(states->state_index(p));
+      if (learn) labelled->learn(s, x.data());
+      in.node = labelled->match(x.data(), &in);
       return in;
     }
     if (oracle) {
@@ -135,8 +149,9 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   const auto states = static_cast<std::uint32_t>(optimal.states().size());
   const auto actions = static_cast<std::uint32_t>(kin.actions());
   // The same decision cycle as engram-planner: what is scored drives the robot.
-  const bool labelled = getenv("EVAL_LABELLED") != nullptr;
-  planner::DecisionCycle cycle(decision_config(cfg, cfg.oracle_memory || labelled ? states : memory->capacity(), actions));
+  const bool labelled = cfg.labelled_memory && !cfg.oracle_memory;
+  const bool by_state = cfg.oracle_memory || labelled;  // node ids are state indices
+  planner::DecisionCycle cycle(decision_config(cfg, by_state ? states : memory->capacity(), actions));
   Renderer renderer(world, cfg.kinematics.headings, cfg.render);
   RenderConfig ideal_rc = cfg.render;
   ideal_rc.noise = 0;
@@ -148,8 +163,11 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   forward.goal = &goal_node;
   memory->add_merge_listener(&forward);
   Perception see{renderer, features, *memory, std::vector<float>(static_cast<std::size_t>(features.dims())), 0,
-                 cfg.oracle_memory ? &optimal : nullptr, nullptr, {}, {}};
-  if (labelled) see.labels = &optimal;
+                 cfg.oracle_memory ? &optimal : nullptr, &optimal, nullptr};
+  LabelledMemory lab{static_cast<std::size_t>(features.dims()),
+                     std::vector<float>(labelled ? static_cast<std::size_t>(states) * static_cast<std::size_t>(features.dims()) : 0, 0.0f),
+                     std::vector<double>(labelled ? states : 0, 0.0), {}};
+  if (labelled) see.labelled = &lab;
 
   EvalResult r;
   r.world = world.name;
@@ -157,6 +175,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   r.operator_kind = cfg.oracle ? "oracle" : "none";
   r.nodes = cycle.chain().nodes();
   if (cfg.oracle_memory) r.clusterer = "oracle";
+  else if (labelled) r.clusterer = "labelled";
   r.train_steps = cfg.train_steps;
   r.goals = cfg.goals;
   r.seed = cfg.seed;
@@ -168,14 +187,22 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   constexpr std::int64_t kCycleNs = 10'000'000;
   std::int64_t now = 0;
   planner::ActuatorInput act;
-  static const bool trace = getenv("EVAL_TRACE") != nullptr;
+  // For the trace: which state each node stood for most while learning.
   std::map<std::uint32_t, std::map<int, int>> node_states;
-  auto major_of = [&](std::uint32_t n) { int b = -1, bc = 0; for (auto& [st, c] : node_states[n]) if (c > bc) { bc = c; b = st; } return b; };
+  auto major_of = [&](std::uint32_t n) {
+    int b = -1, bc = 0;
+    for (const auto& [st, c] : node_states[n])
+      if (c > bc) {
+        bc = c;
+        b = st;
+      }
+    return b;
+  };
   planner::PerceptInput last_percept;
   auto cycle_once = [&](const Pose& pose, bool learn, bool has_override, Action override_action) -> const planner::CycleOutput& {
     const planner::PerceptInput percept = see.see(pose, learn, now);
     last_percept = percept;
-    if (learn) ++node_states[percept.node][optimal.state_index(pose)];
+    if (cfg.trace_goals > 0 && learn) ++node_states[percept.node][optimal.state_index(pose)];
     planner::CycleInput in;
     in.now_ns = now;
     in.percept = &percept;
@@ -207,7 +234,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   // Map quality on the views of every reachable pose (up to 2000, seeded sample).
   std::mt19937_64 rng(cfg.seed * 7919 + 17);
   const std::vector<Pose> reachable = optimal.reachable_from(world.start);
-  if (!cfg.oracle_memory) {
+  if (!by_state) {
     std::vector<Pose> sample = reachable;
     std::shuffle(sample.begin(), sample.end(), rng);
     if (sample.size() > 2000) sample.resize(2000);
@@ -254,7 +281,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   // The oracle operator's answer to "where am I": the node of the exact view
   // of the true pose.
   auto true_node = [&](const Pose& p) {
-    if (cfg.oracle_memory || labelled) return static_cast<std::uint32_t>(optimal.state_index(p));
+    if (by_state) return static_cast<std::uint32_t>(optimal.state_index(p));
     Pose exact = p;
     exact.off_x = exact.off_y = exact.off_heading_deg = 0;
     (void)features.extract(ideal.render(exact, 0), see.x.data());
@@ -280,8 +307,8 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     // The goal image: a view at the goal pose, as a person's photo of the place.
     (void)features.extract(renderer.render(kin.jitter(goal), see.frame + 1), goal_x.data());
     goal_node = cfg.oracle_memory ? static_cast<std::uint32_t>(optimal.state_index(goal)) : memory->classify(goal_x.data()).node;
-    if (labelled) { see.x = goal_x; goal_node = see.nearest(nullptr); }
-    if (cfg.oracle_memory || labelled) {
+    if (labelled) goal_node = lab.match(goal_x.data(), nullptr);
+    if (by_state) {
       cycle.set_goal(goal_node);
     } else {
       std::array<clustering::Match, planner::kMaxMatches> gm{};
@@ -303,8 +330,8 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       if (!out.decided) continue;
       if (out.node == goal_node) reached_node = true;
       const planner::Decision& d = out.decision;
-      if (trace && g < 6)
-        fmt::print("g{} c{} true {:3d} d2goal {:2d} | percept {:4d} (maj {:3d}) belief {:4d} (maj {:3d}) p {:.2f} | act {} opt {} plen {} help {}\n", g, c,
+      if (g < cfg.trace_goals)
+        fmt::print(stderr, "g{} c{} true {:3d} d2goal {:2d} | percept {:4d} (maj {:3d}) belief {:4d} (maj {:3d}) p {:.2f} | act {} opt {} plen {} help {}\n", g, c,
                    optimal.state_index(pose), optimal.distance(pose), last_percept.node, major_of(last_percept.node), out.node,
                    major_of(out.node), out.node_probability, planner::to_string(d.action), planner::to_string(optimal.best_action(pose)),
                    d.plan_length, planner::to_string(d.help));
@@ -349,7 +376,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   }
   r.total_steps = cfg.train_steps + loop_steps;
   r.steps_per_second = static_cast<double>(loop_steps) / std::max(1e-9, goal_secs);
-  r.nodes_used = cfg.oracle_memory ? states : memory->node_count();
+  r.nodes_used = by_state ? states : memory->node_count();
   return r;
 }
 

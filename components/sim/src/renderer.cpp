@@ -23,14 +23,19 @@ struct Noise {
 }  // namespace
 
 Renderer::Renderer(const World& world, int headings, const RenderConfig& cfg)
-    : world_(&world), headings_(headings), cfg_(cfg), tex_by_id_(256, nullptr), normal_table_(kNormalTable) {
+    : world_(&world), headings_(headings), cfg_(cfg), tex_by_id_(256, nullptr) {
   Noise table{0x5DEECE66Dull};
-  for (float& v : normal_table_) v = table.normal();
+  if (cfg_.noise > 0) {
+    noise_field_.resize(static_cast<std::size_t>(cfg_.width) * static_cast<std::size_t>(cfg_.height) * 3 * 4 + 1);
+    for (auto& z : noise_field_) z = static_cast<std::int16_t>(std::lround(cfg_.noise * table.normal()));
+  }
   out_.create(cfg_.height, cfg_.width, CV_8UC3);
   for (const auto& [id, m] : world.textures) tex_by_id_[static_cast<unsigned char>(id)] = &m;
   // Floor and ceiling: rows farther from the horizon show nearer ground, lit more.
   const double focal = (cfg_.width / 2.0) / std::tan(cfg_.fov_deg * kPi / 360.0);
   floor_shade_.resize(static_cast<std::size_t>(cfg_.height));
+  floor_row_.resize(static_cast<std::size_t>(cfg_.height));
+  ceiling_row_.resize(static_cast<std::size_t>(cfg_.height));
   for (int y = 0; y < cfg_.height; ++y) {
     const double off = std::abs(y + 0.5 - cfg_.height / 2.0);
     const double dist = off > 0 ? 0.5 * focal / off : 1e9;
@@ -58,6 +63,12 @@ void Renderer::render_into(const Pose& pose, std::uint64_t frame, cv::Mat& out) 
       static_cast<float>(1.0 + cfg_.drift * std::sin(2.0 * kPi * static_cast<double>(frame) / cfg_.drift_period));
   const auto& L = w.lighting;
 
+  // Floor and ceiling: the same colour along a row, so once per row.
+  for (int y = 0; y < H; ++y) {
+    const float sh = drift * floor_shade_[static_cast<std::size_t>(y)];
+    ceiling_row_[static_cast<std::size_t>(y)] = cv::Vec3b(clamp8(L.ceiling[0] * sh), clamp8(L.ceiling[1] * sh), clamp8(L.ceiling[2] * sh));
+    floor_row_[static_cast<std::size_t>(y)] = cv::Vec3b(clamp8(L.floor[0] * sh), clamp8(L.floor[1] * sh), clamp8(L.floor[2] * sh));
+  }
   for (int c = 0; c < W; ++c) {
     const double cam = 2.0 * (c + 0.5) / W - 1.0;
     const double rx = dir_x + plane_x * cam, ry = dir_y + plane_y * cam;
@@ -116,52 +127,38 @@ void Renderer::render_into(const Pose& pose, std::uint64_t frame, cv::Mat& out) 
     const int y1 = std::min(H, static_cast<int>(std::ceil(top + line - 0.5)));
     const float shade = drift * (side == 1 ? 0.8f : 1.0f) *
                         static_cast<float>(L.ambient + (1.0 - L.ambient) / (1.0 + L.falloff * perp * perp));
-    for (int y = 0; y < y0; ++y) {
-      auto* px = out.ptr<cv::Vec3b>(y) + c;
-      const float s = drift * floor_shade_[static_cast<std::size_t>(y)];
-      (*px)[0] = clamp8(L.ceiling[0] * s);
-      (*px)[1] = clamp8(L.ceiling[1] * s);
-      (*px)[2] = clamp8(L.ceiling[2] * s);
-    }
+    for (int y = 0; y < y0; ++y) *(out.ptr<cv::Vec3b>(y) + c) = ceiling_row_[static_cast<std::size_t>(y)];
+    const double tex_step = T / line;
     for (int y = y0; y < y1; ++y) {
       auto* px = out.ptr<cv::Vec3b>(y) + c;
       if (!tex) {
         *px = cv::Vec3b(128, 128, 128);
         continue;
       }
-      const int ty = std::clamp(static_cast<int>((y + 0.5 - top) / line * T), 0, T - 1);
+      const int ty = std::clamp(static_cast<int>((y + 0.5 - top) * tex_step), 0, T - 1);
       const cv::Vec3b tc = tex->at<cv::Vec3b>(ty, tx);
       (*px)[0] = clamp8(tc[0] * shade);
       (*px)[1] = clamp8(tc[1] * shade);
       (*px)[2] = clamp8(tc[2] * shade);
     }
-    for (int y = y1; y < H; ++y) {
-      auto* px = out.ptr<cv::Vec3b>(y) + c;
-      const float s = drift * floor_shade_[static_cast<std::size_t>(y)];
-      (*px)[0] = clamp8(L.floor[0] * s);
-      (*px)[1] = clamp8(L.floor[1] * s);
-      (*px)[2] = clamp8(L.floor[2] * s);
-    }
+    for (int y = y1; y < H; ++y) *(out.ptr<cv::Vec3b>(y) + c) = floor_row_[static_cast<std::size_t>(y)];
   }
-  if (cfg_.noise > 0) {
-    // Pixel noise from a table of normal samples, five 12-bit indices per
-    // 64-bit draw: a quarter of the work of summing uniforms per pixel.
+  if (cfg_.noise > 0 && !noise_field_.empty()) {
+    // Pixel noise: a window of a precomputed field of normal samples (four
+    // frames' worth) at an offset drawn for this frame, added with
+    // saturation. Each frame's noise is independent of the view and, at a
+    // fresh offset, of the last frame's, at a fraction of drawing each sample.
     Noise n{(cfg_.seed + 1) * 0x9E3779B97F4A7C15ull ^ (frame + 1) * 0xD1B54A32D192ED03ull};
-    const auto sigma = static_cast<float>(cfg_.noise);
-    std::uint64_t bits = 0;
-    int left = 0;
+    const std::size_t per_frame = static_cast<std::size_t>(W) * static_cast<std::size_t>(H) * 3;
+    n.uniform();
+    const std::size_t offset = static_cast<std::size_t>(n.s % (noise_field_.size() - per_frame));
+    const std::int16_t* z = noise_field_.data() + offset;
     for (int y = 0; y < H; ++y) {
       auto* p = out.ptr<std::uint8_t>(y);
+      const std::int16_t* zr = z + static_cast<std::size_t>(y) * static_cast<std::size_t>(W) * 3;
       for (int k = 0; k < W * 3; ++k) {
-        if (left == 0) {
-          n.uniform();
-          bits = n.s * 2685821657736338717ull;
-          left = 5;
-        }
-        const float g = normal_table_[bits & (kNormalTable - 1)];
-        bits >>= 12;
-        --left;
-        p[k] = clamp8(static_cast<float>(p[k]) + sigma * g);
+        const int v = static_cast<int>(p[k]) + zr[k];
+        p[k] = static_cast<std::uint8_t>(v < 0 ? 0 : v > 255 ? 255 : v);
       }
     }
   }

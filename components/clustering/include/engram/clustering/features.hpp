@@ -82,6 +82,8 @@ class FeatureExtractor {
   void normalise(float* out) const noexcept;
   void blur(float* buf, int W, int H, int C) noexcept;
   std::vector<float> kernel_, tmp_, grey_;
+  std::vector<int> cell_x0_, cell_y0_;     // hog: each working pixel's first cell along x and y
+  std::vector<float> cell_fx_, cell_fy_;   // hog: its weight toward the next cell
   FeatureConfig cfg_;
   cv::Mat rgb_, small_, conv_, f32_, cells_;
 };

@@ -85,7 +85,7 @@ class ValuePlanner {
   /// Real-time safe. New goal nodes (kNoNode and out-of-range ids ignored): values start afresh.
   void set_goals(std::span<const std::uint32_t> goals) noexcept;
   /// Real-time safe. Up to `max_sweeps` sweeps, fewer once a sweep changes
-  /// no value by more than 1e-3 steps; returns whether the values have converged.
+  /// no value by more than 0.01 steps; returns whether the values have converged.
   bool update(const MarkovChain& chain, std::uint32_t max_sweeps) noexcept;
   /// Real-time safe. The best action from `from` and, for display and the
   /// step budget, the path of each best action's likeliest outcome.

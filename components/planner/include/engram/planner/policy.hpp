@@ -20,6 +20,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <vector>
 #include <random>
 
 #include "engram/planner/action.hpp"
@@ -32,7 +33,11 @@ namespace engram::planner {
 enum class Mode : std::uint8_t { Idle, Explore, Seek, Teleop };
 enum class Source : std::uint8_t { Autonomous, Operator, Explore, Stop };
 enum class HelpReason : std::uint8_t { None, NoPath, OverEstimate, PerceptionLost, Ambiguous };
-enum class ExploreRule : std::uint8_t { Random, Novelty };
+// frontier: an untried action here, else the first step of the fewest-hops
+// way to the nearest node with an untried action (frontier-based
+// exploration, Yamauchi 1997, on the chain instead of a grid); novelty when
+// no such node is known.
+enum class ExploreRule : std::uint8_t { Random, Novelty, Frontier };
 enum class EstimateRule : std::uint8_t { Slack, Patience };
 // value: expected steps (ValuePlanner); path: Dijkstra's most probable path.
 enum class PlanRule : std::uint8_t { Value, Path };
@@ -54,6 +59,8 @@ struct PolicyConfig {
   float hop_penalty = 0.01f;  // added to -log P per edge: shortest among the most probable
   PlanRule plan = PlanRule::Value;
   std::uint32_t value_sweeps = 16;  // value: most sweeps per decision
+  std::uint32_t lookaround = 4;     // steps taken to find a known view before asking for help (no path)
+  double repeat_penalty = 1.0;      // value: steps added per earlier try of (node, action) for this goal
   std::uint64_t seed = 1;
 };
 
@@ -130,6 +137,14 @@ class Policy {
   PolicyConfig cfg_;
   Planner planner_;
   ValuePlanner values_;
+  std::size_t A_;                     // actions per node in tries_
+  std::vector<std::uint16_t> tries_;  // this goal's tries of each (node, action)
+  std::uint32_t lookaround_ = 0;      // no-path steps in a row
+  // Frontier search work area (nodes each), allocated once.
+  std::vector<std::uint32_t> bfs_queue_, bfs_seen_;
+  std::vector<std::uint8_t> bfs_first_;
+  std::uint32_t bfs_stamp_ = 0;
+  Action frontier_action(const MarkovChain& chain, std::uint32_t node) noexcept;
   std::mt19937_64 rng_;
   Mode mode_ = Mode::Idle;
   std::array<std::uint32_t, kMaxGoalNodes> goals_{};

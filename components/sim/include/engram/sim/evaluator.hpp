@@ -38,6 +38,13 @@ struct EvalConfig {
   /// Test aid: a perfect memory whose node is the true state (cell, heading),
   /// to check the chain, planner and policy apart from perception.
   bool oracle_memory = false;
+  /// Diagnostic: one prototype per true state, the running mean of that
+  /// state's views (labelled by the simulator), matched by the features:
+  /// what the features allow with a perfect clusterer.
+  bool labelled_memory = false;
+  /// Diagnostic: print every cycle of the first N goals (true state, percept,
+  /// belief and their states, action, optimal action) to stderr.
+  std::uint32_t trace_goals = 0;
 };
 
 struct EvalResult {

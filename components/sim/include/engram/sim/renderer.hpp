@@ -41,8 +41,8 @@ class Renderer {
   cv::Mat out_;
   std::vector<float> floor_shade_;  // per row below the horizon
   std::vector<const cv::Mat*> tex_by_id_;  // 256 entries
-  static constexpr std::size_t kNormalTable = 4096;  // 12-bit index
-  std::vector<float> normal_table_;         // unit normal samples for pixel noise
+  std::vector<cv::Vec3b> floor_row_, ceiling_row_;  // this frame's floor and ceiling colour per row
+  std::vector<std::int16_t> noise_field_;   // noise x sigma, rounded: 4 frames' worth, read from a per-frame offset
 };
 
 }  // namespace engram::sim
