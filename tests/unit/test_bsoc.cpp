@@ -182,3 +182,34 @@ TEST(Bsoc, AlignmentRefusesAGeometryThatDoesNotFit) {
   EXPECT_TRUE(b.set_alignment(Alignment{4, 2, 1, 1}));
   EXPECT_TRUE(b.set_alignment(Alignment{0, 0, 0, 0}));    // off
 }
+
+// Two look-alike places, 0 and 0.3, seen 50 times each, then a stray view
+// at 1.2 (a pose the body rarely rests at). By plain distance the lightest
+// edge is the two places (0.3 < 0.9), so they become one node and the
+// stray view keeps a node of its own. Ward's weight sqrt(na nb / (na + nb)) d
+// makes that edge sqrt(25) 0.3 = 1.5 and the stray's sqrt(50/51) 0.9 = 0.89:
+// the stray view joins its nearest place and both places stay apart.
+TEST(Bsoc, WardJoinsAStrayViewToItsPlaceBeforeTwoPlacesJoin) {
+  for (const BsocMerge rule : {BsocMerge::Distance, BsocMerge::Ward}) {
+    Bsoc b(1, 2, rule);
+    for (int k = 0; k < 50; ++k) {
+      const float a = 0.0f, c = 0.3f;
+      (void)b.learn(&a);
+      (void)b.learn(&c);
+    }
+    ASSERT_EQ(counts(b), (std::vector<std::uint64_t>{50, 50}));
+    const float stray = 1.2f;
+    (void)b.learn(&stray);
+    const auto p = protos(b);
+    ASSERT_EQ(p.size(), 2u);
+    if (rule == BsocMerge::Distance) {
+      EXPECT_NEAR(p[0], 0.15f, 1e-5f);  // the two places, merged
+      EXPECT_EQ(counts(b), (std::vector<std::uint64_t>{100, 1}));
+      EXPECT_FLOAT_EQ(p[1], 1.2f);
+    } else {
+      EXPECT_FLOAT_EQ(p[0], 0.0f);
+      EXPECT_NEAR(p[1], (50 * 0.3f + 1.2f) / 51, 1e-5f);
+      EXPECT_EQ(counts(b), (std::vector<std::uint64_t>{50, 51}));
+    }
+  }
+}

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "engram/clustering/bsoc.hpp"
+#include "engram/clustering/features.hpp"
 
 // Counts every heap allocation in this test binary. (GCC cannot see that
 // these new and delete are a pair over malloc and free.)
@@ -240,4 +241,29 @@ TEST(DecisionCycle, ShiftTolerantMemoryLearnsWithoutAllocating) {
   }
   EXPECT_EQ(g_allocs.load() - before, 0);
   EXPECT_EQ(memory.node_count(), 16u);
+}
+
+// The clustering step as shipped: HOG features from a camera-sized RGB
+// frame, then a Ward BSOC learn step on a full memory: no allocation after
+// the first frame of that size.
+TEST(DecisionCycle, HogFeaturesAndWardLearningAllocateNothing) {
+  clustering::FeatureConfig fc;
+  fc.kind = clustering::FeatureKind::Hog;
+  fc.width = 4;
+  fc.height = 3;
+  clustering::FeatureExtractor fx(fc);
+  clustering::Bsoc memory(fx.dims(), 32, clustering::BsocMerge::Ward, true);
+  std::vector<std::uint8_t> frame(160 * 120 * 3);
+  std::vector<float> x(static_cast<std::size_t>(fx.dims()));
+  std::uint32_t s = 7;
+  auto next = [&] {
+    for (auto& v : frame) v = static_cast<std::uint8_t>((s = s * 1103515245u + 12345u) >> 24);
+    ASSERT_TRUE(fx.extract(frame.data(), frame.size(), 160, 120, clustering::PixelFormat::Rgb8, x.data()));
+    (void)memory.learn(x.data());
+  };
+  for (int i = 0; i < 64; ++i) next();  // warm up: buffers sized, memory full and merging
+  const long before = g_allocs.load();
+  for (int i = 0; i < 200; ++i) next();
+  EXPECT_EQ(g_allocs.load() - before, 0) << "allocations in 200 HOG + learn steps";
+  EXPECT_EQ(memory.node_count(), 32u);
 }

@@ -84,3 +84,77 @@ TEST(Features, PatchNormalisationIgnoresBrightnessAndKeepsFlatBlocksFlat) {
   }
   EXPECT_NE(fx.tag(), FeatureExtractor(FeatureConfig{}).tag());
 }
+
+namespace {
+// A 96x72 RGB test card: vertical bars of two colours and a dark square.
+std::vector<std::uint8_t> card(int shift = 0, float gain = 1.0f, int offset = 0) {
+  const int W = 96, H = 72;
+  std::vector<std::uint8_t> img(static_cast<std::size_t>(W * H * 3));
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int xs = x - shift;
+      const bool bar = ((xs + 96) / 8) % 2 == 0;
+      const bool square = xs > 50 && xs < 80 && y > 20 && y < 50;
+      const int rgb[3] = {square ? 30 : bar ? 200 : 60, square ? 30 : bar ? 80 : 160, square ? 40 : bar ? 60 : 90};
+      for (int c = 0; c < 3; ++c)
+        img[static_cast<std::size_t>((y * W + x) * 3 + c)] =
+            static_cast<std::uint8_t>(std::clamp(static_cast<int>(std::lround(gain * static_cast<float>(rgb[c]))) + offset, 0, 255));
+    }
+  return img;
+}
+float dist(const std::vector<float>& a, const std::vector<float>& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
+  return static_cast<float>(std::sqrt(s));
+}
+std::vector<float> hog_of(FeatureExtractor& fx, const std::vector<std::uint8_t>& img) {
+  std::vector<float> out(static_cast<std::size_t>(fx.dims()), -1.0f);
+  EXPECT_TRUE(fx.extract(img.data(), img.size(), 96, 72, PixelFormat::Rgb8, out.data()));
+  return out;
+}
+FeatureConfig hog_config() {
+  FeatureConfig c;
+  c.kind = FeatureKind::Hog;
+  c.width = 4;
+  c.height = 3;
+  return c;
+}
+}  // namespace
+
+TEST(Features, HogIsUnitLengthCellByCellAndVerticalBarsVoteForOneOrientation) {
+  FeatureConfig c = hog_config();
+  c.hog_color = 0;  // edges only
+  FeatureExtractor fx(c);
+  ASSERT_EQ(fx.dims(), 4 * 3 * 9);
+  // Plain vertical bars (no square): every gradient is horizontal, angle 0,
+  // which votes half into bin 0 (centred at 10 degrees) and half into bin 8 (170).
+  std::vector<std::uint8_t> bars(96 * 72 * 3);
+  for (int y = 0; y < 72; ++y)
+    for (int x = 0; x < 96; ++x)
+      for (int k = 0; k < 3; ++k) bars[static_cast<std::size_t>((y * 96 + x) * 3 + k)] = (x / 8) % 2 ? 200 : 40;
+  const auto v = hog_of(fx, bars);
+  double n = 0, outside = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    n += v[i] * v[i];
+    const std::size_t bin = i % 9;
+    if (bin != 0 && bin != 8) outside += v[i] * v[i];
+  }
+  EXPECT_NEAR(n, 1.0, 1e-4);
+  EXPECT_LT(outside, 1e-6);
+}
+
+TEST(Features, HogIgnoresBrightnessAndContrastAndToleratesASmallShift) {
+  FeatureExtractor fx(hog_config());
+  ASSERT_EQ(fx.dims(), 4 * 3 * 11);  // 9 orientations + U, V per cell
+  const auto base = hog_of(fx, card());
+  // Half the light plus a grey offset: gradients and chroma scale alike.
+  EXPECT_LT(dist(base, hog_of(fx, card(0, 0.5f, 20))), 0.05f);
+  // Slid by 3 of 96 pixels (the body rests a little off its heading): much
+  // nearer than another view (the card mirrored by 8 px, bars out of phase).
+  const float slid = dist(base, hog_of(fx, card(3)));
+  const float other = dist(base, hog_of(fx, card(40)));
+  EXPECT_LT(slid, 0.5f * other);
+  // A flat grey image has no edges and no chroma: all zeros, not NaN.
+  std::vector<std::uint8_t> grey(96 * 72 * 3, 128);
+  for (float x : hog_of(fx, grey)) EXPECT_EQ(x, 0.0f);
+}

@@ -194,3 +194,108 @@ TEST(Policy, PerceptionLostStopsAndAsksOnce) {
   EXPECT_EQ(d.help, HelpReason::PerceptionLost);
   EXPECT_EQ(pol.decide(chain, in).help, HelpReason::None);
 }
+
+// Node 0 is two places that look alike. From one of them F reaches the
+// goal 9; from the other it leads to 1, and L brings the robot back to 0.
+// The chain, which cannot tell them apart, learned F from 0 as half and
+// half: Q(0, F) = 1 + 0.5 V(1) = 3, better than the sure way R (5 steps). The
+// robot is in fact at the other place, so F keeps failing. Each earlier
+// try adds repeat_penalty (1.5) steps: 4.5 after one, 6 after two, and R wins.
+TEST(Policy, RepeatPenaltyBreaksALoopBetweenLookAlikePlaces) {
+  auto make = [] {
+    MarkovChain c({12, 3, 4});
+    auto many = [&c](std::uint32_t i, std::uint32_t a, std::uint32_t j, int n) {
+      for (int k = 0; k < n; ++k) c.record(i, a, j);
+    };
+    many(0, 0, 9, 5);
+    many(0, 0, 1, 5);
+    many(1, 1, 0, 5);
+    many(0, 2, 3, 5);
+    many(3, 0, 4, 5);
+    many(4, 0, 5, 5);
+    many(5, 0, 6, 5);
+    many(6, 0, 9, 5);
+    return c;
+  };
+  for (const double penalty : {0.0, 1.5}) {
+    auto chain = make();
+    PolicyConfig c = cfg();
+    c.slack = 100;
+    c.repeat_penalty = penalty;
+    Policy pol(c, chain.config());
+    pol.set_mode(Mode::Seek);
+    pol.set_goal(9);
+    std::vector<Action> at0;
+    std::uint32_t node = 0;
+    for (int k = 0; k < 7; ++k) {
+      const Decision d = pol.decide(chain, at(node));
+      ASSERT_EQ(d.help, HelpReason::None) << k;
+      if (node == 0) at0.push_back(d.action);
+      // The world: from 0, F always goes to 1; from 1, L goes back to 0.
+      node = node == 0 ? (d.action == Action::Forward ? 1u : 3u) : node == 1 ? 0u : node;
+      if (node == 3) break;
+    }
+    if (penalty == 0.0) {
+      for (Action a : at0) EXPECT_EQ(a, Action::Forward);  // round and round
+    } else {
+      ASSERT_EQ(at0.size(), 3u);
+      EXPECT_EQ(at0[0], Action::Forward);
+      EXPECT_EQ(at0[1], Action::Forward);  // 3 + 1.5 < 5
+      EXPECT_EQ(at0[2], Action::SpinRight);
+    }
+  }
+}
+
+// The belief is split between node 0 (0.6) and node 1 (0.4). From 0, F is
+// one step to the goal; from 1, F leads to a node with no way on. L is two
+// steps from either. The most probable node alone says F; weighed over both
+// (QMDP), L: 0.6 x 2 + 0.4 x 2 = 2 against 0.6 x 1 + 0.4 x 10 = 4.6.
+TEST(Policy, ValuePlanningWeighsTheActionOverTheBeliefsHypotheses) {
+  MarkovChain chain({10, 3, 4});
+  auto many = [&chain](std::uint32_t i, std::uint32_t a, std::uint32_t j, int n) {
+    for (int k = 0; k < n; ++k) chain.record(i, a, j);
+  };
+  const std::uint32_t goal = 5;
+  many(0, 0, goal, 3);
+  many(1, 0, 4, 3);
+  many(0, 1, 2, 3);
+  many(2, 0, goal, 3);
+  many(1, 1, 3, 3);
+  many(3, 0, goal, 3);
+  PolicyConfig c = cfg();
+  c.slack = 10;
+  Policy pol(c, chain.config());
+  pol.set_mode(Mode::Seek);
+  pol.set_goal(goal);
+  PolicyInput in = at(0);
+  EXPECT_EQ(pol.decide(chain, in).action, Action::Forward);
+  Policy pol2(c, chain.config());
+  pol2.set_mode(Mode::Seek);
+  pol2.set_goal(goal);
+  const Hypothesis h[] = {{0, 0.6f}, {1, 0.4f}};
+  in.hypotheses = h;
+  EXPECT_EQ(pol2.decide(chain, in).action, Action::SpinLeft);
+}
+
+// Explore by frontier: every action has been tried at 0, 1 and 2; node 3
+// has none tried. From 0 the way there starts with F, every time.
+TEST(Policy, FrontierExplorationHeadsForTheNearestUntriedAction) {
+  MarkovChain chain({6, 3, 4});
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    chain.record(i, 0, i + 1);
+    chain.record(i, 1, i);
+    chain.record(i, 2, i);
+  }
+  PolicyConfig c = cfg();
+  c.explore = ExploreRule::Frontier;
+  Policy pol(c, chain.config());
+  pol.set_mode(Mode::Explore);
+  for (int k = 0; k < 10; ++k) {
+    const Decision d = pol.decide(chain, at(0));
+    EXPECT_EQ(d.source, Source::Explore);
+    EXPECT_EQ(d.action, Action::Forward) << k;
+  }
+  // At the frontier itself: one of its untried actions.
+  const Decision d = pol.decide(chain, at(3));
+  EXPECT_NE(d.action, Action::Stop);
+}

@@ -23,8 +23,6 @@ FeatureExtractor::FeatureExtractor(const FeatureConfig& cfg) : cfg_(cfg) {
     const auto px = static_cast<std::size_t>(cfg_.width * cfg_.hog_cell) * static_cast<std::size_t>(cfg_.height * cfg_.hog_cell);
     grey_.resize(px);
     tmp_.resize(px);
-    small_.create(cfg_.height * cfg_.hog_cell, cfg_.width * cfg_.hog_cell, CV_8UC3);
-    cells_.create(cfg_.height, cfg_.width, CV_8UC3);
     auto place = [C = cfg_.hog_cell](int n, std::vector<int>& k0, std::vector<float>& f) {
       k0.resize(static_cast<std::size_t>(n));
       f.resize(static_cast<std::size_t>(n));
@@ -142,18 +140,66 @@ void FeatureExtractor::normalise(float* out) const noexcept {
   }
 }
 
+// Area weights from n source pixels to m output pixels: output k averages
+// [k n/m, (k+1) n/m), each source pixel weighted by its overlap.
+void FeatureExtractor::AreaMap::build(int n, int m) {
+  src_size = n;
+  first.assign(static_cast<std::size_t>(m) + 1, 0);
+  index.clear();
+  weight.clear();
+  const double scale = static_cast<double>(n) / m;
+  for (int k = 0; k < m; ++k) {
+    const double a = k * scale, b = (k + 1) * scale;
+    for (int i = static_cast<int>(std::floor(a)); i < n && i < b; ++i) {
+      const double w = std::min<double>(b, i + 1) - std::max<double>(a, i);
+      if (w <= 1e-9) continue;
+      index.push_back(i);
+      weight.push_back(static_cast<float>(w / scale));
+    }
+    first[static_cast<std::size_t>(k) + 1] = static_cast<int>(index.size());
+  }
+}
+
 Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
   const int C = cfg_.hog_cell, NX = cfg_.width, NY = cfg_.height, B = cfg_.hog_bins, CH = cfg_.channels();
   const int W = NX * C, H = NY * C;
-  cv::resize(image, small_, cv::Size(W, H), 0, 0, cv::INTER_AREA);
-  const cv::Mat* g8 = &small_;
-  if (small_.channels() == 3) {
-    cv::cvtColor(small_, conv_, cv::COLOR_RGB2GRAY);
-    g8 = &conv_;
+  const int IC = image.channels();
+  // Down to the working size by area averaging, done here rather than by
+  // cv::resize, which allocates a buffer on every call at a scale that is
+  // not a whole number (160x120 to 64x48). The tables are rebuilt only
+  // when the input size changes.
+  if (ax_.src_size != image.cols || ay_.src_size != image.rows || area_channels_ != IC) {
+    ax_.build(image.cols, W);
+    ay_.build(image.rows, H);
+    area_channels_ = IC;
+    area_rows_.assign(static_cast<std::size_t>(image.rows) * W * IC, 0.0f);
+    work_.assign(static_cast<std::size_t>(W) * H * IC, 0.0f);
   }
+  for (int y = 0; y < image.rows; ++y) {
+    const std::uint8_t* src = image.ptr<std::uint8_t>(y);
+    float* dst = area_rows_.data() + static_cast<std::size_t>(y) * W * IC;
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < IC; ++c) {
+        float sum = 0;
+        for (int k = ax_.first[static_cast<std::size_t>(x)]; k < ax_.first[static_cast<std::size_t>(x) + 1]; ++k)
+          sum += ax_.weight[static_cast<std::size_t>(k)] * static_cast<float>(src[ax_.index[static_cast<std::size_t>(k)] * IC + c]);
+        dst[x * IC + c] = sum;
+      }
+  }
+  const std::size_t row = static_cast<std::size_t>(W) * IC;
   for (int y = 0; y < H; ++y) {
-    const std::uint8_t* p = g8->ptr<std::uint8_t>(y);
-    for (int x = 0; x < W; ++x) grey_[static_cast<std::size_t>(y * W + x)] = static_cast<float>(p[x]) * (1.0f / 255.0f);
+    float* dst = work_.data() + static_cast<std::size_t>(y) * row;
+    std::fill(dst, dst + row, 0.0f);
+    for (int k = ay_.first[static_cast<std::size_t>(y)]; k < ay_.first[static_cast<std::size_t>(y) + 1]; ++k) {
+      const float w = ay_.weight[static_cast<std::size_t>(k)];
+      const float* src = area_rows_.data() + static_cast<std::size_t>(ay_.index[static_cast<std::size_t>(k)]) * row;
+      for (std::size_t j = 0; j < row; ++j) dst[j] += w * src[j];
+    }
+  }
+  // Grey as cv::COLOR_RGB2GRAY weighs it (ITU-R BT.601), in [0, 1].
+  for (int i = 0; i < W * H; ++i) {
+    const float* p = work_.data() + static_cast<std::size_t>(i) * IC;
+    grey_[static_cast<std::size_t>(i)] = (IC == 3 ? 0.299f * p[0] + 0.587f * p[1] + 0.114f * p[2] : p[0]) * (1.0f / 255.0f);
   }
   if (!kernel_.empty()) blur(grey_.data(), W, H, 1);
   const auto dims = static_cast<std::size_t>(cfg_.dims());
@@ -207,16 +253,21 @@ Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
   for (int k = 0; k < NX * NY; ++k)
     for (int b = 0; b < B; ++b) out[k * CH + b] *= e_scale;
   if (cfg_.hog_color > 0) {
-    if (small_.channels() == 3) {
-      cv::resize(small_, cells_, cv::Size(NX, NY), 0, 0, cv::INTER_AREA);
-      cv::cvtColor(cells_, rgb_, cv::COLOR_RGB2YUV);
+    if (IC == 3) {
+      // Each cell's mean colour, then its chroma as cv::COLOR_RGB2YUV has it:
+      // U = 0.492 (B - Y), V = 0.877 (R - Y), over 128.
       double chroma = 0;
       for (int yy = 0; yy < NY; ++yy)
         for (int xx = 0; xx < NX; ++xx) {
-          const cv::Vec3b p = rgb_.at<cv::Vec3b>(yy, xx);
+          double rgb[3] = {0, 0, 0};
+          for (int y = yy * C; y < (yy + 1) * C; ++y)
+            for (int x = xx * C; x < (xx + 1) * C; ++x)
+              for (int c = 0; c < 3; ++c) rgb[c] += work_[(static_cast<std::size_t>(y) * W + x) * 3 + static_cast<std::size_t>(c)];
+          const double n = static_cast<double>(C) * C;
+          const double r = rgb[0] / n, gr = rgb[1] / n, b = rgb[2] / n, luma = 0.299 * r + 0.587 * gr + 0.114 * b;
           float* cell = out + static_cast<std::size_t>((yy * NX + xx) * CH);
-          cell[B] = (static_cast<float>(p[1]) - 128.0f) / 128.0f;
-          cell[B + 1] = (static_cast<float>(p[2]) - 128.0f) / 128.0f;
+          cell[B] = static_cast<float>(0.492 * (b - luma) / 128.0);
+          cell[B + 1] = static_cast<float>(0.877 * (r - luma) / 128.0);
           chroma += static_cast<double>(cell[B]) * cell[B] + static_cast<double>(cell[B + 1]) * cell[B + 1];
         }
       // A grey scene has no chroma to scale: it stays zero rather than noise blown up.

@@ -82,10 +82,19 @@ class FeatureExtractor {
   void normalise(float* out) const noexcept;
   void blur(float* buf, int W, int H, int C) noexcept;
   std::vector<float> kernel_, tmp_, grey_;
+  struct AreaMap {  // hog: area-averaging weights along one axis
+    int src_size = -1;
+    std::vector<int> first, index;  // output k: taps first[k] .. first[k+1]
+    std::vector<float> weight;
+    void build(int n, int m);
+  };
+  AreaMap ax_, ay_;
+  int area_channels_ = 0;
+  std::vector<float> area_rows_, work_;    // hog: rows reduced along x; the working image (float RGB or grey)
   std::vector<int> cell_x0_, cell_y0_;     // hog: each working pixel's first cell along x and y
   std::vector<float> cell_fx_, cell_fy_;   // hog: its weight toward the next cell
   FeatureConfig cfg_;
-  cv::Mat rgb_, small_, conv_, f32_, cells_;
+  cv::Mat rgb_, small_, conv_, f32_;
 };
 
 }  // namespace engram::clustering
