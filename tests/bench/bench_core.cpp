@@ -19,8 +19,10 @@ namespace {
 using clustering::ClustererConfig;
 using clustering::ClustererKind;
 
-std::unique_ptr<clustering::Clusterer> make(const std::string& kind, std::uint32_t nodes, int dims) {
+std::unique_ptr<clustering::Clusterer> make(const std::string& kind, std::uint32_t nodes, int dims,
+                                            clustering::BsocMerge merge = clustering::BsocMerge::Distance) {
   ClustererConfig cfg;
+  cfg.bsoc_merge = merge;
   if (!clustering::parse_clusterer_kind(kind, cfg.kind)) {
     fmt::print(stderr, "engram-bench: --clusterer must be touzet, kohonen or bsoc\n");
     std::exit(2);
@@ -209,7 +211,9 @@ int bench_constant_time(const Args& a) {
 // outside the timed part, as the camera does): features, learn, belief and
 // plan, timed per step over a window after 1 000 steps and again after
 // --steps (default 100 000). The robot seeks a goal that changes every 50
-// steps, so every step plans.
+// steps, so every step plans. The shipped memory by default (HOG 4x3 with
+// chroma, BSOC 1024 nodes with Ward's merge, value planning); --features
+// pixels --nodes 512 --plan path measures the first wave's.
 int bench_cycle(const Args& a) {
   apply_fifo(a);
   auto world = sim::load_world(a.str("world", std::string(kSourceDir) + "/config/worlds/default.yaml"));
@@ -217,7 +221,7 @@ int bench_cycle(const Args& a) {
     fmt::print(stderr, "engram-bench: {}\n", world.error().message);
     return 2;
   }
-  const auto nodes = static_cast<std::uint32_t>(a.num("nodes", 512));
+  const auto nodes = static_cast<std::uint32_t>(a.num("nodes", 1024));
   sim::RenderConfig rc;
   rc.noise = 4;
   rc.drift = 0.2;
@@ -227,9 +231,17 @@ int bench_cycle(const Args& a) {
   kc.heading_jitter_deg = 3;
   sim::Kinematics kin(*world, kc);
   sim::Renderer renderer(*world, kc.headings, rc);
-  clustering::FeatureExtractor fx(clustering::FeatureConfig{});
-  auto memory = make(a.str("clusterer", "bsoc"), nodes, fx.dims());
+  clustering::FeatureConfig fc;
+  if (a.str("features", "hog") == "hog") {
+    fc.kind = clustering::FeatureKind::Hog;
+    fc.width = 4;
+    fc.height = 3;
+  }
+  clustering::FeatureExtractor fx(fc);
+  auto memory = make(a.str("clusterer", "bsoc"), nodes, fx.dims(),
+                     a.str("features", "hog") == "hog" ? clustering::BsocMerge::Ward : clustering::BsocMerge::Distance);
   planner::DecisionCycleConfig dc;
+  dc.policy.plan = a.str("plan", "value") == "path" ? planner::PlanRule::Path : planner::PlanRule::Value;
   dc.chain = planner::ChainConfig{nodes, static_cast<std::uint32_t>(kin.actions()), 16};
   dc.policy.actions = dc.chain.actions;
   dc.policy.hop_penalty = 0.1f;
@@ -285,6 +297,8 @@ int bench_cycle(const Args& a) {
   Json()
       .str("bench", "cycle")
       .str("clusterer", a.str("clusterer", "bsoc"))
+      .str("features", fx.tag())
+      .str("plan", a.str("plan", "value"))
       .integer("nodes", nodes)
       .integer("dims", fx.dims())
       .integer("steps", steps)

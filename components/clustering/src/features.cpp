@@ -32,6 +32,7 @@ FeatureExtractor::FeatureExtractor(const FeatureConfig& cfg) : cfg_(cfg) {
         f[static_cast<std::size_t>(p)] = c - std::floor(c);
       }
     };
+    cell_rgb_.assign(static_cast<std::size_t>(cfg_.width) * cfg_.height * 3, 0.0);
     place(cfg_.width * cfg_.hog_cell, cell_x0_, cell_fx_);
     place(cfg_.height * cfg_.hog_cell, cell_y0_, cell_fy_);
     return;
@@ -172,34 +173,67 @@ Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
     ax_.build(image.cols, W);
     ay_.build(image.rows, H);
     area_channels_ = IC;
-    area_rows_.assign(static_cast<std::size_t>(image.rows) * W * IC, 0.0f);
-    work_.assign(static_cast<std::size_t>(W) * H * IC, 0.0f);
+    src_grey_.assign(static_cast<std::size_t>(image.cols) * image.rows, 0.0f);
+    area_rows_.assign(static_cast<std::size_t>(image.rows) * W, 0.0f);
+    cell_of_x_.resize(static_cast<std::size_t>(image.cols));
+    cell_of_y_.resize(static_cast<std::size_t>(image.rows));
+    for (int x = 0; x < image.cols; ++x) cell_of_x_[static_cast<std::size_t>(x)] = std::min(NX - 1, x * NX / image.cols);
+    for (int y = 0; y < image.rows; ++y) cell_of_y_[static_cast<std::size_t>(y)] = std::min(NY - 1, y * NY / image.rows);
   }
-  for (int y = 0; y < image.rows; ++y) {
+  // One pass over the camera's pixels: grey as cv::COLOR_RGB2GRAY weighs it
+  // (ITU-R BT.601), in [0, 1], and each cell's colour sums for its chroma.
+  std::fill(cell_rgb_.begin(), cell_rgb_.end(), 0.0);
+  const int IW = image.cols, IH = image.rows;
+  for (int y = 0; y < IH; ++y) {
     const std::uint8_t* src = image.ptr<std::uint8_t>(y);
-    float* dst = area_rows_.data() + static_cast<std::size_t>(y) * W * IC;
-    for (int x = 0; x < W; ++x)
-      for (int c = 0; c < IC; ++c) {
-        float sum = 0;
-        for (int k = ax_.first[static_cast<std::size_t>(x)]; k < ax_.first[static_cast<std::size_t>(x) + 1]; ++k)
-          sum += ax_.weight[static_cast<std::size_t>(k)] * static_cast<float>(src[ax_.index[static_cast<std::size_t>(k)] * IC + c]);
-        dst[x * IC + c] = sum;
+    float* g = src_grey_.data() + static_cast<std::size_t>(y) * IW;
+    if (IC == 3) {
+      double* sums = cell_rgb_.data() + static_cast<std::size_t>(cell_of_y_[static_cast<std::size_t>(y)]) * NX * 3;
+      int r = 0, gr = 0, b = 0, cx = 0;
+      for (int x = 0; x < IW; ++x) {
+        const int R = src[3 * x], G = src[3 * x + 1], Bl = src[3 * x + 2];
+        g[x] = (0.299f * static_cast<float>(R) + 0.587f * static_cast<float>(G) + 0.114f * static_cast<float>(Bl)) * (1.0f / 255.0f);
+        const int k = cell_of_x_[static_cast<std::size_t>(x)];
+        if (k != cx) {
+          sums[cx * 3] += r;
+          sums[cx * 3 + 1] += gr;
+          sums[cx * 3 + 2] += b;
+          r = gr = b = 0;
+          cx = k;
+        }
+        r += R;
+        gr += G;
+        b += Bl;
       }
-  }
-  const std::size_t row = static_cast<std::size_t>(W) * IC;
-  for (int y = 0; y < H; ++y) {
-    float* dst = work_.data() + static_cast<std::size_t>(y) * row;
-    std::fill(dst, dst + row, 0.0f);
-    for (int k = ay_.first[static_cast<std::size_t>(y)]; k < ay_.first[static_cast<std::size_t>(y) + 1]; ++k) {
-      const float w = ay_.weight[static_cast<std::size_t>(k)];
-      const float* src = area_rows_.data() + static_cast<std::size_t>(ay_.index[static_cast<std::size_t>(k)]) * row;
-      for (std::size_t j = 0; j < row; ++j) dst[j] += w * src[j];
+      sums[cx * 3] += r;
+      sums[cx * 3 + 1] += gr;
+      sums[cx * 3 + 2] += b;
+    } else {
+      for (int x = 0; x < IW; ++x) g[x] = static_cast<float>(src[x]) * (1.0f / 255.0f);
     }
   }
-  // Grey as cv::COLOR_RGB2GRAY weighs it (ITU-R BT.601), in [0, 1].
-  for (int i = 0; i < W * H; ++i) {
-    const float* p = work_.data() + static_cast<std::size_t>(i) * IC;
-    grey_[static_cast<std::size_t>(i)] = (IC == 3 ? 0.299f * p[0] + 0.587f * p[1] + 0.114f * p[2] : p[0]) * (1.0f / 255.0f);
+  // Down to the working size by area averaging (done here rather than by
+  // cv::resize, which allocates a buffer on every call at a scale that is
+  // not a whole number, 160x120 to 64x48). The tables are rebuilt only when
+  // the input size changes.
+  for (int y = 0; y < IH; ++y) {
+    const float* src = src_grey_.data() + static_cast<std::size_t>(y) * IW;
+    float* dst = area_rows_.data() + static_cast<std::size_t>(y) * W;
+    for (int x = 0; x < W; ++x) {
+      float sum = 0;
+      for (int k = ax_.first[static_cast<std::size_t>(x)]; k < ax_.first[static_cast<std::size_t>(x) + 1]; ++k)
+        sum += ax_.weight[static_cast<std::size_t>(k)] * src[ax_.index[static_cast<std::size_t>(k)]];
+      dst[x] = sum;
+    }
+  }
+  for (int y = 0; y < H; ++y) {
+    float* dst = grey_.data() + static_cast<std::size_t>(y) * W;
+    std::fill(dst, dst + W, 0.0f);
+    for (int k = ay_.first[static_cast<std::size_t>(y)]; k < ay_.first[static_cast<std::size_t>(y) + 1]; ++k) {
+      const float w = ay_.weight[static_cast<std::size_t>(k)];
+      const float* src = area_rows_.data() + static_cast<std::size_t>(ay_.index[static_cast<std::size_t>(k)]) * W;
+      for (int j = 0; j < W; ++j) dst[j] += w * src[j];
+    }
   }
   if (!kernel_.empty()) blur(grey_.data(), W, H, 1);
   const auto dims = static_cast<std::size_t>(cfg_.dims());
@@ -207,12 +241,19 @@ Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
   // Each pixel's two nearest cells along x and y and its weights between
   // them (cell centres at (k + 0.5) C): the same for every image, so kept.
   const float* g = grey_.data();
+  const int* cx0 = cell_x0_.data();
+  const float* cfx = cell_fx_.data();
+  const float bins_per_degree = static_cast<float>(B) / 180.0f;
   for (int y = 0; y < H; ++y) {
     const int y0 = cell_y0_[static_cast<std::size_t>(y)];
     const float fy = cell_fy_[static_cast<std::size_t>(y)];
     const float* up = g + static_cast<std::ptrdiff_t>(std::max(0, y - 1)) * W;
     const float* down = g + static_cast<std::ptrdiff_t>(std::min(H - 1, y + 1)) * W;
     const float* mid = g + static_cast<std::ptrdiff_t>(y) * W;
+    // The rows of cells this pixel row votes into, with their weights.
+    float* rows[2] = {y0 >= 0 ? out + static_cast<std::ptrdiff_t>(y0) * NX * CH : nullptr,
+                      y0 + 1 < NY ? out + static_cast<std::ptrdiff_t>(y0 + 1) * NX * CH : nullptr};
+    const float wys[2] = {1.0f - fy, fy};
     for (int x = 0; x < W; ++x) {
       const float gx = mid[std::min(W - 1, x + 1)] - mid[std::max(0, x - 1)], gy = down[x] - up[x];
       const float m = std::sqrt(gx * gx + gy * gy);
@@ -220,24 +261,28 @@ Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
       // cv::fastAtan2: degrees in [0, 360), to about 0.3 degrees.
       float a = cv::fastAtan2(gy, gx);
       if (a >= 180.0f) a -= 180.0f;
-      const float b = a / 180.0f * static_cast<float>(B) - 0.5f;
+      const float b = a * bins_per_degree - 0.5f;
       int b0 = static_cast<int>(std::floor(b));
       const float fb = b - static_cast<float>(b0);
-      const int b1 = (b0 + 1 + B) % B;
-      b0 = (b0 + B) % B;
-      const int x0 = cell_x0_[static_cast<std::size_t>(x)];
-      const float fx = cell_fx_[static_cast<std::size_t>(x)];
+      if (b0 < 0) b0 += B;
+      const int b1 = b0 + 1 == B ? 0 : b0 + 1;
+      const int x0 = cx0[x];
+      const float fx = cfx[x];
+      const float v0 = m * (1.0f - fb), v1 = m * fb;
       for (int j = 0; j < 2; ++j) {
-        const int yy = y0 + j;
-        if (yy < 0 || yy >= NY) continue;
-        const float wy = j ? fy : 1.0f - fy;
-        for (int i = 0; i < 2; ++i) {
-          const int xx = x0 + i;
-          if (xx < 0 || xx >= NX) continue;
-          const float w = m * wy * (i ? fx : 1.0f - fx);
-          float* cell = out + static_cast<std::size_t>((yy * NX + xx) * CH);
-          cell[b0] += w * (1.0f - fb);
-          cell[b1] += w * fb;
+        if (!rows[j]) continue;
+        const float wy = wys[j];
+        if (x0 >= 0) {
+          float* cell = rows[j] + x0 * CH;
+          const float w = wy * (1.0f - fx);
+          cell[b0] += w * v0;
+          cell[b1] += w * v1;
+        }
+        if (x0 + 1 < NX) {
+          float* cell = rows[j] + (x0 + 1) * CH;
+          const float w = wy * fx;
+          cell[b0] += w * v0;
+          cell[b1] += w * v1;
         }
       }
     }
@@ -254,22 +299,19 @@ Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
     for (int b = 0; b < B; ++b) out[k * CH + b] *= e_scale;
   if (cfg_.hog_color > 0) {
     if (IC == 3) {
-      // Each cell's mean colour, then its chroma as cv::COLOR_RGB2YUV has it:
+      // Each cell's mean colour (of the camera pixels in its part of the
+      // image), then its chroma as cv::COLOR_RGB2YUV has it:
       // U = 0.492 (B - Y), V = 0.877 (R - Y), over 128.
       double chroma = 0;
-      for (int yy = 0; yy < NY; ++yy)
-        for (int xx = 0; xx < NX; ++xx) {
-          double rgb[3] = {0, 0, 0};
-          for (int y = yy * C; y < (yy + 1) * C; ++y)
-            for (int x = xx * C; x < (xx + 1) * C; ++x)
-              for (int c = 0; c < 3; ++c) rgb[c] += work_[(static_cast<std::size_t>(y) * W + x) * 3 + static_cast<std::size_t>(c)];
-          const double n = static_cast<double>(C) * C;
-          const double r = rgb[0] / n, gr = rgb[1] / n, b = rgb[2] / n, luma = 0.299 * r + 0.587 * gr + 0.114 * b;
-          float* cell = out + static_cast<std::size_t>((yy * NX + xx) * CH);
-          cell[B] = static_cast<float>(0.492 * (b - luma) / 128.0);
-          cell[B + 1] = static_cast<float>(0.877 * (r - luma) / 128.0);
-          chroma += static_cast<double>(cell[B]) * cell[B] + static_cast<double>(cell[B + 1]) * cell[B + 1];
-        }
+      for (int k = 0; k < NX * NY; ++k) {
+        const double* sum = cell_rgb_.data() + static_cast<std::size_t>(k) * 3;
+        const double r = sum[0], gr = sum[1], b = sum[2], luma = 0.299 * r + 0.587 * gr + 0.114 * b;
+        const double n = std::max(1e-9, r + gr + b);  // only the direction counts: scaled below
+        float* cell = out + static_cast<std::size_t>(k * CH);
+        cell[B] = static_cast<float>(0.492 * (b - luma) / n);
+        cell[B + 1] = static_cast<float>(0.877 * (r - luma) / n);
+        chroma += static_cast<double>(cell[B]) * cell[B] + static_cast<double>(cell[B + 1]) * cell[B + 1];
+      }
       // A grey scene has no chroma to scale: it stays zero rather than noise blown up.
       const float c_scale = chroma > 1e-6 ? static_cast<float>(cfg_.hog_color / std::sqrt(chroma)) : 0.0f;
       for (int k = 0; k < NX * NY; ++k) {

@@ -140,6 +140,9 @@ void print_table(const sim::EvalResult& r) {
   std::string help;
   for (const auto& [k, v] : r.help_requests) help += fmt::format("{} {}  ", k, v);
   fmt::print(stderr, "  help requests        {}\n  overrides            {}\n", help, r.overrides);
+  std::string ends;
+  for (const auto& [k, v] : r.episode_ends) ends += fmt::format("{} {}  ", k, v);
+  fmt::print(stderr, "  episodes ended       {}\n", ends);
   fmt::print(stderr, "  quantization error   {:.4f}   topographic error {:.4f}\n", r.quantization_error,
              r.topographic_error);
   fmt::print(stderr, "  place purity         {:.3f}   ({:.2f} nodes per place)\n", r.place_purity, r.nodes_per_place);

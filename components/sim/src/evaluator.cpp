@@ -116,14 +116,21 @@ std::string EvalResult::json() const {
     first = false;
   }
   help += "}";
+  std::string ends = "{";
+  first = true;
+  for (const auto& [k, v] : episode_ends) {
+    ends += fmt::format("{}\"{}\": {}", first ? "" : ", ", k, v);
+    first = false;
+  }
+  ends += "}";
   return fmt::format(
       "{{\"world\": \"{}\", \"clusterer\": \"{}\", \"nodes\": {}, \"nodes_used\": {}, \"train_steps\": {}, "
       "\"goals\": {}, \"seed\": {}, \"operator\": \"{}\", \"success_rate\": {}, \"goal_node_rate\": {}, "
-      "\"steps_ratio_mean\": {}, \"steps_ratio_median\": {}, \"help_requests\": {}, \"overrides\": {}, "
+      "\"steps_ratio_mean\": {}, \"steps_ratio_median\": {}, \"help_requests\": {}, \"episode_ends\": {}, \"overrides\": {}, "
       "\"quantization_error\": {}, \"topographic_error\": {}, \"train_steps_per_second\": {}, "
       "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
-      num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, overrides, num(quantization_error),
+      num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(place_purity),
       num(nodes_per_place));
 }
@@ -180,6 +187,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   r.goals = cfg.goals;
   r.seed = cfg.seed;
   for (const char* reason : {"no_path", "over_estimate", "ambiguous"}) r.help_requests[reason] = 0;
+  for (const char* end : {"reached", "stopped_elsewhere", "asked_for_help", "step_limit"}) r.episode_ends[end] = 0;
 
   // A simulated clock: each cycle takes 10 ms, and the actuator finishes an
   // action within the cycle that applied it, so the next frame is captured
@@ -320,6 +328,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best));
     std::uint32_t steps = 0;
     bool override_next = false, success = false, reached_node = false;
+    const char* end = "step_limit";
     for (std::uint32_t c = 0; c < limit * 4 + 16 && steps < limit; ++c) {
       const bool ov = override_next;
       const Action ova = ov ? optimal.best_action(pose) : Action::Stop;
@@ -335,10 +344,16 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
                    optimal.state_index(pose), optimal.distance(pose), last_percept.node, major_of(last_percept.node), out.node,
                    major_of(out.node), out.node_probability, planner::to_string(d.action), planner::to_string(optimal.best_action(pose)),
                    d.plan_length, planner::to_string(d.help));
-      if (d.goal_reached) break;  // the robot believes it is there and stops
+      if (d.goal_reached) {  // the robot believes it is there and stops
+        end = pose == goal ? "reached" : "stopped_elsewhere";
+        break;
+      }
       if (d.help != planner::HelpReason::None) {
         ++r.help_requests[planner::to_string(d.help)];
-        if (!cfg.oracle) break;
+        if (!cfg.oracle) {
+          end = "asked_for_help";
+          break;
+        }
         if (d.help == planner::HelpReason::Ambiguous) cycle.locate(true_node(pose));
         else override_next = true;
         continue;
@@ -348,9 +363,11 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       ++steps;
       if (pose == goal) {
         success = true;
+        end = "reached";
         break;
       }
     }
+    ++r.episode_ends[end];
     if (success) {
       ++successes;
       ratios.push_back(static_cast<double>(steps) / best);

@@ -90,7 +90,9 @@ class FeatureExtractor {
   };
   AreaMap ax_, ay_;
   int area_channels_ = 0;
-  std::vector<float> area_rows_, work_;    // hog: rows reduced along x; the working image (float RGB or grey)
+  std::vector<float> src_grey_, area_rows_;  // hog: the camera image in grey; its rows reduced along x
+  std::vector<int> cell_of_x_, cell_of_y_;   // hog: the cell each camera column and row falls in
+  std::vector<double> cell_rgb_;             // hog: each cell's colour sums
   std::vector<int> cell_x0_, cell_y0_;     // hog: each working pixel's first cell along x and y
   std::vector<float> cell_fx_, cell_fy_;   // hog: its weight toward the next cell
   FeatureConfig cfg_;

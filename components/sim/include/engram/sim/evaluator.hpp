@@ -54,6 +54,9 @@ struct EvalResult {
   double success_rate = 0, goal_node_rate = 0;
   double steps_ratio_mean = 0, steps_ratio_median = 0;
   std::map<std::string, std::uint32_t> help_requests;  // by reason
+  // How each goal's episode ended: reached, stopped_elsewhere (the robot
+  // believed it was there), asked_for_help (no operator to answer), step_limit.
+  std::map<std::string, std::uint32_t> episode_ends;
   std::uint32_t overrides = 0;
   double quantization_error = 0, topographic_error = 0;
   /// Fraction of fresh views whose node stands mostly for their own state,

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The README's "Realistic perception" table: goals reached with no help
+# (operator none), 5000 training steps, 50 goals, mean over seeds.
+#   tests/bench/memory_figures.sh [BUILD_DIR] [SEEDS] [WORLDS]
+# e.g. tests/bench/memory_figures.sh build "1 2 3" "default corridors photos"
+# Prints one markdown row per world: realistic, no pose jitter, labelled
+# memory (perfect clusterer, same features), oracle memory (perfect
+# perception), ideal profile. Each cell: mean goals reached, mean steps /
+# optimal over the reached goals. Runs two evaluations at a time.
+set -euo pipefail
+SRC=$(cd "$(dirname "$0")/../.." && pwd)
+BUILD=${1:-$SRC/build}
+SEEDS=${2:-1 2 3}
+WORLDS=${3:-default corridors photos}
+EVAL=$BUILD/bin/engram-eval
+OUT=$(mktemp -d)
+trap 'rm -rf "$OUT"' EXIT
+declare -A SETS=(
+  [realistic]=""
+  [nojitter]="--set kinematics.position_jitter=0 --set kinematics.heading_jitter_deg=0"
+  [labelled]="--set labelled_memory=true"
+  [oracle]="--set oracle_memory=true"
+  [ideal]="--set sim.profile=ideal"
+)
+COLS="realistic nojitter labelled oracle ideal"
+jobs=()
+for w in $WORLDS; do
+  for c in $COLS; do
+    for s in $SEEDS; do
+      # shellcheck disable=SC2086
+      ( "$EVAL" --world "$SRC/config/worlds/$w.yaml" --goals 50 --seed "$s" --json ${SETS[$c]} 2>/dev/null | tail -1 > "$OUT/$w.$c.$s.json" ) &
+      jobs+=($!)
+      if [ "${#jobs[@]}" -ge 2 ]; then wait "${jobs[0]}"; jobs=("${jobs[@]:1}"); fi
+    done
+  done
+done
+wait
+echo "| world | realistic | no jitter | labelled memory | oracle memory | ideal |"
+echo "|---|---|---|---|---|---|"
+for w in $WORLDS; do
+  row="| $w |"
+  for c in $COLS; do
+    row="$row $(python3 - "$OUT" "$w" "$c" $SEEDS <<'PY'
+import json, sys, statistics as st
+out, w, c, seeds = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
+rs, ratios = [], []
+for s in seeds:
+    d = json.load(open(f"{out}/{w}.{c}.{s}.json"))
+    rs.append(d["success_rate"])
+    if d["steps_ratio_mean"] is not None: ratios.append(d["steps_ratio_mean"])
+lo, hi = min(rs), max(rs)
+ratio = f", {st.mean(ratios):.2f}x" if ratios else ""
+print(f"{100*st.mean(rs):.0f}% ({100*lo:.0f}–{100*hi:.0f}){ratio}", end="")
+PY
+) |"
+  done
+  echo "$row"
+done
