@@ -58,7 +58,7 @@ struct PolicyConfig {
   EdgeCost edge_cost = EdgeCost::LogProbability;
   float hop_penalty = 0.01f;  // added to -log P per edge: shortest among the most probable
   PlanRule plan = PlanRule::Value;
-  std::uint32_t value_sweeps = 4;   // value: most sweeps per decision
+  std::uint32_t value_sweeps = 8;   // value: most sweeps per decision
   std::uint32_t lookaround = 4;     // steps taken to find a known view before asking for help (no path)
   double repeat_penalty = 1.0;      // value: steps added per earlier try of (node, action) for this goal
   std::uint64_t seed = 1;
