@@ -127,19 +127,48 @@ int bench_plan(const Args& a) {
   planner::Planner p(cfg);
   const long long count = a.num("count", 5000);
   std::uniform_int_distribution<std::uint32_t> node(0, cfg.nodes - 1);
-  std::vector<double> us;
+  std::vector<double> us, steady;
   long long found = 0, length = 0;
+  const std::string rule = a.str("rule", "path");
+  if (rule != "path" && rule != "value") {
+    fmt::print(stderr, "engram-bench: --rule must be path or value\n");
+    return 2;
+  }
+  // value: the planner as a decision cycle runs it, a goal kept for
+  // --per-goal decisions (from a random node each), each decision up to
+  // --sweeps value-iteration sweeps and the plan. "steady" leaves out the
+  // first decision after each new goal.
+  planner::ValuePlanner v(cfg);
+  const long long per_goal = std::max(1LL, a.num("per-goal", 50));
+  const auto sweeps = static_cast<std::uint32_t>(a.num("sweeps", 8));
+  std::uint32_t goal = 0;
   for (long long i = 0; i < count; ++i) {
     const std::uint32_t from = node(rng), to = node(rng);
     const auto t0 = rt::monotonic_ns();
-    const auto& plan = p.plan(chain, from, to);
-    us.push_back(static_cast<double>(rt::monotonic_ns() - t0) / 1e3);
-    found += plan.found;
-    length += plan.length;
+    const planner::Plan* plan;
+    if (rule == "path") {
+      plan = &p.plan(chain, from, to);
+    } else {
+      if (i % per_goal == 0) {
+        goal = to;
+        v.set_goals(std::span<const std::uint32_t>(&goal, 1));
+      }
+      (void)v.update(chain, sweeps);
+      plan = &v.plan(chain, from);
+    }
+    const double t = static_cast<double>(rt::monotonic_ns() - t0) / 1e3;
+    us.push_back(t);
+    if (rule == "value" && i % per_goal != 0) steady.push_back(t);
+    found += plan->found;
+    length += plan->length;
   }
   const Summary s = summarize(us);
+  const Summary st = summarize(steady.empty() ? us : steady);
   Json()
       .str("bench", "plan")
+      .str("rule", rule)
+      .num("steady_p50_us", st.p50)
+      .num("steady_p99_us", st.p99)
       .integer("nodes", cfg.nodes)
       .integer("actions", cfg.actions)
       .integer("plans", count)

@@ -146,15 +146,24 @@ void ValuePlanner::set_goals(std::span<const std::uint32_t> goals) noexcept {
 
 float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a) const noexcept {
   const std::uint64_t total = chain.total(i, a);
-  if (total == 0) return cap();
-  double self = 0, rest = 0;
-  for (const Successor& s : chain.successors(i, a)) {
-    const double p = static_cast<double>(s.count) / static_cast<double>(total);
-    if (s.node == i) self += p;
-    else rest += p * static_cast<double>(s.node < values_.size() ? values_[s.node] : cap());
+  if (total == 0 || i >= values_.size()) return cap();
+  const std::uint32_t K = chain.config().max_successors;
+  const Successor* row = chain.node_slots(i) + static_cast<std::size_t>(a) * K;
+  const std::uint32_t used = chain.node_used(i)[a];
+  const float* v = values_.data();
+  const auto n = static_cast<std::uint32_t>(values_.size());
+  // Counts, not probabilities, in the sums: one division per row.
+  float self = 0, rest = 0;
+  for (std::uint32_t k = 0; k < used; ++k) {
+    const Successor& s = row[k];
+    const auto c = static_cast<float>(s.count);
+    if (s.node == i) self += c;
+    else rest += c * (s.node < n ? v[s.node] : cap());
   }
-  if (self >= 1.0 - 1e-9) return cap();  // the action never leaves this node
-  return static_cast<float>(std::min<double>(cap(), (1.0 + rest) / (1.0 - self)));
+  const auto t = static_cast<float>(total);
+  if (self >= t) return cap();  // the action never leaves this node
+  // (1 + sum_j P_j V_j) / (1 - P_self), with P = count / total.
+  return std::min(cap(), (t + rest) / (t - self));
 }
 
 bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps) noexcept {
