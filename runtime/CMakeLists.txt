@@ -1,15 +1,23 @@
-add_library(engram_runtime STATIC
+# The runtime in two layers.
+# engram_rt_core: the real-time core without Fast DDS (queues, mailbox,
+# periodic loop, histograms, clock, rt setup, config, persistence, command
+# line). The clustering, planner and simulator libraries link only this.
+add_library(engram_rt_core STATIC
   src/cli.cpp
-  src/component.cpp
   src/config.cpp
-  src/dds.cpp
   src/periodic_loop.cpp
   src/persist.cpp
   src/rt_setup.cpp
-  src/paths.cpp
+  src/paths.cpp)
+target_include_directories(engram_rt_core PUBLIC include ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(engram_rt_core PUBLIC fmt::fmt yaml-cpp Threads::Threads PRIVATE ZLIB::ZLIB engram_warnings)
+# engram_runtime: the DDS layer (participants, typed readers and writers,
+# DDS Security) and the component lifecycle, over the core.
+add_library(engram_runtime STATIC
+  src/component.cpp
+  src/dds.cpp
   src/security.cpp)
-target_include_directories(engram_runtime PUBLIC include ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(engram_runtime PUBLIC engram_msgs fmt::fmt yaml-cpp Threads::Threads PRIVATE ZLIB::ZLIB OpenSSL::Crypto engram_warnings)
+target_link_libraries(engram_runtime PUBLIC engram_rt_core engram_msgs PRIVATE OpenSSL::Crypto engram_warnings)
 
 add_executable(engram-launch tools/launch_main.cpp tools/launcher.cpp)
 target_include_directories(engram-launch PRIVATE tools)

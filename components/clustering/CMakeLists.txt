@@ -7,5 +7,5 @@ add_library(engram_clustering STATIC
   src/memory.cpp
   src/touzet_som.cpp)
 target_include_directories(engram_clustering PUBLIC include)
-target_link_libraries(engram_clustering PUBLIC engram_runtime Eigen3::Eigen ${OpenCV_LIBS} PRIVATE engram_warnings)
+target_link_libraries(engram_clustering PUBLIC engram_rt_core Eigen3::Eigen ${OpenCV_LIBS} PRIVATE engram_warnings)
 target_include_directories(engram_clustering SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
