@@ -14,6 +14,10 @@
 #include <csignal>
 #include <map>
 #include <set>
+#include <cctype>
+#include <cmath>
+#include <cerrno>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
@@ -176,6 +180,48 @@ bool send_to_planner(rt::Participant& p, const std::string& topic, const T& samp
   return true;
 }
 
+// A whole number or decimal in [lo, hi], all of `text`; nullopt otherwise.
+std::optional<double> parse_number(const std::string& text, double lo, double hi) {
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text[0]))) return std::nullopt;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (errno != 0 || end != text.c_str() + text.size() || !std::isfinite(v) || v < lo || v > hi) return std::nullopt;
+  return v;
+}
+
+// The value of a numeric option checked by check_numbers(), or `def`.
+double num_arg(const Opts& o, const char* name, double def) {
+  if (!o.kv.count(name)) return def;
+  return parse_number(o.kv.at(name), -1e300, 1e300).value_or(def);
+}
+
+// Every numeric option and ENGRAM_DOMAIN, checked before joining the network:
+// a bad one is a usage error naming it (exit 2), not an abort or domain 0.
+std::optional<std::string> check_numbers(const Opts& o) {
+  struct Rule {
+    const char* name;
+    double lo, hi;
+    const char* what;
+  };
+  static const Rule rules[] = {{"timeout", 0.0, 86400.0, "a number of seconds from 0 to 86400"},
+                               {"seconds", 0.0, 1e7, "a number of seconds, 0 or more"},
+                               {"rate", 0.1, 1000.0, "a rate in Hz from 0.1 to 1000"},
+                               {"domain", 0.0, 232.0, "a DDS domain id from 0 to 232"}};
+  for (const Rule& r : rules) {
+    if (!o.kv.count(r.name)) continue;
+    const auto v = parse_number(o.kv.at(r.name), r.lo, r.hi);
+    if (!v || (std::string(r.name) == "domain" && *v != std::floor(*v)))
+      return fmt::format("--{} needs {}, got '{}'", r.name, r.what, o.kv.at(r.name));
+  }
+  if (!o.kv.count("domain"))
+    if (const char* d = std::getenv("ENGRAM_DOMAIN")) {
+      const auto v = parse_number(d, 0.0, 232.0);
+      if (!v || *v != std::floor(*v)) return fmt::format("ENGRAM_DOMAIN needs a DDS domain id from 0 to 232, got '{}'", d);
+    }
+  return std::nullopt;
+}
+
 // The node number of --node, or -1 when it is not one.
 long node_arg(const Opts& o) {
   try {
@@ -263,7 +309,7 @@ int cmd_override(rt::Participant& p, const Opts& o) {
   }
   const auto t0 = Clock::now();
   w.write(ov);
-  const double timeout = o.kv.count("timeout") ? std::stod(o.kv.at("timeout")) : 3.0;
+  const double timeout = num_arg(o, "timeout", 3.0);
   std::uint64_t seq = 0;
   int operator_cmds = 0;
   double planner_ms = -1, actuator_ms = -1;
@@ -314,8 +360,8 @@ int cmd_drive(rt::Participant& p, const Opts& o) {
     fmt::print(stderr, "engram-console: unknown action '{}' (forward, spin_left, spin_right, back, stop)\n", o.pos[0]);
     return 2;
   }
-  const double seconds = o.kv.count("seconds") ? std::stod(o.kv.at("seconds")) : 0;
-  const double rate = o.kv.count("rate") ? std::stod(o.kv.at("rate")) : 20.0;
+  const double seconds = num_arg(o, "seconds", 0);
+  const double rate = num_arg(o, "rate", 20.0);
   if (!(rate > 0 && rate <= 1000)) return usage_error("--rate is in (0, 1000] overrides per second");
   rt::Writer<msg::Override> w;
   if (auto st = w.open(p, "hri/override", rt::QosPreset::Operator); !st) {
@@ -378,7 +424,7 @@ int cmd_mode(rt::Participant& p, const Opts& o) {
 const std::vector<std::string> kComponents{"camera", "clustering", "planner", "actuator"};
 
 int cmd_watch(rt::Participant& p, const Opts& o) {
-  const double seconds = o.kv.count("seconds") ? std::stod(o.kv.at("seconds")) : 0;
+  const double seconds = num_arg(o, "seconds", 0);
   rt::Reader<msg::HelpRequest> help;
   rt::Reader<msg::ActionCommand> cmds;
   std::vector<std::unique_ptr<rt::Reader<msg::Health>>> health;
@@ -442,7 +488,7 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
 }
 
 int cmd_status(rt::Participant& p, const Opts& o) {
-  const double timeout = o.kv.count("timeout") ? std::stod(o.kv.at("timeout")) : 3.0;
+  const double timeout = num_arg(o, "timeout", 3.0);
   std::vector<std::unique_ptr<rt::Reader<msg::Health>>> readers;
   for (const auto& c : kComponents) {
     readers.push_back(std::make_unique<rt::Reader<msg::Health>>());
@@ -540,9 +586,10 @@ int main(int argc, char** argv) {
   const std::string profile = o.kv.count("profile") ? o.kv.at("profile")
                               : std::getenv("ENGRAM_DDS_PROFILE") ? std::getenv("ENGRAM_DDS_PROFILE")
                                                                   : rt::data_file("config/dds/local.xml");
+  if (const auto bad = check_numbers(o)) return usage_error(*bad);
   int domain = 0;
-  if (o.kv.count("domain")) domain = std::atoi(o.kv.at("domain").c_str());
-  else if (const char* d = std::getenv("ENGRAM_DOMAIN")) domain = std::atoi(d);
+  if (o.kv.count("domain")) domain = static_cast<int>(num_arg(o, "domain", 0));
+  else if (const char* d = std::getenv("ENGRAM_DOMAIN")) domain = static_cast<int>(parse_number(d, 0, 232).value_or(0));
   if (o.cmd != "goal" && o.cmd != "override" && o.cmd != "drive" && o.cmd != "mode" && o.cmd != "watch" &&
       o.cmd != "status" && o.cmd != "locate")
     return usage_error("unknown command '" + o.cmd + "'");

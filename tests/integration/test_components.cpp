@@ -92,6 +92,29 @@ TEST(Console, UnknownActionOrUnreadableImageExitsTwo) {
   EXPECT_NE(r.out.find("MISSING"), std::string::npos) << r.out;
 }
 
+// Numbers on the command line and in ENGRAM_DOMAIN are checked before the
+// console joins the network: a bad one exits 2 naming the option (it used
+// to abort on an exception, and a bad domain silently became domain 0).
+TEST(Console, BadNumbersExitTwoNamingTheOption) {
+  auto r = run(kBin + "/engram-console drive forward --seconds abc");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--seconds needs"), std::string::npos) << r.out;
+  r = run(kBin + "/engram-console drive forward --rate 0");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--rate needs"), std::string::npos) << r.out;
+  r = run(kBin + "/engram-console status --timeout -1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--timeout needs"), std::string::npos) << r.out;
+  for (const char* d : {"x", "300", "1.5", ""}) {
+    r = run(kBin + "/engram-console status --domain '" + d + "'");
+    EXPECT_EQ(r.code, 2) << d << ": " << r.out;
+    EXPECT_NE(r.out.find("--domain needs a DDS domain id"), std::string::npos) << r.out;
+  }
+  r = run("ENGRAM_DOMAIN=7x " + kBin + "/engram-console status");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("ENGRAM_DOMAIN needs"), std::string::npos) << r.out;
+}
+
 // locate: a node that is not a number is refused before joining the
 // network; a node the memory does not have (its size comes with every
 // percept) is refused with exit 2 and says how many nodes there are.
