@@ -13,6 +13,7 @@
 #include "engram/sim/eval_config.hpp"
 #include "engram/sim/kinematics.hpp"
 #include "engram/version.hpp"
+#include "engram/runtime/topics.hpp"
 
 using namespace engram;
 using engram::rt::CycleResult;
@@ -92,14 +93,14 @@ class Actuator final : public rt::Component {
     action_ns_ = static_cast<std::int64_t>(cfg.get_double("actuator.action_s") * 1e9);
     const std::string driver = cfg.get_string("actuator.driver");
     Status st;
-    if (!(st = commands_.open(participant(), "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 32, components::command_ok)) ||
-        !(st = states_.open(participant(), "actuator/state", rt::QosPreset::Commands, 8)))
+    if (!(st = commands_.open(participant(), rt::topics::kCommand, rt::Delivery::Queue, 32, components::command_ok)) ||
+        !(st = states_.open(participant(), rt::topics::kActuatorState, 8)))
       return st;
     commands_.release_loop(loop());  // loop.release: data applies a command as soon as it arrives
     if (driver == "sim") {
       auto w = sim::load_world(cfg.get_string("actuator.world"));
       if (!w) return w.error();
-      if (auto s2 = poses_.open(participant(), "sim/pose", rt::QosPreset::Status, 8); !s2) return s2;
+      if (auto s2 = poses_.open(participant(), rt::topics::kSimPose, 8); !s2) return s2;
       auto kc = sim::kinematics_config_from(cfg);
       kc.seed = static_cast<std::uint64_t>(cfg.get_int("actuator.seed"));
       auto sd = std::make_unique<SimDriver>(std::move(w).value(), kc, poses_);

@@ -21,6 +21,7 @@
 #include "engram/sim/eval_config.hpp"
 #include "engram/sim/renderer.hpp"
 #include "engram/version.hpp"
+#include "engram/runtime/topics.hpp"
 
 namespace fs = std::filesystem;
 using namespace engram;
@@ -65,7 +66,7 @@ class Camera final : public rt::Component {
       pose_.x(world_->start.x);
       pose_.y(world_->start.y);
       pose_.heading(world_->start.heading);
-      if (auto st = poses_.open(participant(), "sim/pose", rt::QosPreset::Status, rt::Delivery::Latest); !st) return st;
+      if (auto st = poses_.open(participant(), rt::topics::kSimPose, rt::Delivery::Latest); !st) return st;
     } else if (kind == "pattern") {
       kind_ = SourceKind::Pattern;
     } else {
@@ -75,7 +76,7 @@ class Camera final : public rt::Component {
     if (kind_ == SourceKind::Pattern) set_status("test pattern");
     const auto bytes = static_cast<std::size_t>(width_ * height_ * 3);
     captured_ = std::make_unique<rt::Mailbox<msg::Frame>>([bytes](msg::Frame& f) { f.data().reserve(bytes); });
-    return frames_.open(participant(), "camera/frame", rt::QosPreset::Frames, 2,
+    return frames_.open(participant(), rt::topics::kFrame, 2,
                         [bytes](msg::Frame& f) { f.data().reserve(bytes); });
   }
 

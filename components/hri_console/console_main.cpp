@@ -27,6 +27,7 @@
 #include "engram/components/messages.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/version.hpp"
+#include "engram/runtime/topics.hpp"
 
 using namespace engram;
 using Clock = std::chrono::steady_clock;
@@ -132,8 +133,8 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
   }
   rt::Writer<msg::Goal> w;
   rt::Reader<msg::GoalNode> answers;
-  if (auto st = w.open(p, "hri/goal", rt::QosPreset::Latched); !st) return usage_error(st.error().message);
-  if (auto st = answers.open(p, "memory/goal_node", rt::QosPreset::Latched, rt::Delivery::Queue, 16); !st) return 1;
+  if (auto st = w.open(p, rt::topics::kGoal); !st) return usage_error(st.error().message);
+  if (auto st = answers.open(p, rt::topics::kGoalNode, rt::Delivery::Queue, 16); !st) return 1;
   if (!wait_matched(w, 15.0)) {
     fmt::print(stderr, "engram-console: no engram-clustering is listening on hri/goal (is the robot running?)\n");
     return 1;
@@ -239,7 +240,7 @@ int cmd_locate(rt::Participant& p, const Opts& o) {
   if (n < 0) return usage_error("--node needs a node number, got '" + o.kv.at("node") + "'");
   // The memory's size comes with every percept: refuse a node it does not have.
   rt::Reader<msg::Percept> percepts;
-  if (auto st = percepts.open(p, "memory/percept", rt::QosPreset::Commands, rt::Delivery::Latest, 1, {},
+  if (auto st = percepts.open(p, rt::topics::kPercept, rt::Delivery::Latest, 1, {},
                               [](msg::Percept& pc) {
                                 pc.match_nodes().reserve(msg::MAX_MATCHES);
                                 pc.match_distances().reserve(msg::MAX_MATCHES);
@@ -263,7 +264,7 @@ int cmd_locate(rt::Participant& p, const Opts& o) {
   msg::Locate l;
   l.seq(unique_seq());
   l.node(static_cast<std::uint32_t>(n));
-  if (!send_to_planner(p, "hri/locate", l)) return 1;
+  if (!send_to_planner(p, rt::topics::kLocate.name, l)) return 1;
   fmt::print("located: the robot is at node {}\n", n);
   return 0;
 }
@@ -284,22 +285,22 @@ int cmd_override(rt::Participant& p, const Opts& o) {
   // round trip took (console -> planner -> actuator -> console).
   rt::Reader<msg::ActionCommand> cmds;
   rt::Reader<msg::ActuatorState> states;
-  if (wait && (!cmds.open(p, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 512) ||
-               !states.open(p, "actuator/state", rt::QosPreset::Status, rt::Delivery::Queue, 512))) {
+  if (wait && (!cmds.open(p, rt::topics::kCommand, rt::Delivery::Queue, 512) ||
+               !states.open(p, rt::topics::kActuatorState.name, rt::QosPreset::Status, rt::Delivery::Queue, 512))) {
     return 1;
   }
   if (wait) {
     for (int i = 0; i < 100 && (cmds.matched() == 0 || states.matched() == 0); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   if (!wait) {
-    if (!send_to_planner(p, "hri/override", ov, rt::QosPreset::Operator)) return 1;
+    if (!send_to_planner(p, rt::topics::kOverride.name, ov, rt::QosPreset::Operator)) return 1;
     fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
     return 0;
   }
   // The writer lives until the effect is seen (no acknowledgement wait: it
   // comes with the next heartbeat, up to 100 ms later).
   rt::Writer<msg::Override> w;
-  if (auto st = w.open(p, "hri/override", rt::QosPreset::Operator); !st) {
+  if (auto st = w.open(p, rt::topics::kOverride); !st) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
     return 1;
   }
@@ -364,7 +365,7 @@ int cmd_drive(rt::Participant& p, const Opts& o) {
   const double rate = num_arg(o, "rate", 20.0);
   if (!(rate > 0 && rate <= 1000)) return usage_error("--rate is in (0, 1000] overrides per second");
   rt::Writer<msg::Override> w;
-  if (auto st = w.open(p, "hri/override", rt::QosPreset::Operator); !st) {
+  if (auto st = w.open(p, rt::topics::kOverride); !st) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
     return 1;
   }
@@ -407,7 +408,7 @@ int cmd_mode(rt::Participant& p, const Opts& o) {
   if (learn != "on" && learn != "off") return usage_error("--learn takes on or off");
   r.learning(learn == "on");
   rt::Writer<msg::ModeRequest> w;
-  if (auto st = w.open(p, "hri/mode", rt::QosPreset::Latched); !st) return 1;
+  if (auto st = w.open(p, rt::topics::kMode); !st) return 1;
   if (!wait_matched(w, 10.0, 2)) {
     fmt::print(stderr, "engram-console: nobody is listening on hri/mode (is the robot running?)\n");
     return 1;
@@ -428,8 +429,8 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
   rt::Reader<msg::HelpRequest> help;
   rt::Reader<msg::ActionCommand> cmds;
   std::vector<std::unique_ptr<rt::Reader<msg::Health>>> health;
-  if (!help.open(p, "planner/help", rt::QosPreset::Events, rt::Delivery::Queue, 64) ||
-      !cmds.open(p, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 256))
+  if (!help.open(p, rt::topics::kHelp, rt::Delivery::Queue, 64) ||
+      !cmds.open(p, rt::topics::kCommand, rt::Delivery::Queue, 256))
     return 1;
   for (const auto& c : kComponents) {
     health.push_back(std::make_unique<rt::Reader<msg::Health>>());

@@ -15,6 +15,7 @@
 
 #include "engram/runtime/dds.hpp"
 #include "engram/version.hpp"
+#include "engram/runtime/topics.hpp"
 
 using namespace engram;
 using namespace engram::rt;
@@ -126,7 +127,7 @@ TEST(Console, LocateWithAnUnknownNodeExitsTwo) {
   auto part = Participant::create(std::string(kSourceDir) + "/config/dds/local.xml", "engram_local", "test", domain);
   ASSERT_TRUE(part) << part.error().message;
   Writer<m::Percept> percepts;
-  ASSERT_TRUE(percepts.open(*part, "memory/percept", QosPreset::Commands));
+  ASSERT_TRUE(percepts.open(*part, rt::topics::kPercept));
   std::atomic<bool> stop{false};
   std::thread feed([&] {
     m::Percept p;
@@ -193,15 +194,15 @@ TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
   Reader<m::Health> h_clustering, h_planner, h_actuator;
   Reader<m::ActuatorState> states;
   Reader<m::HelpRequest> helps;
-  ASSERT_TRUE(frames.open(*part, "camera/frame", QosPreset::Frames));
-  ASSERT_TRUE(commands.open(*part, "planner/command", QosPreset::Commands));
-  ASSERT_TRUE(percepts.open(*part, "memory/percept", QosPreset::Commands));
-  ASSERT_TRUE(merges.open(*part, "memory/merge", QosPreset::Events));
+  ASSERT_TRUE(frames.open(*part, rt::topics::kFrame));
+  ASSERT_TRUE(commands.open(*part, rt::topics::kCommand));
+  ASSERT_TRUE(percepts.open(*part, rt::topics::kPercept));
+  ASSERT_TRUE(merges.open(*part, rt::topics::kMerge));
   ASSERT_TRUE(h_clustering.open(*part, "health/clustering", QosPreset::Status, Delivery::Latest));
   ASSERT_TRUE(h_planner.open(*part, "health/planner", QosPreset::Status, Delivery::Latest));
   ASSERT_TRUE(h_actuator.open(*part, "health/actuator", QosPreset::Status, Delivery::Latest));
-  ASSERT_TRUE(states.open(*part, "actuator/state", QosPreset::Commands, Delivery::Queue, 256));
-  ASSERT_TRUE(helps.open(*part, "planner/help", QosPreset::Events, Delivery::Queue, 16));
+  ASSERT_TRUE(states.open(*part, rt::topics::kActuatorState, Delivery::Queue, 256));
+  ASSERT_TRUE(helps.open(*part, rt::topics::kHelp, Delivery::Queue, 16));
   ASSERT_TRUE(matched(frames));
   ASSERT_TRUE(matched(commands));
   ASSERT_TRUE(matched(percepts));

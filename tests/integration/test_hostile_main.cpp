@@ -18,6 +18,7 @@
 
 #include "engram/runtime/dds.hpp"
 #include "engram/version.hpp"
+#include "engram/runtime/topics.hpp"
 #include "../support/raw_type.hpp"
 
 using namespace engram;
@@ -73,17 +74,17 @@ int main(int argc, char** argv) {
     rt::Writer<msg::ActionCommand> commands;
     rt::Writer<msg::ModeRequest> modes;
     rt::Writer<msg::Percept> percepts;
-    if (!frames.open(*typed, "camera/frame", rt::QosPreset::Frames) ||
-        !commands.open(*typed, "planner/command", rt::QosPreset::Commands) ||
-        !modes.open(*typed, "hri/mode", rt::QosPreset::Latched) ||
-        !percepts.open(*typed, "memory/percept", rt::QosPreset::Commands)) {
+    if (!frames.open(*typed, rt::topics::kFrame) ||
+        !commands.open(*typed, rt::topics::kCommand) ||
+        !modes.open(*typed, rt::topics::kMode) ||
+        !percepts.open(*typed, rt::topics::kPercept)) {
       fmt::print(stderr, "engram-test-hostile: cannot open the typed writers\n");
       return 1;
     }
     RawWriter<msg::Frame, msg::FramePubSubType> raw_frames;
     RawWriter<msg::ActionCommand, msg::ActionCommandPubSubType> raw_commands;
-    if (!raw_frames.open(*raw, "camera/frame", frames.raw()->get_qos()) ||
-        !raw_commands.open(*raw, "planner/command", commands.raw()->get_qos())) {
+    if (!raw_frames.open(*raw, rt::topics::kFrame.name, frames.raw()->get_qos()) ||
+        !raw_commands.open(*raw, rt::topics::kCommand.name, commands.raw()->get_qos())) {
       fmt::print(stderr, "engram-test-hostile: cannot open the raw writers\n");
       return 1;
     }

@@ -10,6 +10,7 @@
 #include "engram/runtime/msgs.hpp"
 #include "engram/version.hpp"
 #include "engram/web/web_server.hpp"
+#include "engram/runtime/topics.hpp"
 
 #include <httplib.h>  // last: OpenSSL's macros (see web_server.cpp)
 
@@ -28,9 +29,9 @@ class WebTest : public ::testing::Test {
     auto q = rt::Participant::create(std::string(kSourceDir) + "/config/dds/local.xml", "engram_local", "test-robot", kDomain);
     ASSERT_TRUE(q) << q.error().message;
     robot_ = std::move(q).value();
-    ASSERT_TRUE(goals_.open(robot_, "hri/goal", rt::QosPreset::Latched, rt::Delivery::Queue, 16,
+    ASSERT_TRUE(goals_.open(robot_, rt::topics::kGoal, rt::Delivery::Queue, 16,
                             {}, [](msg::Goal& g) { g.image().reserve(msg::MAX_FRAME_BYTES); }));
-    ASSERT_TRUE(overrides_.open(robot_, "hri/override", rt::QosPreset::Commands, rt::Delivery::Queue, 16));
+    ASSERT_TRUE(overrides_.open(robot_, rt::topics::kOverride.name, rt::QosPreset::Commands, rt::Delivery::Queue, 16));
     web::WebConfig wc;
     wc.port = 0;
     wc.token = "secret-token";

@@ -17,6 +17,7 @@
 #include "engram/components/messages.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/snapshot_saver.hpp"
+#include "engram/runtime/topics.hpp"
 
 using namespace engram;
 using engram::rt::CycleResult;
@@ -80,16 +81,16 @@ class Clustering final : public rt::Component, private clustering::MergeListener
     const std::uint32_t cap = memory_->capacity();
     auto goal_ok = [cap](const msg::Goal& g) { return components::goal_ok(g, cap); };
     Status st;
-    if ((st = frames_.open(participant(), "camera/frame", rt::QosPreset::Frames, rt::Delivery::Latest, 1, frame_ok, reserve_frame)) &&
-        (st = goals_.open(participant(), "hri/goal", rt::QosPreset::Latched, rt::Delivery::Latest, 1, goal_ok, reserve_goal)) &&
-        (st = modes_.open(participant(), "hri/mode", rt::QosPreset::Latched, rt::Delivery::Latest)) &&
-        (st = percepts_.open(participant(), "memory/percept", rt::QosPreset::Commands, 8, [](msg::Percept& p) {
+    if ((st = frames_.open(participant(), rt::topics::kFrame, rt::Delivery::Latest, 1, frame_ok, reserve_frame)) &&
+        (st = goals_.open(participant(), rt::topics::kGoal, rt::Delivery::Latest, 1, goal_ok, reserve_goal)) &&
+        (st = modes_.open(participant(), rt::topics::kMode, rt::Delivery::Latest)) &&
+        (st = percepts_.open(participant(), rt::topics::kPercept, 8, [](msg::Percept& p) {
           p.match_nodes().reserve(msg::MAX_MATCHES);
           p.match_distances().reserve(msg::MAX_MATCHES);
         })) &&
-        (st = goal_nodes_.open(participant(), "memory/goal_node", rt::QosPreset::Latched, 4)) &&
-        (st = merges_.open(participant(), "memory/merge", rt::QosPreset::Events, 256)) &&
-        (st = views_.open(participant(), "memory/view", rt::QosPreset::Status, 2, [](msg::MemoryView& v) {
+        (st = goal_nodes_.open(participant(), rt::topics::kGoalNode, 4)) &&
+        (st = merges_.open(participant(), rt::topics::kMerge, 256)) &&
+        (st = views_.open(participant(), rt::topics::kMemoryView, 2, [](msg::MemoryView& v) {
           v.counts().reserve(msg::MAX_VIEW_NODES);
           v.thumbs().reserve(msg::MAX_THUMB_BYTES);
         }))) {

@@ -21,6 +21,7 @@
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/snapshot_saver.hpp"
 #include "engram/planner/planner_config.hpp"
+#include "engram/runtime/topics.hpp"
 
 using namespace engram;
 using engram::rt::CycleResult;
@@ -76,21 +77,21 @@ class Planner final : public rt::Component {
       p.match_distances().reserve(msg::MAX_MATCHES);
     };
     Status st;
-    if ((st = percepts_.open(participant(), "memory/percept", rt::QosPreset::Commands, rt::Delivery::Latest, 1,
+    if ((st = percepts_.open(participant(), rt::topics::kPercept, rt::Delivery::Latest, 1,
                              percept_ok, reserve_percept)) &&
-        (st = locates_.open(participant(), "hri/locate", rt::QosPreset::Commands, rt::Delivery::Latest, 1,
+        (st = locates_.open(participant(), rt::topics::kLocate, rt::Delivery::Latest, 1,
                             [n](const msg::Locate& l) { return components::locate_ok(l, n); })) &&
-        (st = goal_nodes_.open(participant(), "memory/goal_node", rt::QosPreset::Latched, rt::Delivery::Latest, 1, goal_ok)) &&
-        (st = merges_.open(participant(), "memory/merge", rt::QosPreset::Events, rt::Delivery::Queue, 256, merge_ok)) &&
-        (st = overrides_.open(participant(), "hri/override", rt::QosPreset::Commands, rt::Delivery::Queue, 16, components::override_ok)) &&
-        (st = modes_.open(participant(), "hri/mode", rt::QosPreset::Latched, rt::Delivery::Latest, 1, components::mode_ok)) &&
-        (st = states_.open(participant(), "actuator/state", rt::QosPreset::Commands, rt::Delivery::Latest)) &&
-        (st = commands_.open(participant(), "planner/command", rt::QosPreset::Commands, 8)) &&
-        (st = helps_.open(participant(), "planner/help", rt::QosPreset::Events, 8, [](msg::HelpRequest& h) {
+        (st = goal_nodes_.open(participant(), rt::topics::kGoalNode, rt::Delivery::Latest, 1, goal_ok)) &&
+        (st = merges_.open(participant(), rt::topics::kMerge, rt::Delivery::Queue, 256, merge_ok)) &&
+        (st = overrides_.open(participant(), rt::topics::kOverride.name, rt::QosPreset::Commands, rt::Delivery::Queue, 16, components::override_ok)) &&
+        (st = modes_.open(participant(), rt::topics::kMode, rt::Delivery::Latest, 1, components::mode_ok)) &&
+        (st = states_.open(participant(), rt::topics::kActuatorState, rt::Delivery::Latest)) &&
+        (st = commands_.open(participant(), rt::topics::kCommand, 8)) &&
+        (st = helps_.open(participant(), rt::topics::kHelp, 8, [](msg::HelpRequest& h) {
           h.nodes().reserve(msg::MAX_HELP_NODES);
           h.probabilities().reserve(msg::MAX_HELP_NODES);
         })) &&
-        (st = plans_.open(participant(), "planner/plan", rt::QosPreset::Status, 2, [](msg::PlanView& p) {
+        (st = plans_.open(participant(), rt::topics::kPlan, 2, [](msg::PlanView& p) {
           p.nodes().reserve(msg::MAX_PATH_NODES);
           p.actions().reserve(msg::MAX_PATH_NODES);
         }))) {

@@ -36,6 +36,7 @@
 #include "engram/runtime/dds.hpp"
 #include "engram/runtime/msgs.hpp"
 #include "engram/version.hpp"
+#include "engram/runtime/topics.hpp"
 
 using namespace engram;
 namespace fdds = eprosima::fastdds::dds;
@@ -80,20 +81,20 @@ std::vector<TopicSpec> known_topics(const std::string& ros_image) {
     return TopicSpec{topic, std::move(t), std::string("engram::msg::") + type, "omgidl", idl};
   };
   std::vector<TopicSpec> v = {
-      e("camera/frame", capture<msg::FramePubSubType>(), "Frame"),
-      e("memory/percept", capture<msg::PerceptPubSubType>(), "Percept"),
-      e("memory/merge", capture<msg::NodeMergePubSubType>(), "NodeMerge"),
-      e("memory/goal_node", capture<msg::GoalNodePubSubType>(), "GoalNode"),
-      e("memory/view", capture<msg::MemoryViewPubSubType>(), "MemoryView"),
-      e("planner/command", capture<msg::ActionCommandPubSubType>(), "ActionCommand"),
-      e("planner/help", capture<msg::HelpRequestPubSubType>(), "HelpRequest"),
-      e("planner/plan", capture<msg::PlanViewPubSubType>(), "PlanView"),
-      e("actuator/state", capture<msg::ActuatorStatePubSubType>(), "ActuatorState"),
-      e("hri/goal", capture<msg::GoalPubSubType>(), "Goal"),
-      e("hri/override", capture<msg::OverridePubSubType>(), "Override"),
-      e("hri/mode", capture<msg::ModeRequestPubSubType>(), "ModeRequest"),
-      e("hri/locate", capture<msg::LocatePubSubType>(), "Locate"),
-      e("sim/pose", capture<msg::SimPosePubSubType>(), "SimPose"),
+      e(rt::topics::kFrame.name, capture<msg::FramePubSubType>(), "Frame"),
+      e(rt::topics::kPercept.name, capture<msg::PerceptPubSubType>(), "Percept"),
+      e(rt::topics::kMerge.name, capture<msg::NodeMergePubSubType>(), "NodeMerge"),
+      e(rt::topics::kGoalNode.name, capture<msg::GoalNodePubSubType>(), "GoalNode"),
+      e(rt::topics::kMemoryView.name, capture<msg::MemoryViewPubSubType>(), "MemoryView"),
+      e(rt::topics::kCommand.name, capture<msg::ActionCommandPubSubType>(), "ActionCommand"),
+      e(rt::topics::kHelp.name, capture<msg::HelpRequestPubSubType>(), "HelpRequest"),
+      e(rt::topics::kPlan.name, capture<msg::PlanViewPubSubType>(), "PlanView"),
+      e(rt::topics::kActuatorState.name, capture<msg::ActuatorStatePubSubType>(), "ActuatorState"),
+      e(rt::topics::kGoal.name, capture<msg::GoalPubSubType>(), "Goal"),
+      e(rt::topics::kOverride.name, capture<msg::OverridePubSubType>(), "Override"),
+      e(rt::topics::kMode.name, capture<msg::ModeRequestPubSubType>(), "ModeRequest"),
+      e(rt::topics::kLocate.name, capture<msg::LocatePubSubType>(), "Locate"),
+      e(rt::topics::kSimPose.name, capture<msg::SimPosePubSubType>(), "SimPose"),
   };
   for (const char* c : {"camera", "clustering", "planner", "actuator", "ros2_bridge"})
     v.push_back(TopicSpec{std::string("health/") + c, capture<msg::HealthPubSubType>(), "engram::msg::Health", "omgidl", idl});

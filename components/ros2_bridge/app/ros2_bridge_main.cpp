@@ -23,6 +23,7 @@
 #include "engram/ros2/msg/ros2PubSubTypes.h"
 #include "engram/runtime/component.hpp"
 #include "engram/version.hpp"
+#include "engram/runtime/topics.hpp"
 
 namespace engram::rt {
 template <>
@@ -62,9 +63,9 @@ class Bridge final : public rt::Component {
     cmd_topic_ = "rt/" + cfg.get_string("ros2.cmd_vel_topic");
     Status st;
     if (!((st = twist_.open(ros_, cmd_topic_, rt::QosPreset::Commands, 4)) &&
-          (st = commands_.open(participant(), "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 64,
+          (st = commands_.open(participant(), rt::topics::kCommand, rt::Delivery::Queue, 64,
                                components::command_ok)) &&
-          (st = states_.open(participant(), "actuator/state", rt::QosPreset::Status, rt::Delivery::Queue, 64))))
+          (st = states_.open(participant(), rt::topics::kActuatorState.name, rt::QosPreset::Status, rt::Delivery::Queue, 64))))
       return st;
     commands_.release_loop(loop());
     const std::string image = cfg.get_string("ros2.image_topic");
@@ -72,7 +73,7 @@ class Bridge final : public rt::Component {
       image_topic_ = "rt/" + image;
       auto reserve = [](sensor_msgs::msg::Image& m) { m.data().reserve(msg::MAX_FRAME_BYTES); };
       if (!((st = images_.open(ros_, image_topic_, rt::QosPreset::Frames, rt::Delivery::Latest, 1, {}, reserve)) &&
-            (st = frames_.open(participant(), "camera/frame", rt::QosPreset::Frames, 2,
+            (st = frames_.open(participant(), rt::topics::kFrame, 2,
                                [](msg::Frame& f) { f.data().reserve(msg::MAX_FRAME_BYTES); }))))
         return st;
       images_.release_loop(loop());

@@ -23,6 +23,7 @@
 #include "engram/sim/eval_config.hpp"
 #include "engram/sim/optimal_paths.hpp"
 #include "engram/version.hpp"
+#include "engram/runtime/topics.hpp"
 
 using namespace engram;
 using Clock = std::chrono::steady_clock;
@@ -108,13 +109,13 @@ int main(int argc, char** argv) {
     }
     net.part = std::move(p).value();
     Status st;
-    if (!(st = net.mode.open(net.part, "hri/mode", rt::QosPreset::Latched)) ||
-        !(st = net.goal.open(net.part, "hri/goal", rt::QosPreset::Latched)) ||
-        !(st = net.override_.open(net.part, "hri/override", rt::QosPreset::Operator)) ||
-        !(st = net.commands.open(net.part, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 1024)) ||
-        !(st = net.help.open(net.part, "planner/help", rt::QosPreset::Events, rt::Delivery::Queue, 64)) ||
-        !(st = net.pose.open(net.part, "sim/pose", rt::QosPreset::Status, rt::Delivery::Latest)) ||
-        !(st = net.goal_nodes.open(net.part, "memory/goal_node", rt::QosPreset::Latched, rt::Delivery::Queue, 16))) {
+    if (!(st = net.mode.open(net.part, rt::topics::kMode)) ||
+        !(st = net.goal.open(net.part, rt::topics::kGoal)) ||
+        !(st = net.override_.open(net.part, rt::topics::kOverride)) ||
+        !(st = net.commands.open(net.part, rt::topics::kCommand, rt::Delivery::Queue, 1024)) ||
+        !(st = net.help.open(net.part, rt::topics::kHelp, rt::Delivery::Queue, 64)) ||
+        !(st = net.pose.open(net.part, rt::topics::kSimPose, rt::Delivery::Latest)) ||
+        !(st = net.goal_nodes.open(net.part, rt::topics::kGoalNode, rt::Delivery::Queue, 16))) {
       fmt::print(stderr, "engram-demo-operator: {}\n", st.error().message);
       return 1;
     }

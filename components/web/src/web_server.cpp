@@ -18,6 +18,7 @@
 #include "engram/planner/action.hpp"
 #include "engram/runtime/clock.hpp"
 #include "engram/web/assets.hpp"
+#include "engram/runtime/topics.hpp"
 
 // Last: OpenSSL's headers, which httplib pulls in, define macros that clash
 // with Eigen's (included above through the components' headers).
@@ -97,18 +98,18 @@ struct WebServer::Impl {
 
   Status open_topics() {
     Status st;
-    if (!((st = frames.open(part, "camera/frame", rt::QosPreset::Frames, rt::Delivery::Latest, 1, components::frame_ok,
+    if (!((st = frames.open(part, rt::topics::kFrame, rt::Delivery::Latest, 1, components::frame_ok,
                             [](msg::Frame& f) { f.data().reserve(msg::MAX_FRAME_BYTES); })) &&
-          (st = views.open(part, "memory/view", rt::QosPreset::Status, rt::Delivery::Latest, 1, {},
+          (st = views.open(part, rt::topics::kMemoryView, rt::Delivery::Latest, 1, {},
                            [](msg::MemoryView& v) { v.thumbs().reserve(msg::MAX_THUMB_BYTES); })) &&
-          (st = percepts.open(part, "memory/percept", rt::QosPreset::Commands, rt::Delivery::Latest)) &&
-          (st = plans.open(part, "planner/plan", rt::QosPreset::Status, rt::Delivery::Latest)) &&
-          (st = helps.open(part, "planner/help", rt::QosPreset::Events, rt::Delivery::Queue, 64)) &&
-          (st = commands.open(part, "planner/command", rt::QosPreset::Commands, rt::Delivery::Queue, 1024)) &&
-          (st = goal_nodes.open(part, "memory/goal_node", rt::QosPreset::Latched, rt::Delivery::Latest)) &&
-          (st = goal_w.open(part, "hri/goal", rt::QosPreset::Latched)) && (st = mode_w.open(part, "hri/mode", rt::QosPreset::Latched)) &&
-          (st = override_w.open(part, "hri/override", rt::QosPreset::Operator)) &&
-          (st = locate_w.open(part, "hri/locate", rt::QosPreset::Commands))))
+          (st = percepts.open(part, rt::topics::kPercept, rt::Delivery::Latest)) &&
+          (st = plans.open(part, rt::topics::kPlan, rt::Delivery::Latest)) &&
+          (st = helps.open(part, rt::topics::kHelp, rt::Delivery::Queue, 64)) &&
+          (st = commands.open(part, rt::topics::kCommand, rt::Delivery::Queue, 1024)) &&
+          (st = goal_nodes.open(part, rt::topics::kGoalNode, rt::Delivery::Latest)) &&
+          (st = goal_w.open(part, rt::topics::kGoal)) && (st = mode_w.open(part, rt::topics::kMode)) &&
+          (st = override_w.open(part, rt::topics::kOverride)) &&
+          (st = locate_w.open(part, rt::topics::kLocate))))
       return st;
     for (const char* c : kComponents) {
       health.push_back(std::make_unique<rt::Reader<msg::Health>>());

@@ -65,6 +65,14 @@ enum class QosPreset : std::uint8_t {
              // is not applied late when the link returns
 };
 
+/// A topic as the system declares it, once (engram/runtime/topics.hpp):
+/// its name, its sample type and the QoS preset its writers use.
+template <class T>
+struct Topic {
+  const char* name;
+  QosPreset qos;
+};
+
 dds::DataWriterQos writer_qos(QosPreset p);
 dds::DataReaderQos reader_qos(QosPreset p);
 
@@ -129,6 +137,10 @@ class Writer {
 
   /// Not real-time safe. `outbox` > 0 enables publish() with that many
   /// preallocated slots, each given to `prepare` (reserve capacity there).
+  /// Not real-time safe. A declared topic, with its own QoS.
+  Status open(Participant& p, const Topic<T>& t, std::size_t outbox = 0, const std::function<void(T&)>& prepare = {}) {
+    return open(p, t.name, t.qos, outbox, prepare);
+  }
   Status open(Participant& p, const std::string& topic_name, QosPreset preset, std::size_t outbox = 0,
               const std::function<void(T&)>& prepare = {}) {
     auto topic = p.topic<T>(topic_name);
@@ -243,6 +255,11 @@ class Reader : private dds::DataReaderListener {
   /// `capacity`); Delivery::Latest keeps only the newest. `validator`
   /// (listener thread) rejects samples with impossible values. `prepare`
   /// runs on every preallocated sample (reserve capacity there).
+  /// Not real-time safe. A declared topic, with its writers' QoS.
+  Status open(Participant& p, const Topic<T>& t, Delivery delivery, std::size_t capacity = 16, Validator validator = {},
+              const std::function<void(T&)>& prepare = {}) {
+    return open(p, t.name, t.qos, delivery, capacity, std::move(validator), prepare);
+  }
   Status open(Participant& p, const std::string& topic_name, QosPreset preset, Delivery delivery,
               std::size_t capacity = 16, Validator validator = {}, const std::function<void(T&)>& prepare = {}) {
     auto topic = p.topic<T>(topic_name);
