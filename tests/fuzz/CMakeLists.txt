@@ -10,7 +10,7 @@ function(engram_fuzzer name)
 endfunction()
 
 engram_fuzzer(fuzz_memory_file engram_planning)
-engram_fuzzer(fuzz_config engram_sim)
+engram_fuzzer(fuzz_config engram_sim engram_runtime)  # the components' base schema is in the runtime
 engram_fuzzer(fuzz_world engram_sim)
 engram_fuzzer(fuzz_goal_image engram_components engram_clustering)
 engram_fuzzer(fuzz_samples engram_components engram_clustering engram_msgs)
