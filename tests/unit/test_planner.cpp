@@ -158,6 +158,13 @@ TEST(ValuePlanner, FewSweepsPerCallConvergeAcrossCallsAndMergesFollowTheGoal) {
   while (!v.update(c, 1) && calls < 20) ++calls;
   EXPECT_LT(calls, 20);
   EXPECT_NEAR(v.value(0), 6.0f, 0.02f);
+  // Settled and nothing learned since: no sweep. A new transition: sweeps again.
+  const std::uint64_t sweeps = v.sweeps();
+  EXPECT_TRUE(v.update(c, 4));
+  EXPECT_EQ(v.sweeps(), sweeps);
+  c.record(0, 0, 1);
+  (void)v.update(c, 4);
+  EXPECT_GT(v.sweeps(), sweeps);
   // The memory merges node 6 (the goal) into node 5; node 7 takes id 6.
   c.merge(5, 6, 7);
   v.merge(5, 6, 7);

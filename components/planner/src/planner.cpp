@@ -168,6 +168,8 @@ float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a
 
 bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps) noexcept {
   if (goal_count_ == 0 || chain.nodes() != cfg_.nodes) return converged_ = true;
+  // Settled, and nothing learned since: the values stand, no sweep needed.
+  if (converged_ && chain.transitions() == settled_at_) return true;
   const std::uint32_t n = cfg_.nodes, actions = std::min(chain.actions(), cfg_.actions);
   for (std::uint32_t sweep = 0; sweep < max_sweeps; ++sweep) {
     float change = 0;
@@ -181,7 +183,10 @@ bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps) no
     }
     forward_ = !forward_;
     ++sweeps_;
-    if (change < 0.01f) return converged_ = true;
+    if (change < 0.01f) {
+      settled_at_ = chain.transitions();
+      return converged_ = true;
+    }
   }
   return converged_ = false;
 }

@@ -76,7 +76,8 @@ class Planner {
 /// The values are kept across cycles for the same goal and refined by a
 /// bounded number of Gauss-Seidel sweeps per cycle (alternating direction),
 /// so learning between cycles and merges are absorbed without a restart and
-/// each cycle costs at most sweeps x nodes x actions x max_successors.
+/// each cycle costs at most sweeps x nodes x actions x max_successors; once
+/// settled, a cycle with nothing new learned costs no sweep at all.
 /// Every function but the constructor is real-time safe.
 class ValuePlanner {
  public:
@@ -113,6 +114,7 @@ class ValuePlanner {
   std::array<std::uint32_t, 8> goals_{};
   std::uint32_t goal_count_ = 0;
   bool converged_ = false;
+  std::uint64_t settled_at_ = 0;  // the chain's transition count when the values last settled
   bool forward_ = true;
   std::uint64_t sweeps_ = 0;
   std::vector<std::uint32_t> path_nodes_;
