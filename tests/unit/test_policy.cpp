@@ -20,6 +20,7 @@ PolicyConfig cfg() {
   PolicyConfig p;
   p.slack = 1.0;
   p.min_budget = 1;
+  p.goal_hold_cycles = 1;  // arrival on the first view (GoalHoldCycles tests more)
   return p;
 }
 }  // namespace
@@ -51,6 +52,10 @@ TEST(Policy, GoalHoldCycles) {
   pol.set_goal(0);
   EXPECT_FALSE(pol.decide(chain, at(0)).goal_reached);
   EXPECT_FALSE(pol.decide(chain, at(0)).goal_reached);
+  // The same frame again confirms nothing.
+  PolicyInput same = at(0);
+  same.new_view = false;
+  EXPECT_FALSE(pol.decide(chain, same).goal_reached);
   EXPECT_TRUE(pol.decide(chain, at(0)).goal_reached);
 }
 

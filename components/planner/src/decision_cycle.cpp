@@ -135,6 +135,7 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   pin.perception_lost = lost;
   pin.has_override = in.has_override;
   pin.override_action = in.override_action;
+  pin.new_view = have && (!decided_any_ || p->frame_seq != last_decided_frame_);
   std::array<Hypothesis, kMaxCandidates> hyp{};
   if (cfg_.use_belief && have && belief_.valid()) pin.hypotheses = std::span<const Hypothesis>(hyp.data(), belief_.top(hyp));
   bool ask_where = false;
@@ -164,6 +165,10 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
       d.help = HelpReason::NoPath;  // no place in memory to go to
       unknown_goal_ = false;
     }
+  }
+  if (have) {
+    last_decided_frame_ = p->frame_seq;
+    decided_any_ = true;
   }
   out_.decided = true;
   out_.decision_seq = ++seq_;

@@ -11,7 +11,8 @@ void add_policy_schema(ConfigSchema& s) {
   s.add_double("policy.slack", 2.0, 1.0, 100.0, "budget = plan length x slack");
   s.add_int("policy.min_budget", 4, 0, 100000, "steps allowed at least before asking for help");
   s.add_double("policy.p_min", 0.95, 0.01, 0.999999, "patience rule: wanted chance of success");
-  s.add_int("policy.goal_hold_cycles", 1, 1, 1000, "cycles on the goal node that count as reached");
+  s.add_int("policy.goal_hold_cycles", 2, 1, 1000,
+            "new views in a row on the goal node that count as reached (the robot stops to look again)");
   s.add_string("policy.edge_cost", "log-probability", "planner edge weight", {"log-probability", "hops"});
   s.add_double("policy.hop_penalty", 0.1, 0.0, 10.0, "added to -log P per edge, so the shortest of the most probable paths wins");
   s.add_double("policy.goal_ratio", 1.0, 1.0, 10.0,

@@ -250,7 +250,10 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
     return d;
   }
   if (is_goal(in.node)) {
-    if (++hold_ >= cfg_.goal_hold_cycles) {
+    // Arrival is confirmed by goal_hold_cycles views in a row: a single
+    // view that looks like the goal is, one time in ten, another place.
+    if (in.new_view) ++hold_;
+    if (hold_ >= cfg_.goal_hold_cycles) {
       reached_ = true;
       d.goal_reached = true;
     }

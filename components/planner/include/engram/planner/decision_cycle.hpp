@@ -130,6 +130,8 @@ class DecisionCycle {
   }
 
   DecisionCycleConfig cfg_;
+  std::uint64_t last_decided_frame_ = 0;  // the frame the last decision saw
+  bool decided_any_ = false;
   MarkovChain chain_;
   Policy policy_;
   Belief belief_;

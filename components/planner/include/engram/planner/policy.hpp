@@ -54,7 +54,7 @@ struct PolicyConfig {
   double slack = 2.0;
   std::uint32_t min_budget = 4;  // steps allowed at least, whatever the estimate
   double p_min = 0.95;
-  std::uint32_t goal_hold_cycles = 1;
+  std::uint32_t goal_hold_cycles = 2;  // new views in a row on the goal node that count as reached
   EdgeCost edge_cost = EdgeCost::LogProbability;
   float hop_penalty = 0.01f;  // added to -log P per edge: shortest among the most probable
   PlanRule plan = PlanRule::Value;
@@ -74,6 +74,9 @@ struct PolicyInput {
   // (QMDP, Littman, Cassandra and Kaelbling 1995), so a robot unsure between
   // two places takes a step that is good from both.
   std::span<const Hypothesis> hypotheses{};
+  // Whether this decision sees a frame the last one did not: only new views
+  // count toward goal_hold_cycles (the same frame twice confirms nothing).
+  bool new_view = true;
 };
 
 struct Decision {
