@@ -13,7 +13,7 @@ DecisionCycle::DecisionCycle(const DecisionCycleConfig& cfg)
 void DecisionCycle::apply_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
   chain_.merge(kept, removed, moved);
   belief_.merge(kept, removed, moved);
-  follow(prev_node_, kept, removed, moved);
+  prev_node_ = merged_id(prev_node_, kept, removed, moved);
   policy_.follow_goal(kept, removed, moved);
 }
 

@@ -173,6 +173,18 @@ Status MarkovChain::deserialize(const std::vector<char>& payload, const std::str
   return {};
 }
 
+std::uint32_t follow_merge(std::uint32_t* ids, std::uint32_t count, std::uint32_t kept, std::uint32_t removed,
+                           std::uint32_t moved) noexcept {
+  std::uint32_t w = 0;
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const std::uint32_t id = merged_id(ids[k], kept, removed, moved);
+    bool dup = false;
+    for (std::uint32_t j = 0; j < w; ++j) dup |= ids[j] == id;
+    if (!dup) ids[w++] = id;
+  }
+  return w;
+}
+
 Status save_chain(const std::string& path, const MarkovChain& c) {
   return persist::save_atomic(path, "markov-chain", c.serialize());
 }

@@ -193,18 +193,7 @@ bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps) no
 
 void ValuePlanner::merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
   const std::uint32_t n = cfg_.nodes;
-  // The goal ids follow the nodes they name; two goal nodes merged are one.
-  for (std::uint32_t k = 0; k < goal_count_; ++k) {
-    if (goals_[k] == removed) goals_[k] = kept;
-    else if (goals_[k] == moved && moved != removed) goals_[k] = removed;
-  }
-  std::uint32_t w = 0;
-  for (std::uint32_t k = 0; k < goal_count_; ++k) {
-    bool dup = false;
-    for (std::uint32_t j = 0; j < w; ++j) dup |= goals_[j] == goals_[k];
-    if (!dup) goals_[w++] = goals_[k];
-  }
-  goal_count_ = w;
+  goal_count_ = follow_merge(goals_.data(), goal_count_, kept, removed, moved);
   if (kept < n && removed < n) values_[kept] = std::min(values_[kept], values_[removed]);
   if (removed < n) values_[removed] = moved < n && moved != removed ? values_[moved] : cap();
   if (moved < n && moved != removed) values_[moved] = cap();

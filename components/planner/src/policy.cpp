@@ -75,19 +75,7 @@ void Policy::set_goals(std::span<const std::uint32_t> nodes) noexcept {
 void Policy::clear_goal() noexcept { set_goals({}); }
 
 void Policy::follow_goal(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
-  for (std::uint32_t k = 0; k < goal_count_; ++k) {
-    std::uint32_t& g = goals_[k];
-    if (g == removed) g = kept;
-    else if (g == moved && moved != removed) g = removed;
-  }
-  // Two goal nodes that merged are one now (keep the first, in order).
-  std::uint32_t w = 0;
-  for (std::uint32_t k = 0; k < goal_count_; ++k) {
-    bool dup = false;
-    for (std::uint32_t j = 0; j < w; ++j) dup |= goals_[j] == goals_[k];
-    if (!dup) goals_[w++] = goals_[k];
-  }
-  goal_count_ = w;
+  goal_count_ = follow_merge(goals_.data(), goal_count_, kept, removed, moved);
   values_.merge(kept, removed, moved);
   const std::size_t n = tries_.size() / A_;
   for (std::size_t a = 0; a < A_; ++a) {

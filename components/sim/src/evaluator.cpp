@@ -31,8 +31,7 @@ struct MergeForward final : clustering::MergeListener {
   std::uint32_t* goal = nullptr;  // the evaluator's copy of the goal node
   void on_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept override {
     cycle->apply_merge(kept, removed, moved);
-    if (*goal == removed) *goal = kept;
-    else if (*goal == moved && moved != removed) *goal = removed;
+    *goal = planner::merged_id(*goal, kept, removed, moved);
   }
 };
 

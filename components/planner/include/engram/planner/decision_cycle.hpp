@@ -124,10 +124,6 @@ class DecisionCycle {
 
  private:
   void correct_with(const PerceptInput& p) noexcept;
-  static void follow(std::uint32_t& id, std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
-    if (id == removed) id = kept;
-    else if (id == moved && moved != removed) id = removed;
-  }
 
   DecisionCycleConfig cfg_;
   std::uint64_t last_decided_frame_ = 0;  // the frame the last decision saw

@@ -91,6 +91,18 @@ class MarkovChain final : public clustering::MergeListener {
   std::uint64_t transitions_ = 0;
 };
 
+/// Real-time safe. Where node `id` stands after merge(kept, removed, moved).
+constexpr std::uint32_t merged_id(std::uint32_t id, std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
+  if (id == removed) return kept;
+  if (id == moved && moved != removed) return removed;
+  return id;
+}
+/// Real-time safe. A set of node ids after the same merge: each follows its
+/// node, and two that became one are one (the first kept, order kept).
+/// Returns the new count.
+std::uint32_t follow_merge(std::uint32_t* ids, std::uint32_t count, std::uint32_t kept, std::uint32_t removed,
+                           std::uint32_t moved) noexcept;
+
 Status save_chain(const std::string& path, const MarkovChain& c);
 Status load_chain(const std::string& path, MarkovChain& c);
 
