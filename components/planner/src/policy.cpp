@@ -264,8 +264,11 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
   }
   if (!chosen) chosen = &planner_.plan(chain, in.node, goals(), cfg_.edge_cost, cfg_.hop_penalty);
   // The step budget counts from the expected steps, not only the likeliest outcomes' path.
-  const std::uint32_t expected_len =
-      by_value && chosen->found ? static_cast<std::uint32_t>(std::ceil(std::min(values_.value(in.node), values_.cap()))) : 0;
+  // (Only a known value: on Dijkstra's fallback it is still the cap, which
+  // would make the budget thousands of steps.)
+  const std::uint32_t expected_len = by_value && chosen->found && values_.value(in.node) < values_.cap()
+                                         ? static_cast<std::uint32_t>(std::ceil(values_.value(in.node)))
+                                         : 0;
   const Plan& p = *chosen;
   d.plan = &p;
   Action act = p.first_action();
