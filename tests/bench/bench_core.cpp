@@ -141,8 +141,14 @@ int bench_plan(const Args& a) {
   planner::ValuePlanner v(cfg);
   const long long per_goal = std::max(1LL, a.num("per-goal", 50));
   const auto sweeps = static_cast<std::uint32_t>(a.num("sweeps", 8));
+  // --learn N: N random transitions recorded before each plan, as a
+  // learning robot does between decisions; the timed plan then includes
+  // rebuilding the in-edge index whenever the edge set changed.
+  const long long learn = std::max(0LL, a.num("learn", 0));
+  std::uniform_int_distribution<std::uint32_t> act(0, cfg.actions - 1);
   std::uint32_t goal = 0;
   for (long long i = 0; i < count; ++i) {
+    for (long long l = 0; l < learn; ++l) chain.record(node(rng), act(rng), node(rng));
     const std::uint32_t from = node(rng), to = node(rng);
     const auto t0 = rt::monotonic_ns();
     const planner::Plan* plan;
@@ -172,6 +178,8 @@ int bench_plan(const Args& a) {
       .integer("nodes", cfg.nodes)
       .integer("actions", cfg.actions)
       .integer("plans", count)
+      .integer("learn", learn)
+      .integer("index_builds", static_cast<long long>(p.index_builds()))
       .num("found_fraction", static_cast<double>(found) / static_cast<double>(count))
       .num("mean_length", found ? static_cast<double>(length) / static_cast<double>(found) : 0.0)
       .num("p50_us", s.p50)

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 using namespace engram::planner;
 
@@ -184,4 +187,101 @@ TEST(Planner, SeveralGoalsTheNearestWins) {
   ASSERT_TRUE(pl.found);
   EXPECT_EQ(pl.length, 2u);
   EXPECT_EQ(pl.nodes[2], 2u);
+}
+
+namespace {
+// Plain O(n^2) Dijkstra to any of the goals, for comparison with the
+// bidirectional search.
+double reference_cost(const MarkovChain& c, std::uint32_t from, const std::vector<std::uint32_t>& goals, float hop) {
+  const std::uint32_t n = c.nodes();
+  std::vector<double> d(n, INFINITY);
+  std::vector<char> done(n, 0);
+  d[from] = 0;
+  for (;;) {
+    std::uint32_t u = n;
+    for (std::uint32_t v = 0; v < n; ++v)
+      if (!done[v] && d[v] < INFINITY && (u == n || d[v] < d[u])) u = v;
+    if (u == n) return INFINITY;
+    if (std::find(goals.begin(), goals.end(), u) != goals.end()) return d[u];
+    done[u] = 1;
+    for (std::uint32_t a = 0; a < c.actions(); ++a)
+      for (const Successor& s : c.successors(u, a)) d[s.node] = std::min(d[s.node], d[u] + s.cost + hop);
+  }
+}
+}  // namespace
+
+// The bidirectional search finds paths exactly as cheap as a plain
+// Dijkstra's, on random chains that keep learning and merging between
+// plans, and each path it returns is made of edges the chain has.
+TEST(Planner, BidirectionalSearchMatchesPlainDijkstraWhileTheChainChanges) {
+  MarkovChain c({60, 4, 4});
+  Planner p(c.config());
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::uint32_t> node(0, 59), act(0, 3), few(1, 3);
+  for (int i = 0; i < 150; ++i) c.record(node(rng), act(rng), node(rng));
+  int found = 0, missing = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    if (trial % 3 == 0) c.record(node(rng), act(rng), node(rng));
+    if (trial % 50 == 49) c.merge(node(rng) % 30, 30 + node(rng) % 30, 59);
+    const std::uint32_t from = node(rng);
+    std::vector<std::uint32_t> goals(few(rng));
+    for (auto& g : goals) g = node(rng);
+    const double want = reference_cost(c, from, goals, 0.01f);
+    const Plan& pl = p.plan(c, from, std::span<const std::uint32_t>(goals));
+    ASSERT_EQ(pl.found, want < INFINITY) << "trial " << trial;
+    if (!pl.found) {
+      ++missing;
+      continue;
+    }
+    ++found;
+    EXPECT_NEAR(pl.cost, want, 1e-3) << "trial " << trial;
+    EXPECT_EQ(pl.nodes[0], from);
+    EXPECT_NE(std::find(goals.begin(), goals.end(), pl.nodes[pl.length]), goals.end());
+    double sum = 0;
+    for (std::uint32_t k = 0; k < pl.length; ++k) {
+      const auto a = static_cast<std::uint32_t>(index_of(pl.actions[k]));
+      ASSERT_GT(c.count(pl.nodes[k], a, pl.nodes[k + 1]), 0u) << "trial " << trial << " step " << k;
+      sum += -std::log(c.probability(pl.nodes[k], a, pl.nodes[k + 1])) + 0.01;
+    }
+    EXPECT_NEAR(sum, want, 1e-3) << "trial " << trial;
+  }
+  EXPECT_GT(found, 100);  // both outcomes were exercised
+  EXPECT_GT(missing, 0);
+  EXPECT_GT(p.index_patches(), 50u);  // and both ways of keeping the index
+  EXPECT_GT(p.index_builds(), 4u);
+}
+
+// The in-edge index follows the chain: a known transition counted again
+// leaves it alone, a learned edge (new or replacing a forgotten one) patches
+// it, and a merge rebuilds it; each time, plans see the chain as it is.
+TEST(Planner, InEdgeIndexIsPatchedByLearningAndRebuiltByMerges) {
+  MarkovChain c({5, 2, 2});
+  many(c, 0, 0, 1, 2);
+  many(c, 1, 0, 2, 2);
+  Planner p(c.config());
+  ASSERT_TRUE(p.plan(c, 0, 2).found);
+  EXPECT_EQ(p.index_builds(), 1u);
+  c.record(0, 0, 1);  // counted again: same edges
+  ASSERT_TRUE(p.plan(c, 0, 2).found);
+  EXPECT_EQ(p.index_builds(), 1u);
+  EXPECT_EQ(p.index_patches(), 0u);
+  EXPECT_FALSE(p.plan(c, 0, 3).found);
+  c.record(2, 1, 3);  // a new edge
+  ASSERT_TRUE(p.plan(c, 0, 3).found);
+  EXPECT_EQ(p.plan(c, 0, 3).length, 3u);
+  EXPECT_EQ(p.index_builds(), 1u);
+  EXPECT_EQ(p.index_patches(), 1u);
+  // Row (2, L) holds 2 successors: a third forgets the least counted, 3.
+  many(c, 2, 1, 4, 3);
+  c.record(2, 1, 0);
+  EXPECT_EQ(c.count(2, 1, 3), 0u);
+  EXPECT_FALSE(p.plan(c, 0, 3).found);
+  ASSERT_TRUE(p.plan(c, 1, 4).found);
+  EXPECT_EQ(p.index_builds(), 1u);
+  EXPECT_EQ(p.index_patches(), 2u);
+  c.merge(4, 3, 3);  // 3 becomes part of 4
+  const Plan& pl = p.plan(c, 0, 4);
+  ASSERT_TRUE(pl.found);
+  EXPECT_EQ(pl.length, 3u);
+  EXPECT_EQ(p.index_builds(), 2u);
 }

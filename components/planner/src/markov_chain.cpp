@@ -2,15 +2,23 @@
 
 #include <fmt/core.h>
 
+#include <atomic>
 #include <cmath>
 
 namespace engram::planner {
+namespace {
+std::atomic<std::uint64_t> g_structure{0};  // lock-free on every platform we build for
+}
+
+void MarkovChain::restructure() noexcept { structure_ = g_structure.fetch_add(1, std::memory_order_relaxed) + 1; }
 
 MarkovChain::MarkovChain(const ChainConfig& cfg)
     : cfg_(cfg),
       slots_(static_cast<std::size_t>(cfg.nodes) * cfg.actions * cfg.max_successors, Successor{0, 0, 0}),
       used_(static_cast<std::size_t>(cfg.nodes) * cfg.actions, 0),
-      total_(static_cast<std::size_t>(cfg.nodes) * cfg.actions, 0) {}
+      total_(static_cast<std::size_t>(cfg.nodes) * cfg.actions, 0) {
+  restructure();
+}
 
 void MarkovChain::recost(std::size_t r) noexcept {
   Successor* s = &slots_[r * cfg_.max_successors];
@@ -20,7 +28,14 @@ void MarkovChain::recost(std::size_t r) noexcept {
   }
 }
 
-void MarkovChain::add(std::size_t r, std::uint32_t to, std::uint32_t n) noexcept {
+void MarkovChain::log_change(std::uint32_t slot, std::uint32_t old_node, std::uint32_t new_node) noexcept {
+  const std::uint64_t before = structure_;
+  restructure();
+  log_[log_count_ % kChangeLog] = EdgeChange{before, structure_, slot, old_node, new_node};
+  ++log_count_;
+}
+
+void MarkovChain::add(std::size_t r, std::uint32_t to, std::uint32_t n, bool log) noexcept {
   Successor* s = &slots_[r * cfg_.max_successors];
   for (std::uint32_t k = 0; k < used_[r]; ++k) {
     if (s[k].node == to) {
@@ -29,7 +44,9 @@ void MarkovChain::add(std::size_t r, std::uint32_t to, std::uint32_t n) noexcept
       return;
     }
   }
+  const auto base = static_cast<std::uint32_t>(r * cfg_.max_successors);
   if (used_[r] < cfg_.max_successors) {
+    if (log) log_change(base + used_[r], clustering::kNoNode, to);
     s[used_[r]++] = Successor{to, n, 0};
     total_[r] += n;
     return;
@@ -38,6 +55,7 @@ void MarkovChain::add(std::size_t r, std::uint32_t to, std::uint32_t n) noexcept
   std::uint32_t victim = 0;
   for (std::uint32_t k = 1; k < used_[r]; ++k)
     if (s[k].count < s[victim].count) victim = k;
+  if (log) log_change(base + victim, s[victim].node, to);
   total_[r] -= s[victim].count;
   s[victim] = Successor{to, n, 0};
   total_[r] += n;
@@ -46,7 +64,7 @@ void MarkovChain::add(std::size_t r, std::uint32_t to, std::uint32_t n) noexcept
 bool MarkovChain::record(std::uint32_t from, std::uint32_t action, std::uint32_t to) noexcept {
   if (from >= cfg_.nodes || to >= cfg_.nodes || action >= cfg_.actions) return false;
   const std::size_t r = row(from, action);
-  add(r, to, 1);
+  add(r, to, 1, true);
   recost(r);
   ++transitions_;
   return true;
@@ -67,6 +85,7 @@ double MarkovChain::probability(std::uint32_t from, std::uint32_t action, std::u
 
 void MarkovChain::merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
   if (kept >= cfg_.nodes || removed >= cfg_.nodes || kept == removed) return;
+  restructure();
   const std::uint32_t K = cfg_.max_successors;
   // 1. Every transition into `removed` now goes into `kept` (columns summed).
   for (std::uint32_t i = 0; i < cfg_.nodes; ++i) {
@@ -84,7 +103,7 @@ void MarkovChain::merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t
         }
       }
       if (into_removed) {
-        add(r, kept, into_removed);
+        add(r, kept, into_removed, false);
         recost(r);
       }
     }
@@ -93,7 +112,7 @@ void MarkovChain::merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t
   for (std::uint32_t a = 0; a < cfg_.actions; ++a) {
     const std::size_t rr = row(removed, a), rk = row(kept, a);
     const Successor* s = &slots_[rr * K];
-    for (std::uint32_t k = 0; k < used_[rr]; ++k) add(rk, s[k].node == removed ? kept : s[k].node, s[k].count);
+    for (std::uint32_t k = 0; k < used_[rr]; ++k) add(rk, s[k].node == removed ? kept : s[k].node, s[k].count, false);
     clear_row(rr);
     recost(rk);
   }
@@ -170,6 +189,7 @@ Status MarkovChain::deserialize(const std::vector<char>& payload, const std::str
   for (std::size_t i = 0; i < slots_.size(); ++i) slots_[i] = Successor{flat[i * 2], flat[i * 2 + 1], 0};
   for (std::size_t row_i = 0; row_i < used_.size(); ++row_i) recost(row_i);
   transitions_ = transitions;
+  restructure();
   return {};
 }
 

@@ -12,42 +12,126 @@ constexpr std::size_t kArity = 4;  // a 4-ary heap: shallower, and children shar
 
 Planner::Planner(const ChainConfig& cfg)
     : cfg_(cfg),
-      dist_(cfg.nodes, kInf),
+      dist_f_(cfg.nodes, kInf),
+      dist_b_(cfg.nodes, kInf),
       prev_(cfg.nodes, 0),
+      next_(cfg.nodes, 0),
       prev_action_(cfg.nodes, Action::Stop),
-      done_(cfg.nodes, 0),
-      heap_(static_cast<std::size_t>(cfg.nodes) * cfg.actions * cfg.max_successors + 1),
+      next_action_(cfg.nodes, Action::Stop),
+      in_start_(cfg.nodes + 1, 0),
+      in_count_(cfg.nodes, 0),
+      // Twice the edges the chain can hold: room for learned edges to land
+      // in their node's list without a rebuild.
+      in_(2 * static_cast<std::size_t>(cfg.nodes) * cfg.actions * cfg.max_successors),
       path_nodes_(cfg.nodes + 1),
-      path_actions_(cfg.nodes + 1) {}
-
-void Planner::push(float key, std::uint32_t node) noexcept {
-  std::size_t i = heap_size_++;
-  while (i > 0) {
-    const std::size_t parent = (i - 1) / kArity;
-    if (heap_[parent].key <= key) break;
-    heap_[i] = heap_[parent];
-    i = parent;
-  }
-  heap_[i] = Item{key, node};
+      path_actions_(cfg.nodes + 1) {
+  // Every relaxation pushes at most once: E entries, plus the goals.
+  const std::size_t entries = static_cast<std::size_t>(cfg.nodes) * cfg.actions * cfg.max_successors + cfg.nodes + 1;
+  fwd_.items.resize(entries);
+  bwd_.items.resize(entries);
 }
 
-Planner::Item Planner::pop() noexcept {
-  const Item top = heap_[0];
-  const Item last = heap_[--heap_size_];
+void Planner::Heap::push(float key, std::uint32_t node) noexcept {
+  if (size >= items.size()) return;  // cannot happen: sized for every relaxation
+  std::size_t i = size++;
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / kArity;
+    if (items[parent].key <= key) break;
+    items[i] = items[parent];
+    i = parent;
+  }
+  items[i] = Item{key, node};
+}
+
+Planner::Item Planner::Heap::pop() noexcept {
+  const Item top_item = items[0];
+  const Item last = items[--size];
   std::size_t i = 0;
   for (;;) {
     const std::size_t first = kArity * i + 1;
-    if (first >= heap_size_) break;
+    if (first >= size) break;
     std::size_t c = first;
-    const std::size_t end = std::min(first + kArity, heap_size_);
+    const std::size_t end = std::min(first + kArity, size);
     for (std::size_t k = first + 1; k < end; ++k)
-      if (heap_[k].key < heap_[c].key) c = k;
-    if (last.key <= heap_[c].key) break;
-    heap_[i] = heap_[c];
+      if (items[k].key < items[c].key) c = k;
+    if (last.key <= items[c].key) break;
+    items[i] = items[c];
     i = c;
   }
-  if (heap_size_ > 0) heap_[i] = last;
-  return top;
+  if (size > 0) items[i] = last;
+  return top_item;
+}
+
+bool Planner::fits(const MarkovChain& chain) const noexcept {
+  return chain.nodes() == cfg_.nodes && chain.actions() <= cfg_.actions &&
+         chain.config().max_successors <= cfg_.max_successors;
+}
+
+void Planner::index(const MarkovChain& chain) noexcept {
+  if (indexed_ == chain.structure()) return;
+  bool ok = true;
+  const bool covered = chain.changes_since(indexed_, [&](const MarkovChain::EdgeChange& c) {
+    ok = ok && patch(chain, c);
+  });
+  if (covered && ok && indexed_ != 0) {
+    indexed_ = chain.structure();
+    ++index_patches_;
+    return;
+  }
+  rebuild(chain);
+}
+
+bool Planner::patch(const MarkovChain& chain, const MarkovChain::EdgeChange& c) noexcept {
+  const std::uint32_t n = cfg_.nodes, K = chain.config().max_successors, actions = chain.actions();
+  if (c.new_node >= n) return false;
+  if (c.old_node != clustering::kNoNode) {
+    if (c.old_node >= n) return false;
+    InEdge* list = &in_[in_start_[c.old_node]];
+    std::uint32_t& count = in_count_[c.old_node];
+    std::uint32_t k = 0;
+    while (k < count && list[k].slot != c.slot) ++k;
+    if (k == count) return false;  // not where the index has it: rebuild
+    list[k] = list[--count];
+  }
+  if (in_start_[c.new_node] + in_count_[c.new_node] >= in_start_[c.new_node + 1]) return false;  // no room
+  const std::uint32_t row = c.slot / K;
+  in_[in_start_[c.new_node] + in_count_[c.new_node]++] = InEdge{row / actions, c.slot, row % actions};
+  return true;
+}
+
+void Planner::rebuild(const MarkovChain& chain) noexcept {
+  const std::uint32_t n = cfg_.nodes, actions = chain.actions(), K = chain.config().max_successors;
+  const Successor* slots = chain.slots();
+  // Counting sort of every edge by its target: count, lay out with room to
+  // spare shared evenly, place.
+  std::fill(in_count_.begin(), in_count_.end(), 0u);
+  std::size_t edges = 0;
+  for (std::uint32_t u = 0; u < n; ++u) {
+    const std::uint8_t* used = chain.node_used(u);
+    for (std::uint32_t a = 0; a < actions; ++a) {
+      const Successor* row = slots + (static_cast<std::size_t>(u) * actions + a) * K;
+      for (std::uint32_t k = 0; k < used[a]; ++k) ++in_count_[row[k].node];
+      edges += used[a];
+    }
+  }
+  const auto room = static_cast<std::uint32_t>((in_.size() - edges) / n);
+  in_start_[0] = 0;
+  for (std::uint32_t v = 0; v < n; ++v) {
+    in_start_[v + 1] = in_start_[v] + in_count_[v] + room;
+    in_count_[v] = 0;
+  }
+  for (std::uint32_t u = 0; u < n; ++u) {
+    const std::uint8_t* used = chain.node_used(u);
+    for (std::uint32_t a = 0; a < actions; ++a) {
+      const std::size_t base = (static_cast<std::size_t>(u) * actions + a) * K;
+      for (std::uint32_t k = 0; k < used[a]; ++k) {
+        const std::uint32_t v = slots[base + k].node;
+        in_[in_start_[v] + in_count_[v]++] = InEdge{u, static_cast<std::uint32_t>(base + k), a};
+      }
+    }
+  }
+  indexed_ = chain.structure();
+  ++index_builds_;
 }
 
 const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::span<const std::uint32_t> goals,
@@ -56,64 +140,94 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::spa
   plan_.nodes = path_nodes_.data();
   plan_.actions = path_actions_.data();
   const std::uint32_t n = cfg_.nodes;
-  if (from >= n || goals.empty() || chain.nodes() != n) return plan_;
+  if (from >= n || goals.empty() || !fits(chain)) return plan_;
   bool any_valid = false, at_goal = false;
   for (const std::uint32_t g : goals) {
     any_valid |= g < n;
     at_goal |= g == from;
   }
   if (!any_valid) return plan_;
-  auto is_goal = [&goals](std::uint32_t u) {
-    for (const std::uint32_t g : goals)
-      if (g == u) return true;
-    return false;
-  };
-  std::uint32_t goal = clustering::kNoNode;
   if (at_goal) {
     plan_.found = true;
     plan_.probability = 1.0;
     path_nodes_[0] = from;
     return plan_;
   }
-  std::fill(dist_.begin(), dist_.end(), kInf);
-  std::fill(done_.begin(), done_.end(), 0);
-  heap_size_ = 0;
-  dist_[from] = 0;
-  push(0, from);
-  const std::uint32_t actions = std::min(chain.actions(), cfg_.actions);
+  index(chain);
+  std::fill(dist_f_.begin(), dist_f_.end(), kInf);
+  std::fill(dist_b_.begin(), dist_b_.end(), kInf);
+  fwd_.size = bwd_.size = 0;
+  dist_f_[from] = 0;
+  fwd_.push(0, from);
+  for (const std::uint32_t g : goals) {
+    if (g >= n || dist_b_[g] == 0) continue;
+    dist_b_[g] = 0;
+    next_[g] = clustering::kNoNode;  // where the backward walk ends
+    bwd_.push(0, g);
+  }
+  const std::uint32_t actions = chain.actions();
   const std::uint32_t K = chain.config().max_successors;
+  const Successor* slots = chain.slots();
   const bool hops = cost == EdgeCost::Hops;
-  while (heap_size_ > 0) {
-    const Item it = pop();
-    const std::uint32_t u = it.node;
-    if (done_[u] || it.key > dist_[u]) continue;  // a stale heap entry
-    done_[u] = 1;
-    if (is_goal(u)) {
-      goal = u;
-      break;
-    }
-    const Successor* slots = chain.node_slots(u);
-    const std::uint8_t* used = chain.node_used(u);
-    for (std::uint32_t a = 0; a < actions; ++a) {
-      const Successor* row = slots + a * K;
-      for (std::uint32_t k = 0; k < used[a]; ++k) {
-        const Successor& s = row[k];
-        const float nd = it.key + (hops ? 1.0f : s.cost + hop_penalty);
-        // A settled node (u itself included) has dist <= it.key <= nd, so
-        // this one comparison also skips self-loops and finished nodes.
-        if (nd < dist_[s.node]) {
-          dist_[s.node] = nd;
-          prev_[s.node] = u;
-          prev_action_[s.node] = action_of(static_cast<int>(a));
-          if (heap_size_ < heap_.size()) push(nd, s.node);
+  auto weight = [&](const Successor& s) noexcept { return hops ? 1.0f : s.cost + hop_penalty; };
+  float best = kInf;  // the cheapest start-to-goal path seen so far ...
+  std::uint32_t meet = clustering::kNoNode;  // ... passes through this node
+  // Each side's settled ball grows until no path through an unsettled node
+  // can beat the best one seen: top_f + top_b >= best. Stale (lazily
+  // deleted) tops are lower than the live ones, so the test stays safe.
+  while (fwd_.size > 0 && bwd_.size > 0 && fwd_.top() + bwd_.top() < best) {
+    if (fwd_.size <= bwd_.size) {
+      const Item it = fwd_.pop();
+      const std::uint32_t u = it.node;
+      if (it.key > dist_f_[u]) continue;  // stale
+      const Successor* row_base = slots + static_cast<std::size_t>(u) * actions * K;
+      const std::uint8_t* used = chain.node_used(u);
+      for (std::uint32_t a = 0; a < actions; ++a) {
+        const Successor* row = row_base + a * K;
+        for (std::uint32_t k = 0; k < used[a]; ++k) {
+          const Successor& s = row[k];
+          const float nd = it.key + weight(s);
+          // A settled node (u itself included) has dist <= it.key <= nd, so
+          // this one comparison also skips self-loops and finished nodes.
+          if (nd < dist_f_[s.node]) {
+            dist_f_[s.node] = nd;
+            prev_[s.node] = u;
+            prev_action_[s.node] = action_of(static_cast<int>(a));
+            fwd_.push(nd, s.node);
+            if (nd + dist_b_[s.node] < best) {
+              best = nd + dist_b_[s.node];
+              meet = s.node;
+            }
+          }
+        }
+      }
+    } else {
+      const Item it = bwd_.pop();
+      const std::uint32_t v = it.node;
+      if (it.key > dist_b_[v]) continue;  // stale
+      for (std::uint32_t e = in_start_[v], end = e + in_count_[v]; e < end; ++e) {
+        const InEdge& in = in_[e];
+        const float nd = it.key + weight(slots[in.slot]);
+        if (nd < dist_b_[in.from]) {
+          dist_b_[in.from] = nd;
+          next_[in.from] = v;
+          next_action_[in.from] = action_of(static_cast<int>(in.action));
+          bwd_.push(nd, in.from);
+          if (nd + dist_f_[in.from] < best) {
+            best = nd + dist_f_[in.from];
+            meet = in.from;
+          }
         }
       }
     }
   }
-  if (goal == clustering::kNoNode) return plan_;
-  // Walk back from the goal, then reverse in place.
+  if (meet == clustering::kNoNode) return plan_;
+  // Start .. meet by the forward tree (walked back, then reversed in
+  // place), then meet .. goal by the backward tree. Both walks are bounded
+  // by the node count: with zero-cost edges ties could otherwise chain.
   std::uint32_t len = 0;
-  for (std::uint32_t v = goal; v != from; v = prev_[v]) {
+  for (std::uint32_t v = meet; v != from; v = prev_[v]) {
+    if (len >= n) return plan_;
     path_nodes_[len] = v;
     path_actions_[len] = prev_action_[v];
     ++len;
@@ -121,6 +235,11 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::spa
   path_nodes_[len] = from;
   std::reverse(path_nodes_.begin(), path_nodes_.begin() + len + 1);
   std::reverse(path_actions_.begin(), path_actions_.begin() + len);
+  for (std::uint32_t v = meet; next_[v] != clustering::kNoNode; v = next_[v]) {
+    if (len >= n) return plan_;
+    path_actions_[len] = next_action_[v];
+    path_nodes_[++len] = next_[v];
+  }
   double p = 1.0;
   for (std::uint32_t k = 0; k < len; ++k) {
     p *= chain.probability(path_nodes_[k], static_cast<std::uint32_t>(index_of(path_actions_[k])), path_nodes_[k + 1]);
@@ -128,7 +247,7 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::spa
   plan_.found = true;
   plan_.length = len;
   plan_.probability = p;
-  plan_.cost = dist_[goal];
+  plan_.cost = best;
   return plan_;
 }
 

@@ -9,6 +9,7 @@
 // cost -log P, kept current on every update so planning never takes a log.
 //
 // record() and merge() are real-time safe (no allocation).
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -53,6 +54,47 @@ class MarkovChain final : public clustering::MergeListener {
     return {&slots_[r * cfg_.max_successors], used_[r]};
   }
   std::uint64_t transitions() const noexcept { return transitions_; }
+  /// Real-time safe. A stamp of the chain's edge set: it changes whenever a
+  /// row gains or loses a successor (a new outcome, a forgotten one, a
+  /// merge, a load), not when only counts change. Stamps are unique across
+  /// all chains of the process, so an index built for one stamp (the
+  /// planner's in-edges) is valid for any chain that shows the same stamp.
+  std::uint64_t structure() const noexcept { return structure_; }
+
+  /// One learned edge change: the slot now holds `new_node` where it held
+  /// `old_node` (kNoNode: the slot was appended to its row).
+  struct EdgeChange {
+    std::uint64_t before, after;  // structure() stamps around the change
+    std::uint32_t slot, old_node, new_node;
+  };
+  static constexpr std::size_t kChangeLog = 64;
+  /// Real-time safe. Visits, oldest first, the edge changes that took the
+  /// chain from stamp `since` to its current one, and returns true; returns
+  /// false (visiting nothing) when the last kChangeLog changes do not cover
+  /// that span, or a merge or load came between (rebuild instead).
+  template <class Visit>
+  bool changes_since(std::uint64_t since, Visit&& visit) const noexcept {
+    if (since == structure_) return true;
+    const std::uint64_t kept = log_count_ < kChangeLog ? log_count_ : kChangeLog;
+    std::uint64_t first = log_count_;
+    for (std::uint64_t k = 1; k <= kept; ++k)
+      if (log_[(log_count_ - k) % kChangeLog].before == since) {
+        first = log_count_ - k;
+        break;
+      }
+    if (first == log_count_) return false;
+    std::uint64_t at = since;
+    for (std::uint64_t k = first; k < log_count_; ++k) {
+      if (log_[k % kChangeLog].before != at) return false;
+      at = log_[k % kChangeLog].after;
+    }
+    if (at != structure_) return false;
+    for (std::uint64_t k = first; k < log_count_; ++k) visit(log_[k % kChangeLog]);
+    return true;
+  }
+  /// All slots, node after node (the slot of node i, action a, k-th
+  /// successor is (i * actions + a) * max_successors + k).
+  const Successor* slots() const noexcept { return slots_.data(); }
   /// All slots of a node, actions one after another (max_successors each);
   /// used(from, a) of each are valid. For the planner's inner loop.
   const Successor* node_slots(std::uint32_t from) const noexcept {
@@ -77,18 +119,25 @@ class MarkovChain final : public clustering::MergeListener {
   std::size_t row(std::uint32_t from, std::uint32_t action) const noexcept {
     return static_cast<std::size_t>(from) * cfg_.actions + action;
   }
-  void add(std::size_t r, std::uint32_t to, std::uint32_t n) noexcept;
+  /// `log`: a learned change, logged for incremental indexes (merges and
+  /// loads restamp the whole chain instead).
+  void add(std::size_t r, std::uint32_t to, std::uint32_t n, bool log) noexcept;
+  void log_change(std::uint32_t slot, std::uint32_t old_node, std::uint32_t new_node) noexcept;
   void recost(std::size_t r) noexcept;
   void clear_row(std::size_t r) noexcept {
     used_[r] = 0;
     total_[r] = 0;
   }
+  void restructure() noexcept;
 
   ChainConfig cfg_;
   std::vector<Successor> slots_;     // nodes * actions * max_successors
   std::vector<std::uint8_t> used_;   // per row
   std::vector<std::uint64_t> total_; // per row: n(i, a)
   std::uint64_t transitions_ = 0;
+  std::uint64_t structure_ = 0;
+  std::array<EdgeChange, kChangeLog> log_{};
+  std::uint64_t log_count_ = 0;
 };
 
 /// Real-time safe. Where node `id` stands after merge(kept, removed, moved).

@@ -4,7 +4,17 @@
 // hops). A small hop penalty is added to every edge: in a deterministic
 // stretch of the world every edge has P = 1 and cost 0, and without it all
 // paths through it would tie and Dijkstra could return any of them, however
-// long. With it, the most probable path that is also shortest wins. The work area is allocated once; plan() is real-time safe and costs
+// long. With it, the most probable path that is also shortest wins.
+//
+// The search is bidirectional: Dijkstra forward from the start and backward
+// from the goals over an index of in-edges, the side with the smaller queue
+// expanded first, stopping once the two queues' tops add up to the best
+// path found (Pohl 1971). On a chain where every node reaches many others
+// each side settles a small ball instead of one side settling most of the
+// chain. The in-edge index follows the chain's edge set: each learned edge
+// change patches it in O(in-degree); a merge or a load rebuilds it in O(E);
+// a change of counts alone costs nothing (costs are read from the chain). The
+// work area is allocated once; plan() is real-time safe and costs
 // O(E log E) for E = nodes * actions * max_successors, bounded by config.
 #include <array>
 #include <cstdint>
@@ -39,25 +49,55 @@ class Planner {
   }
   /// Real-time safe. To whichever of several goal nodes is cheapest to reach
   /// (the nodes a goal image matches about equally well: one place whose
-  /// views the memory keeps in more than one node).
+  /// views the memory keeps in more than one node). A chain of another
+  /// shape than the planner's (more actions or successors per row) gets no plan.
   const Plan& plan(const MarkovChain& chain, std::uint32_t from, std::span<const std::uint32_t> goals,
                    EdgeCost cost = EdgeCost::LogProbability, float hop_penalty = 0.01f) noexcept;
+  /// How many times the in-edge index has been rebuilt whole, and patched
+  /// with learned edge changes (for tests and benchmarks).
+  std::uint64_t index_builds() const noexcept { return index_builds_; }
+  std::uint64_t index_patches() const noexcept { return index_patches_; }
 
  private:
   struct Item {
     float key;
     std::uint32_t node;
   };
-  void push(float key, std::uint32_t node) noexcept;
-  Item pop() noexcept;
+  /// A 4-ary min-heap over a fixed array, with lazy deletion (a stale entry
+  /// is skipped when popped): shallower than a binary heap, and a node's
+  /// children share a cache line.
+  struct Heap {
+    std::vector<Item> items;
+    std::size_t size = 0;
+    void push(float key, std::uint32_t node) noexcept;
+    Item pop() noexcept;
+    float top() const noexcept { return items[0].key; }
+  };
+  struct InEdge {
+    std::uint32_t from;
+    std::uint32_t slot;  // into MarkovChain::slots()
+    std::uint32_t action;
+  };
+  bool fits(const MarkovChain& chain) const noexcept;
+  void index(const MarkovChain& chain) noexcept;
+  void rebuild(const MarkovChain& chain) noexcept;
+  bool patch(const MarkovChain& chain, const MarkovChain::EdgeChange& c) noexcept;
 
   ChainConfig cfg_;
-  std::vector<float> dist_;
-  std::vector<std::uint32_t> prev_;
-  std::vector<Action> prev_action_;
-  std::vector<std::uint8_t> done_;
-  std::vector<Item> heap_;
-  std::size_t heap_size_ = 0;
+  // Forward search from the start (dist_f_, prev_) and backward search
+  // from the goals over in-edges (dist_b_, next_), meeting in the middle.
+  std::vector<float> dist_f_, dist_b_;
+  std::vector<std::uint32_t> prev_, next_;
+  std::vector<Action> prev_action_, next_action_;
+  Heap fwd_, bwd_;
+  // In-edges of every node: in_[in_start_[v] .. + in_count_[v]), with room
+  // up to in_start_[v + 1] for edges learned later. When the chain's
+  // structure() stamp changes, the chain's log of learned changes patches
+  // it; a merge, a load, a gap in the log or a full node rebuilds it whole.
+  std::vector<std::uint32_t> in_start_, in_count_;
+  std::vector<InEdge> in_;
+  std::uint64_t indexed_ = 0;
+  std::uint64_t index_builds_ = 0, index_patches_ = 0;
   std::vector<std::uint32_t> path_nodes_;
   std::vector<Action> path_actions_;
   Plan plan_;
