@@ -88,6 +88,9 @@ if [ $TMPFS = 1 ]; then
   sleep 1
   dd if=/dev/zero of="$ENGRAM_STATE_DIR/fill" bs=64k > /dev/null 2>&1
   SUM=$(md5sum < "$ENGRAM_STATE_DIR/clustering.mem")
+  # Every save writes a new file and renames it over the old one: a new
+  # inode and time. (The content may be the same when nothing new was learned.)
+  INODE=$(stat -c "%i %y" "$ENGRAM_STATE_DIR/clustering.mem")
   sleep 2
   failed_saves=$(grep -c "saving the memory failed" "$LOG")
   echo "   $failed_saves failed-save messages, e.g.: $(grep -m1 'saving the memory failed' "$LOG")"
@@ -105,10 +108,11 @@ if [ $TMPFS = 1 ]; then
   # The restarted clustering saves every 0.5 s once it runs; on a busy machine
   # its start (participant, discovery, load) can take seconds.
   for i in $(seq 1 150); do
-    [ "$(md5sum < "$ENGRAM_STATE_DIR/clustering.mem")" != "$SUM" ] && break
+    [ "$(stat -c "%i %y" "$ENGRAM_STATE_DIR/clustering.mem")" != "$INODE" ] && break
     sleep 0.1
   done
-  [ "$(md5sum < "$ENGRAM_STATE_DIR/clustering.mem")" != "$SUM" ] && pass "saving resumes once there is room" || fail "no save after the disk was freed"
+  [ "$(stat -c "%i %y" "$ENGRAM_STATE_DIR/clustering.mem")" != "$INODE" ] && pass "saving resumes once there is room" ||
+    fail "no save after the disk was freed (the file is still inode and time $INODE)"
 else
   echo "   skipped: needs root to mount a small tmpfs"
 fi
