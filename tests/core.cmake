@@ -16,7 +16,8 @@ add_dependencies(test_components engram-camera engram-clustering engram-planner 
 add_test(NAME pipeline_five_processes
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_pipeline.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(pipeline_five_processes PROPERTIES LABELS "components;integration" TIMEOUT 120 RUN_SERIAL TRUE)
-engram_test(test_decision_cycle LABEL core SOURCES unit/test_decision_cycle.cpp LIBS engram_planning)
+engram_test(test_decision_cycle LABEL core SOURCES unit/test_decision_cycle.cpp unit/alloc_counter.cpp LIBS engram_planning)
+engram_test(test_actuation LABEL core SOURCES unit/test_actuation.cpp unit/alloc_counter.cpp LIBS engram_actuator_drivers)
 engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS engram_planning engram_components)
 add_test(NAME faults_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
@@ -47,3 +48,4 @@ set_tests_properties(web_browser PROPERTIES LABELS "components;web" TIMEOUT 180 
 # cmake --install: installed binaries find their files under PREFIX/share/engram.
 add_test(NAME install_tree COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_tree PROPERTIES LABELS "install" TIMEOUT 120)
+target_compile_definitions(test_actuation PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

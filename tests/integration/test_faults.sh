@@ -35,7 +35,14 @@ cleanup() {
   [ $TMPFS = 1 ] && umount "$ENGRAM_STATE_DIR" 2>/dev/null
   rm -rf "$STATE"
 }
-trap cleanup EXIT
+# Shared-memory segments left by processes killed with SIGKILL (this test
+# and earlier ones kill components on purpose) can make Fast DDS 2.9's SHM
+# listener in a later process spin at 100% CPU (eProsima/Fast-DDS#2398); at
+# SCHED_FIFO that starves the rest of the machine. Remove the dead ones
+# (segments in use are kept) before starting and after stopping.
+shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
+shm_clean
+trap 'cleanup; shm_clean' EXIT
 # field COMPONENT COLUMN: a number from `engram-console status`.
 status() { con status --timeout 2 > "$STATE/status.txt" 2>&1; }
 field() { awk -v c="$1" -v k="$2" '$1 == c { print $k }' "$STATE/status.txt"; }

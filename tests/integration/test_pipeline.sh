@@ -28,7 +28,14 @@ cleanup() {
   echo "---- launch log (tail) ----"; tail -n 30 "$LOG"
   rm -rf "$ENGRAM_STATE_DIR"
 }
-trap cleanup EXIT
+# Shared-memory segments left by processes killed with SIGKILL (this test
+# and earlier ones kill components on purpose) can make Fast DDS 2.9's SHM
+# listener in a later process spin at 100% CPU (eProsima/Fast-DDS#2398); at
+# SCHED_FIFO that starves the rest of the machine. Remove the dead ones
+# (segments in use are kept) before starting and after stopping.
+shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
+shm_clean
+trap 'cleanup; shm_clean' EXIT
 START=$(date +%s)
 
 "$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$LOG" 2>&1 &

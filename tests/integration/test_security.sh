@@ -26,7 +26,14 @@ stop_pipeline() {
   LAUNCH=""
 }
 cleanup() { stop_pipeline; [ $FAILS -gt 0 ] && tail -n 30 "$T/launch.log" 2> /dev/null; rm -rf "$T"; }
-trap cleanup EXIT
+# Shared-memory segments left by processes killed with SIGKILL (this test
+# and earlier ones kill components on purpose) can make Fast DDS 2.9's SHM
+# listener in a later process spin at 100% CPU (eProsima/Fast-DDS#2398); at
+# SCHED_FIFO that starves the rest of the machine. Remove the dead ones
+# (segments in use are kept) before starting and after stopping.
+shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
+shm_clean
+trap 'cleanup; shm_clean' EXIT
 field() { sed -n "s/.*$1=\([^ ]*\).*/\1/p" "$2"; }
 start_pipeline() {  # waits until the console sees all four components
   "$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$T/launch.log" 2>&1 &

@@ -20,7 +20,14 @@ FAILS=0 LAUNCH=""
 pass() { echo "PASS: $*"; }
 fail() { echo "FAIL: $*"; FAILS=$((FAILS + 1)); }
 cleanup() { [ -n "$LAUNCH" ] && { kill -TERM "$LAUNCH" 2> /dev/null; wait "$LAUNCH" 2> /dev/null; }; rm -rf "$T"; }
-trap cleanup EXIT
+# Shared-memory segments left by processes killed with SIGKILL (this test
+# and earlier ones kill components on purpose) can make Fast DDS 2.9's SHM
+# listener in a later process spin at 100% CPU (eProsima/Fast-DDS#2398); at
+# SCHED_FIFO that starves the rest of the machine. Remove the dead ones
+# (segments in use are kept) before starting and after stopping.
+shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
+shm_clean
+trap 'cleanup; shm_clean' EXIT
 READ="node $SRC/tests/record/read_mcap.mjs"
 "$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$T/launch.log" 2>&1 &
 LAUNCH=$!

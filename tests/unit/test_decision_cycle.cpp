@@ -13,21 +13,7 @@
 
 #include "engram/clustering/bsoc.hpp"
 #include "engram/clustering/features.hpp"
-
-// Counts every heap allocation in this test binary. (GCC cannot see that
-// these new and delete are a pair over malloc and free.)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-namespace {
-std::atomic<long> g_allocs{0};
-}
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "alloc_counter.hpp"
 
 using namespace engram;
 using namespace engram::planner;
@@ -207,15 +193,15 @@ TEST(DecisionCycle, AStepWithBeliefAndLearningAllocatesNothing) {
   ActuatorInput act;
   std::int64_t t = 1000;
   for (int k = 0; k < 200; ++k) step(t += 10, act);  // warm up: the memory fills, merges begin
-  const long before = g_allocs.load();
+  const long before = engram::test::allocations();
   for (int k = 0; k < 2000; ++k) step(t += 10, act);
-  EXPECT_EQ(g_allocs.load() - before, 0) << "allocations in 2000 learn + decide steps";
+  EXPECT_EQ(engram::test::allocations() - before, 0) << "allocations in 2000 learn + decide steps";
   EXPECT_GT(dc.learned(), 1000u);
   dc.set_mode(Mode::Seek, true);
   dc.set_goal(3);
-  const long before_seek = g_allocs.load();
+  const long before_seek = engram::test::allocations();
   for (int k = 0; k < 500; ++k) step(t += 10, act);
-  EXPECT_EQ(g_allocs.load() - before_seek, 0) << "allocations in 500 seek steps (plan, belief, help)";
+  EXPECT_EQ(engram::test::allocations() - before_seek, 0) << "allocations in 500 seek steps (plan, belief, help)";
 }
 
 // The memory's learn step with shift-tolerant matching on: full memory
@@ -233,13 +219,13 @@ TEST(DecisionCycle, ShiftTolerantMemoryLearnsWithoutAllocating) {
     next();
     memory.learn(x.data());
   }
-  const long before = g_allocs.load();
+  const long before = engram::test::allocations();
   for (int i = 0; i < 500; ++i) {
     next();
     memory.learn(x.data());
     (void)memory.classify(x.data());
   }
-  EXPECT_EQ(g_allocs.load() - before, 0);
+  EXPECT_EQ(engram::test::allocations() - before, 0);
   EXPECT_EQ(memory.node_count(), 16u);
 }
 
@@ -262,8 +248,8 @@ TEST(DecisionCycle, HogFeaturesAndWardLearningAllocateNothing) {
     (void)memory.learn(x.data());
   };
   for (int i = 0; i < 64; ++i) next();  // warm up: buffers sized, memory full and merging
-  const long before = g_allocs.load();
+  const long before = engram::test::allocations();
   for (int i = 0; i < 200; ++i) next();
-  EXPECT_EQ(g_allocs.load() - before, 0) << "allocations in 200 HOG + learn steps";
+  EXPECT_EQ(engram::test::allocations() - before, 0) << "allocations in 200 HOG + learn steps";
   EXPECT_EQ(memory.node_count(), 32u);
 }

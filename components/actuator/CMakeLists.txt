@@ -1,0 +1,14 @@
+# The actuator's logic and its driver interface: ActuationController (seq
+# filter, watchdog, done from the driver, latency), ActuatorDriver and its
+# registry helpers, the log driver. No DDS.
+add_library(engram_actuation STATIC
+  src/actuation_controller.cpp
+  src/actuator_driver.cpp)
+target_include_directories(engram_actuation PUBLIC include)
+target_link_libraries(engram_actuation PUBLIC engram_planning engram_rt_core fmt::fmt PRIVATE engram_warnings)
+
+# The registry of drivers engram-actuator offers (the sim one lives in the
+# simulator library, as an adapter).
+add_library(engram_actuator_drivers STATIC app/drivers.cpp)
+target_include_directories(engram_actuator_drivers PUBLIC app)
+target_link_libraries(engram_actuator_drivers PUBLIC engram_actuation engram_sim PRIVATE engram_warnings)

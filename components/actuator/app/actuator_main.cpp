@@ -1,0 +1,167 @@
+// engram-actuator: the control loop, a thin DDS adapter over
+// actuator::ActuationController (the seq filter per writer, the watchdog,
+// "done" from the driver, frame-to-wheel latency) and a driver chosen by
+// name from the registry (app/drivers.cpp): sim (moves the simulated body,
+// publishes sim/pose) or log (prints).
+#include <fmt/core.h>
+
+#include <string>
+#include <vector>
+
+#include "drivers.hpp"
+#include "engram/actuator/actuation_controller.hpp"
+#include "engram/components/messages.hpp"
+#include "engram/runtime/component.hpp"
+#include "engram/runtime/paths.hpp"
+#include "engram/runtime/topics.hpp"
+#include "engram/sim/eval_config.hpp"
+
+using namespace engram;
+using engram::rt::CycleResult;
+
+namespace {
+
+static_assert(static_cast<int>(msg::SOURCE_STOP) == static_cast<int>(planner::Source::Stop));
+static_assert(msg::HOPS == actuator::kHops);
+
+/// The body's pose, out on sim/pose.
+class PoseOut final : public actuator::BodySink {
+ public:
+  rt::Writer<msg::SimPose> writer;
+  void pose(const actuator::BodyPose& b) noexcept override {
+    if (msg::SimPose* p = writer.begin_publish()) {
+      p->x(b.x);
+      p->y(b.y);
+      p->heading(b.heading);
+      p->off_x(b.off_x);
+      p->off_y(b.off_y);
+      p->off_heading_deg(b.off_heading_deg);
+      p->stamp_ns(rt::realtime_ns());
+      p->command_seq(b.actions);
+      writer.commit_publish();
+    }
+  }
+};
+
+class Actuator final : public rt::Component {
+ public:
+  Actuator() : Component("actuator") {}
+
+  Status on_configure(const Config& cfg) override {
+    Status st;
+    if (!(st = commands_.open(participant(), rt::topics::kCommand, rt::Delivery::Queue, 32, components::command_ok)) ||
+        !(st = states_.open(participant(), rt::topics::kActuatorState, 8)))
+      return st;
+    commands_.release_loop(loop());  // loop.release: data applies a command as soon as it arrives
+    const std::string name = cfg.get_string("actuator.driver");
+    if (name == "sim" && !(st = pose_out_.writer.open(participant(), rt::topics::kSimPose, 8))) return st;
+    auto d = actuator::make_driver(actuator::builtin_drivers(), name, actuator::DriverContext{cfg, pose_out_});
+    if (!d) return d.error();
+    driver_ = std::move(d).value();
+    actuator::ActuationConfig ac;
+    ac.watchdog_ns = static_cast<std::int64_t>(cfg.get_double("actuator.watchdog_s") * 1e9);
+    control_ = std::make_unique<actuator::ActuationController>(ac, *driver_);
+    return {};
+  }
+
+  Status on_activate() override {
+    control_->start(rt::monotonic_ns());
+    return {};
+  }
+
+  CycleResult on_cycle(const rt::CycleInfo&) override {
+    while (msg::ActionCommand* c = commands_.front()) {
+      actuator::Command in;
+      in.writer = commands_.front_origin().handle;
+      in.seq = c->decision_seq();
+      components::from_msg(c->action(), in.action);  // validated on arrival
+      in.source = static_cast<std::uint8_t>(c->source());
+      in.frame_seq = c->frame_seq();
+      in.frame_stamp_ns = c->frame_stamp_ns();
+      in.frame_taken_ns = c->frame_taken_ns();
+      in.percept_published_ns = c->percept_published_ns();
+      in.percept_taken_ns = c->percept_taken_ns();
+      in.decided_ns = c->decided_ns();
+      (void)control_->offer(in);
+      commands_.pop();
+    }
+    const actuator::StepOut& out = control_->step(rt::monotonic_ns(), rt::realtime_ns());
+    for (std::uint32_t k = 0; k < out.state_count; ++k) publish(out.states[k]);
+    // Data release: look again when the action may be done, not a period later.
+    if (out.poll_again_ns) loop()->release_at(out.poll_again_ns);
+    return CycleResult::Continue;
+  }
+
+  void on_deactivate() override { control_->stop(); }
+  void on_cleanup() override {
+    if (driver_) driver_->close();
+    commands_.close();
+    states_.close();
+    pose_out_.writer.close();
+  }
+
+  void fill_health(msg::Health& h) override {
+    const auto e = control_->e2e().percentiles();
+    h.e2e_p50_us(e.p50_us);
+    h.e2e_p99_us(e.p99_us);
+    h.e2e_max_us(e.max_us);
+    h.e2e_count(e.count);
+    h.hop_p50_us().clear();
+    h.hop_p99_us().clear();
+    for (const auto& hop : control_->hops()) {
+      const auto p = hop.percentiles();
+      h.hop_p50_us().push_back(p.p50_us);
+      h.hop_p99_us().push_back(p.p99_us);
+    }
+    h.rejected(control_->rejected() + commands_.rejected());
+    h.queue_drops(commands_.drops() + states_.drops());
+    driver_->flush_log();
+    const std::uint64_t faults = control_->faults();
+    h.status(fmt::format("{} commands applied, {} watchdog stops{}{}", control_->applied(), control_->watchdog_stops(),
+                         control_->stopped_by_watchdog() ? ", stopped by watchdog" : "",
+                         faults ? fmt::format(", {} driver faults (last: {})", faults, driver_->fault()) : ""));
+  }
+
+ private:
+  void publish(const actuator::StateOut& o) noexcept {
+    if (msg::ActuatorState* s = states_.begin_publish()) {
+      s->command_seq(o.command_seq);
+      s->action(components::to_msg(o.action));
+      s->source(static_cast<msg::CommandSource>(o.source));
+      s->done(o.done);
+      s->done_stamp_ns(o.stamp_ns);
+      s->frame_seq(o.frame_seq);
+      s->frame_stamp_ns(o.frame_stamp_ns);
+      s->applied_ns(o.applied_ns);
+      s->watchdog_stop(o.watchdog_stop);
+      s->rejected(o.rejected);
+      states_.commit_publish();
+    }
+  }
+
+  std::unique_ptr<actuator::ActuatorDriver> driver_;
+  std::unique_ptr<actuator::ActuationController> control_;
+  rt::Reader<msg::ActionCommand> commands_;
+  rt::Writer<msg::ActuatorState> states_;
+  PoseOut pose_out_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  auto schema = rt::Component::base_schema(10'000);
+  std::vector<std::string> names;
+  std::string help;
+  for (const auto& d : actuator::builtin_drivers()) {
+    names.emplace_back(d.name);
+    help += fmt::format("{}{} ({})", help.empty() ? "" : ", ", d.name, d.help);
+  }
+  schema.add_string("actuator.driver", "sim", help, names);
+  schema.add_string("actuator.world", rt::data_file("config/worlds/default.yaml"), "sim driver: world file");
+  schema.add_double("actuator.watchdog_s", 0.5, 0.01, 60.0, "stop when no valid command arrived for this long");
+  schema.add_double("actuator.action_s", 0.0, 0.0, 60.0, "time an action takes before it is reported done");
+  schema.add_int("actuator.seed", 1, 0, 2'000'000'000, "sim driver: seed of the slip");
+  sim::add_sim_schema(schema);
+  Actuator c;
+  return rt::run_component(c, schema, argc, argv, "actuator: the control loop");
+}

@@ -1,0 +1,88 @@
+#pragma once
+// ActuatorDriver: the hardware side of the actuator, kept apart from the
+// logic (as ros2_control keeps hardware interfaces apart from controllers).
+// A driver starts actions, reports when the body has finished one or has a
+// fault, and stops. The ActuationController decides what to send and when;
+// the driver only talks to the body.
+//
+// Drivers are chosen by name (`actuator.driver`) from a registry: a driver
+// is one file with a factory, plus one line in the registry's list
+// (components/actuator/app/drivers.cpp).
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "engram/planner/action.hpp"
+#include "engram/runtime/config.hpp"
+#include "engram/runtime/result.hpp"
+
+namespace engram::actuator {
+
+/// Where the last action stands, as the body reports it.
+enum class DriveState : std::uint8_t { Idle, Moving, Done, Fault };
+
+/// Where the body is, for drivers that know it (the simulated body; a real
+/// robot's odometry would fit the same shape): a grid cell and heading
+/// step, and the continuous offset from the cell's centre.
+struct BodyPose {
+  std::int32_t x = 0, y = 0, heading = 0;
+  float off_x = 0, off_y = 0, off_heading_deg = 0;
+  std::uint64_t actions = 0;  // actions the body has carried out
+};
+
+/// Receives the body's pose from a driver (the actuator main publishes it
+/// on sim/pose). Called from the control loop: must be real-time safe.
+class BodySink {
+ public:
+  virtual ~BodySink() = default;
+  virtual void pose(const BodyPose& p) noexcept = 0;
+};
+
+class ActuatorDriver {
+ public:
+  virtual ~ActuatorDriver() = default;
+  /// Not real-time safe. Connects to the body; a status saying why not.
+  virtual Status open() { return {}; }
+  /// Real-time safe. Starts `a` (Action::Stop: stop now). False: the body
+  /// refused it; fault() says why.
+  virtual bool write(planner::Action a, std::int64_t now_ns) noexcept = 0;
+  /// Real-time safe. Called every cycle: where the last action stands.
+  virtual DriveState read(std::int64_t now_ns) noexcept = 0;
+  /// Real-time safe. Stop moving now.
+  virtual void stop() noexcept = 0;
+  /// Real-time safe. The last fault, for the health report (static text or
+  /// a buffer the driver owns).
+  virtual const char* fault() const noexcept { return ""; }
+  /// Not real-time safe. Prints what the driver queued for printing; the
+  /// component calls it off the control loop (its health thread).
+  virtual void flush_log() noexcept {}
+  /// Not real-time safe.
+  virtual void close() noexcept {}
+};
+
+/// What a factory gets: the component's configuration and where to report
+/// the body's pose.
+struct DriverContext {
+  const Config& cfg;
+  BodySink& body;
+};
+
+using DriverFactory = Result<std::unique_ptr<ActuatorDriver>> (*)(const DriverContext&);
+
+struct DriverEntry {
+  const char* name;
+  const char* help;
+  DriverFactory make;
+};
+
+/// Not real-time safe. The driver `name` from `drivers`, opened; an error
+/// naming the choices when there is no such driver.
+Result<std::unique_ptr<ActuatorDriver>> make_driver(std::span<const DriverEntry> drivers, const std::string& name,
+                                                    const DriverContext& ctx);
+
+/// Prints each action it is given (through a queue the caller drains off
+/// the control loop) and reports it done after `action_s` seconds.
+Result<std::unique_ptr<ActuatorDriver>> make_log_driver(const DriverContext& ctx);
+
+}  // namespace engram::actuator

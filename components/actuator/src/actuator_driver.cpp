@@ -1,0 +1,69 @@
+#include "engram/actuator/actuator_driver.hpp"
+
+#include <fmt/core.h>
+
+#include <array>
+
+#include "engram/runtime/spsc_queue.hpp"
+
+namespace engram::actuator {
+
+Result<std::unique_ptr<ActuatorDriver>> make_driver(std::span<const DriverEntry> drivers, const std::string& name,
+                                                    const DriverContext& ctx) {
+  std::string names;
+  for (const DriverEntry& d : drivers) {
+    if (name == d.name) {
+      auto made = d.make(ctx);
+      if (!made) return made.error();
+      if (auto st = (*made)->open(); !st) return make_error(fmt::format("actuator driver {}: {}", name, st.error().message));
+      return made;
+    }
+    names += names.empty() ? d.name : fmt::format(", {}", d.name);
+  }
+  return make_error(fmt::format("actuator.driver '{}': no such driver (there are: {})", name, names), 2);
+}
+
+namespace {
+
+class LogDriver final : public ActuatorDriver {
+ public:
+  explicit LogDriver(std::int64_t action_ns) : action_ns_(action_ns) {}
+  bool write(planner::Action a, std::int64_t now_ns) noexcept override {
+    (void)log_.try_push(a);  // printed by flush_log, never from the loop
+    done_at_ = a == planner::Action::Stop ? now_ns : now_ns + action_ns_;
+    moving_ = true;
+    return true;
+  }
+  DriveState read(std::int64_t now_ns) noexcept override {
+    if (!moving_) return DriveState::Idle;
+    if (now_ns < done_at_) return DriveState::Moving;
+    moving_ = false;
+    return DriveState::Done;
+  }
+  void stop() noexcept override {
+    if (moving_) (void)log_.try_push(planner::Action::Stop);
+    moving_ = false;
+  }
+  void flush_log() noexcept override {
+    while (planner::Action* a = log_.front()) {
+      fmt::print("engram-actuator: {}\n", planner::to_string(*a));
+      log_.pop();
+    }
+    std::fflush(stdout);
+  }
+
+ private:
+  std::int64_t action_ns_;
+  std::int64_t done_at_ = 0;
+  bool moving_ = false;
+  rt::SpscQueue<planner::Action> log_{256};
+};
+
+}  // namespace
+
+Result<std::unique_ptr<ActuatorDriver>> make_log_driver(const DriverContext& ctx) {
+  return std::unique_ptr<ActuatorDriver>(
+      std::make_unique<LogDriver>(static_cast<std::int64_t>(ctx.cfg.get_double("actuator.action_s") * 1e9)));
+}
+
+}  // namespace engram::actuator

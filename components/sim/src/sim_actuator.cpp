@@ -1,0 +1,74 @@
+#include "engram/sim/sim_actuator.hpp"
+
+#include "engram/sim/eval_config.hpp"
+#include "engram/sim/kinematics.hpp"
+#include "engram/sim/world.hpp"
+
+namespace engram::sim {
+namespace {
+
+class SimActuator final : public actuator::ActuatorDriver {
+ public:
+  SimActuator(World world, const KinematicsConfig& kc, std::int64_t action_ns, actuator::BodySink& body)
+      : world_(std::move(world)), kin_(world_, kc), pose_(world_.start), action_ns_(action_ns), body_(body) {}
+
+  Status open() override {
+    report();  // where the body starts, before any action
+    return {};
+  }
+  bool write(planner::Action a, std::int64_t now_ns) noexcept override {
+    moving_ = true;
+    if (a == planner::Action::Stop) {  // a grid body is at rest between actions
+      done_at_ = now_ns;
+      return true;
+    }
+    const auto r = kin_.step(pose_, a);
+    pose_ = r.pose;
+    ++actions_;
+    done_at_ = now_ns + action_ns_;
+    report();
+    return true;
+  }
+  actuator::DriveState read(std::int64_t now_ns) noexcept override {
+    if (++reads_ % 10 == 0) report();  // also let late joiners see where the body is
+    if (!moving_) return actuator::DriveState::Idle;
+    if (now_ns < done_at_) return actuator::DriveState::Moving;
+    moving_ = false;
+    return actuator::DriveState::Done;
+  }
+  void stop() noexcept override { moving_ = false; }
+
+ private:
+  void report() noexcept {
+    actuator::BodyPose p;
+    p.x = pose_.x;
+    p.y = pose_.y;
+    p.heading = pose_.heading;
+    p.off_x = pose_.off_x;
+    p.off_y = pose_.off_y;
+    p.off_heading_deg = pose_.off_heading_deg;
+    p.actions = actions_;
+    body_.pose(p);
+  }
+  World world_;
+  Kinematics kin_;
+  Pose pose_;
+  std::int64_t action_ns_;
+  actuator::BodySink& body_;
+  std::int64_t done_at_ = 0;
+  bool moving_ = false;
+  std::uint64_t actions_ = 0, reads_ = 0;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<actuator::ActuatorDriver>> make_sim_actuator(const actuator::DriverContext& ctx) {
+  auto w = load_world(ctx.cfg.get_string("actuator.world"));
+  if (!w) return w.error();
+  auto kc = kinematics_config_from(ctx.cfg);
+  kc.seed = static_cast<std::uint64_t>(ctx.cfg.get_int("actuator.seed"));
+  const auto action_ns = static_cast<std::int64_t>(ctx.cfg.get_double("actuator.action_s") * 1e9);
+  return std::unique_ptr<actuator::ActuatorDriver>(std::make_unique<SimActuator>(std::move(w).value(), kc, action_ns, ctx.body));
+}
+
+}  // namespace engram::sim

@@ -1,0 +1,8 @@
+#pragma once
+// Counts every heap allocation made through operator new in the test binary
+// that links tests/unit/alloc_counter.cpp (it replaces the global operator
+// new). For the real-time tests: "this step allocates nothing".
+namespace engram::test {
+/// Allocations so far, all threads.
+long allocations() noexcept;
+}  // namespace engram::test
