@@ -49,3 +49,5 @@ set_tests_properties(web_browser PROPERTIES LABELS "components;web" TIMEOUT 180 
 add_test(NAME install_tree COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_tree PROPERTIES LABELS "install" TIMEOUT 120)
 target_compile_definitions(test_actuation PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+engram_test(test_camera LABEL sim SOURCES unit/test_camera.cpp unit/alloc_counter.cpp LIBS engram_camera_sources)
+target_compile_definitions(test_camera PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

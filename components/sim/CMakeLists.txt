@@ -7,9 +7,10 @@ add_library(engram_sim STATIC
   src/optimal_paths.cpp
   src/renderer.cpp
   src/sim_actuator.cpp
+  src/sim_camera.cpp
   src/world.cpp)
 target_include_directories(engram_sim PUBLIC include)
-target_link_libraries(engram_sim PUBLIC engram_planning engram_actuation ${OpenCV_LIBS} yaml-cpp PRIVATE engram_warnings)
+target_link_libraries(engram_sim PUBLIC engram_planning engram_actuation engram_camera_api ${OpenCV_LIBS} yaml-cpp PRIVATE engram_warnings)
 
 add_executable(engram-eval src/eval_main.cpp)
 target_link_libraries(engram-eval PRIVATE engram_sim engram_warnings)

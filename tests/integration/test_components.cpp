@@ -164,7 +164,8 @@ TEST(Eval, WorldWithAMissingPhotoExitsTwoNamingTheFile) {
   (void)run("rm -rf " + dir);
 }
 
-TEST(Camera, FolderOfImagesIsPlayed) {
+// The frames themselves are checked in process (CameraSources.* in test_camera.cpp).
+TEST(Camera, FolderOfImagesRunsAndStopsCleanly) {
   const std::string dir = ::testing::TempDir() + "engram_frames_" + std::to_string(getpid());
   ASSERT_EQ(run("mkdir -p " + dir).code, 0);
   ASSERT_EQ(run(kBin + "/engram-eval view --pose 1,1,0 --out " + dir + "/a.png").code, 0);
