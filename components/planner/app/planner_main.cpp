@@ -198,6 +198,15 @@ class Planner final : public rt::Component {
     if (in.has_override) overrides_.pop();
     const planner::Decision& d = out.decision;
     decision_seq_ = out.decision_seq;
+    // A stop that repeats the last command says nothing new: it goes out
+    // only as the actuator's keepalive (well inside its watchdog). Sent on
+    // every wake-up, each would bring back an actuator state, which wakes
+    // the planner again: a ping-pong at the speed of the DDS hops.
+    const bool repeat_stop = d.action == planner::Action::Stop && last_was_stop_ && d.help == planner::HelpReason::None &&
+                             !d.goal_reached && now - last_command_ns_ < kKeepaliveNs;
+    if (repeat_stop) return CycleResult::Continue;
+    last_was_stop_ = d.action == planner::Action::Stop;
+    last_command_ns_ = now;
     if (msg::ActionCommand* c = commands_.begin_publish()) {
       c->decision_seq(out.decision_seq);
       c->action(components::to_msg(d.action));
@@ -304,6 +313,9 @@ class Planner final : public rt::Component {
   rt::Reader<msg::Locate> locates_;
   rt::Reader<msg::GoalNode> goal_nodes_;
   rt::Reader<msg::NodeMerge> merges_;
+  static constexpr std::int64_t kKeepaliveNs = 100'000'000;  // a repeated stop, at most this often
+  bool last_was_stop_ = false;
+  std::int64_t last_command_ns_ = 0;
   rt::Reader<msg::Override> overrides_;
   rt::Reader<msg::ModeRequest> modes_;
   rt::Reader<msg::ActuatorState> states_;
