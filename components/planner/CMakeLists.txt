@@ -4,6 +4,7 @@ add_library(engram_planning STATIC
   src/belief.cpp
   src/decision_cycle.cpp
   src/markov_chain.cpp
+  src/memory_sync.cpp
   src/planner.cpp
   src/planner_config.cpp
   src/policy.cpp)

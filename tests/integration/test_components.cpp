@@ -164,6 +164,18 @@ TEST(Eval, WorldWithAMissingPhotoExitsTwoNamingTheFile) {
   (void)run("rm -rf " + dir);
 }
 
+// One memory, one capacity: a planner whose memory.nodes differs from the
+// clustering's (memory/info) says so and exits 1, rather than plan on ids
+// it cannot hold.
+TEST(Planner, AMemoryOfAnotherCapacityIsRefused) {
+  const std::string d = std::to_string(150 + static_cast<int>((getpid() + 17) % 50));
+  auto r = run("timeout -s TERM 12 " + kBin + "/engram-clustering --set memory.nodes=512 --set health.period_s=0.2 --set dds.domain=" +
+               d + " > /dev/null 2>&1 & C=$!; timeout -s TERM 10 " + kBin + "/engram-planner --set dds.domain=" + d +
+               " --set memory.nodes=1024 2>&1; echo exit=$?; kill -TERM $C; wait $C");
+  EXPECT_NE(r.out.find("exit=1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the memory holds up to 512 nodes, but this planner's memory.nodes is 1024"), std::string::npos) << r.out;
+}
+
 // The frames themselves are checked in process (CameraSources.* in test_camera.cpp).
 TEST(Camera, FolderOfImagesRunsAndStopsCleanly) {
   const std::string dir = ::testing::TempDir() + "engram_frames_" + std::to_string(getpid());

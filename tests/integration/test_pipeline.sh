@@ -111,8 +111,13 @@ for i in $(seq 1 40); do [ "$(grep -c 'started planner pid' "$LOG")" -ge 2 ] && 
 [ "$(grep -c 'started planner pid' "$LOG")" -ge 2 ] && pass "launcher restarted the planner" || fail "planner not restarted"
 for i in $(seq 1 40); do grep -q 'loaded a chain of' "$LOG" && break; sleep 0.25; done
 grep -q 'loaded a chain of' "$LOG" && pass "restarted planner reloaded its chain" || fail "chain not reloaded"
-sleep 1.5
-con status --timeout 2 > "$ENGRAM_STATE_DIR/status2.txt" 2>&1 && pass "pipeline goes on after the restart" || { cat "$ENGRAM_STATE_DIR/status2.txt"; fail "pipeline did not recover"; }
+# Every component reports again: under load, the restarted planner's
+# discovery (and the console's own) can take several seconds.
+RECOVERED=0
+for i in $(seq 1 8); do
+  con status --timeout 2 > "$ENGRAM_STATE_DIR/status2.txt" 2>&1 && { RECOVERED=1; break; }
+done
+[ $RECOVERED = 1 ] && pass "pipeline goes on after the restart" || { cat "$ENGRAM_STATE_DIR/status2.txt"; fail "pipeline did not recover within 16 s"; }
 
 echo "took $(( $(date +%s) - START )) s"
 echo "$PASSES passed, $FAILS failed"

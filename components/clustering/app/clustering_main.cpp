@@ -6,6 +6,8 @@
 // (from a saver thread) and at shutdown.
 #include <fmt/core.h>
 
+#include <random>
+
 #include <array>
 #include <span>
 
@@ -53,6 +55,14 @@ class Clustering final : public rt::Component, private clustering::MergeListener
                  memory_file_);
     }
     std::fflush(stdout);
+    // This process's identity on memory/info and memory/merge: the planner
+    // tells a restart (merge seqs from 1 again, perhaps an older file) from
+    // lost merges.
+    instance_ = (static_cast<std::uint64_t>(std::random_device{}()) << 32) ^ std::random_device{}() ^
+                static_cast<std::uint64_t>(rt::monotonic_ns());
+    if (instance_ == 0) instance_ = 1;
+    loaded_version_ = memory_->version();
+    version_.store(loaded_version_, std::memory_order_relaxed);
     memory_->add_merge_listener(this);
     auto snap = clustering::make_clusterer(kc, fx_->dims(), fx_->tag());
     const std::string file = memory_file_;
@@ -90,6 +100,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
         })) &&
         (st = goal_nodes_.open(participant(), rt::topics::kGoalNode, 4)) &&
         (st = merges_.open(participant(), rt::topics::kMerge, 256)) &&
+        (st = infos_.open(participant(), rt::topics::kMemoryInfo, 2)) &&
         (st = views_.open(participant(), rt::topics::kMemoryView, 2, [](msg::MemoryView& v) {
           v.counts().reserve(msg::MAX_VIEW_NODES);
           v.thumbs().reserve(msg::MAX_THUMB_BYTES);
@@ -113,6 +124,7 @@ class Clustering final : public rt::Component, private clustering::MergeListener
                        fmt_, x_.data())) {
         const clustering::Match m = learning ? memory_->learn(x_.data()) : memory_->classify(x_.data());
         if (learning) learn_steps_.fetch_add(1, std::memory_order_relaxed);
+        version_.store(memory_->version(), std::memory_order_relaxed);
         have_view_ = true;
         if (msg::Percept* p = percepts_.begin_publish()) {
           p->frame_seq(f.seq());
@@ -162,10 +174,20 @@ class Clustering final : public rt::Component, private clustering::MergeListener
     percepts_.close();
     goal_nodes_.close();
     merges_.close();
+    infos_.close();
     views_.close();
   }
 
   void fill_health(msg::Health& h) override {
+    // memory/info, from this (health) thread only: its one writer.
+    msg::MemoryInfo info;
+    info.instance(instance_);
+    info.capacity(memory_->capacity());
+    info.node_count(node_count_.load());
+    info.memory_version(version_.load(std::memory_order_relaxed));
+    info.loaded_version(loaded_version_);
+    info.merge_seq(merge_seq_out_.load(std::memory_order_relaxed));
+    infos_.write(info);
     h.learn_steps(learn_steps_.load());
     h.rejected(frames_.rejected() + goals_.rejected());
     h.queue_drops(percepts_.drops() + merges_.drops() + goal_nodes_.drops());
@@ -184,8 +206,14 @@ class Clustering final : public rt::Component, private clustering::MergeListener
 
  private:
   void on_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept override {
+    // The seq counts every merge, sent or not: a merge the outbox had no
+    // room for shows as a gap at the planner instead of going unnoticed.
+    const std::uint64_t seq = ++merge_seq_;
+    merge_seq_out_.store(seq, std::memory_order_relaxed);
+    version_.store(memory_->version(), std::memory_order_relaxed);
     if (msg::NodeMerge* m = merges_.begin_publish()) {
-      m->merge_seq(++merge_seq_);
+      m->merge_seq(seq);
+      m->instance(instance_);
       m->kept(kept);
       m->removed(removed);
       m->moved(moved);
@@ -279,6 +307,9 @@ class Clustering final : public rt::Component, private clustering::MergeListener
   bool have_view_ = false;
   float goal_match_max_ = 0;
   std::uint64_t save_every_ = 0, view_every_ = 0, merge_seq_ = 0, reported_bad_ = 0, save_failures_ = 0;
+  std::uint64_t instance_ = 0, loaded_version_ = 0;
+  std::atomic<std::uint64_t> merge_seq_out_{0}, version_{0};  // for memory/info, read by the health thread
+  rt::Writer<msg::MemoryInfo> infos_;
   std::vector<float> x_, goal_x_;
   cv::Mat thumb_src_, thumb_;
   rt::Reader<msg::Frame> frames_;

@@ -18,6 +18,7 @@
 
 #include "engram/components/messages.hpp"
 #include "engram/planner/decision_cycle.hpp"
+#include "engram/planner/memory_sync.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/snapshot_saver.hpp"
 #include "engram/planner/planner_config.hpp"
@@ -69,6 +70,7 @@ class Planner final : public rt::Component {
     save_every_ = static_cast<std::uint64_t>(cfg.get_double("planner.save_period_s") * 1e9 / static_cast<double>(period));
 
     const std::uint32_t n = chain_cfg_.nodes;
+    sync_ = std::make_unique<planner::MemorySync>(n);
     auto goal_ok = [n](const msg::GoalNode& g) { return components::goal_node_ok(g, n); };
     auto merge_ok = [n](const msg::NodeMerge& m) { return components::merge_ok(m, n); };
     auto percept_ok = [n](const msg::Percept& p) { return components::percept_ok(p, n); };
@@ -86,6 +88,7 @@ class Planner final : public rt::Component {
         (st = overrides_.open(participant(), rt::topics::kOverride.name, rt::QosPreset::Commands, rt::Delivery::Queue, 16, components::override_ok)) &&
         (st = modes_.open(participant(), rt::topics::kMode, rt::Delivery::Latest, 1, components::mode_ok)) &&
         (st = states_.open(participant(), rt::topics::kActuatorState, rt::Delivery::Latest)) &&
+        (st = infos_.open(participant(), rt::topics::kMemoryInfo, rt::Delivery::Latest)) &&
         (st = commands_.open(participant(), rt::topics::kCommand, 8)) &&
         (st = helps_.open(participant(), rt::topics::kHelp, 8, [](msg::HelpRequest& h) {
           h.nodes().reserve(msg::MAX_HELP_NODES);
@@ -117,8 +120,19 @@ class Planner final : public rt::Component {
   CycleResult on_cycle(const rt::CycleInfo& info) override {
     const std::int64_t now = rt::monotonic_ns();
     planner::DecisionCycle& dc = *cycle_;
+    // 0. the memory's identity: are our node ids still the memory's?
+    planner::MemorySync::Verdict verdict = planner::MemorySync::Verdict::Apply;
+    if (infos_.read_latest() == rt::ReadStatus::NewData) {
+      const msg::MemoryInfo& i = infos_.latest();
+      if (!sync_->info(i.instance(), i.capacity(), i.loaded_version(), i.memory_version(), merges_.front() != nullptr, verdict))
+        return CycleResult::Stop;  // on_deactivate says why
+      if (verdict == planner::MemorySync::Verdict::Forget) forget(dc);
+    }
     // 1. merges, in order
     while (msg::NodeMerge* m = merges_.front()) {
+      verdict = sync_->merge(m->instance(), m->merge_seq(), m->memory_version(), now);
+      if (verdict == planner::MemorySync::Verdict::Wait) break;  // for its process's memory/info
+      if (verdict == planner::MemorySync::Verdict::Forget) forget(dc);
       dc.apply_merge(m->kept(), m->removed(), m->moved());
       merges_.pop();
       merges_applied_.fetch_add(1, std::memory_order_relaxed);
@@ -261,6 +275,11 @@ class Planner final : public rt::Component {
   }
 
   void on_deactivate() override {
+    if (sync_->last_reason() == planner::MemorySync::Reason::CapacityDiffers)
+      fmt::print(stderr,
+                 "engram-planner: memory/info says the memory holds up to {} nodes, but this planner's memory.nodes is {}: "
+                 "set memory.nodes alike for the clustering and the planner\n",
+                 sync_->info_capacity(), chain_cfg_.nodes);
     // Leave the robot stopped.
     msg::ActionCommand c;
     c.decision_seq(++decision_seq_);
@@ -282,6 +301,7 @@ class Planner final : public rt::Component {
     locates_.close();
     goal_nodes_.close();
     merges_.close();
+    infos_.close();
     overrides_.close();
     modes_.close();
     states_.close();
@@ -296,9 +316,17 @@ class Planner final : public rt::Component {
     // Superseded overrides count as queue drops: dropped by design, for the newest.
     h.queue_drops(merges_.drops() + overrides_.drops() + commands_.drops() + helps_.drops() + overrides_superseded_.load());
     static const char* modes[] = {"idle", "explore", "seek", "teleop"};
-    h.status(fmt::format("mode {}, {} learned, {} merges, {} unconfirmed, {} asked where, {} located",
+    const std::uint64_t forgot = forgotten_.load();
+    if (forgot > reported_forgotten_) {
+      reported_forgotten_ = forgot;
+      fmt::print(stderr, "engram-planner: the memory's node ids changed under the planner ({}); forgot the chain, "
+                         "the belief and the goal, learning again\n",
+                 forget_reason_.load() == 1 ? fmt::format("merge {} expected, merge {} came", gap_expected_.load(), gap_got_.load())
+                                            : std::string("the clustering restarted from another memory"));
+    }
+    h.status(fmt::format("mode {}, {} learned, {} merges, {} unconfirmed, {} asked where, {} located{}",
                          modes[mode_.load() & 3], learned_.load(), merges_applied_.load(), unconfirmed_.load(),
-                         asked_where_.load(), located_.load()));
+                         asked_where_.load(), located_.load(), forgot ? fmt::format(", {} memory resyncs", forgot) : ""));
   }
 
  private:
@@ -313,6 +341,19 @@ class Planner final : public rt::Component {
   rt::Reader<msg::Locate> locates_;
   rt::Reader<msg::GoalNode> goal_nodes_;
   rt::Reader<msg::NodeMerge> merges_;
+  rt::Reader<msg::MemoryInfo> infos_;
+  std::unique_ptr<planner::MemorySync> sync_;
+  // For the health thread: what the last resync was about.
+  std::atomic<std::uint64_t> forgotten_{0}, gap_expected_{0}, gap_got_{0};
+  std::atomic<int> forget_reason_{0};
+  std::uint64_t reported_forgotten_ = 0;
+  void forget(planner::DecisionCycle& dc) noexcept {
+    dc.forget_memory();
+    gap_expected_.store(sync_->gap_expected(), std::memory_order_relaxed);
+    gap_got_.store(sync_->gap_got(), std::memory_order_relaxed);
+    forget_reason_.store(sync_->last_reason() == planner::MemorySync::Reason::Gap ? 1 : 2, std::memory_order_relaxed);
+    forgotten_.store(sync_->forgotten(), std::memory_order_relaxed);
+  }
   static constexpr std::int64_t kKeepaliveNs = 100'000'000;  // a repeated stop, at most this often
   bool last_was_stop_ = false;
   std::int64_t last_command_ns_ = 0;

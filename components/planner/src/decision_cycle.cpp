@@ -53,6 +53,17 @@ void DecisionCycle::clear_goal() noexcept {
   unknown_goal_ = false;
 }
 
+void DecisionCycle::forget_memory() noexcept {
+  chain_.clear();
+  belief_.reset();
+  policy_.clear_goal();
+  unknown_goal_ = false;
+  in_flight_ = false;
+  prev_node_ = kNoNode;
+  unsure_ = 0;
+  asked_where_ = false;
+}
+
 void DecisionCycle::set_unknown_goal() noexcept {
   policy_.clear_goal();
   unknown_goal_ = true;

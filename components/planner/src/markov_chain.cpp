@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
@@ -59,6 +60,13 @@ void MarkovChain::add(std::size_t r, std::uint32_t to, std::uint32_t n, bool log
   total_[r] -= s[victim].count;
   s[victim] = Successor{to, n, 0};
   total_[r] += n;
+}
+
+void MarkovChain::clear() noexcept {
+  std::fill(used_.begin(), used_.end(), std::uint8_t{0});
+  std::fill(total_.begin(), total_.end(), std::uint64_t{0});
+  transitions_ = 0;
+  restructure();
 }
 
 bool MarkovChain::record(std::uint32_t from, std::uint32_t action, std::uint32_t to) noexcept {

@@ -84,6 +84,7 @@ std::vector<TopicSpec> known_topics(const std::string& ros_image) {
       e(rt::topics::kFrame.name, capture<msg::FramePubSubType>(), "Frame"),
       e(rt::topics::kPercept.name, capture<msg::PerceptPubSubType>(), "Percept"),
       e(rt::topics::kMerge.name, capture<msg::NodeMergePubSubType>(), "NodeMerge"),
+      e(rt::topics::kMemoryInfo.name, capture<msg::MemoryInfoPubSubType>(), "MemoryInfo"),
       e(rt::topics::kGoalNode.name, capture<msg::GoalNodePubSubType>(), "GoalNode"),
       e(rt::topics::kMemoryView.name, capture<msg::MemoryViewPubSubType>(), "MemoryView"),
       e(rt::topics::kCommand.name, capture<msg::ActionCommandPubSubType>(), "ActionCommand"),

@@ -100,6 +100,10 @@ class DecisionCycle {
   /// by either.
   void set_goal(std::span<const clustering::Match> matches) noexcept;
   void clear_goal() noexcept;
+  /// Real-time safe. The memory's node ids no longer mean what the chain,
+  /// the belief and the goal took them for (a lost merge, a memory that
+  /// restarted from an older file): forget all three and learn again.
+  void forget_memory() noexcept;
   /// Real-time safe. The goal image matches nothing in memory: the next decision asks for help (no path).
   void set_unknown_goal() noexcept;
   /// Real-time safe. A person says where the robot is: the belief becomes that node.

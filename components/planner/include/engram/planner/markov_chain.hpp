@@ -42,6 +42,9 @@ class MarkovChain final : public clustering::MergeListener {
   std::uint32_t nodes() const noexcept { return cfg_.nodes; }
   std::uint32_t actions() const noexcept { return cfg_.actions; }
 
+  /// Real-time safe. Forgets every transition (the memory's node ids no
+  /// longer mean what they meant).
+  void clear() noexcept;
   /// Real-time safe. Counts one transition; ignores out-of-range ids (returns false).
   bool record(std::uint32_t from, std::uint32_t action, std::uint32_t to) noexcept;
 

@@ -1,0 +1,60 @@
+#pragma once
+// MemorySync: whether the node ids the planner holds (in its chain, belief
+// and goal) are still the memory's. The clustering numbers its merges from 1
+// in each process (`instance`) and says on memory/info which memory version
+// it started from. The planner applies merges in order; it must forget what
+// it learned when
+//  - a merge is missing (a gap in the sequence), or
+//  - a clustering process started from another memory than the one the
+//    planner followed (it was killed and reloaded an older file).
+// Merges of a process whose memory/info has not arrived yet wait for it (it
+// is latched and comes within a second), up to `wait_ns`.
+// Real-time safe throughout: plain fields, no allocation.
+#include <cstdint>
+
+namespace engram::planner {
+
+class MemorySync {
+ public:
+  enum class Verdict : std::uint8_t {
+    Apply,   // apply this merge
+    Wait,    // keep it queued: its process's memory/info has not come yet
+    Forget,  // the ids no longer match: forget the chain, then apply it
+  };
+  enum class Reason : std::uint8_t { None, Gap, Restarted, CapacityDiffers };
+
+  explicit MemorySync(std::uint32_t capacity, std::int64_t wait_ns = 2'000'000'000)
+      : capacity_(capacity), wait_ns_(wait_ns) {}
+
+  /// memory/info arrived. False when the memory's capacity is not the
+  /// planner's (a configuration error: the planner cannot use these ids).
+  /// The memory's version counts changes of its node set (new nodes and
+  /// merges); `memory_version` is the process's current one.
+  bool info(std::uint64_t instance, std::uint32_t capacity, std::uint64_t loaded_version, std::uint64_t memory_version,
+            bool merges_queued, Verdict& verdict) noexcept;
+  /// The next queued merge, at monotonic time `now_ns`.
+  Verdict merge(std::uint64_t instance, std::uint64_t seq, std::uint64_t version, std::int64_t now_ns) noexcept;
+
+  Reason last_reason() const noexcept { return reason_; }
+  std::uint64_t forgotten() const noexcept { return forgotten_; }
+  /// The last gap: the seq expected and the one that came.
+  std::uint64_t gap_expected() const noexcept { return gap_expected_; }
+  std::uint64_t gap_got() const noexcept { return got_; }
+  std::uint32_t info_capacity() const noexcept { return info_capacity_; }
+
+ private:
+  Verdict switch_to(std::uint64_t instance, std::uint64_t loaded_version) noexcept;
+  std::uint32_t capacity_;
+  std::int64_t wait_ns_;
+  std::uint64_t instance_ = 0;       // the process whose merges are applied
+  std::uint64_t expected_ = 0;       // its next merge seq (0: any, the first one sets it)
+  std::uint64_t version_ = 0;        // the memory version after the last merge applied (0: none yet)
+  std::uint64_t seen_instance_ = 0;  // the newest memory/info
+  std::uint64_t seen_loaded_ = 0;
+  std::int64_t waiting_since_ = -1;
+  std::uint64_t forgotten_ = 0, got_ = 0, gap_expected_ = 0;
+  std::uint32_t info_capacity_ = 0;
+  Reason reason_ = Reason::None;
+};
+
+}  // namespace engram::planner
