@@ -616,7 +616,11 @@ int main(int argc, char** argv) {
     rt::SecurityConfig sec = rt::security_from_env("console");
     if (o.kv.count("security-dir")) sec.dir = o.kv.at("security-dir");
     if (o.kv.count("identity")) sec.identity = o.kv.at("identity");
-    auto p = rt::Participant::create(profile, "engram_local", "engram-console", domain, sec);
+    // The short-lived tools' profile (UDP only; config/dds/local.xml says
+    // why), or the components' one in a profile file that has no such entry.
+    auto p = rt::Participant::create(profile, "engram_tool", "engram-console", domain, sec);
+    if (!p && p.error().message.find("'engram_tool' not found") != std::string::npos)
+      p = rt::Participant::create(profile, "engram_local", "engram-console", domain, sec);
     if (!p) {
       fmt::print(stderr, "engram-console: {}\n", p.error().message);
       return 1;

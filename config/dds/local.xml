@@ -40,5 +40,24 @@
         </builtin>
       </rtps>
     </participant>
+    <!-- Short-lived tools (engram-console): UDP only. A tool that writes a
+         sample and exits removes its shared-memory segment while a reader's
+         SHM listener may still hold a descriptor into it; Fast DDS 2.9.1's
+         listener then retries opening the removed segment without end, at
+         100% CPU (seen here at SCHED_FIFO, where it starved the machine). -->
+    <participant profile_name="engram_tool">
+      <rtps>
+        <userTransports>
+          <transport_id>engram_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
   </profiles>
 </dds>

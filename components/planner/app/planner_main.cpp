@@ -216,7 +216,8 @@ class Planner final : public rt::Component {
     // only as the actuator's keepalive (well inside its watchdog). Sent on
     // every wake-up, each would bring back an actuator state, which wakes
     // the planner again: a ping-pong at the speed of the DDS hops.
-    const bool repeat_stop = d.action == planner::Action::Stop && last_was_stop_ && d.help == planner::HelpReason::None &&
+    const bool repeat_stop = d.action == planner::Action::Stop && d.source != planner::Source::Operator && last_was_stop_ &&
+                             d.help == planner::HelpReason::None &&
                              !d.goal_reached && now - last_command_ns_ < kKeepaliveNs;
     if (repeat_stop) return CycleResult::Continue;
     last_was_stop_ = d.action == planner::Action::Stop;
