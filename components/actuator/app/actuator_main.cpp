@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "actuator_msgs.hpp"
 #include "drivers.hpp"
 #include "engram/actuator/actuation_controller.hpp"
 #include "engram/components/messages.hpp"
@@ -20,28 +21,6 @@ using namespace engram;
 using engram::rt::CycleResult;
 
 namespace {
-
-static_assert(static_cast<int>(msg::SOURCE_STOP) == static_cast<int>(planner::Source::Stop));
-static_assert(msg::HOPS == actuator::kHops);
-
-/// The body's pose, out on sim/pose.
-class PoseOut final : public actuator::BodySink {
- public:
-  rt::Writer<msg::SimPose> writer;
-  void pose(const actuator::BodyPose& b) noexcept override {
-    if (msg::SimPose* p = writer.begin_publish()) {
-      p->x(b.x);
-      p->y(b.y);
-      p->heading(b.heading);
-      p->off_x(b.off_x);
-      p->off_y(b.off_y);
-      p->off_heading_deg(b.off_heading_deg);
-      p->stamp_ns(rt::realtime_ns());
-      p->command_seq(b.actions);
-      writer.commit_publish();
-    }
-  }
-};
 
 class Actuator final : public rt::Component {
  public:
@@ -71,18 +50,7 @@ class Actuator final : public rt::Component {
 
   CycleResult on_cycle(const rt::CycleInfo&) override {
     while (msg::ActionCommand* c = commands_.front()) {
-      actuator::Command in;
-      in.writer = commands_.front_origin().handle;
-      in.seq = c->decision_seq();
-      components::from_msg(c->action(), in.action);  // validated on arrival
-      in.source = static_cast<std::uint8_t>(c->source());
-      in.frame_seq = c->frame_seq();
-      in.frame_stamp_ns = c->frame_stamp_ns();
-      in.frame_taken_ns = c->frame_taken_ns();
-      in.percept_published_ns = c->percept_published_ns();
-      in.percept_taken_ns = c->percept_taken_ns();
-      in.decided_ns = c->decided_ns();
-      (void)control_->offer(in);
+      (void)control_->offer(actuator::from_msg(*c, commands_.front_origin()));
       commands_.pop();
     }
     const actuator::StepOut& out = control_->step(rt::monotonic_ns(), rt::realtime_ns());
@@ -125,16 +93,7 @@ class Actuator final : public rt::Component {
  private:
   void publish(const actuator::StateOut& o) noexcept {
     if (msg::ActuatorState* s = states_.begin_publish()) {
-      s->command_seq(o.command_seq);
-      s->action(components::to_msg(o.action));
-      s->source(static_cast<msg::CommandSource>(o.source));
-      s->done(o.done);
-      s->done_stamp_ns(o.stamp_ns);
-      s->frame_seq(o.frame_seq);
-      s->frame_stamp_ns(o.frame_stamp_ns);
-      s->applied_ns(o.applied_ns);
-      s->watchdog_stop(o.watchdog_stop);
-      s->rejected(o.rejected);
+      actuator::to_msg(o, *s);
       states_.commit_publish();
     }
   }
@@ -143,7 +102,7 @@ class Actuator final : public rt::Component {
   std::unique_ptr<actuator::ActuationController> control_;
   rt::Reader<msg::ActionCommand> commands_;
   rt::Writer<msg::ActuatorState> states_;
-  PoseOut pose_out_;
+  actuator::PoseOut pose_out_;
 };
 
 }  // namespace

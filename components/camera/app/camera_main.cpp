@@ -8,7 +8,6 @@
 #include <fmt/core.h>
 
 #include <atomic>
-#include <cstring>
 #include <opencv2/core.hpp>
 #include <thread>
 
@@ -17,26 +16,13 @@
 #include "engram/runtime/paths.hpp"
 #include "engram/runtime/topics.hpp"
 #include "engram/sim/eval_config.hpp"
+#include "camera_msgs.hpp"
 #include "sources.hpp"
 
 using namespace engram;
 using engram::rt::CycleResult;
 
 namespace {
-
-/// The body's newest pose, from sim/pose.
-class PoseIn final : public camera::PoseFeed {
- public:
-  rt::Reader<msg::SimPose> reader;
-  bool latest(camera::CameraPose& out) noexcept override {
-    if (reader.read_latest() == rt::ReadStatus::NewData) {
-      const msg::SimPose& p = reader.latest();
-      out = camera::CameraPose{p.x(), p.y(), p.heading(), p.off_x(), p.off_y(), p.off_heading_deg(), p.command_seq()};
-      return true;
-    }
-    return false;
-  }
-};
 
 class Camera final : public rt::Component {
  public:
@@ -80,7 +66,7 @@ class Camera final : public rt::Component {
       const camera::ReadStatus st = source_->read(frame_);
       if (st == camera::ReadStatus::Bad) bad_.fetch_add(1, std::memory_order_relaxed);
       if (st != camera::ReadStatus::Frame) return CycleResult::Continue;  // the slot stays free
-      fill(*out, frame_);
+      camera::to_msg(frame_, *out);
       out->seq(seq_++);
     }
     frames_.commit_publish();
@@ -103,28 +89,6 @@ class Camera final : public rt::Component {
   }
 
  private:
-  static void fill(msg::Frame& f, const camera::Frame& in) noexcept {
-    const cv::Mat& rgb = in.rgb;
-    f.stamp_ns(in.stamp_ns);
-    f.width(static_cast<std::uint32_t>(rgb.cols));
-    f.height(static_cast<std::uint32_t>(rgb.rows));
-    f.encoding(msg::RGB8);
-    const std::size_t n = static_cast<std::size_t>(rgb.cols) * rgb.rows * 3;
-    f.data().resize(n);  // within the reserved capacity
-    if (rgb.isContinuous()) std::memcpy(f.data().data(), rgb.data, n);
-    f.has_pose(in.has_pose);
-    if (in.has_pose) {
-      msg::SimPose& p = f.pose();
-      p.x(in.pose.x);
-      p.y(in.pose.y);
-      p.heading(in.pose.heading);
-      p.off_x(in.pose.off_x);
-      p.off_y(in.pose.off_y);
-      p.off_heading_deg(in.pose.off_heading_deg);
-      p.command_seq(in.pose.actions);
-    }
-  }
-
   // Capture thread (not real-time): reads a blocking source into the mailbox.
   void capture_loop() {
     camera::Frame frame;
@@ -132,7 +96,7 @@ class Camera final : public rt::Component {
     while (capture_run_.load()) {
       switch (source_->read(frame)) {
         case camera::ReadStatus::Frame:
-          fill(captured_->back(), frame);
+          camera::to_msg(frame, captured_->back());
           captured_->publish();
           break;
         case camera::ReadStatus::Bad: bad_.fetch_add(1, std::memory_order_relaxed); break;
@@ -145,7 +109,7 @@ class Camera final : public rt::Component {
 
   std::unique_ptr<camera::CameraSource> source_;
   camera::Frame frame_;
-  PoseIn poses_;
+  camera::PoseIn poses_;
   std::unique_ptr<rt::Mailbox<msg::Frame>> captured_;
   rt::Writer<msg::Frame> frames_;
   std::atomic<std::uint64_t> seq_{0}, bad_{0};
