@@ -81,8 +81,9 @@ struct DriverEntry {
 Result<std::unique_ptr<ActuatorDriver>> make_driver(std::span<const DriverEntry> drivers, const std::string& name,
                                                     const DriverContext& ctx);
 
-/// Prints each action it is given (through a queue the caller drains off
-/// the control loop) and reports it done after `action_s` seconds.
+/// Not real-time safe (the driver it makes is). The log driver prints each
+/// action it is given (through a queue drained off the control loop, by
+/// flush_log) and reports it done after `actuator.action_s` seconds.
 Result<std::unique_ptr<ActuatorDriver>> make_log_driver(const DriverContext& ctx);
 
 }  // namespace engram::actuator

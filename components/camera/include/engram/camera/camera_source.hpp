@@ -99,7 +99,7 @@ bool source_needs_pose(std::span<const SourceEntry> sources, const std::string& 
 Result<std::unique_ptr<CameraSource>> make_source(std::span<const SourceEntry> sources, const std::string& spec,
                                                   const Config& cfg, const SourceSettings& settings, PoseFeed* poses);
 
-// The built-in sources of this library.
+// The built-in sources of this library (factories: not real-time safe).
 Result<std::unique_ptr<CameraSource>> make_v4l2_source(const SourceContext& ctx);     // v4l2:/dev/videoN
 Result<std::unique_ptr<CameraSource>> make_file_source(const SourceContext& ctx);     // file:VIDEO or file:FOLDER
 Result<std::unique_ptr<CameraSource>> make_pattern_source(const SourceContext& ctx);  // pattern
