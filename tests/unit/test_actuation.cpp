@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <thread>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -215,6 +217,37 @@ TEST(Actuation, AStepAllocatesNothing) {
   }
   EXPECT_EQ(test::allocations() - before, 0) << "allocations in 5000 actuation steps";
   EXPECT_GT(d.writes, 4000);
+}
+
+// The health thread reads the figures while the loop steps (the TSan build
+// runs this: the figures must be atomics, not plain fields).
+TEST(Actuation, FiguresAreReadWhileTheLoopSteps) {
+  FakeDriver d;
+  ActuationController c(config(), d);
+  c.start(0);
+  std::atomic<bool> run{true};
+  std::uint64_t seen = 0;
+  std::thread health([&] {
+    while (run.load()) {
+      seen = c.applied() + c.rejected() + c.watchdog_stops() + c.faults() + (c.stopped_by_watchdog() ? 1 : 0);
+      seen += c.e2e().percentiles().count + c.hops()[0].percentiles().count;
+    }
+  });
+  std::int64_t t = 0;
+  for (std::uint64_t s = 1; s < 20000; ++s) {
+    t += kMs;
+    Command k = cmd(s, Action::Forward);
+    k.frame_seq = s;
+    k.frame_stamp_ns = t - 500;
+    c.offer(k);
+    c.step(t, t);
+    if (s % 1000 == 0) c.step(t + 600 * kMs, t);
+  }
+  run.store(false);
+  health.join();
+  EXPECT_EQ(c.applied(), 19999u);
+  EXPECT_EQ(c.watchdog_stops(), 19u);
+  EXPECT_GT(seen, 0u);
 }
 
 namespace {

@@ -24,6 +24,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// As engram-camera does: OpenCV's loops stay on the calling thread (its
+// pool is not built with the sanitizers the TSan build runs these under).
+const bool kOneThread = [] {
+  cv::setNumThreads(0);
+  return true;
+}();
+
 Config camera_config(const std::vector<std::string>& sets = {}) {
   ConfigSchema schema;
   sim::add_sim_schema(schema);
