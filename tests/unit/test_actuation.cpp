@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <thread>
 #include <vector>
 
@@ -225,12 +224,12 @@ TEST(Actuation, FiguresAreReadWhileTheLoopSteps) {
   FakeDriver d;
   ActuationController c(config(), d);
   c.start(0);
-  std::atomic<bool> run{true};
-  std::uint64_t seen = 0;
+  // The reader runs until it sees the loop's last figure.
+  std::uint64_t seen = 0, other = 0;
   std::thread health([&] {
-    while (run.load()) {
-      seen = c.applied() + c.rejected() + c.watchdog_stops() + c.faults() + (c.stopped_by_watchdog() ? 1 : 0);
-      seen += c.e2e().percentiles().count + c.hops()[0].percentiles().count;
+    while ((seen = c.applied()) < 19999u) {
+      other += c.rejected() + c.watchdog_stops() + c.faults() + (c.stopped_by_watchdog() ? 1 : 0);
+      other += c.e2e().percentiles().count + c.hops()[0].percentiles().count;
     }
   });
   std::int64_t t = 0;
@@ -243,11 +242,10 @@ TEST(Actuation, FiguresAreReadWhileTheLoopSteps) {
     c.step(t, t);
     if (s % 1000 == 0) c.step(t + 600 * kMs, t);
   }
-  run.store(false);
   health.join();
-  EXPECT_EQ(c.applied(), 19999u);
+  EXPECT_EQ(seen, 19999u);  // read from the other thread
   EXPECT_EQ(c.watchdog_stops(), 19u);
-  EXPECT_GT(seen, 0u);
+  (void)other;
 }
 
 namespace {
