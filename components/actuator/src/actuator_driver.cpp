@@ -27,22 +27,16 @@ namespace {
 
 class LogDriver final : public ActuatorDriver {
  public:
-  explicit LogDriver(std::int64_t action_ns) : action_ns_(action_ns) {}
+  explicit LogDriver(std::int64_t action_ns) : action_(action_ns) {}
   bool write(planner::Action a, std::int64_t now_ns) noexcept override {
     (void)log_.try_push(a);  // printed by flush_log, never from the loop
-    done_at_ = a == planner::Action::Stop ? now_ns : now_ns + action_ns_;
-    moving_ = true;
+    action_.start(a, now_ns);
     return true;
   }
-  DriveState read(std::int64_t now_ns) noexcept override {
-    if (!moving_) return DriveState::Idle;
-    if (now_ns < done_at_) return DriveState::Moving;
-    moving_ = false;
-    return DriveState::Done;
-  }
+  DriveState read(std::int64_t now_ns) noexcept override { return action_.state(now_ns); }
   void stop() noexcept override {
-    if (moving_) (void)log_.try_push(planner::Action::Stop);
-    moving_ = false;
+    if (action_.moving()) (void)log_.try_push(planner::Action::Stop);
+    action_.stop();
   }
   void flush_log() noexcept override {
     while (planner::Action* a = log_.front()) {
@@ -53,9 +47,7 @@ class LogDriver final : public ActuatorDriver {
   }
 
  private:
-  std::int64_t action_ns_;
-  std::int64_t done_at_ = 0;
-  bool moving_ = false;
+  TimedAction action_;
   rt::SpscQueue<planner::Action> log_{256};
 };
 

@@ -48,7 +48,6 @@ class VideoFileSource final : public CameraSource {
   }
   std::string status() const override { return status_.get(); }
   void close() noexcept override { cap_.release(); }
-  double fps() const { return fps_; }
 
  private:
   std::string path_;

@@ -10,33 +10,25 @@ namespace {
 class SimActuator final : public actuator::ActuatorDriver {
  public:
   SimActuator(World world, const KinematicsConfig& kc, std::int64_t action_ns, actuator::BodySink& body)
-      : world_(std::move(world)), kin_(world_, kc), pose_(world_.start), action_ns_(action_ns), body_(body) {}
+      : world_(std::move(world)), kin_(world_, kc), pose_(world_.start), action_(action_ns), body_(body) {}
 
   Status open() override {
     report();  // where the body starts, before any action
     return {};
   }
   bool write(planner::Action a, std::int64_t now_ns) noexcept override {
-    moving_ = true;
-    if (a == planner::Action::Stop) {  // a grid body is at rest between actions
-      done_at_ = now_ns;
-      return true;
-    }
-    const auto r = kin_.step(pose_, a);
-    pose_ = r.pose;
+    action_.start(a, now_ns);
+    if (a == planner::Action::Stop) return true;  // a grid body is at rest between actions
+    pose_ = kin_.step(pose_, a).pose;
     ++actions_;
-    done_at_ = now_ns + action_ns_;
     report();
     return true;
   }
   actuator::DriveState read(std::int64_t now_ns) noexcept override {
     if (++reads_ % 10 == 0) report();  // also let late joiners see where the body is
-    if (!moving_) return actuator::DriveState::Idle;
-    if (now_ns < done_at_) return actuator::DriveState::Moving;
-    moving_ = false;
-    return actuator::DriveState::Done;
+    return action_.state(now_ns);
   }
-  void stop() noexcept override { moving_ = false; }
+  void stop() noexcept override { action_.stop(); }
 
  private:
   void report() noexcept {
@@ -53,10 +45,8 @@ class SimActuator final : public actuator::ActuatorDriver {
   World world_;
   Kinematics kin_;
   Pose pose_;
-  std::int64_t action_ns_;
+  actuator::TimedAction action_;
   actuator::BodySink& body_;
-  std::int64_t done_at_ = 0;
-  bool moving_ = false;
   std::uint64_t actions_ = 0, reads_ = 0;
 };
 

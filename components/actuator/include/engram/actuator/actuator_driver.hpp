@@ -61,6 +61,32 @@ class ActuatorDriver {
   virtual void close() noexcept {}
 };
 
+/// Real-time safe. An action that lasts a fixed time, for drivers whose
+/// body reports nothing but time passing (the log and sim drivers). A stop
+/// is done at once.
+class TimedAction {
+ public:
+  explicit TimedAction(std::int64_t duration_ns) noexcept : duration_ns_(duration_ns) {}
+  void start(planner::Action a, std::int64_t now_ns) noexcept {
+    done_at_ = a == planner::Action::Stop ? now_ns : now_ns + duration_ns_;
+    moving_ = true;
+  }
+  /// Idle, Moving, or Done once (then Idle).
+  DriveState state(std::int64_t now_ns) noexcept {
+    if (!moving_) return DriveState::Idle;
+    if (now_ns < done_at_) return DriveState::Moving;
+    moving_ = false;
+    return DriveState::Done;
+  }
+  bool moving() const noexcept { return moving_; }
+  void stop() noexcept { moving_ = false; }
+
+ private:
+  std::int64_t duration_ns_;
+  std::int64_t done_at_ = 0;
+  bool moving_ = false;
+};
+
 /// What a factory gets: the component's configuration and where to report
 /// the body's pose.
 struct DriverContext {
