@@ -52,3 +52,4 @@ target_compile_definitions(test_actuation PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOU
 engram_test(test_camera LABEL sim SOURCES unit/test_camera.cpp unit/alloc_counter.cpp LIBS engram_camera_sources)
 target_compile_definitions(test_camera PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 engram_test(test_memory_sync LABEL core SOURCES unit/test_memory_sync.cpp LIBS engram_planning)
+engram_test(test_memory_service LABEL core SOURCES unit/test_memory_service.cpp unit/alloc_counter.cpp LIBS engram_clustering)

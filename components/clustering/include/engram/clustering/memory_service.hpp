@@ -1,0 +1,133 @@
+#pragma once
+// MemoryService: the clustering component's logic, without DDS. Stepped by
+// engram-clustering's cycle (one frame at a time) and driven in-process by
+// tests:
+//  - step(): a frame's features, classified or learned, with its best few
+//    matches (what memory/percept carries);
+//  - goals: prepare_goal() turns a goal into a GoalRequest off the real-time
+//    thread (decoding and resizing an image of up to 640x480 costs more than
+//    a cycle may spend, and may use OpenCV's thread pool); answer() then
+//    classifies it in the cycle, never learning from it;
+//  - the memory view: fill_view() copies prototypes and counts in the cycle
+//    (a memcpy into a preallocated snapshot) and render_thumbnails() draws
+//    them from another thread.
+// Memory files are loaded here; saving stays with the component (it owns
+// the saver thread).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engram/clustering/memory.hpp"
+
+namespace engram::clustering {
+
+inline constexpr std::size_t kMaxMatches = 8;  // a percept's best matches (memory/percept's MAX_MATCHES)
+
+/// A frame or a goal image, as raw bytes.
+struct Image {
+  const std::uint8_t* data = nullptr;
+  std::size_t size = 0;
+  int width = 0, height = 0;
+  PixelFormat format = PixelFormat::Gray8;
+};
+
+struct PerceptResult {
+  Match best;
+  std::uint32_t node_count = 0;
+  std::uint64_t memory_version = 0;
+  bool learned = false;
+  std::array<Match, kMaxMatches> matches{};  // nearest first
+  std::size_t match_count = 0;
+};
+
+enum class GoalKind : std::uint8_t { Image, CurrentView, Node, Clear };
+
+/// A goal made ready for answer(): an image's features already computed.
+struct GoalRequest {
+  std::uint64_t goal_seq = 0;
+  GoalKind kind = GoalKind::Clear;
+  std::uint32_t node = 0;    // GoalKind::Node
+  bool features_ok = false;  // GoalKind::Image: the image could be read
+  std::vector<float> x;      // GoalKind::Image: its features (sized by make_goal_request)
+};
+
+struct GoalAnswer {
+  std::uint64_t goal_seq = 0;
+  std::uint64_t memory_version = 0;
+  bool valid = false;          // node is the goal
+  bool unknown_place = false;  // nothing in memory looks like the image
+  std::uint32_t node = kNoNode;
+  float distance = 0;
+};
+
+/// The memory as the view shows it: prototypes and counts of its nodes.
+struct ViewSnapshot {
+  std::uint64_t memory_version = 0;
+  std::uint32_t node_count = 0;
+  int width = 0, height = 0, channels = 1;  // of each prototype (features.*)
+  std::vector<std::uint64_t> counts;        // capacity entries
+  std::vector<float> prototypes;            // capacity x dims
+};
+
+struct MemoryServiceConfig {
+  FeatureConfig features;
+  ClustererConfig clusterer;
+  float goal_match_max = 0;  // a goal image farther than this from every node is unknown (0 = always match)
+};
+
+class MemoryService {
+ public:
+  /// Not real-time safe. Errors (code 2) for impossible configurations.
+  static Result<std::unique_ptr<MemoryService>> make(const MemoryServiceConfig& cfg);
+  /// Not real-time safe. memory.* and features.* (add_memory_schema) plus memory.goal_match_max.
+  static MemoryServiceConfig config_from(const Config& c);
+  /// Not real-time safe. Adds memory.goal_match_max (add_memory_schema adds the rest).
+  static void add_schema(ConfigSchema& s);
+
+  /// Not real-time safe. Loads a memory file; refuses a damaged or
+  /// mismatched one with a message, leaving the memory empty and the file as it is.
+  Status load(const std::string& path);
+
+  /// Real-time safe (once warmed up for the frame size). False when the
+  /// frame's bytes do not match its size and format.
+  bool step(const Image& frame, bool learning, PerceptResult& out) noexcept;
+
+  /// Not real-time safe. A request with its feature buffer allocated.
+  GoalRequest make_goal_request() const;
+  /// Not real-time safe (decodes and resizes the image). The goal thread's
+  /// own: it never touches what step() uses, so it may run while the cycle
+  /// does. For GoalKind::Image, computes the image's features into r.x.
+  void prepare_goal(GoalKind kind, std::uint64_t goal_seq, std::uint32_t node, const Image* image, GoalRequest& r);
+  /// Real-time safe. Classifies the goal (never learning from it).
+  GoalAnswer answer(const GoalRequest& r) const noexcept;
+
+  /// Not real-time safe. A snapshot with room for every node.
+  ViewSnapshot make_view_snapshot() const;
+  /// Real-time safe: copies into the preallocated snapshot.
+  void fill_view(ViewSnapshot& v) const noexcept;
+
+  Clusterer& memory() noexcept { return *memory_; }
+  const Clusterer& memory() const noexcept { return *memory_; }
+  const FeatureExtractor& features() const noexcept { return *fx_; }
+  const MemoryServiceConfig& config() const noexcept { return cfg_; }
+
+ private:
+  MemoryService() = default;
+  MemoryServiceConfig cfg_;
+  std::unique_ptr<FeatureExtractor> fx_, goal_fx_;  // the cycle's, the goal thread's
+  std::unique_ptr<Clusterer> memory_;
+  std::vector<float> x_;  // the last frame's features
+  bool have_view_ = false;
+};
+
+/// Not real-time safe (OpenCV resizes). Draws node i's prototype (its grey
+/// or Y channel) as a tw x th grey thumbnail at out + i * tw * th, each
+/// stretched to its own range (patch-normalised features lie around zero,
+/// raw ones in [0, 1]; either way the picture shows). Writes
+/// min(v.node_count, max_nodes) thumbnails and returns how many.
+std::uint32_t render_thumbnails(const ViewSnapshot& v, int tw, int th, std::uint8_t* out, std::uint32_t max_nodes);
+
+}  // namespace engram::clustering
