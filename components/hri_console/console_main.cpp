@@ -241,10 +241,7 @@ int cmd_locate(rt::Participant& p, const Opts& o) {
   // The memory's size comes with every percept: refuse a node it does not have.
   rt::Reader<msg::Percept> percepts;
   if (auto st = percepts.open(p, rt::topics::kPercept, rt::Delivery::Latest, 1, {},
-                              [](msg::Percept& pc) {
-                                pc.match_nodes().reserve(msg::MAX_MATCHES);
-                                pc.match_distances().reserve(msg::MAX_MATCHES);
-                              });
+                              [](msg::Percept& pc) { components::reserve(pc); });
       !st) {
     return 1;
   }

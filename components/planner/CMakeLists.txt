@@ -5,6 +5,7 @@ add_library(engram_planning STATIC
   src/decision_cycle.cpp
   src/markov_chain.cpp
   src/memory_sync.cpp
+  src/override_gate.cpp
   src/planner.cpp
   src/planner_config.cpp
   src/policy.cpp)

@@ -87,3 +87,95 @@ TEST(MemorySync, ForgettingTheMemoryEmptiesTheChainAndTheGoal) {
   EXPECT_EQ(dc.chain().total(0, 0), 0u);
   EXPECT_EQ(dc.goal(), engram::clustering::kNoNode);
 }
+
+// A planner restarted with its chain file resumes from the identity saved
+// with it. info(instance, capacity, loaded, version, merge_seq, node_count, queued, verdict).
+TEST(MemorySync, ARestartedPlannerGoesOnIfNoMergeCameWhileItWasAway) {
+  MemorySync before(64);
+  V v;
+  ASSERT_TRUE(before.info(7, 64, 10, 10, 0, 64, false, v));
+  ASSERT_EQ(before.merge(7, 1, 11, 0), V::Apply);
+  ASSERT_EQ(before.merge(7, 2, 12, 0), V::Apply);
+  const MemoryIdentity saved = before.followed();
+  EXPECT_TRUE(saved.known);
+  EXPECT_EQ(saved.instance, 7u);
+  EXPECT_EQ(saved.merge_seq, 2u);
+  EXPECT_EQ(saved.version, 12u);
+
+  MemorySync same(64);  // the clustering made no merge meanwhile
+  same.resume(saved);
+  ASSERT_TRUE(same.info(7, 64, 10, 12, 2, 64, false, v));
+  EXPECT_EQ(v, V::Apply);
+  EXPECT_EQ(same.merge(7, 3, 13, 0), V::Apply);
+  EXPECT_EQ(same.forgotten(), 0u);
+
+  MemorySync missed(64);  // merges 3 and 4 went out while the planner was down
+  missed.resume(saved);
+  ASSERT_TRUE(missed.info(7, 64, 10, 14, 4, 64, false, v));
+  EXPECT_EQ(v, V::Forget);
+  EXPECT_EQ(missed.last_reason(), MemorySync::Reason::MissedWhileAway);
+  EXPECT_EQ(missed.gap_expected(), 3u);
+  EXPECT_EQ(missed.gap_got(), 4u);
+
+  MemorySync queued(64);  // the first merge it gets is 4: 3 was missed
+  queued.resume(saved);
+  ASSERT_TRUE(queued.info(7, 64, 10, 14, 4, 64, true, v));
+  EXPECT_EQ(v, V::Apply);
+  EXPECT_EQ(queued.merge(7, 4, 14, 0), V::Forget);
+  EXPECT_EQ(queued.last_reason(), MemorySync::Reason::Gap);
+
+  MemorySync caught_up(64);  // queued merges that continue the saved seq are applied
+  caught_up.resume(saved);
+  ASSERT_TRUE(caught_up.info(7, 64, 10, 13, 3, 64, true, v));
+  EXPECT_EQ(caught_up.merge(7, 3, 13, 0), V::Apply);
+  EXPECT_EQ(caught_up.forgotten(), 0u);
+}
+
+TEST(MemorySync, ARestartedPlannerChecksARestartedClusteringByItsVersion) {
+  const MemoryIdentity merged{true, 7, 5, 40};   // followed a full memory (it merged)
+  const MemoryIdentity growing{true, 7, 0, 30};  // followed a memory that never merged
+  V v;
+  MemorySync same(64);  // restarted from the very version followed
+  same.resume(merged);
+  ASSERT_TRUE(same.info(9, 64, 40, 40, 0, 64, false, v));
+  EXPECT_EQ(v, V::Apply);
+  MemorySync newer(64);  // from a later save of a full memory: it merged since
+  newer.resume(merged);
+  ASSERT_TRUE(newer.info(9, 64, 42, 42, 0, 64, false, v));
+  EXPECT_EQ(v, V::Forget);
+  EXPECT_EQ(newer.last_reason(), MemorySync::Reason::Restarted);
+  MemorySync older(64);  // from an older save: it lost what the planner followed
+  older.resume(growing);
+  ASSERT_TRUE(older.info(9, 64, 25, 25, 0, 25, false, v));
+  EXPECT_EQ(v, V::Forget);
+  MemorySync grew(64);  // a memory that is not full only grew: its ids hold
+  grew.resume(growing);
+  ASSERT_TRUE(grew.info(9, 64, 33, 33, 0, 33, false, v));
+  EXPECT_EQ(v, V::Apply);
+  EXPECT_EQ(grew.forgotten(), 0u);
+  MemorySync unknown(64);  // a chain file of an older engram: taken as it is, as before
+  unknown.resume(MemoryIdentity{});
+  ASSERT_TRUE(unknown.info(9, 64, 99, 99, 0, 64, false, v));
+  EXPECT_EQ(v, V::Apply);
+}
+
+TEST(MemorySync, TheIdentityIsSavedWithTheChainAndAnOlderFileHasNone) {
+  const std::string path = ::testing::TempDir() + "engram_chain_identity.bin";
+  MarkovChain c(ChainConfig{8, 3, 4});
+  c.record(0, 1, 2);
+  const MemoryIdentity id{true, 0x1234567890abcdefULL, 17, 99};
+  ASSERT_TRUE(save_chain(path, c, &id));
+  MarkovChain back(ChainConfig{8, 3, 4});
+  MemoryIdentity got;
+  ASSERT_TRUE(load_chain(path, back, &got));
+  EXPECT_TRUE(got.known);
+  EXPECT_EQ(got.instance, id.instance);
+  EXPECT_EQ(got.merge_seq, 17u);
+  EXPECT_EQ(got.version, 99u);
+  EXPECT_EQ(back.transitions(), 1u);
+  ASSERT_TRUE(save_chain(path, c));  // as an older engram wrote it: no identity
+  got = MemoryIdentity{true, 1, 1, 1};
+  ASSERT_TRUE(load_chain(path, back, &got));
+  EXPECT_FALSE(got.known);
+  std::remove(path.c_str());
+}

@@ -48,16 +48,12 @@ class Clustering final : public rt::Component {
       return ok;
     };
     auto goal_ok = [cap = svc_->memory().capacity()](const msg::Goal& g) { return components::goal_ok(g, cap); };
-    auto reserve_percept = [](msg::Percept& p) {
-      p.match_nodes().reserve(msg::MAX_MATCHES);
-      p.match_distances().reserve(msg::MAX_MATCHES);
-    };
     Status st;
     if ((st = frames_.open(participant(), rt::topics::kFrame, rt::Delivery::Latest, 1, frame_ok,
-                           [](msg::Frame& f) { f.data().reserve(msg::MAX_FRAME_BYTES); })) &&
+                           [](msg::Frame& f) { components::reserve(f); })) &&
         (st = goals_.reader.open(participant(), rt::topics::kGoal, rt::Delivery::Latest, 1, goal_ok)) &&
         (st = modes_.open(participant(), rt::topics::kMode, rt::Delivery::Latest)) &&
-        (st = percepts_.open(participant(), rt::topics::kPercept, 8, reserve_percept)) &&
+        (st = percepts_.open(participant(), rt::topics::kPercept, 8, [](msg::Percept& p) { components::reserve(p); })) &&
         (st = goal_nodes_.open(participant(), rt::topics::kGoalNode, 4)) &&
         (st = ids_.merges.open(participant(), rt::topics::kMerge, 256)) &&
         (st = ids_.infos.open(participant(), rt::topics::kMemoryInfo)) &&

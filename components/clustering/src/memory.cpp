@@ -72,11 +72,20 @@ Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, in
   return made;
 }
 
+void add_capacity_schema(ConfigSchema& s) {
+  // One key for every component whose ids are the memory's (the clustering
+  // and the planner); a planner whose value differs from the running
+  // memory's capacity is refused at run time (memory/info).
+  s.add_int("memory.nodes", 1024, 1, 4096,
+            "number of nodes of the memory (BSOC: the bound M; about 2.5x the places x headings the robot will see); "
+            "the clustering and the planner read the same key");
+}
+
 void add_memory_schema(ConfigSchema& s) {
   // Default: BSOC with 512 nodes, the configuration that reaches the goals
   // in both simulated worlds (see the README's sweep table for why).
   s.add_string("memory.clusterer", "bsoc", "clusterer kind", {"touzet", "kohonen", "bsoc"});
-  s.add_int("memory.nodes", 1024, 1, 4096, "number of nodes (BSOC: the bound M; about 2.5x the places x headings the robot will see)");
+  add_capacity_schema(s);
   s.add_string("memory.bsoc_merge", "ward",
                "BSOC: which edge merges: distance (noisy repeats first), count (max(n_a, n_b) x distance, as published) "
                "or ward (sqrt(n_a n_b / (n_a + n_b)) x distance: a stray view joins its place before two places join)",

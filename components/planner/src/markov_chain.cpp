@@ -141,7 +141,12 @@ void MarkovChain::merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t
   }
 }
 
-std::vector<char> MarkovChain::serialize() const {
+namespace {
+// After the chain's arrays, optionally: the memory identity it follows.
+constexpr std::uint32_t kIdentityTag = 0x31444d45;  // "EMD1"
+}  // namespace
+
+std::vector<char> MarkovChain::serialize(const MemoryIdentity* followed) const {
   persist::BlobWriter w;
   w.put<std::uint32_t>(cfg_.nodes);
   w.put<std::uint32_t>(cfg_.actions);
@@ -157,10 +162,16 @@ std::vector<char> MarkovChain::serialize() const {
     flat.push_back(s.count);
   }
   w.put_array(flat.data(), flat.size());
+  if (followed && followed->known) {
+    w.put<std::uint32_t>(kIdentityTag);
+    w.put<std::uint64_t>(followed->instance);
+    w.put<std::uint64_t>(followed->merge_seq);
+    w.put<std::uint64_t>(followed->version);
+  }
   return w.bytes();
 }
 
-Status MarkovChain::deserialize(const std::vector<char>& payload, const std::string& what) {
+Status MarkovChain::deserialize(const std::vector<char>& payload, const std::string& what, MemoryIdentity* followed) {
   persist::BlobReader r(payload.data(), payload.size(), what);
   std::uint32_t nodes = 0, actions = 0, k = 0;
   std::uint64_t transitions = 0;
@@ -179,8 +190,16 @@ Status MarkovChain::deserialize(const std::vector<char>& payload, const std::str
   if (auto st = r.get_array(used, used_.size()); !st) return st;
   if (auto st = r.get_array(total, total_.size()); !st) return st;
   if (auto st = r.get_array(flat, slots_.size() * 2); !st) return st;
-  if (used.size() != used_.size() || total.size() != total_.size() || flat.size() != slots_.size() * 2 || !r.at_end()) {
+  if (used.size() != used_.size() || total.size() != total_.size() || flat.size() != slots_.size() * 2) {
     return make_error(fmt::format("{}: chain arrays have the wrong size", what));
+  }
+  MemoryIdentity id;
+  if (!r.at_end()) {  // a file of an older engram ends here
+    std::uint32_t tag = 0;
+    for (Status st : {r.get(tag), r.get(id.instance), r.get(id.merge_seq), r.get(id.version)})
+      if (!st) return st;
+    if (tag != kIdentityTag || !r.at_end()) return make_error(fmt::format("{}: unknown data after the chain", what));
+    id.known = true;
   }
   for (std::size_t row_i = 0; row_i < used.size(); ++row_i) {
     if (used[row_i] > k) return make_error(fmt::format("{}: a row claims {} successors of {}", what, used[row_i], k));
@@ -198,6 +217,7 @@ Status MarkovChain::deserialize(const std::vector<char>& payload, const std::str
   for (std::size_t row_i = 0; row_i < used_.size(); ++row_i) recost(row_i);
   transitions_ = transitions;
   restructure();
+  if (followed) *followed = id;
   return {};
 }
 
@@ -213,14 +233,14 @@ std::uint32_t follow_merge(std::uint32_t* ids, std::uint32_t count, std::uint32_
   return w;
 }
 
-Status save_chain(const std::string& path, const MarkovChain& c) {
-  return persist::save_atomic(path, "markov-chain", c.serialize());
+Status save_chain(const std::string& path, const MarkovChain& c, const MemoryIdentity* followed) {
+  return persist::save_atomic(path, "markov-chain", c.serialize(followed));
 }
 
-Status load_chain(const std::string& path, MarkovChain& c) {
+Status load_chain(const std::string& path, MarkovChain& c, MemoryIdentity* followed) {
   auto payload = persist::load_blob(path, "markov-chain");
   if (!payload) return payload.error();
-  return c.deserialize(*payload, "memory file " + path);
+  return c.deserialize(*payload, "memory file " + path, followed);
 }
 
 }  // namespace engram::planner

@@ -2,21 +2,34 @@
 
 namespace engram::planner {
 
-MemorySync::Verdict MemorySync::switch_to(std::uint64_t instance, std::uint64_t loaded_version) noexcept {
-  // A first process (the planner just started) is taken as it is; a later
-  // one must have started from the memory the planner followed.
-  const bool restarted = instance_ != 0 && version_ != 0 && loaded_version != version_;
+void MemorySync::resume(const MemoryIdentity& id) noexcept {
+  if (!id.known) return;
+  instance_ = id.instance;
+  expected_ = id.merge_seq ? id.merge_seq + 1 : 0;
+  version_ = id.version;
+  merged_ = id.merge_seq > 0;
+  resumed_ = true;
+}
+
+MemorySync::Verdict MemorySync::switch_to(std::uint64_t instance, std::uint64_t loaded_version, bool full) noexcept {
+  // A first process (the planner just started afresh) is taken as it is; a
+  // later one must have started from the memory the planner followed: the
+  // same version, or a newer one of a memory that is not full (it only grew).
+  const bool other = loaded_version < version_ || (loaded_version > version_ && (full || merged_));
+  const bool restarted = instance_ != 0 && version_ != 0 && other;
   instance_ = instance;
   expected_ = 0;
   if (!restarted) return Verdict::Apply;
   reason_ = Reason::Restarted;
   ++forgotten_;
   version_ = loaded_version;
+  merged_ = false;  // a memory of its own now: the next merge or info says whether it is full
   return Verdict::Forget;
 }
 
 bool MemorySync::info(std::uint64_t instance, std::uint32_t capacity, std::uint64_t loaded_version,
-                      std::uint64_t memory_version, bool merges_queued, Verdict& verdict) noexcept {
+                      std::uint64_t memory_version, std::uint64_t merge_seq, std::uint32_t node_count, bool merges_queued,
+                      Verdict& verdict) noexcept {
   verdict = Verdict::Apply;
   info_capacity_ = capacity;
   if (capacity != capacity_) {
@@ -25,12 +38,36 @@ bool MemorySync::info(std::uint64_t instance, std::uint32_t capacity, std::uint6
   }
   seen_instance_ = instance;
   seen_loaded_ = loaded_version;
+  seen_full_ = node_count >= capacity;
+  if (resumed_ && instance == instance_) {
+    // The clustering ran on while the planner was away: did it merge? A
+    // queued merge answers through the seq check; with none queued, the
+    // merge count says it. (Saved before any merge was seen: only a memory
+    // that is not full cannot have merged.)
+    resumed_ = false;
+    const std::uint64_t applied = expected_ ? expected_ - 1 : 0;
+    const bool missed = expected_ ? merge_seq > applied : seen_full_;
+    if (!merges_queued && missed) {
+      reason_ = Reason::MissedWhileAway;
+      gap_expected_ = applied + 1;
+      got_ = merge_seq;
+      ++forgotten_;
+      expected_ = 0;
+      version_ = memory_version;
+      merged_ = true;
+      verdict = Verdict::Forget;
+      return true;
+    }
+  }
   // New nodes change the version without a merge: the process we follow
   // tells us where it stands.
   if (instance == instance_ && memory_version > version_) version_ = memory_version;
   // A new process with no merge queued: check it now, since its memory may
   // differ already (merges come after; queued ones of the old process first).
-  if (instance != instance_ && !merges_queued) verdict = switch_to(instance, loaded_version);
+  if (instance != instance_ && !merges_queued) {
+    resumed_ = false;
+    verdict = switch_to(instance, loaded_version, seen_full_);
+  }
   return true;
 }
 
@@ -39,14 +76,15 @@ MemorySync::Verdict MemorySync::merge(std::uint64_t instance, std::uint64_t seq,
   Verdict v = Verdict::Apply;
   if (instance != instance_) {
     if (instance == seen_instance_) {
-      v = switch_to(instance, seen_loaded_);
+      v = switch_to(instance, seen_loaded_, seen_full_);
     } else {
       if (waiting_since_ < 0) waiting_since_ = now_ns;
       if (now_ns - waiting_since_ < wait_ns_) return Verdict::Wait;
-      v = switch_to(instance, version_);  // no memory/info ever came: take the merges as they are
+      v = switch_to(instance, version_, false);  // no memory/info ever came: take the merges as they are
     }
   }
   waiting_since_ = -1;
+  resumed_ = false;  // the seq check below tells whether merges were missed
   if (expected_ != 0 && seq != expected_ && v == Verdict::Apply) {
     reason_ = Reason::Gap;
     gap_expected_ = expected_;
@@ -56,6 +94,7 @@ MemorySync::Verdict MemorySync::merge(std::uint64_t instance, std::uint64_t seq,
   }
   expected_ = seq + 1;
   version_ = version;
+  merged_ = true;  // a memory that merged was full
   return v;
 }
 

@@ -28,6 +28,8 @@ struct Match {
   std::uint32_t node = kNoNode;
   float distance = std::numeric_limits<float>::infinity();
 };
+/// The most matches a percept carries (memory/percept's MAX_MATCHES).
+inline constexpr std::size_t kMaxMatches = 8;
 
 /// Told when two nodes become one, so that whatever is indexed by node id
 /// (the Markov chain) can follow. After the merge, the node that had id

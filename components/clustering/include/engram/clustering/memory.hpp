@@ -36,7 +36,10 @@ Grid grid_for(std::uint32_t nodes, int grid_width);
 /// BSOC too large. `feature_tag` (FeatureExtractor::tag()) goes into memory files.
 Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims, const std::string& feature_tag = "");
 
-/// Adds memory.* and features.* keys to a component's schema.
+/// Adds memory.nodes, the memory's capacity: the one declaration of the key
+/// for every component whose node ids are the memory's.
+void add_capacity_schema(ConfigSchema& s);
+/// Adds memory.* (memory.nodes included) and features.* keys to a component's schema.
 void add_memory_schema(ConfigSchema& s);
 ClustererConfig clusterer_config_from(const Config& c);
 FeatureConfig feature_config_from(const Config& c);

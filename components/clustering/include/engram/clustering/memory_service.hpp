@@ -24,8 +24,6 @@
 
 namespace engram::clustering {
 
-inline constexpr std::size_t kMaxMatches = 8;  // a percept's best matches (memory/percept's MAX_MATCHES)
-
 /// A frame or a goal image, as raw bytes.
 struct Image {
   const std::uint8_t* data = nullptr;

@@ -9,6 +9,23 @@
 
 namespace engram::components {
 
+// Not real-time safe: each reserves a sample's sequences to their IDL bound
+// (given to Reader/Writer::open as `prepare`), so that filling or receiving
+// one in the cycle never allocates.
+inline void reserve(msg::Percept& p) {
+  p.match_nodes().reserve(msg::MAX_MATCHES);
+  p.match_distances().reserve(msg::MAX_MATCHES);
+}
+inline void reserve(msg::HelpRequest& h) {
+  h.nodes().reserve(msg::MAX_HELP_NODES);
+  h.probabilities().reserve(msg::MAX_HELP_NODES);
+}
+inline void reserve(msg::PlanView& p) {
+  p.nodes().reserve(msg::MAX_PATH_NODES);
+  p.actions().reserve(msg::MAX_PATH_NODES);
+}
+inline void reserve(msg::Frame& f) { f.data().reserve(msg::MAX_FRAME_BYTES); }
+
 inline msg::Action to_msg(planner::Action a) noexcept { return static_cast<msg::Action>(a); }
 inline bool from_msg(msg::Action a, planner::Action& out) noexcept {
   const auto v = static_cast<std::uint32_t>(a);

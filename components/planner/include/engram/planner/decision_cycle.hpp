@@ -27,7 +27,7 @@
 
 namespace engram::planner {
 
-inline constexpr std::size_t kMaxMatches = 8;     // a percept's best matches
+inline constexpr std::size_t kMaxMatches = clustering::kMaxMatches;  // a percept's best matches
 inline constexpr std::size_t kMaxCandidates = 8;  // places offered in an ambiguous help request
 
 struct DecisionCycleConfig {

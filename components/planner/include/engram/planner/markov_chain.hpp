@@ -33,6 +33,8 @@ struct Successor {
   float cost;  // -log P(node | i, a)
 };
 
+struct MemoryIdentity;
+
 class MarkovChain final : public clustering::MergeListener {
  public:
   /// Not real-time safe.
@@ -114,9 +116,9 @@ class MarkovChain final : public clustering::MergeListener {
   }
 
   /// Not real-time safe.
-  std::vector<char> serialize() const;
+  std::vector<char> serialize(const MemoryIdentity* followed = nullptr) const;
   /// Refuses a payload made for another node count, action count or row size.
-  Status deserialize(const std::vector<char>& payload, const std::string& what);
+  Status deserialize(const std::vector<char>& payload, const std::string& what, MemoryIdentity* followed = nullptr);
 
  private:
   std::size_t row(std::uint32_t from, std::uint32_t action) const noexcept {
@@ -155,7 +157,21 @@ constexpr std::uint32_t merged_id(std::uint32_t id, std::uint32_t kept, std::uin
 std::uint32_t follow_merge(std::uint32_t* ids, std::uint32_t count, std::uint32_t kept, std::uint32_t removed,
                            std::uint32_t moved) noexcept;
 
-Status save_chain(const std::string& path, const MarkovChain& c);
-Status load_chain(const std::string& path, MarkovChain& c);
+/// The memory state a chain's node ids follow, saved with the chain: the
+/// clustering process (memory/info's instance), the last of its merges
+/// applied (0: none seen) and the memory version after it. A file of an
+/// older engram has none (known = false).
+struct MemoryIdentity {
+  bool known = false;
+  std::uint64_t instance = 0, merge_seq = 0, version = 0;
+};
+
+/// Not real-time safe. Atomically saves the chain (kind "markov-chain"),
+/// with the memory identity it follows if given.
+Status save_chain(const std::string& path, const MarkovChain& c, const MemoryIdentity* followed = nullptr);
+/// Not real-time safe. Loads a chain; refuses a damaged or mismatched file
+/// with a message, leaving `c` and the file unchanged. `followed` receives
+/// the identity saved with it (known = false for a file without one).
+Status load_chain(const std::string& path, MarkovChain& c, MemoryIdentity* followed = nullptr);
 
 }  // namespace engram::planner

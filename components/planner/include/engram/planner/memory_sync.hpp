@@ -9,8 +9,17 @@
 //    planner followed (it was killed and reloaded an older file).
 // Merges of a process whose memory/info has not arrived yet wait for it (it
 // is latched and comes within a second), up to `wait_ns`.
+// Only merges renumber nodes, and a memory merges only once it is full
+// (BSOC; the maps never do): a memory that restarted from a newer version
+// than the one followed, while not full, only grew, and its ids still hold.
+// A planner restarted with a chain file resumes from the identity saved in
+// it (followed() at save): against the same clustering process it checks
+// that no merge came while it was away; against a restarted one, the rule
+// above.
 // Real-time safe throughout: plain fields, no allocation.
 #include <cstdint>
+
+#include "engram/planner/markov_chain.hpp"
 
 namespace engram::planner {
 
@@ -21,7 +30,7 @@ class MemorySync {
     Wait,    // keep it queued: its process's memory/info has not come yet
     Forget,  // the ids no longer match: forget the chain, then apply it
   };
-  enum class Reason : std::uint8_t { None, Gap, Restarted, CapacityDiffers };
+  enum class Reason : std::uint8_t { None, Gap, Restarted, CapacityDiffers, MissedWhileAway };
 
   explicit MemorySync(std::uint32_t capacity, std::int64_t wait_ns = 2'000'000'000)
       : capacity_(capacity), wait_ns_(wait_ns) {}
@@ -31,7 +40,19 @@ class MemorySync {
   /// The memory's version counts changes of its node set (new nodes and
   /// merges); `memory_version` is the process's current one.
   bool info(std::uint64_t instance, std::uint32_t capacity, std::uint64_t loaded_version, std::uint64_t memory_version,
-            bool merges_queued, Verdict& verdict) noexcept;
+            bool merges_queued, Verdict& verdict) noexcept {
+    return info(instance, capacity, loaded_version, memory_version, 0, 0, merges_queued, verdict);
+  }
+  /// The same, with memory/info's merge seq (merges the process made) and
+  /// node count.
+  bool info(std::uint64_t instance, std::uint32_t capacity, std::uint64_t loaded_version, std::uint64_t memory_version,
+            std::uint64_t merge_seq, std::uint32_t node_count, bool merges_queued, Verdict& verdict) noexcept;
+  /// The memory state the planner's ids follow now: save it with the chain.
+  MemoryIdentity followed() const noexcept {
+    return MemoryIdentity{true, instance_, expected_ ? expected_ - 1 : 0, version_};
+  }
+  /// At start, before any info or merge: the chain just loaded follows `id`.
+  void resume(const MemoryIdentity& id) noexcept;
   /// The next queued merge, at monotonic time `now_ns`.
   Verdict merge(std::uint64_t instance, std::uint64_t seq, std::uint64_t version, std::int64_t now_ns) noexcept;
 
@@ -43,7 +64,10 @@ class MemorySync {
   std::uint32_t info_capacity() const noexcept { return info_capacity_; }
 
  private:
-  Verdict switch_to(std::uint64_t instance, std::uint64_t loaded_version) noexcept;
+  Verdict switch_to(std::uint64_t instance, std::uint64_t loaded_version, bool full) noexcept;
+  bool resumed_ = false;  // the next info checks what came while the planner was away
+  bool seen_full_ = false;  // the newest memory/info's memory is full
+  bool merged_ = false;     // the memory followed has merged (so it is full)
   std::uint32_t capacity_;
   std::int64_t wait_ns_;
   std::uint64_t instance_ = 0;       // the process whose merges are applied

@@ -1,0 +1,329 @@
+#pragma once
+// engram-planner's glue between the topic types and the decision cycle.
+// Real-time safe unless marked: every sequence written here was reserved
+// ahead, so filling it does not allocate.
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "engram/clustering/memory.hpp"
+#include "engram/components/messages.hpp"
+#include "engram/planner/decision_cycle.hpp"
+#include "engram/planner/memory_sync.hpp"
+#include "engram/planner/override_gate.hpp"
+#include "engram/planner/planner_config.hpp"
+#include "engram/runtime/dds.hpp"
+#include "engram/runtime/snapshot_saver.hpp"
+
+namespace engram::planner {
+
+/// memory/percept into the decision cycle's input; `fresh`: it just came.
+inline void from_msg(const msg::Percept& p, bool fresh, std::int64_t wall_ns, PerceptInput& out) noexcept {
+  out.frame_seq = p.frame_seq();
+  out.frame_stamp_ns = p.frame_stamp_ns();
+  out.frame_taken_ns = p.frame_taken_ns();
+  out.published_ns = p.published_ns();
+  if (fresh) out.taken_ns = wall_ns;
+  out.node = p.node();
+  const std::size_t k = std::min<std::size_t>(p.match_nodes().size(), kMaxMatches);
+  for (std::size_t i = 0; i < k; ++i) out.matches[i] = clustering::Match{p.match_nodes()[i], p.match_distances()[i]};
+  if (k == 0) out.matches[0] = clustering::Match{p.node(), p.distance()};
+  out.match_count = static_cast<std::uint32_t>(std::max<std::size_t>(k, 1));
+}
+
+inline void to_msg(const CycleOutput& out, std::int64_t wall_ns, msg::ActionCommand& c) noexcept {
+  const Decision& d = out.decision;
+  c.decision_seq(out.decision_seq);
+  c.action(components::to_msg(d.action));
+  c.source(components::to_msg(d.source));
+  c.frame_seq(out.frame_seq);
+  c.frame_stamp_ns(out.frame_stamp_ns);
+  c.frame_taken_ns(out.frame_taken_ns);
+  c.percept_published_ns(out.percept_published_ns);
+  c.percept_taken_ns(out.percept_taken_ns);
+  c.decided_ns(wall_ns);
+  c.plan_length(d.plan_length);
+  c.goal_reached(d.goal_reached);
+  c.node(out.node);
+}
+
+inline void to_msg(const CycleOutput& out, std::uint32_t goal, std::uint64_t help_seq, msg::HelpRequest& h) noexcept {
+  const Decision& d = out.decision;
+  h.help_seq(help_seq);
+  h.decision_seq(out.decision_seq);
+  h.reason(components::to_msg(d.help));
+  h.current_node(out.node);
+  h.goal_node(goal);
+  h.steps_taken(d.steps_taken);
+  h.estimate(d.estimate);
+  const std::uint32_t k = std::min<std::uint32_t>(out.candidate_count, msg::MAX_HELP_NODES);
+  h.nodes().resize(k);
+  h.probabilities().resize(k);
+  for (std::uint32_t i = 0; i < k; ++i) {
+    h.nodes()[i] = out.candidates[i].node;
+    h.probabilities()[i] = out.candidates[i].probability;
+  }
+}
+
+inline void to_msg(const CycleOutput& out, std::uint32_t goal, msg::PlanView& v) noexcept {
+  const Decision& d = out.decision;
+  v.decision_seq(out.decision_seq);
+  v.current_node(out.node);
+  v.goal_node(goal);
+  v.has_path(d.has_plan);
+  v.probability(static_cast<float>(d.plan_probability));
+  const bool found = d.plan && d.plan->found;
+  const std::uint32_t len = found ? std::min<std::uint32_t>(d.plan->length, msg::MAX_PATH_NODES - 1) : 0;
+  v.nodes().resize(found ? len + 1 : 0);
+  v.actions().resize(len);
+  for (std::uint32_t k = 0; k < len; ++k) v.actions()[k] = components::to_msg(d.plan->actions[k]);
+  for (std::uint32_t k = 0; found && k <= len; ++k) v.nodes()[k] = d.plan->nodes[k];
+}
+
+/// memory/info and memory/merge: merges applied in order, none lost, and
+/// the chain forgotten when the memory's node ids are no longer the ones it
+/// follows (MemorySync).
+class MemoryIn {
+ public:
+  rt::Reader<msg::NodeMerge> merges;
+  rt::Reader<msg::MemoryInfo> infos;
+  explicit MemoryIn(std::uint32_t capacity) : sync_(capacity) {}
+  MemorySync& sync() noexcept { return sync_; }
+  /// Real-time safe. False when the memory cannot be followed at all (its capacity differs).
+  bool follow(DecisionCycle& dc, std::int64_t now_ns) noexcept {
+    MemorySync::Verdict v = MemorySync::Verdict::Apply;
+    if (infos.read_latest() == rt::ReadStatus::NewData) {
+      const msg::MemoryInfo& i = infos.latest();
+      if (!sync_.info(i.instance(), i.capacity(), i.loaded_version(), i.memory_version(), i.merge_seq(), i.node_count(),
+                      merges.front() != nullptr, v))
+        return false;
+      if (v == MemorySync::Verdict::Forget) dc.forget_memory();
+    }
+    while (msg::NodeMerge* m = merges.front()) {
+      v = sync_.merge(m->instance(), m->merge_seq(), m->memory_version(), now_ns);
+      if (v == MemorySync::Verdict::Wait) break;  // for its process's memory/info
+      if (v == MemorySync::Verdict::Forget) dc.forget_memory();
+      dc.apply_merge(m->kept(), m->removed(), m->moved());
+      merges.pop();
+      applied_.fetch_add(1, std::memory_order_relaxed);
+    }
+    // For the health thread: copies, not the sync's own fields.
+    forgotten_.store(sync_.forgotten(), std::memory_order_relaxed);
+    reason_.store(static_cast<int>(sync_.last_reason()), std::memory_order_relaxed);
+    expected_.store(sync_.gap_expected(), std::memory_order_relaxed);
+    got_.store(sync_.gap_got(), std::memory_order_relaxed);
+    return true;
+  }
+  std::uint64_t applied() const noexcept { return applied_.load(std::memory_order_relaxed); }
+  std::uint64_t forgotten() const noexcept { return forgotten_.load(std::memory_order_relaxed); }
+  /// Not real-time safe (health thread). Says why, once per resync.
+  void report() {
+    const std::uint64_t f = forgotten();
+    if (f <= reported_) return;
+    reported_ = f;
+    const auto r = static_cast<MemorySync::Reason>(reason_.load(std::memory_order_relaxed));
+    const std::string why = r == MemorySync::Reason::Gap ? fmt::format("merge {} expected, merge {} came", expected_.load(), got_.load())
+        : r == MemorySync::Reason::MissedWhileAway ? fmt::format("merges {} to {} were made while the planner was not running", expected_.load(), got_.load())
+        : std::string("the clustering restarted from another memory");
+    fmt::print(stderr, "engram-planner: the memory's node ids changed under the planner ({}); forgot the chain, "
+                       "the belief and the goal, learning again\n", why);
+  }
+  /// Not real-time safe.
+  void close() { merges.close(), infos.close(); }
+
+ private:
+  MemorySync sync_;
+  std::atomic<std::uint64_t> applied_{0}, forgotten_{0}, expected_{0}, got_{0};
+  std::atomic<int> reason_{0};
+  std::uint64_t reported_ = 0;
+};
+
+/// hri/override: the operator's newest intent wins. Overrides that queued
+/// behind it (presses faster than decisions, or a burst delivered late when
+/// a link comes back) are dropped and counted, never replayed one step
+/// each; one that came late (OverrideGate) is dropped too.
+class OverridesIn {
+ public:
+  rt::Reader<msg::Override> reader;
+  /// Real-time safe. The override to obey in this decision, if any (it stays queued until taken()).
+  bool next(std::int64_t wall_ns, Action& out) noexcept {
+    while (reader.queued() > 1) drop();
+    if (msg::Override* o = reader.front(); o && !gate_.on_time(reader.front_origin().handle, static_cast<std::int64_t>(o->seq()), wall_ns)) drop();
+    msg::Override* o = reader.front();
+    return o && components::from_msg(o->action(), out);
+  }
+  /// Real-time safe. The decision took the override next() gave.
+  void taken() noexcept { reader.pop(); }
+  std::uint64_t superseded() const noexcept { return superseded_.load(std::memory_order_relaxed); }
+
+ private:
+  void drop() noexcept {
+    reader.pop();
+    superseded_.fetch_add(1, std::memory_order_relaxed);
+  }
+  OverrideGate gate_;
+  std::atomic<std::uint64_t> superseded_{0};
+};
+
+/// hri/mode, memory/goal_node and hri/locate: what people ask of the planner.
+class RequestsIn {
+ public:
+  rt::Reader<msg::ModeRequest> modes;
+  rt::Reader<msg::GoalNode> goals;
+  rt::Reader<msg::Locate> locates;
+  /// Real-time safe.
+  void apply(DecisionCycle& dc) noexcept {
+    if (modes.read_latest() == rt::ReadStatus::NewData) {
+      Mode m = Mode::Idle;
+      components::from_msg(modes.latest().mode(), m);
+      dc.set_mode(m, modes.latest().learning());
+    }
+    if (goals.read_latest() == rt::ReadStatus::NewData) {
+      const msg::GoalNode& g = goals.latest();
+      if (g.valid()) dc.set_goal(g.node());
+      else if (g.unknown_place()) dc.set_unknown_goal();  // nothing in memory looks like it: ask
+      else dc.clear_goal();
+    }
+    if (locates.read_latest() == rt::ReadStatus::NewData) {
+      dc.locate(locates.latest().node());
+      located_.fetch_add(1, std::memory_order_relaxed);
+    }
+    mode_.store(static_cast<int>(dc.mode()), std::memory_order_relaxed);
+  }
+  std::uint64_t located() const noexcept { return located_.load(std::memory_order_relaxed); }
+  Mode mode() const noexcept { return static_cast<Mode>(mode_.load(std::memory_order_relaxed)); }
+  std::uint64_t rejected() const noexcept { return modes.rejected() + goals.rejected() + locates.rejected(); }
+  void close() { modes.close(), goals.close(), locates.close(); }
+
+ private:
+  std::atomic<std::uint64_t> located_{0};
+  std::atomic<int> mode_{0};
+};
+
+/// planner/command, planner/help and planner/plan for each decision.
+class DecisionsOut {
+ public:
+  rt::Writer<msg::ActionCommand> commands;
+  rt::Writer<msg::HelpRequest> helps;
+  rt::Writer<msg::PlanView> plans;
+  /// Real-time safe. A stop that repeats the last command says nothing new:
+  /// it goes out only as the actuator's keepalive (well inside its
+  /// watchdog). Sent on every wake-up, each would bring back an actuator
+  /// state, which wakes the planner again: a ping-pong at the speed of the
+  /// DDS hops. An operator's stop, a help request or a goal reached always goes out.
+  void publish(const CycleOutput& out, std::uint32_t goal, std::int64_t now_ns) noexcept {
+    const Decision& d = out.decision;
+    const bool stop = d.action == Action::Stop;
+    if (stop && last_was_stop_ && d.source != Source::Operator && d.help == HelpReason::None && !d.goal_reached &&
+        now_ns - last_ns_ < kKeepaliveNs)
+      return;
+    last_was_stop_ = stop;
+    last_ns_ = now_ns;
+    if (msg::ActionCommand* c = commands.begin_publish()) to_msg(out, rt::realtime_ns(), *c), commands.commit_publish();
+    if (d.help != HelpReason::None)
+      if (msg::HelpRequest* h = helps.begin_publish()) to_msg(out, goal, ++help_seq_, *h), helps.commit_publish();
+    if (msg::PlanView* v = plans.begin_publish()) to_msg(out, goal, *v), plans.commit_publish();
+  }
+  /// Not real-time safe (a DDS write). Leaves the robot stopped.
+  void stop(std::uint64_t decision_seq) {
+    msg::ActionCommand c;
+    c.decision_seq(decision_seq);
+    c.action(msg::ACTION_STOP);
+    c.source(msg::SOURCE_STOP);
+    commands.write(c);
+  }
+  std::uint64_t drops() const noexcept { return commands.drops() + helps.drops(); }
+  void close() { commands.close(), helps.close(), plans.close(); }
+
+ private:
+  static constexpr std::int64_t kKeepaliveNs = 100'000'000;  // a repeated stop, at most this often
+  bool last_was_stop_ = false;
+  std::int64_t last_ns_ = 0;
+  std::uint64_t help_seq_ = 0;
+};
+
+/// The chain file: loaded at start with the memory identity it follows,
+/// saved on a period (saver thread, from a copy the cycle makes) and at shutdown.
+class ChainFile {
+ public:
+  struct Snapshot {
+    MarkovChain chain;
+    MemoryIdentity followed;
+  };
+  /// Not real-time safe. An unreadable file is refused (the caller exits).
+  Status start(std::string file, DecisionCycle& dc, MemorySync& sync) {
+    file_ = std::move(file);
+    if (file_.empty()) return {};
+    if (std::filesystem::exists(file_)) {
+      MemoryIdentity id;
+      if (auto st = load_chain(file_, dc.chain(), &id); !st)
+        return make_error(st.error().message + " (move it away to start with an empty chain)", 1);
+      sync.resume(id);
+      fmt::print("engram-planner: loaded a chain of {} transitions from {}{}\n", dc.chain().transitions(), file_,
+                 id.known ? "" : " (saved by an older engram, without the memory version it follows: taken as the memory's)");
+      std::fflush(stdout);
+    }
+    saver_ = std::make_unique<rt::SnapshotSaver<Snapshot>>(Snapshot{MarkovChain(dc.chain().config()), {}},
+        [f = file_](const Snapshot& s) { return save_chain(f, s.chain, &s.followed); });
+    return {};
+  }
+  /// Real-time safe: copies the chain; skipped while the last copy is being written.
+  void offer(const DecisionCycle& dc, const MemorySync& sync) noexcept {
+    if (saver_) saver_->try_fill([&](Snapshot& s) { s.chain = dc.chain(), s.followed = sync.followed(); });
+  }
+  /// Not real-time safe. The last save, at shutdown.
+  void stop_and_save(const DecisionCycle& dc, const MemorySync& sync) {
+    if (!saver_) return;
+    saver_->stop();
+    const MemoryIdentity id = sync.followed();
+    if (auto st = save_chain(file_, dc.chain(), &id); !st) fmt::print(stderr, "engram-planner: could not save the chain: {}\n", st.error().message);
+    else fmt::print("engram-planner: saved {} transitions to {}\n", dc.chain().transitions(), file_);
+  }
+
+ private:
+  std::string file_;
+  std::unique_ptr<rt::SnapshotSaver<Snapshot>> saver_;
+};
+
+/// Not real-time safe. engram-planner's configuration keys.
+inline void add_planner_schema(ConfigSchema& schema) {
+  clustering::add_capacity_schema(schema);
+  schema.add_int("planner.actions", 3, 1, 4, "learnable actions: 3 (forward, spin_left, spin_right) or 4 (+ back)");
+  schema.add_string("planner.chain_file", "", "chain file to load at start and save to (empty = none)");
+  schema.add_double("planner.save_period_s", 30.0, 0.5, 86400.0, "how often the chain is saved");
+  schema.add_string("planner.mode", "idle", "mode at start", {"idle", "explore", "seek", "teleop"});
+  schema.add_bool("planner.learn", true, "learn transitions (hri/mode can change it)");
+  schema.add_int("planner.seed", 1, 0, 2'000'000'000, "seed of the exploration");
+  schema.add_double("planner.perception_timeout_s", 2.0, 0.05, 3600.0, "no percept for this long: stop and ask for help");
+  schema.add_double("planner.action_timeout_s", 2.0, 0.05, 3600.0, "no outcome for an action for this long: give up on it");
+  add_policy_schema(schema);
+  add_belief_schema(schema);
+}
+
+/// Not real-time safe. The decision cycle as configured.
+inline DecisionCycleConfig decision_config_from(const Config& cfg) {
+  DecisionCycleConfig dc;
+  dc.chain = ChainConfig{static_cast<std::uint32_t>(cfg.get_int("memory.nodes")),
+                         static_cast<std::uint32_t>(cfg.get_int("planner.actions")),
+                         static_cast<std::uint32_t>(cfg.get_int("policy.max_successors"))};
+  dc.policy = policy_config_from(cfg);
+  dc.policy.actions = dc.chain.actions;
+  dc.policy.seed = static_cast<std::uint64_t>(cfg.get_int("planner.seed"));
+  belief_config_into(cfg, dc);
+  dc.learning = cfg.get_bool("planner.learn");
+  dc.perception_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.perception_timeout_s") * 1e9);
+  dc.action_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.action_timeout_s") * 1e9);
+  return dc;
+}
+
+/// planner.mode as a Mode.
+inline Mode start_mode_from(const Config& cfg) {
+  const std::string m = cfg.get_string("planner.mode");
+  return m == "explore" ? Mode::Explore : m == "seek" ? Mode::Seek : m == "teleop" ? Mode::Teleop : Mode::Idle;
+}
+
+}  // namespace engram::planner
