@@ -12,5 +12,5 @@ add_library(engram_sim STATIC
 target_include_directories(engram_sim PUBLIC include)
 target_link_libraries(engram_sim PUBLIC engram_planning engram_actuation engram_camera_api ${OpenCV_LIBS} yaml-cpp PRIVATE engram_warnings)
 
-add_executable(engram-eval src/eval_main.cpp)
+add_executable(engram-eval src/eval_main.cpp src/eval_commands.cpp)
 target_link_libraries(engram-eval PRIVATE engram_sim engram_warnings)

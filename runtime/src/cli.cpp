@@ -1,5 +1,9 @@
 #include "engram/runtime/cli.hpp"
 
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+
 #include <fmt/core.h>
 
 #include <cstdlib>
@@ -63,6 +67,24 @@ Config load_config_or_exit(const ConfigSchema& schema, int argc, char** argv, co
   }
   if (args_out) *args_out = *args;
   return std::move(cfg).value();
+}
+
+std::optional<double> parse_number(const std::string& text, double lo, double hi) {
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text[0]))) return std::nullopt;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (errno != 0 || end != text.c_str() + text.size() || !std::isfinite(v) || v < lo || v > hi) return std::nullopt;
+  return v;
+}
+
+std::optional<long> parse_integer(const std::string& text, long lo, long hi) {
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text[0]))) return std::nullopt;
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (errno != 0 || end != text.c_str() + text.size() || v < lo || v > hi) return std::nullopt;
+  return v;
 }
 
 }  // namespace engram

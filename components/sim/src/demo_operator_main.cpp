@@ -8,358 +8,43 @@
 // Prints as it goes; --report FILE writes the summary as JSON.
 #include <fmt/core.h>
 
-#include <chrono>
 #include <csignal>
-#include <fstream>
-#include <map>
-#include <optional>
-#include <random>
-#include <thread>
+#include <cstdio>
 
-#include "engram/runtime/paths.hpp"
-#include "engram/components/messages.hpp"
+#include "demo_operator.hpp"
 #include "engram/runtime/cli.hpp"
-#include "engram/runtime/dds.hpp"
-#include "engram/sim/eval_config.hpp"
-#include "engram/sim/optimal_paths.hpp"
-#include "engram/version.hpp"
-#include "engram/runtime/topics.hpp"
 
 using namespace engram;
-using Clock = std::chrono::steady_clock;
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_sig(int) { g_stop = 1; }
-
-const std::vector<std::string> kComponents{"camera", "clustering", "planner", "actuator"};
-
-struct Net {
-  rt::Participant part;
-  rt::Writer<msg::ModeRequest> mode;
-  rt::Writer<msg::Goal> goal;
-  rt::Writer<msg::Override> override_;
-  rt::Reader<msg::ActionCommand> commands;
-  rt::Reader<msg::HelpRequest> help;
-  rt::Reader<msg::SimPose> pose;
-  rt::Reader<msg::GoalNode> goal_nodes;
-  std::map<std::string, std::unique_ptr<rt::Reader<msg::Health>>> health;
-};
-
-struct Summary {
-  int goals = 0, reached = 0, node_reached = 0, unknown = 0;
-  std::vector<double> ratios;
-  std::map<std::string, int> help;
-  int overrides = 0;
-  long train_steps = 0;
-  bool completed = false;
-};
-
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / static_cast<double>(v.size());
-}
-
+extern "C" void on_sig(int) { demo::g_stop = 1; }
 }  // namespace
 
 int main(int argc, char** argv) {
-  ConfigSchema schema;
-  schema.add_string("world", rt::data_file("config/worlds/default.yaml"), "the world the robot is in");
-  schema.add_int("train_steps", 3000, 0, 10'000'000, "exploration steps before the goals");
-  schema.add_int("goals", 10, 0, 100'000, "goal images to show");
-  schema.add_int("seed", 1, 0, 2'000'000'000, "seed of the goals");
-  schema.add_double("step_limit", 4.0, 1.0, 100.0, "a goal fails after this many times the optimal steps");
-  schema.add_double("goal_timeout_s", 60.0, 1.0, 3600.0, "a goal fails after this long");
-  schema.add_string("report", "", "write the summary as JSON to this file");
-  schema.add_string("unreachable", "", "x,y,heading: show one goal from this closed-off pose and expect a help request");
-  schema.add_string("dds.security_dir", std::getenv("ENGRAM_SECURITY_DIR") ? std::getenv("ENGRAM_SECURITY_DIR") : "",
-                    "DDS Security folder from deploy/make-certs.sh (empty = off; env ENGRAM_SECURITY_DIR)");
-  schema.add_string("dds.identity", "console", "DDS Security identity (an operator's: console)");
-  schema.add_int("dds.domain", std::getenv("ENGRAM_DOMAIN") ? std::atoi(std::getenv("ENGRAM_DOMAIN")) : 0, 0, 232, "DDS domain");
-  schema.add_string("dds.profile_file", std::getenv("ENGRAM_DDS_PROFILE") ? std::getenv("ENGRAM_DDS_PROFILE") : rt::data_file("config/dds/local.xml"),
-                    "Fast DDS XML profile (env ENGRAM_DDS_PROFILE)");
-  sim::add_sim_schema(schema);
-  const Config cfg = load_config_or_exit(schema, argc, argv, "engram-demo-operator", "a scripted operator for the simulated robot");
+  const Config cfg = load_config_or_exit(demo::demo_schema(), argc, argv, "engram-demo-operator",
+                                         "a scripted operator for the simulated robot");
   std::signal(SIGINT, on_sig);
   std::signal(SIGTERM, on_sig);
-
   auto world = sim::load_world(cfg.get_string("world"));
   if (!world) {
     fmt::print(stderr, "engram-demo-operator: {}\n", world.error().message);
     return 2;
   }
-  sim::KinematicsConfig kc = sim::kinematics_config_from(cfg);
-  sim::Kinematics kin(*world, kc);
-  sim::OptimalPaths paths(*world, kin);
-  sim::Renderer renderer(*world, kc.headings, sim::render_config_from(cfg));
-  std::mt19937_64 rng(static_cast<std::uint64_t>(cfg.get_int("seed")));
-  Summary sum;
-  std::string report_components;
-  double e2e50 = 0, e2e99 = 0, e2emax = 0;
-  {
-    Net net;
-    auto p = rt::Participant::create(cfg.get_string("dds.profile_file"), "engram_local", "engram-demo-operator",
-                                     static_cast<int>(cfg.get_int("dds.domain")),
-                                     rt::SecurityConfig{cfg.get_string("dds.security_dir"), cfg.get_string("dds.identity")});
-    if (!p) {
-      fmt::print(stderr, "engram-demo-operator: {}\n", p.error().message);
-      return 1;
-    }
-    net.part = std::move(p).value();
-    Status st;
-    if (!(st = net.mode.open(net.part, rt::topics::kMode)) ||
-        !(st = net.goal.open(net.part, rt::topics::kGoal)) ||
-        !(st = net.override_.open(net.part, rt::topics::kOverride)) ||
-        !(st = net.commands.open(net.part, rt::topics::kCommand, rt::Delivery::Queue, 1024)) ||
-        !(st = net.help.open(net.part, rt::topics::kHelp, rt::Delivery::Queue, 64)) ||
-        !(st = net.pose.open(net.part, rt::topics::kSimPose, rt::Delivery::Latest)) ||
-        !(st = net.goal_nodes.open(net.part, rt::topics::kGoalNode, rt::Delivery::Queue, 16))) {
-      fmt::print(stderr, "engram-demo-operator: {}\n", st.error().message);
-      return 1;
-    }
-    for (const auto& c : kComponents) {
-      net.health[c] = std::make_unique<rt::Reader<msg::Health>>();
-      (void)net.health[c]->open(net.part, "health/" + c, rt::QosPreset::Status, rt::Delivery::Latest);
-    }
-    // Wait for the robot.
-    fmt::print("operator: waiting for the components...\n");
-    std::fflush(stdout);
-    const auto t_wait = Clock::now();
-    std::map<std::string, bool> seen;
-    while (!g_stop && seen.size() < kComponents.size() && Clock::now() - t_wait < std::chrono::seconds(30)) {
-      for (auto& [name, r] : net.health)
-        if (r->read_latest() != rt::ReadStatus::NoData) seen[name] = true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    if (seen.size() < kComponents.size()) {
-      for (const auto& c : kComponents)
-        if (!seen.count(c)) fmt::print(stderr, "engram-demo-operator: engram-{} did not come up within 30 s\n", c);
-      return 1;
-    }
-    while (net.mode.matched() == 0 || net.goal.matched() == 0 || net.override_.matched() == 0)
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-
-    auto send_mode = [&](msg::Mode m) {
-      msg::ModeRequest r;
-      r.seq(static_cast<std::uint64_t>(rt::realtime_ns()));
-      r.mode(m);
-      r.learning(true);
-      net.mode.write(r);
-    };
-    auto current_pose = [&](sim::Pose& out) {
-      net.pose.read_latest();
-      if (net.pose.read_latest() == rt::ReadStatus::NoData) return false;
-      const auto& sp = net.pose.latest();
-      out = sim::Pose{sp.x(), sp.y(), sp.heading()};
-      return true;
-    };
-    auto drain_commands = [&](long& motions, bool& reached) {
-      while (msg::ActionCommand* c = net.commands.front()) {
-        if (c->action() != msg::ACTION_STOP) ++motions;
-        reached = reached || c->goal_reached();
-        net.commands.pop();
-      }
-    };
-
-    // ---- training ----
-    const long train = cfg.get_int("train_steps");
-    fmt::print("operator: exploring for {} steps\n", train);
-    std::fflush(stdout);
-    send_mode(msg::MODE_EXPLORE);
-    bool dummy = false;
-    const auto t_train = Clock::now();
-    long last_print = 0, progress_steps = -1;
-    auto progress_at = Clock::now();
-    while (!g_stop && sum.train_steps < train) {
-      net.commands.wait(100'000'000);
-      drain_commands(sum.train_steps, dummy);
-      if (sum.train_steps - last_print >= std::max(1L, train / 10)) {
-        last_print = sum.train_steps;
-        fmt::print("operator: explored {} / {} steps ({:.0f} steps/s)\n", sum.train_steps, train,
-                   static_cast<double>(sum.train_steps) / std::chrono::duration<double>(Clock::now() - t_train).count());
-        std::fflush(stdout);
-      }
-      // No new step for 30 s: the planner is not exploring (or its commands do not arrive).
-      if (sum.train_steps != progress_steps) {
-        progress_steps = sum.train_steps;
-        progress_at = Clock::now();
-      } else if (Clock::now() - progress_at > std::chrono::seconds(30)) {
-        fmt::print(stderr, "engram-demo-operator: training made no progress for 30 s ({} of {} steps; no commands from engram-planner)\n",
-                   sum.train_steps, train);
-        return 1;
-      }
-    }
-
-    // ---- goals ----
-    auto show_goal = [&](const sim::Pose& g) -> std::optional<msg::GoalNode> {
-      const cv::Mat& img = renderer.render(g, 0);
-      msg::Goal goal;
-      goal.goal_seq(static_cast<std::uint64_t>(rt::realtime_ns()));
-      goal.kind(msg::GOAL_IMAGE);
-      goal.width(static_cast<std::uint32_t>(img.cols));
-      goal.height(static_cast<std::uint32_t>(img.rows));
-      goal.encoding(msg::RGB8);
-      goal.image().assign(img.data, img.data + img.total() * 3);
-      net.goal.write(goal);
-      const auto end = Clock::now() + std::chrono::seconds(5);
-      while (Clock::now() < end) {
-        net.goal_nodes.wait(100'000'000);
-        while (msg::GoalNode* a = net.goal_nodes.front()) {
-          if (a->goal_seq() == goal.goal_seq()) {
-            msg::GoalNode copy = *a;
-            net.goal_nodes.pop();
-            return copy;
-          }
-          net.goal_nodes.pop();
-        }
-      }
-      return std::nullopt;
-    };
-
-    const std::string unreachable = cfg.get_string("unreachable");
-    if (!unreachable.empty()) {
-      sim::Pose g;
-      if (std::sscanf(unreachable.c_str(), "%d,%d,%d", &g.x, &g.y, &g.heading) != 3) {
-        fmt::print(stderr, "engram-demo-operator: --set unreachable=x,y,heading\n");
-        return 2;
-      }
-      while (net.help.front()) net.help.pop();
-      send_mode(msg::MODE_SEEK);
-      auto gn = show_goal(g);
-      fmt::print("operator: showed a goal from the closed-off pose ({}, {}, {}): {}\n", g.x, g.y, g.heading,
-                 !gn ? "no answer" : gn->unknown_place() ? "an unknown place" : fmt::format("node {}", gn->node()));
-      const auto end = Clock::now() + std::chrono::seconds(10);
-      bool asked = false;
-      while (!asked && Clock::now() < end) {
-        net.help.wait(100'000'000);
-        if (msg::HelpRequest* h = net.help.front()) {
-          fmt::print("operator: the robot asks for help: {}\n", components::help_name(h->reason()));
-          ++sum.help[components::help_name(h->reason())];
-          asked = true;
-          net.help.pop();
-        }
-      }
-      send_mode(msg::MODE_IDLE);
-      sum.completed = asked;
-      fmt::print("{}\n", asked ? "UNREACHABLE-GOAL-HELP ok" : "UNREACHABLE-GOAL-HELP missing");
-      return asked ? 0 : 1;
-    }
-
-    // Let the last exploration step finish before the first goal, so that no
-    // step of training is counted against a goal.
-    send_mode(msg::MODE_IDLE);
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    const int goals = static_cast<int>(cfg.get_int("goals"));
-    send_mode(msg::MODE_SEEK);
-    for (int k = 0; k < goals && !g_stop; ++k) {
-      sim::Pose here;
-      if (!current_pose(here)) {
-        fmt::print(stderr, "engram-demo-operator: no sim/pose from engram-actuator\n");
-        return 1;
-      }
-      const auto reach = paths.reachable_from(here);
-      sim::Pose goal;
-      int optimal = 0;
-      do {
-        goal = reach[std::uniform_int_distribution<std::size_t>(0, reach.size() - 1)(rng)];
-        optimal = paths.distance(here, goal);
-      } while (optimal <= 0);
-      while (net.commands.front()) net.commands.pop();
-      while (net.help.front()) net.help.pop();
-      auto gn = show_goal(goal);
-      ++sum.goals;
-      if (!gn || !gn->valid()) {
-        ++sum.unknown;
-        fmt::print("goal {:>2}: ({}, {}, {}) not recognised by the memory\n", k + 1, goal.x, goal.y, goal.heading);
-        continue;
-      }
-      long steps = 0;
-      bool reached_node = false, success = false;
-      int helps = 0, overrides = 0;
-      const auto limit = static_cast<long>(std::ceil(cfg.get_double("step_limit") * optimal));
-      const auto deadline = Clock::now() + std::chrono::duration<double>(cfg.get_double("goal_timeout_s"));
-      while (!g_stop && Clock::now() < deadline && steps < limit) {
-        net.commands.wait(20'000'000);
-        drain_commands(steps, reached_node);
-        sim::Pose now;
-        if (current_pose(now) && now == goal) {
-          success = true;
-          break;
-        }
-        if (reached_node) break;  // the robot believes it is there and stops
-        while (msg::HelpRequest* h = net.help.front()) {
-          ++sum.help[components::help_name(h->reason())];
-          ++helps;
-          net.help.pop();
-          // Answer as a person would: one override with the right action.
-          paths.set_goal(goal);
-          msg::Override o;
-          o.seq(static_cast<std::uint64_t>(rt::realtime_ns()));
-          o.action(components::to_msg(paths.best_action(now)));
-          net.override_.write(o);
-          ++overrides;
-          ++sum.overrides;
-        }
-      }
-      // A last look: the pose may have arrived with the final command.
-      std::this_thread::sleep_for(std::chrono::milliseconds(30));
-      sim::Pose end_pose;
-      if (!success && current_pose(end_pose) && end_pose == goal) success = true;
-      if (success) {
-        ++sum.reached;
-        sum.ratios.push_back(static_cast<double>(steps) / optimal);
-      }
-      sum.node_reached += reached_node || success;
-      fmt::print("goal {:>2}: ({}, {}, {}) node {:>3}: {} in {} steps (optimal {}), {} help, {} overrides\n", k + 1,
-                 goal.x, goal.y, goal.heading, gn->node(), success ? "REACHED" : reached_node ? "wrong place" : "failed",
-                 steps, optimal, helps, overrides);
-      std::fflush(stdout);
-    }
-    send_mode(msg::MODE_IDLE);
-    sum.completed = !g_stop;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // a fresh health sample from everyone
-    fmt::print("\n{:<11} {:>8} {:>8} {:>10} {:>10} {:>10}\n", "component", "cycles", "misses", "exec_p99", "wake_p99",
-               "wake_max");
-    for (const auto& c : kComponents) {
-      auto& r = *net.health[c];
-      r.read_latest();
-      const msg::Health& h = r.latest();
-      fmt::print("{:<11} {:>8} {:>8} {:>8.1f}us {:>8.1f}us {:>8.1f}us\n", c, h.cycles(), h.deadline_misses(), h.exec_p99_us(),
-                 h.wake_p99_us(), h.wake_max_us());
-      report_components += fmt::format(
-          "{}\"{}\": {{\"cycles\": {}, \"deadline_misses\": {}, \"period_us\": {:.0f}, \"exec_p50_us\": {:.1f}, "
-          "\"exec_p99_us\": {:.1f}, \"wake_p50_us\": {:.1f}, \"wake_p99_us\": {:.1f}, \"wake_max_us\": {:.1f}}}",
-          report_components.empty() ? "" : ", ", c, h.cycles(), h.deadline_misses(), h.period_us(), h.exec_p50_us(),
-          h.exec_p99_us(), h.wake_p50_us(), h.wake_p99_us(), h.wake_max_us());
-      if (c == "actuator") {
-        e2e50 = h.e2e_p50_us();
-        e2e99 = h.e2e_p99_us();
-        e2emax = h.e2e_max_us();
-      }
-    }
-  }  // DDS entities released here, before main returns
-
-  const double rate = sum.goals ? static_cast<double>(sum.reached) / sum.goals : 0;
-  std::vector<double> sorted = sum.ratios;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted.empty() ? 0 : sorted[sorted.size() / 2];
-  std::string help;
-  for (const auto& [k, v] : sum.help) help += fmt::format("{}\"{}\": {}", help.empty() ? "" : ", ", k, v);
-  fmt::print("\ngoals reached {}/{} ({:.0f}%), steps/optimal mean {:.2f} median {:.2f}, help requests {{{}}}, "
-             "overrides {}\nend-to-end latency (frame capture -> command applied): p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us\n",
-             sum.reached, sum.goals, 100 * rate, mean(sum.ratios), median, help, sum.overrides, e2e50, e2e99, e2emax);
-  const std::string json = fmt::format(
-      "{{\"completed\": {}, \"train_steps\": {}, \"goals\": {}, \"reached\": {}, \"success_rate\": {:.4f}, "
-      "\"goal_node_rate\": {:.4f}, \"steps_ratio_mean\": {:.4f}, \"steps_ratio_median\": {:.4f}, "
-      "\"help_requests\": {{{}}}, \"overrides\": {}, \"components\": {{{}}}, "
-      "\"e2e_latency_us\": {{\"p50\": {:.1f}, \"p99\": {:.1f}, \"max\": {:.1f}}}}}",
-      sum.completed ? "true" : "false", sum.train_steps, sum.goals, sum.reached, rate,
-      sum.goals ? static_cast<double>(sum.node_reached) / sum.goals : 0, mean(sum.ratios), median, help,
-      sum.overrides, report_components, e2e50, e2e99, e2emax);
-  if (!cfg.get_string("report").empty()) {
-    std::ofstream(cfg.get_string("report")) << json << "\n";
+  sim::Pose unreachable;
+  const std::string u = cfg.get_string("unreachable");
+  if (!u.empty() && std::sscanf(u.c_str(), "%d,%d,%d", &unreachable.x, &unreachable.y, &unreachable.heading) != 3) {
+    fmt::print(stderr, "engram-demo-operator: --set unreachable=x,y,heading, got '{}'\n", u);
+    return 2;
   }
-  return sum.completed ? 0 : 1;
+  demo::DemoOperator op(cfg, *world);
+  int rc = op.connect();
+  if (rc == 0) rc = op.train();
+  if (rc == 0 && !u.empty()) rc = op.unreachable_goal(unreachable);
+  else if (rc == 0) {
+    rc = op.seek_goals();
+    if (rc == 0) op.collect_health();
+  }
+  op.disconnect();  // DDS entities go before main returns
+  if (!u.empty() || rc != 0) return rc;
+  return op.report();
 }

@@ -2,6 +2,7 @@
 // The command line every engram binary shares:
 //   --config FILE, --set key=value (repeatable), --help, --version
 // plus whatever positional arguments a tool takes. Not real-time safe.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,5 +27,12 @@ Result<CliArgs> parse_cli(int argc, char** argv);
 /// and exits 2.
 Config load_config_or_exit(const ConfigSchema& schema, int argc, char** argv, const char* name,
                            const char* summary, CliArgs* args_out = nullptr);
+
+/// A number in [lo, hi], or nothing: not a number, trailing text, leading
+/// space, not finite or out of range (std::stod and atoi accept or abort on
+/// what this refuses). For command-line values and environment variables.
+std::optional<double> parse_number(const std::string& text, double lo, double hi);
+/// The same for an integer (no fraction, no exponent).
+std::optional<long> parse_integer(const std::string& text, long lo, long hi);
 
 }  // namespace engram

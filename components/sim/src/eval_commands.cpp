@@ -1,0 +1,420 @@
+// engram-eval: the whole cognitive loop in one process against the
+// simulator, scored with ground truth.
+//   engram-eval --world FILE --clusterer touzet|kohonen|bsoc --nodes N --train-steps T
+//               --goals G --seed S [--operator none|oracle] [--json] [--config F] [--set k=v]...
+//   engram-eval sweep --world FILE [--clusterers a,b] [--nodes 64,256] [--train-steps 5000,...]
+//               [--operators none,oracle] [--goals G] [--seed S] [--csv FILE] [--jobs J]
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <random>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "engram/runtime/paths.hpp"
+#include "engram/runtime/cli.hpp"
+#include "engram/sim/eval_config.hpp"
+#include "engram/sim/optimal_paths.hpp"
+#include "engram/version.hpp"
+#include "eval_commands.hpp"
+
+using namespace engram;
+
+namespace engram::sim_cli {
+namespace {
+
+ConfigSchema eval_schema() {
+  ConfigSchema s;
+  s.add_string("world", rt::data_file("config/worlds/default.yaml"), "world file");
+  s.add_int("train_steps", 5000, 0, 100'000'000, "exploration steps before the goals");
+  s.add_int("goals", 50, 0, 1'000'000, "goal episodes");
+  s.add_int("seed", 1, 0, 2'000'000'000, "seed for everything random");
+  s.add_string("operator", "none", "who answers help requests", {"none", "oracle"});
+  s.add_bool("learn_in_episodes", true, "keep learning while seeking goals");
+  s.add_double("step_limit", 4.0, 1.0, 100.0, "episode ends after this many times the optimal steps");
+  s.add_bool("oracle_memory", false, "test aid: a perfect memory (node = true state) instead of the clusterer");
+  s.add_bool("labelled_memory", false,
+             "diagnostic: one prototype per true state from labelled views, matched by the features (a perfect clusterer)");
+  s.add_int("trace_goals", 0, 0, 1000000, "diagnostic: print every cycle of the first N goals to stderr");
+  clustering::add_memory_schema(s);
+  sim::add_sim_schema(s);
+  planner::add_policy_schema(s);
+  planner::add_belief_schema(s);
+  return s;
+}
+
+// Named flags are shorthands for config keys.
+const std::vector<std::pair<std::string, std::string>> kFlags = {
+    {"--world", "world"},           {"--clusterer", "memory.clusterer"}, {"--nodes", "memory.nodes"},
+    {"--train-steps", "train_steps"}, {"--goals", "goals"},             {"--seed", "seed"},
+    {"--operator", "operator"}};
+
+struct Parsed {
+  std::vector<std::string> args;  // for load_config_or_exit
+  bool json = false;
+};
+
+Parsed translate(int argc, char** argv, int first) {
+  Parsed p;
+  p.args.push_back(argv[0]);
+  for (int i = first; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json") {
+      p.json = true;
+      continue;
+    }
+    bool mapped = false;
+    for (const auto& [flag, key] : kFlags) {
+      if (a == flag) {
+        if (i + 1 >= argc) {
+          fmt::print(stderr, "engram-eval: {} needs a value\n", flag);
+          std::exit(2);
+        }
+        p.args.push_back("--set");
+        p.args.push_back(key + "=" + argv[++i]);
+        mapped = true;
+      }
+    }
+    if (!mapped) p.args.push_back(a);
+  }
+  return p;
+}
+
+// The config from what is left of the command line after a subcommand took
+// its own flags (rest[0] is the program name).
+Config config_from_rest(std::vector<std::string> rest, const char* name, const char* summary, Parsed* parsed = nullptr) {
+  std::vector<char*> raw;
+  for (auto& s : rest) raw.push_back(s.data());
+  Parsed p = translate(static_cast<int>(raw.size()), raw.data(), 1);
+  std::vector<char*> av;
+  for (auto& a : p.args) av.push_back(a.data());
+  Config c = load_config_or_exit(eval_schema(), static_cast<int>(av.size()), av.data(), name, summary);
+  if (parsed) *parsed = std::move(p);
+  return c;
+}
+
+sim::EvalConfig eval_config_from(const Config& c) {
+  sim::EvalConfig e;
+  e.clusterer = clustering::clusterer_config_from(c);
+  e.features = clustering::feature_config_from(c);
+  e.render = sim::render_config_from(c);
+  e.kinematics = sim::kinematics_config_from(c);
+  e.policy = planner::policy_config_from(c);
+  e.max_successors = static_cast<std::uint32_t>(c.get_int("policy.max_successors"));
+  e.train_steps = static_cast<std::uint32_t>(c.get_int("train_steps"));
+  e.goals = static_cast<std::uint32_t>(c.get_int("goals"));
+  e.seed = static_cast<std::uint64_t>(c.get_int("seed"));
+  e.oracle = c.get_string("operator") == "oracle";
+  e.learn_in_episodes = c.get_bool("learn_in_episodes");
+  e.step_limit = c.get_double("step_limit");
+  e.oracle_memory = c.get_bool("oracle_memory");
+  e.labelled_memory = c.get_bool("labelled_memory");
+  e.trace_goals = static_cast<std::uint32_t>(c.get_int("trace_goals"));
+  planner::belief_config_into(c, e.decision);
+  e.clusterer.seed = e.seed;
+  e.render.seed = e.seed;
+  e.kinematics.seed = e.seed;
+  return e;
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+void print_table(const sim::EvalResult& r) {
+  fmt::print(stderr, "\n{} | {} {} nodes ({} used) | {} training steps | {} goals | operator {}\n", r.world,
+             r.clusterer, r.nodes, r.nodes_used, r.train_steps, r.goals, r.operator_kind);
+  fmt::print(stderr, "  goals reached        {:6.1f} %   (goal node {:5.1f} %)\n", 100 * r.success_rate,
+             100 * r.goal_node_rate);
+  fmt::print(stderr, "  steps / optimal      mean {:.2f}  median {:.2f}\n", r.steps_ratio_mean, r.steps_ratio_median);
+  std::string help;
+  for (const auto& [k, v] : r.help_requests) help += fmt::format("{} {}  ", k, v);
+  fmt::print(stderr, "  help requests        {}\n  overrides            {}\n", help, r.overrides);
+  std::string ends;
+  for (const auto& [k, v] : r.episode_ends) ends += fmt::format("{} {}  ", k, v);
+  fmt::print(stderr, "  episodes ended       {}\n", ends);
+  fmt::print(stderr, "  quantization error   {:.4f}   topographic error {:.4f}\n", r.quantization_error,
+             r.topographic_error);
+  fmt::print(stderr, "  place purity         {:.3f}   ({:.2f} nodes per place)\n", r.place_purity, r.nodes_per_place);
+  fmt::print(stderr, "  speed                {:.0f} training steps/s, {:.0f} closed-loop steps/s\n",
+             r.train_steps_per_second, r.steps_per_second);
+}
+
+}  // namespace
+
+int run_one(int argc, char** argv) {
+  Parsed p = translate(argc, argv, 1);
+  std::vector<char*> av;
+  for (auto& a : p.args) av.push_back(a.data());
+  const Config cfg = load_config_or_exit(eval_schema(), static_cast<int>(av.size()), av.data(), "engram-eval",
+                                         "evaluate the memory in simulation (see also: engram-eval sweep)");
+  auto world = sim::load_world(cfg.get_string("world"));
+  if (!world) {
+    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
+    return 2;
+  }
+  const bool tty = isatty(STDERR_FILENO);
+  auto progress = [tty](const char* phase, std::uint32_t done, std::uint32_t total) {
+    if (!tty && done != total) return;
+    const int width = 30, filled = total ? static_cast<int>(width * static_cast<double>(done) / total) : width;
+    fmt::print(stderr, "\r{:<6} [{}{}] {}/{}", phase, std::string(static_cast<std::size_t>(filled), '#'),
+               std::string(static_cast<std::size_t>(width - filled), '.'), done, total);
+    if (done == total) fmt::print(stderr, "\n");
+  };
+  auto r = sim::run_eval(*world, eval_config_from(cfg), progress);
+  if (!r) {
+    fmt::print(stderr, "engram-eval: {}\n", r.error().message);
+    return r.error().code;
+  }
+  print_table(*r);
+  if (p.json) fmt::print("{}\n", r->json());
+  return 0;
+}
+
+int run_sweep(int argc, char** argv) {
+  std::string clusterers = "touzet,kohonen,bsoc", nodes = "64,256", steps = "5000", operators = "none,oracle", csv;
+  int jobs = 2;
+  std::vector<std::string> rest{argv[0]};
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto val = [&](std::string& out) {
+      if (i + 1 >= argc) {
+        fmt::print(stderr, "engram-eval sweep: {} needs a value\n", a);
+        std::exit(2);
+      }
+      out = argv[++i];
+    };
+    if (a == "--clusterers") val(clusterers);
+    else if (a == "--nodes") val(nodes);
+    else if (a == "--train-steps") val(steps);
+    else if (a == "--operators") val(operators);
+    else if (a == "--csv") val(csv);
+    else if (a == "--jobs") {
+      std::string j;
+      val(j);
+      jobs = std::max(1, std::atoi(j.c_str()));
+    } else rest.push_back(a);
+  }
+  Parsed p;
+  const Config base = config_from_rest(rest, "engram-eval sweep",
+                                       "clusterers x node counts x training steps x operators on one world", &p);
+  auto world = sim::load_world(base.get_string("world"));
+  if (!world) {
+    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
+    return 2;
+  }
+  struct Job {
+    sim::EvalConfig cfg;
+    Result<sim::EvalResult> result = make_error("not run");
+  };
+  std::vector<Job> work;
+  for (const auto& k : split(clusterers))
+    for (const auto& n : split(nodes))
+      for (const auto& t : split(steps))
+        for (const auto& o : split(operators)) {
+          std::vector<std::string> sets{"memory.clusterer=" + k, "memory.nodes=" + n, "train_steps=" + t, "operator=" + o};
+          std::vector<std::string> args = p.args;
+          for (auto& s : sets) {
+            args.push_back("--set");
+            args.push_back(s);
+          }
+          std::vector<char*> v;
+          for (auto& a : args) v.push_back(a.data());
+          Config c = load_config_or_exit(eval_schema(), static_cast<int>(v.size()), v.data(), "engram-eval sweep", "");
+          work.push_back(Job{eval_config_from(c)});
+        }
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex print;
+  std::vector<std::thread> pool;
+  for (int j = 0; j < jobs; ++j)
+    pool.emplace_back([&] {
+      for (std::size_t i; (i = next++) < work.size();) {
+        work[i].result = sim::run_eval(*world, work[i].cfg);
+        std::lock_guard<std::mutex> lock(print);
+        fmt::print(stderr, "\rsweep [{}/{}]", ++done, work.size());
+      }
+    });
+  for (auto& t : pool) t.join();
+  fmt::print(stderr, "\n");
+  fmt::print("| world | clusterer | nodes | train steps | operator | goals reached | goal node | steps/optimal (mean, median) | help requests | overrides | QE | TE | closed-loop steps/s |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::ofstream out;
+  if (!csv.empty()) {
+    out.open(csv);
+    out << "world,clusterer,nodes,train_steps,operator,goals,seed,success_rate,goal_node_rate,steps_ratio_mean,"
+           "steps_ratio_median,help_no_path,help_over_estimate,overrides,quantization_error,topographic_error,"
+           "train_steps_per_second,steps_per_second\n";
+  }
+  int failed = 0;
+  for (const auto& j : work) {
+    if (!j.result) {
+      fmt::print(stderr, "engram-eval: {}\n", j.result.error().message);
+      ++failed;
+      continue;
+    }
+    const auto& r = j.result.value();
+    const unsigned np = r.help_requests.count("no_path") ? r.help_requests.at("no_path") : 0;
+    const unsigned oe = r.help_requests.count("over_estimate") ? r.help_requests.at("over_estimate") : 0;
+    fmt::print("| {} | {} | {} | {} | {} | {:.0f}% | {:.0f}% | {:.2f}, {:.2f} | {} no path, {} over estimate | {} | {:.3f} | {:.3f} | {:.0f} |\n",
+               r.world, r.clusterer, r.nodes, r.train_steps, r.operator_kind, 100 * r.success_rate,
+               100 * r.goal_node_rate, r.steps_ratio_mean, r.steps_ratio_median, np, oe, r.overrides,
+               r.quantization_error, r.topographic_error, r.steps_per_second);
+    if (out) {
+      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.world, r.clusterer, r.nodes,
+                         r.train_steps, r.operator_kind, r.goals, r.seed, r.success_rate, r.goal_node_rate,
+                         r.steps_ratio_mean, r.steps_ratio_median, np, oe, r.overrides, r.quantization_error,
+                         r.topographic_error, r.train_steps_per_second, r.steps_per_second);
+    }
+  }
+  return failed ? 1 : 0;
+}
+
+
+// engram-eval view --pose x,y,heading --out FILE.png [--world F]: the view
+// the robot has at a pose, as a picture (a goal image for engram-console).
+int run_view(int argc, char** argv) {
+  std::string pose, out;
+  std::vector<std::string> rest{argv[0]};
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if ((a == "--pose" || a == "--out") && i + 1 < argc) (a == "--pose" ? pose : out) = argv[++i];
+    else rest.push_back(a);
+  }
+  const Config cfg = config_from_rest(rest, "engram-eval view", "save the view at --pose x,y,heading to --out FILE.png");
+  sim::Pose at;
+  if (pose.empty() || out.empty() || std::sscanf(pose.c_str(), "%d,%d,%d", &at.x, &at.y, &at.heading) != 3) {
+    fmt::print(stderr, "engram-eval view: needs --pose x,y,heading and --out FILE.png\n");
+    return 2;
+  }
+  auto world = sim::load_world(cfg.get_string("world"));
+  if (!world) {
+    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
+    return 2;
+  }
+  const int headings = static_cast<int>(cfg.get_int("kinematics.headings"));
+  if (!world->free(at.x, at.y) || at.heading < 0 || at.heading >= headings) {
+    fmt::print(stderr, "engram-eval view: ({}, {}, {}) is not a free cell and heading of {}\n", at.x, at.y, at.heading, world->file);
+    return 2;
+  }
+  sim::Renderer r(*world, headings, sim::render_config_from(cfg));
+  cv::Mat bgr;
+  cv::cvtColor(r.render(at), bgr, cv::COLOR_RGB2BGR);
+  if (!cv::imwrite(out, bgr)) {
+    fmt::print(stderr, "engram-eval view: cannot write {}\n", out);
+    return 1;
+  }
+  return 0;
+}
+
+// engram-eval separability [--world F] [--views K]: how well the features
+// tell places apart under the configured perception. For every reachable
+// state it renders K realistic views (jittered pose, noise, drift at spread
+// frames) and reports, over states, the distance between two views of the
+// same state against the distance from a view to the nearest view of another
+// state. A memory can only separate places whose ratio is well below 1.
+int run_separability(int argc, char** argv) {
+  std::string views_s = "5";
+  std::vector<std::string> rest{argv[0]};
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--views" && i + 1 < argc) views_s = argv[++i];
+    else rest.push_back(a);
+  }
+  const Config cfg = config_from_rest(rest, "engram-eval separability", "same-place vs nearest-other-place feature distances");
+  auto world = sim::load_world(cfg.get_string("world"));
+  if (!world) {
+    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
+    return 2;
+  }
+  const int K = std::max(2, std::atoi(views_s.c_str()));
+  sim::KinematicsConfig kc = sim::kinematics_config_from(cfg);
+  sim::Kinematics kin(*world, kc);
+  sim::Renderer r(*world, kc.headings, sim::render_config_from(cfg));
+  clustering::FeatureExtractor fx(clustering::feature_config_from(cfg));
+  sim::OptimalPaths op(*world, kin);
+  const auto states = op.reachable_from(world->start);
+  const auto D = static_cast<std::size_t>(fx.dims());
+  std::vector<float> v(states.size() * static_cast<std::size_t>(K) * D);
+  std::mt19937_64 rng(7);
+  for (std::size_t s = 0; s < states.size(); ++s)
+    for (int k = 0; k < K; ++k) {
+      const std::uint64_t frame = rng() % 100000;
+      (void)fx.extract(r.render(kin.jitter(states[s]), frame), &v[(s * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)) * D]);
+    }
+  // Each state's prototype: the mean of its views 1..K-1 (what a memory
+  // that averaged them would hold); the query: view 0.
+  const std::size_t Ks = static_cast<std::size_t>(K);
+  std::vector<float> proto(states.size() * D, 0.0f);
+  for (std::size_t s = 0; s < states.size(); ++s)
+    for (std::size_t k = 1; k < Ks; ++k)
+      for (std::size_t i = 0; i < D; ++i) proto[s * D + i] += v[(s * Ks + k) * D + i] / static_cast<float>(Ks - 1);
+  // Matched as the memory matches: the least distance over the sideways
+  // shifts memory.max_shift allows (the query shifted, edges repeated).
+  const clustering::Alignment align = clustering::clusterer_config_from(cfg).alignment;
+  std::vector<float> shifted(D);
+  auto dist = [&](std::size_t q, std::size_t p) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int s = -align.max_shift; s <= align.max_shift; ++s) {
+      const float* x = &v[q * Ks * D];
+      if (s != 0) {
+        clustering::shift_columns(align, x, s, shifted.data());
+        x = shifted.data();
+      }
+      double sum = 0;
+      for (std::size_t i = 0; i < D; ++i) {
+        const double d = x[i] - proto[p * D + i];
+        sum += d * d;
+      }
+      best = std::min(best, sum);
+    }
+    return std::sqrt(best);
+  };
+  std::vector<double> same, other, ratio;
+  std::size_t wrong = 0, wrong_near = 0;
+  for (std::size_t s = 0; s < states.size(); ++s) {
+    const double d_same = dist(s, s);
+    double d_other = 1e300;
+    std::size_t nearest = s;
+    for (std::size_t t = 0; t < states.size(); ++t)
+      if (t != s)
+        if (const double dd = dist(s, t); dd < d_other) {
+          d_other = dd;
+          nearest = t;
+        }
+    same.push_back(d_same);
+    other.push_back(d_other);
+    ratio.push_back(d_same / std::max(1e-12, d_other));
+    if (d_other < d_same) {
+      ++wrong;
+      // A look-alike within one action (a neighbour on the map) is a local
+      // confusion the chain's prediction can resolve; a far one is not.
+      wrong_near += op.distance(states[s], states[nearest]) <= 1 || op.distance(states[nearest], states[s]) <= 1;
+    }
+  }
+  auto pct = [](std::vector<double> x, double q) {
+    std::sort(x.begin(), x.end());
+    return x.empty() ? 0.0 : x[std::min(x.size() - 1, static_cast<std::size_t>(q * static_cast<double>(x.size())))];
+  };
+  fmt::print("{}: {} states, prototype = mean of {} views, features {}, max_shift {}\n", world->name, states.size(), K - 1,
+             fx.tag(), align.max_shift);
+  fmt::print("  to own prototype      p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(same, 0.1), pct(same, 0.5), pct(same, 0.9));
+  fmt::print("  to nearest other one  p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(other, 0.1), pct(other, 0.5), pct(other, 0.9));
+  fmt::print("  nearest prototype is another state's: {:.1f}% ({:.1f}% one action away), ratio p50 {:.3f} p90 {:.3f}\n",
+             100.0 * static_cast<double>(wrong) / static_cast<double>(states.size()),
+             100.0 * static_cast<double>(wrong_near) / static_cast<double>(states.size()), pct(ratio, 0.5), pct(ratio, 0.9));
+  return 0;
+}
+
+}  // namespace engram::sim_cli
