@@ -2,7 +2,10 @@
 // perfect memory on a tiny world reaches every goal.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "engram/sim/evaluator.hpp"
+#include "engram/sim/node_tally.hpp"
 #include "engram/version.hpp"
 
 using namespace engram;
@@ -40,11 +43,48 @@ TEST(Eval, SeededRunIsDeterministicAndJsonHasEveryField) {
     const std::string j = a->json();
     for (const char* field : {"success_rate", "goal_node_rate", "steps_ratio_mean", "steps_ratio_median",
                               "help_requests", "overrides", "quantization_error", "topographic_error",
-                              "train_steps_per_second", "steps_per_second"}) {
+                              "train_steps_per_second", "steps_per_second", "goal_recognition", "percept_accuracy",
+                              "belief_accuracy"}) {
       EXPECT_NE(j.find(std::string("\"") + field + "\""), std::string::npos) << field;
     }
-    EXPECT_GT(a->steps_per_second, 0);
+    EXPECT_GT(a->total_steps, 0u);
+    EXPECT_TRUE(std::isfinite(a->steps_per_second) && a->steps_per_second > 0) << a->steps_per_second;
   }
+}
+
+// The loss figures: with exact repeats on the default world every node
+// learned views of one state only (the merges of duplicates followed, ids
+// moving), so every goal is recognised and every percept is right; with
+// noise and fewer nodes than states they are fractions; the oracle memory
+// has none.
+TEST(Eval, LossFiguresFollowTheMemorysNodes) {
+  const World w = load("default");
+  EvalConfig c = small(clustering::ClustererKind::Bsoc);
+  c.clusterer.nodes = 1024;
+  c.clusterer.bsoc_merge = clustering::BsocMerge::Ward;
+  c.train_steps = 5000;
+  c.goals = 10;
+  auto exact = run_eval(w, c);
+  ASSERT_TRUE(exact) << exact.error().message;
+  EXPECT_DOUBLE_EQ(exact->goal_recognition, 1.0);
+  EXPECT_DOUBLE_EQ(exact->percept_accuracy, 1.0);
+  EXPECT_DOUBLE_EQ(exact->belief_accuracy, 1.0);
+  c.render.noise = 8;
+  c.kinematics.position_jitter = 0.2;
+  c.kinematics.heading_jitter_deg = 5;
+  c.clusterer.nodes = 256;  // fewer nodes than the 416 states: some stand for two
+  c.train_steps = 2000;
+  auto noisy = run_eval(w, c);
+  ASSERT_TRUE(noisy);
+  for (double v : {noisy->goal_recognition, noisy->percept_accuracy, noisy->belief_accuracy}) {
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 1.0);
+  }
+  EXPECT_LT(noisy->percept_accuracy, 1.0);
+  c.oracle_memory = true;
+  auto oracle = run_eval(w, c);
+  ASSERT_TRUE(oracle);
+  EXPECT_TRUE(std::isnan(oracle->goal_recognition));
 }
 
 TEST(Eval, PerfectMemoryOnATinyWorldReachesEveryGoal) {
@@ -81,4 +121,28 @@ TEST(Eval, OracleOperatorAnswersHelpWithOverrides) {
   // the oracle answers with the true node instead.
   EXPECT_EQ(r->overrides, help - r->help_requests.at("ambiguous"));
   EXPECT_EQ(r->operator_kind, "oracle");
+}
+
+// The tally follows the memory's merges: the kept node takes the removed
+// one's views, and the node that moved into the removed id keeps its own.
+TEST(Eval, NodeTallyFollowsMerges) {
+  NodeTally t;
+  t.seen.resize(4);
+  t.learned(0, 10);
+  t.learned(1, 11);
+  t.learned(1, 11);
+  t.learned(2, 12);
+  t.learned(3, 13);
+  t.learned(3, 13);
+  t.learned(3, 13);
+  EXPECT_EQ(t.state_of(1), 11);
+  t.on_merge(0, 1, 3);  // 1 joins 0; node 3 takes id 1
+  EXPECT_EQ(t.state_of(0), 11) << "two views of 11 against one of 10";
+  EXPECT_EQ(t.state_of(1), 13) << "the moved node keeps its views";
+  EXPECT_EQ(t.state_of(3), -1) << "the old id is free";
+  EXPECT_EQ(t.state_of(2), 12);
+  t.on_merge(2, 0, 0);  // no node moved
+  EXPECT_EQ(t.state_of(2), 11);
+  EXPECT_EQ(t.state_of(0), -1);
+  EXPECT_EQ(t.state_of(99), -1);
 }

@@ -1,4 +1,5 @@
 #include "engram/sim/evaluator.hpp"
+#include "engram/sim/node_tally.hpp"
 
 #include <fmt/core.h>
 
@@ -34,6 +35,7 @@ struct MergeForward final : clustering::MergeListener {
     *goal = planner::merged_id(*goal, kept, removed, moved);
   }
 };
+
 
 // Diagnostic memory: the running mean of each true state's views.
 struct LabelledMemory {
@@ -127,11 +129,12 @@ std::string EvalResult::json() const {
       "\"goals\": {}, \"seed\": {}, \"operator\": \"{}\", \"success_rate\": {}, \"goal_node_rate\": {}, "
       "\"steps_ratio_mean\": {}, \"steps_ratio_median\": {}, \"help_requests\": {}, \"episode_ends\": {}, \"overrides\": {}, "
       "\"quantization_error\": {}, \"topographic_error\": {}, \"train_steps_per_second\": {}, "
-      "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}}}",
+      "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}, "
+      "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(place_purity),
-      num(nodes_per_place));
+      num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy));
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
@@ -168,6 +171,9 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   forward.cycle = &cycle;
   forward.goal = &goal_node;
   memory->add_merge_listener(&forward);
+  NodeTally tally;
+  tally.seen.resize(memory->capacity());
+  memory->add_merge_listener(&tally);
   Perception see{renderer, features, *memory, std::vector<float>(static_cast<std::size_t>(features.dims())), 0,
                  cfg.oracle_memory ? &optimal : nullptr, &optimal, nullptr};
   LabelledMemory lab{static_cast<std::size_t>(features.dims()),
@@ -194,22 +200,12 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   constexpr std::int64_t kCycleNs = 10'000'000;
   std::int64_t now = 0;
   planner::ActuatorInput act;
-  // For the trace: which state each node stood for most while learning.
-  std::map<std::uint32_t, std::map<int, int>> node_states;
-  auto major_of = [&](std::uint32_t n) {
-    int b = -1, bc = 0;
-    for (const auto& [st, c] : node_states[n])
-      if (c > bc) {
-        bc = c;
-        b = st;
-      }
-    return b;
-  };
+  auto major_of = [&](std::uint32_t n) { return by_state ? static_cast<int>(n) : tally.state_of(n); };
   planner::PerceptInput last_percept;
   auto cycle_once = [&](const Pose& pose, bool learn, bool has_override, Action override_action) -> const planner::CycleOutput& {
     const planner::PerceptInput percept = see.see(pose, learn, now);
     last_percept = percept;
-    if (cfg.trace_goals > 0 && learn) ++node_states[percept.node][optimal.state_index(pose)];
+    if (learn && !by_state) tally.learned(percept.node, optimal.state_index(pose));
     planner::CycleInput in;
     in.now_ns = now;
     in.percept = &percept;
@@ -238,6 +234,9 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   r.train_steps_per_second = cfg.train_steps / std::max(1e-9, seconds_since(t_train));
   cycle.set_mode(planner::Mode::Seek, cfg.learn_in_episodes);
 
+  // The loss figures: is this node the true state's (by the tally)?
+  auto labelled_as = [&](std::uint32_t node, const Pose& p) { return major_of(node) == optimal.state_index(p); };
+  std::uint64_t goals_recognised = 0, decisions = 0, percepts_right = 0, beliefs_right = 0;
   // Map quality on the views of every reachable pose (up to 2000, seeded sample).
   std::mt19937_64 rng(cfg.seed * 7919 + 17);
   const std::vector<Pose> reachable = optimal.reachable_from(world.start);
@@ -322,6 +321,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       const std::size_t gn = memory->last_matches(std::span(gm.data(), gm.size()));
       cycle.set_goal(std::span<const clustering::Match>(gm.data(), gn));
     }
+    goals_recognised += labelled_as(goal_node, goal);
     pose = kin.jitter(start);
     cycle.relocated();  // carried to the start: no transition to learn, no belief to keep
     const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best));
@@ -337,6 +337,9 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       if (ov) ++r.overrides;
       if (!out.decided) continue;
       if (out.node == goal_node) reached_node = true;
+      ++decisions;
+      percepts_right += labelled_as(last_percept.node, pose);
+      beliefs_right += labelled_as(out.node, pose);
       const planner::Decision& d = out.decision;
       if (g < cfg.trace_goals)
         fmt::print(stderr, "g{} c{} true {:3d} d2goal {:2d} | percept {:4d} (maj {:3d}) belief {:4d} (maj {:3d}) p {:.2f} | act {} opt {} plen {} help {}\n", g, c,
@@ -380,6 +383,11 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   const double goal_secs = seconds_since(t_goals);
   r.success_rate = cfg.goals ? static_cast<double>(successes) / cfg.goals : 0;
   r.goal_node_rate = cfg.goals ? static_cast<double>(node_reached) / cfg.goals : 0;
+  if (!cfg.oracle_memory && cfg.goals && decisions) {
+    r.goal_recognition = static_cast<double>(goals_recognised) / cfg.goals;
+    r.percept_accuracy = static_cast<double>(percepts_right) / static_cast<double>(decisions);
+    r.belief_accuracy = static_cast<double>(beliefs_right) / static_cast<double>(decisions);
+  }
   if (!ratios.empty()) {
     double sum = 0;
     for (double v : ratios) sum += v;

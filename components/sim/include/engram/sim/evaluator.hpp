@@ -64,6 +64,14 @@ struct EvalResult {
   /// the oracle memory).
   double place_purity = std::numeric_limits<double>::quiet_NaN();
   double nodes_per_place = std::numeric_limits<double>::quiet_NaN();
+  /// Where the losses come from (NaN for the oracle memory). Each node
+  /// stands for the true state most of the views it learned came from
+  /// (merges followed); then: the fraction of goal images whose node stands
+  /// for the goal's state, and of the seek decisions whose percept winner,
+  /// and whose belief's node, stands for the true state.
+  double goal_recognition = std::numeric_limits<double>::quiet_NaN();
+  double percept_accuracy = std::numeric_limits<double>::quiet_NaN();
+  double belief_accuracy = std::numeric_limits<double>::quiet_NaN();
   double train_steps_per_second = 0, steps_per_second = 0;
   std::uint64_t total_steps = 0;
   /// One JSON object (NaN as null).
