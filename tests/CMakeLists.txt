@@ -40,7 +40,7 @@ if(NOT ENGRAM_RUNTIME_ONLY)
   add_subdirectory(ros2)
   # Someone on the robot's network (with or without an identity), for the
   # security and ROS 2 tests.
-  add_executable(engram-test-intruder integration/test_intruder_main.cpp)
+  add_executable(engram-test-intruder integration/test_intruder_main.cpp integration/test_intruder.cpp)
   target_link_libraries(engram-test-intruder PRIVATE engram_components engram_warnings)
 endif()
 
