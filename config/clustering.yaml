@@ -8,7 +8,9 @@ loop:
   release: data          # a cycle as soon as a frame arrives (and at least every period)
 memory:
   clusterer: bsoc
-  nodes: 1024
+  # memory.nodes is not set here: the clustering and the planner read the
+  # same key, declared once (default 1024). Set it for both at once, with
+  # ENGRAM_MEMORY_NODES in the launch files or --set memory.nodes=N on both.
   bsoc_merge: ward
 features:
   kind: hog

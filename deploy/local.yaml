@@ -2,6 +2,8 @@
 # Run: build/bin/engram-launch deploy/local.yaml   (then drive it with engram-console)
 # Memory files go to ${ENGRAM_STATE_DIR} (default /tmp/engram); ${ENGRAM_FIFO} is the
 # SCHED_FIFO priority of every loop (default 0: the normal scheduler).
+# ${ENGRAM_MEMORY_NODES} (default 1024) is the memory's capacity, memory.nodes,
+# given to the clustering and the planner alike (the planner refuses a memory of another size).
 name: local
 bin_dir: ../build/bin
 components:
@@ -18,10 +20,10 @@ components:
   - name: clustering
     binary: engram-clustering
     config: ../config/clustering.yaml
-    set: ["memory.file=${ENGRAM_STATE_DIR:-/tmp/engram}/clustering.mem", "rt.fifo_priority=${ENGRAM_FIFO:-0}"]
+    set: ["memory.nodes=${ENGRAM_MEMORY_NODES:-1024}", "memory.file=${ENGRAM_STATE_DIR:-/tmp/engram}/clustering.mem", "rt.fifo_priority=${ENGRAM_FIFO:-0}"]
     restart: on-failure
   - name: planner
     binary: engram-planner
     config: ../config/planner.yaml
-    set: ["planner.chain_file=${ENGRAM_STATE_DIR:-/tmp/engram}/chain.mem", "rt.fifo_priority=${ENGRAM_FIFO:-0}"]
+    set: ["memory.nodes=${ENGRAM_MEMORY_NODES:-1024}", "planner.chain_file=${ENGRAM_STATE_DIR:-/tmp/engram}/chain.mem", "rt.fifo_priority=${ENGRAM_FIFO:-0}"]
     restart: on-failure

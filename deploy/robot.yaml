@@ -2,6 +2,8 @@
 # the log driver (real motor drivers are not written yet: see the README).
 # Run: ENGRAM_DDS_PROFILE=config/dds/lan.xml build/bin/engram-launch deploy/robot.yaml
 # and on the laptop: ENGRAM_DDS_PROFILE=config/dds/lan.xml build/bin/engram-console status
+# ${ENGRAM_MEMORY_NODES} (default 1024) is the memory's capacity, memory.nodes,
+# given to the clustering and the planner alike (the planner refuses a memory of another size).
 name: robot
 bin_dir: ../build/bin
 components:
@@ -18,10 +20,10 @@ components:
   - name: clustering
     binary: engram-clustering
     config: ../config/clustering.yaml
-    set: ["memory.file=${ENGRAM_STATE_DIR:-/var/lib/engram}/clustering.mem"]
+    set: ["memory.nodes=${ENGRAM_MEMORY_NODES:-1024}", "memory.file=${ENGRAM_STATE_DIR:-/var/lib/engram}/clustering.mem"]
     restart: on-failure
   - name: planner
     binary: engram-planner
     config: ../config/planner.yaml
-    set: ["planner.chain_file=${ENGRAM_STATE_DIR:-/var/lib/engram}/chain.mem"]
+    set: ["memory.nodes=${ENGRAM_MEMORY_NODES:-1024}", "planner.chain_file=${ENGRAM_STATE_DIR:-/var/lib/engram}/chain.mem"]
     restart: on-failure
