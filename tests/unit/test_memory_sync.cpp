@@ -179,3 +179,20 @@ TEST(MemorySync, TheIdentityIsSavedWithTheChainAndAnOlderFileHasNone) {
   EXPECT_FALSE(got.known);
   std::remove(path.c_str());
 }
+
+// A percept classified after merges the planner has not applied yet names
+// nodes by their new ids: it waits for them.
+TEST(MemorySync, APerceptAheadOfTheMergesAppliedIsNotCaughtUp) {
+  MemorySync s(64);
+  V v;
+  ASSERT_TRUE(s.info(7, 64, 10, 10, 0, 64, false, v));
+  EXPECT_TRUE(s.caught_up(7, 3)) << "no merge of process 7 seen yet: nothing to wait for";
+  ASSERT_EQ(s.merge(7, 1, 11, 0), V::Apply);
+  EXPECT_TRUE(s.caught_up(7, 0));
+  EXPECT_TRUE(s.caught_up(7, 1));
+  EXPECT_FALSE(s.caught_up(7, 2)) << "merge 2 is still on its way";
+  ASSERT_EQ(s.merge(7, 2, 12, 0), V::Apply);
+  EXPECT_TRUE(s.caught_up(7, 2));
+  EXPECT_TRUE(s.caught_up(9, 50)) << "another process: not the ids followed, nothing to wait for";
+  EXPECT_TRUE(s.caught_up(0, 50)) << "a percept without an identity (an older clustering)";
+}

@@ -79,6 +79,8 @@ class Clustering final : public rt::Component {
         bad_frames_.fetch_add(1, std::memory_order_relaxed);
       } else if (msg::Percept* p = percepts_.begin_publish()) {
         clustering::to_msg(f, taken, percept_, *p);
+        p->memory_instance(ids_.instance());
+        p->merge_seq(ids_.seq());
         p->published_ns(rt::realtime_ns());
         percepts_.commit_publish();
       }

@@ -167,6 +167,10 @@ class MergeOut final : public MergeListener {
     node_count_.store(memory_->node_count(), std::memory_order_relaxed);
   }
   std::uint32_t node_count() const noexcept { return node_count_.load(std::memory_order_relaxed); }
+  /// Real-time safe, the cycle's (merges happen in its learn step): this
+  /// process's id and the merges made so far, for each percept.
+  std::uint64_t instance() const noexcept { return instance_; }
+  std::uint64_t seq() const noexcept { return seq_; }
   std::uint64_t sent() const noexcept { return sent_.load(std::memory_order_relaxed); }
   /// Not real-time safe: writes memory/info. One thread only (health).
   void write_info() {

@@ -35,7 +35,7 @@ class Planner final : public rt::Component {
     using rt::Delivery;
     namespace t = rt::topics;
     Status st;
-    if ((st = percepts_.open(participant(), t::kPercept, Delivery::Latest, 1, [n](const msg::Percept& p) { return components::percept_ok(p, n); }, [](msg::Percept& p) { components::reserve(p); })) &&
+    if ((st = percepts_.reader.open(participant(), t::kPercept, Delivery::Latest, 1, [n](const msg::Percept& p) { return components::percept_ok(p, n); }, [](msg::Percept& p) { components::reserve(p); })) &&
         (st = requests_.locates.open(participant(), t::kLocate, Delivery::Latest, 1, [n](const msg::Locate& l) { return components::locate_ok(l, n); })) &&
         (st = requests_.goals.open(participant(), t::kGoalNode, Delivery::Latest, 1, [n](const msg::GoalNode& g) { return components::goal_node_ok(g, n); })) &&
         (st = memory_->merges.open(participant(), t::kMerge, Delivery::Queue, 256, [n](const msg::NodeMerge& m) { return components::merge_ok(m, n); })) &&
@@ -47,7 +47,8 @@ class Planner final : public rt::Component {
         (st = out_.plans.open(participant(), t::kPlan, 2, [](msg::PlanView& v) { components::reserve(v); }))) {
       // loop.release: data decides as soon as a percept, the actuator's "done"
       // (a percept captured after it may already be waiting) or an override arrives.
-      percepts_.release_loop(loop()), states_.release_loop(loop()), overrides_.reader.release_loop(loop());
+      percepts_.reader.release_loop(loop()), states_.release_loop(loop()), overrides_.reader.release_loop(loop());
+      memory_->merges.release_loop(loop());  // a percept may be waiting for this merge
       return {};
     }
     return st;
@@ -67,8 +68,7 @@ class Planner final : public rt::Component {
     requests_.apply(dc);
     planner::CycleInput in;
     in.now_ns = now;
-    if (const rt::ReadStatus ps = percepts_.read_latest(); ps != rt::ReadStatus::NoData) {
-      planner::from_msg(percepts_.latest(), ps == rt::ReadStatus::NewData, rt::realtime_ns(), percept_);
+    if (const rt::ReadStatus ps = percepts_.read(memory_->sync(), now, percept_); ps != rt::ReadStatus::NoData) {
       in.percept = &percept_;
       in.percept_fresh = ps == rt::ReadStatus::NewData;
     }
@@ -100,19 +100,20 @@ class Planner final : public rt::Component {
 
   void on_cleanup() override {
     chain_file_.stop_and_save(*cycle_, memory_->sync());
-    percepts_.close(), requests_.close(), memory_->close(), overrides_.reader.close(), states_.close(), out_.close();
+    percepts_.reader.close(), requests_.close(), memory_->close(), overrides_.reader.close(), states_.close(), out_.close();
   }
 
   void fill_health(msg::Health& h) override {
     h.learn_steps(learned_.load());
-    h.rejected(percepts_.rejected() + requests_.rejected() + memory_->merges.rejected() + overrides_.reader.rejected());
+    h.rejected(percepts_.reader.rejected() + requests_.rejected() + memory_->merges.rejected() + overrides_.reader.rejected());
     // Superseded overrides count as queue drops: dropped by design, for the newest.
     h.queue_drops(memory_->merges.drops() + overrides_.reader.drops() + out_.drops() + overrides_.superseded());
     memory_->report();
     static const char* modes[] = {"idle", "explore", "seek", "teleop"};
     const std::uint64_t forgot = memory_->forgotten();
-    h.status(fmt::format("mode {}, {} learned, {} merges, {} unconfirmed, {} asked where, {} located{}", modes[static_cast<int>(requests_.mode()) & 3],
-                         learned_.load(), memory_->applied(), unconfirmed_.load(), asked_where_.load(), requests_.located(),
+    h.status(fmt::format("mode {}, {} learned, {} merges, {} percepts waited for merges ({} in vain), {} unconfirmed, {} asked where, {} located{}",
+                         modes[static_cast<int>(requests_.mode()) & 3], learned_.load(), memory_->applied(), percepts_.waited(),
+                         percepts_.timed_out(), unconfirmed_.load(), asked_where_.load(), requests_.located(),
                          forgot ? fmt::format(", {} memory resyncs", forgot) : ""));
   }
 
@@ -124,7 +125,7 @@ class Planner final : public rt::Component {
   std::uint64_t decision_seq_ = 0, save_every_ = 0;
   planner::PerceptInput percept_;
   planner::ActuatorInput actuator_;
-  rt::Reader<msg::Percept> percepts_;
+  planner::PerceptIn percepts_;
   rt::Reader<msg::ActuatorState> states_;
   planner::RequestsIn requests_;
   planner::DecisionsOut out_;

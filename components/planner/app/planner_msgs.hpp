@@ -84,6 +84,46 @@ inline void to_msg(const CycleOutput& out, std::uint32_t goal, msg::PlanView& v)
   for (std::uint32_t k = 0; found && k <= len; ++k) v.nodes()[k] = d.plan->nodes[k];
 }
 
+/// memory/percept, held back while it is ahead of the merges applied: a
+/// percept classified after a merge names nodes by their new ids, and the
+/// merge comes on another topic, sometimes after it (a tenth of the
+/// percepts of a full memory in the demo). Used before those merges, it
+/// would teach the chain a wrong transition. Held at most kHoldNs (a lost
+/// merge is MemorySync's to find).
+class PerceptIn {
+ public:
+  rt::Reader<msg::Percept> reader;
+  static constexpr std::int64_t kHoldNs = 200'000'000;
+  /// Real-time safe. NewData once a percept may be used (it is then in
+  /// `out`), OldData while `out` holds an earlier one, NoData before any.
+  rt::ReadStatus read(const MemorySync& sync, std::int64_t now_ns, PerceptInput& out) noexcept {
+    if (reader.read_latest() == rt::ReadStatus::NewData && !held_) {
+      held_ = true;
+      held_since_ = now_ns;
+    }
+    if (held_) {
+      const msg::Percept& p = reader.latest();
+      if (sync.caught_up(p.memory_instance(), p.merge_seq()) || now_ns - held_since_ >= kHoldNs) {
+        if (!sync.caught_up(p.memory_instance(), p.merge_seq())) timed_out_.fetch_add(1, std::memory_order_relaxed);
+        held_ = false;
+        from_msg(p, true, rt::realtime_ns(), out);
+        have_ = true;
+        return rt::ReadStatus::NewData;
+      }
+      if (now_ns == held_since_) waited_.fetch_add(1, std::memory_order_relaxed);
+    }
+    return have_ ? rt::ReadStatus::OldData : rt::ReadStatus::NoData;
+  }
+  /// Percepts that waited for merges, and those that waited in vain.
+  std::uint64_t waited() const noexcept { return waited_.load(std::memory_order_relaxed); }
+  std::uint64_t timed_out() const noexcept { return timed_out_.load(std::memory_order_relaxed); }
+
+ private:
+  bool held_ = false, have_ = false;
+  std::int64_t held_since_ = 0;
+  std::atomic<std::uint64_t> waited_{0}, timed_out_{0};
+};
+
 /// memory/info and memory/merge: merges applied in order, none lost, and
 /// the chain forgotten when the memory's node ids are no longer the ones it
 /// follows (MemorySync).

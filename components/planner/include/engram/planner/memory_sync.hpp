@@ -51,6 +51,15 @@ class MemorySync {
   MemoryIdentity followed() const noexcept {
     return MemoryIdentity{true, instance_, expected_ ? expected_ - 1 : 0, version_};
   }
+  /// Real-time safe. Whether a percept classified by process `instance`
+  /// after its `merge_seq`-th merge names nodes as the planner does: false
+  /// while merges it was classified after have not been applied here yet
+  /// (they are on their way, on another topic). True when the process is
+  /// not the one followed, or no merge of it was seen yet: nothing to wait for.
+  bool caught_up(std::uint64_t instance, std::uint64_t merge_seq) const noexcept {
+    if (instance == 0 || instance != instance_ || expected_ == 0) return true;
+    return merge_seq < expected_;
+  }
   /// At start, before any info or merge: the chain just loaded follows `id`.
   void resume(const MemoryIdentity& id) noexcept;
   /// The next queued merge, at monotonic time `now_ns`.
