@@ -83,6 +83,19 @@ bool acknowledged(W& w) {
   return w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0)) == ReturnCode_t::RETCODE_OK;
 }
 
+// hri/override's writer, once the planner listens; false (said why) otherwise.
+bool open_override_writer(rt::Participant& p, rt::Writer<msg::Override>& w) {
+  if (auto st = w.open(p, rt::topics::kOverride); !st) {
+    fmt::print(stderr, "engram-console: {}\n", st.error().message);
+    return false;
+  }
+  if (!wait_matched(w, 15.0)) {
+    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
+    return false;
+  }
+  return true;
+}
+
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_sig(int) { g_stop = 1; }
 
@@ -276,14 +289,7 @@ int cmd_override(rt::Participant& p, const Opts& o) {
   // The writer lives until the effect is seen (no acknowledgement wait: it
   // comes with the next heartbeat, up to 100 ms later).
   rt::Writer<msg::Override> w;
-  if (auto st = w.open(p, rt::topics::kOverride); !st) {
-    fmt::print(stderr, "engram-console: {}\n", st.error().message);
-    return 1;
-  }
-  if (!wait_matched(w, 15.0)) {
-    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
-    return 1;
-  }
+  if (!open_override_writer(p, w)) return 1;
   const auto t0 = Clock::now();
   w.write(ov);
   const double timeout = num_arg(o, "timeout", 3.0);
@@ -341,14 +347,7 @@ int cmd_drive(rt::Participant& p, const Opts& o) {
   const double rate = num_arg(o, "rate", 20.0);
   if (!(rate > 0 && rate <= 1000)) return usage_error("--rate is in (0, 1000] overrides per second");
   rt::Writer<msg::Override> w;
-  if (auto st = w.open(p, rt::topics::kOverride); !st) {
-    fmt::print(stderr, "engram-console: {}\n", st.error().message);
-    return 1;
-  }
-  if (!wait_matched(w, 15.0)) {
-    fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
-    return 1;
-  }
+  if (!open_override_writer(p, w)) return 1;
   std::signal(SIGINT, on_sig);
   std::signal(SIGTERM, on_sig);
   msg::Override ov;
