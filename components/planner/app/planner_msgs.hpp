@@ -103,8 +103,9 @@ class PerceptIn {
     }
     if (held_) {
       const msg::Percept& p = reader.latest();
-      if (sync.caught_up(p.memory_instance(), p.merge_seq()) || now_ns - held_since_ >= kHoldNs) {
-        if (!sync.caught_up(p.memory_instance(), p.merge_seq())) timed_out_.fetch_add(1, std::memory_order_relaxed);
+      const bool caught_up = sync.caught_up(p.memory_instance(), p.merge_seq());
+      if (caught_up || now_ns - held_since_ >= kHoldNs) {
+        if (!caught_up) timed_out_.fetch_add(1, std::memory_order_relaxed);
         held_ = false;
         from_msg(p, true, rt::realtime_ns(), out);
         have_ = true;
