@@ -180,17 +180,23 @@ if [ "$CUT" = 1 ]; then
   # The watcher joins the robot's own namespaces (network and /dev/shm), as a
   # process on the robot would.
   nsenter -t "$ROBOT_PID" -m -n env ENGRAM_SECURITY_DIR="$SEC_ROBOT" ENGRAM_IDENTITY=observer \
-    "$BIN/engram-console" watch --json --seconds 9 > "$STATE/watch.json" 2> "$STATE/watch.err" &
+    "$BIN/engram-console" watch --json --seconds 10 > "$STATE/watch.json" 2> "$STATE/watch.err" &
   WATCH=$!
   sleep 1.5
   # The drive ends during the cut: whatever moves the robot after the link
   # returns would be an override queued while it was down, applied late.
-  laptop "$BIN"/engram-console drive forward --seconds 4 --rate 20 > /dev/null 2>&1 &
+  # It drives 3 s from when it matched the planner (m s after it started);
+  # the cut begins 2.5 s after the start and lasts 3.5 s, so the last
+  # override queued is at least 3 - m s old when the link returns: over the
+  # planner's 0.5 s lateness bound for any m that leaves moving commands
+  # before the cut (m < 2.5 s). (A 4 s drive and a 3 s cut left only
+  # 1 - m s, and under load a few overrides were less than 0.5 s late.)
+  laptop "$BIN"/engram-console drive forward --seconds 3 --rate 20 > /dev/null 2>&1 &
   DRIVE=$!
   sleep 2.5
   T_CUT=$(date +%s%3N)
   ip -n "$NS_L" link set "$VL" down
-  sleep 3
+  sleep 3.5
   T_UP=$(date +%s%3N)
   ip -n "$NS_L" link set "$VL" up
   ip -n "$NS_L" route replace 224.0.0.0/4 dev "$VL"
