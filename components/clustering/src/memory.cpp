@@ -104,11 +104,11 @@ void add_memory_schema(ConfigSchema& s) {
   s.add_string("features.kind", "hog",
                "pixels: a patch-normalised thumbnail; hog: histograms of oriented gradients on a coarse grid (tolerates small shifts)",
                {"pixels", "hog"});
-  s.add_int("features.width", 0, 0, 320, "pixels: feature image width; hog: cells across (0 = 32 pixels or 4 cells)");
+  s.add_int("features.width", 0, 0, 320, "pixels: feature image width; hog: cells across (0 = 32 pixels or 3 cells)");
   s.add_int("features.height", 0, 0, 240, "pixels: feature image height; hog: cells down (0 = 24 pixels or 3 cells)");
-  s.add_int("features.hog_cell", 16, 2, 128, "hog: pixels per cell side of the working image");
+  s.add_int("features.hog_cell", 21, 2, 128, "hog: pixels per cell side of the working image");
   s.add_int("features.hog_bins", 9, 2, 36, "hog: orientation bins over 0-180 degrees");
-  s.add_double("features.hog_blur", 0.6, 0.0, 20.0, "hog: Gaussian std-dev in working pixels before the gradients (0 = none)");
+  s.add_double("features.hog_blur", 3.0, 0.0, 20.0, "hog: Gaussian std-dev in working pixels before the gradients (0 = none)");
   s.add_double("features.hog_color", 0.5, 0.0, 10.0, "hog: weight of each cell's chroma against its edges (0 = edges only)");
   s.add_string("features.color", "grey", "feature colour space", {"grey", "yuv"});
   s.add_string("features.normalize", "patch", "patch: SeqSLAM patch normalisation (robust to lighting); none: raw [0, 1]",
@@ -148,7 +148,7 @@ FeatureConfig feature_config_from(const Config& c) {
   const bool hog = f.kind == FeatureKind::Hog;
   f.width = static_cast<int>(c.get_int("features.width"));
   f.height = static_cast<int>(c.get_int("features.height"));
-  if (f.width == 0) f.width = hog ? 4 : 32;
+  if (f.width == 0) f.width = hog ? 3 : 32;
   if (f.height == 0) f.height = hog ? 3 : 24;
   f.color = c.get_string("features.color") == "yuv" ? FeatureColor::Yuv : FeatureColor::Grey;
   f.normalize = c.get_string("features.normalize") == "none" ? FeatureNorm::None : FeatureNorm::Patch;

@@ -8,11 +8,21 @@ namespace engram::planner {
 using clustering::kNoNode;
 
 DecisionCycle::DecisionCycle(const DecisionCycleConfig& cfg)
-    : cfg_(cfg), chain_(cfg.chain), policy_(cfg.policy, cfg.chain), belief_(cfg.chain.nodes, cfg.belief) {}
+    : cfg_(cfg),
+      chain_(cfg.chain),
+      policy_(cfg.policy, cfg.chain),
+      belief_(cfg.chain.nodes, cfg.belief),
+      history_(cfg.consolidation.history) {}
+
+ConsolidationStats DecisionCycle::consolidate() {
+  if (cfg_.consolidation.history == 0) return {};
+  return planner::consolidate(history_, chain_, cfg_.consolidation);
+}
 
 void DecisionCycle::apply_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
   chain_.merge(kept, removed, moved);
   belief_.merge(kept, removed, moved);
+  if (cfg_.consolidation.history > 0) history_.merge(kept, removed, moved);
   prev_node_ = merged_id(prev_node_, kept, removed, moved);
   policy_.follow_goal(kept, removed, moved);
 }
@@ -55,6 +65,8 @@ void DecisionCycle::clear_goal() noexcept {
 
 void DecisionCycle::forget_memory() noexcept {
   chain_.clear();
+  history_.clear();
+  linked_action_ = History::kBreak;
   belief_.reset();
   policy_.clear_goal();
   unknown_goal_ = false;
@@ -81,6 +93,7 @@ void DecisionCycle::relocated() noexcept {
   belief_.reset();
   in_flight_ = false;
   prev_node_ = kNoNode;
+  linked_action_ = History::kBreak;
   unsure_ = 0;
   asked_where_ = false;
 }
@@ -114,10 +127,12 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
       if (cfg_.learning && prev_node_ != kNoNode && p->node < chain_.nodes()) {
         chain_.record(prev_node_, a, p->node);
         ++learned_;
+        linked_action_ = static_cast<std::uint8_t>(a);
       }
       in_flight_ = false;
     } else if (in.now_ns - in_flight_since_ > cfg_.action_timeout_ns) {
       in_flight_ = false;  // no outcome in time: do not learn it
+      linked_action_ = History::kBreak;
       ++unconfirmed_;
       if (cfg_.use_belief) belief_.predict(chain_, static_cast<std::uint32_t>(index_of(in_flight_action_)));
     } else if (!lost) {
@@ -180,6 +195,13 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   if (have) {
     last_decided_frame_ = p->frame_seq;
     decided_any_ = true;
+    // Kept for consolidation: each view the robot learned from or acts on,
+    // once, with the action that led to it.
+    if (cfg_.learning && cfg_.consolidation.history > 0 && (linked_action_ != History::kBreak || d.action != Action::Stop)) {
+      const std::uint32_t k = std::clamp<std::uint32_t>(p->match_count, 1, kMaxMatches);
+      history_.push(linked_action_, std::span<const clustering::Match>(p->matches.data(), k));
+    }
+    linked_action_ = History::kBreak;
   }
   out_.decided = true;
   out_.decision_seq = ++seq_;

@@ -78,6 +78,20 @@ bool MarkovChain::record(std::uint32_t from, std::uint32_t action, std::uint32_t
   return true;
 }
 
+bool MarkovChain::set_row(std::uint32_t from, std::uint32_t action, std::span<const Successor> successors) noexcept {
+  if (from >= cfg_.nodes || action >= cfg_.actions) return false;
+  const std::size_t r = row(from, action);
+  clear_row(r);
+  for (const Successor& s : successors) {
+    if (used_[r] == cfg_.max_successors) break;
+    if (s.node < cfg_.nodes && s.count > 0) add(r, s.node, s.count, false);
+  }
+  recost(r);
+  restructure();
+  ++transitions_;
+  return true;
+}
+
 std::uint32_t MarkovChain::count(std::uint32_t from, std::uint32_t action, std::uint32_t to) const noexcept {
   if (from >= cfg_.nodes || action >= cfg_.actions) return 0;
   for (const auto& s : successors(from, action))

@@ -33,6 +33,10 @@ void add_belief_schema(ConfigSchema& s) {
   s.add_double("belief.recovery", 0.05, 0.0, 1.0, "fraction of the belief taken from the percept alone each cycle");
   s.add_double("belief.ambiguous_below", 0.3, 0.0, 1.0, "seeking with the best node below this probability ...");
   s.add_int("belief.ambiguous_cycles", 8, 1, 100000, "... for this many decisions in a row: ask where the robot is");
+  s.add_int("consolidation.history", 8192, 0, 1'000'000,
+            "steps of experience kept to re-learn the chain from (0 = none: the chain keeps what the percepts' winners taught)");
+  s.add_int("consolidation.iterations", 4, 1, 100, "expectation-maximisation iterations per consolidation");
+  s.add_double("consolidation.unseen", 0.05, 0.0, 10.0, "pseudo-count of a transition never counted, while consolidating");
 }
 
 void belief_config_into(const Config& c, DecisionCycleConfig& d) {
@@ -41,6 +45,10 @@ void belief_config_into(const Config& c, DecisionCycleConfig& d) {
   d.belief.recovery = c.get_double("belief.recovery");
   d.ambiguous_below = c.get_double("belief.ambiguous_below");
   d.ambiguous_cycles = static_cast<std::uint32_t>(c.get_int("belief.ambiguous_cycles"));
+  d.consolidation.history = static_cast<std::uint32_t>(c.get_int("consolidation.history"));
+  d.consolidation.iterations = static_cast<std::uint32_t>(c.get_int("consolidation.iterations"));
+  d.consolidation.unseen = c.get_double("consolidation.unseen");
+  d.consolidation.sharpness = d.belief.sharpness;
   d.goal_ratio = c.get_double("policy.goal_ratio");
 }
 

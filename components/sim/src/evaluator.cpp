@@ -130,11 +130,11 @@ std::string EvalResult::json() const {
       "\"steps_ratio_mean\": {}, \"steps_ratio_median\": {}, \"help_requests\": {}, \"episode_ends\": {}, \"overrides\": {}, "
       "\"quantization_error\": {}, \"topographic_error\": {}, \"train_steps_per_second\": {}, "
       "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}, "
-      "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}}}",
+      "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"relabelled\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(place_purity),
-      num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy));
+      num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(relabelled));
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
@@ -232,6 +232,10 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     if (progress && (s % 250 == 0 || s + 1 == cfg.train_steps)) progress("train", s + 1, cfg.train_steps);
   }
   r.train_steps_per_second = cfg.train_steps / std::max(1e-9, seconds_since(t_train));
+  // The night after the day's exploration: the chain re-learned from it
+  // (with consolidation.history > 0; engram-planner does the same when
+  // exploring ends).
+  if (!cfg.oracle_memory) r.relabelled = cycle.consolidate().relabelled;
   cycle.set_mode(planner::Mode::Seek, cfg.learn_in_episodes);
 
   // The loss figures: is this node the true state's (by the tally)?

@@ -22,6 +22,7 @@
 #include <cstdint>
 
 #include "engram/planner/belief.hpp"
+#include "engram/planner/consolidation.hpp"
 #include "engram/planner/markov_chain.hpp"
 #include "engram/planner/policy.hpp"
 
@@ -34,6 +35,7 @@ struct DecisionCycleConfig {
   ChainConfig chain;
   PolicyConfig policy;
   BeliefConfig belief;
+  ConsolidationConfig consolidation;  // history kept, and how consolidate() re-learns the chain from it
   bool use_belief = true;          // false: decide from the percept's winner alone
   double ambiguous_below = 0.3;    // best node's probability under this ...
   std::uint32_t ambiguous_cycles = 8;  // ... for this many seek decisions in a row: ask where it is
@@ -113,6 +115,12 @@ class DecisionCycle {
   /// Real-time safe. Decision seqs continue from here (the planner starts them at the wall clock).
   void set_decision_seq(std::uint64_t seq) noexcept { seq_ = seq; }
 
+  /// NOT real-time safe (allocates; milliseconds per thousand steps of
+  /// history): re-learns the chain from the kept history (see
+  /// consolidation.hpp). Call it between cycles, not inside one.
+  ConsolidationStats consolidate();
+  const History& history() const noexcept { return history_; }
+
   /// Real-time safe. One decision cycle.
   const CycleOutput& step(const CycleInput& in) noexcept;
 
@@ -135,6 +143,8 @@ class DecisionCycle {
   MarkovChain chain_;
   Policy policy_;
   Belief belief_;
+  History history_;
+  std::uint8_t linked_action_ = History::kBreak;  // the action whose outcome the current percept is
   CycleOutput out_;
   std::uint64_t seq_ = 0;
   bool started_ = false;

@@ -50,6 +50,12 @@ class MarkovChain final : public clustering::MergeListener {
   /// Real-time safe. Counts one transition; ignores out-of-range ids (returns false).
   bool record(std::uint32_t from, std::uint32_t action, std::uint32_t to) noexcept;
 
+  /// Real-time safe. Row (from, action) becomes exactly `successors` (their
+  /// nodes and counts; costs are recomputed), the first max_successors of
+  /// them kept: pass them most counted first. Counts as one transition (so
+  /// whatever waits for new transitions, the value planner, looks again).
+  bool set_row(std::uint32_t from, std::uint32_t action, std::span<const Successor> successors) noexcept;
+
   /// Real-time safe.
   std::uint32_t count(std::uint32_t from, std::uint32_t action, std::uint32_t to) const noexcept;
   std::uint64_t total(std::uint32_t from, std::uint32_t action) const noexcept { return total_[row(from, action)]; }
@@ -59,6 +65,13 @@ class MarkovChain final : public clustering::MergeListener {
     return {&slots_[r * cfg_.max_successors], used_[r]};
   }
   std::uint64_t transitions() const noexcept { return transitions_; }
+  /// Real-time safe. No action was ever counted from this node.
+  bool silent(std::uint32_t node) const noexcept {
+    const std::uint8_t* u = node_used(node);
+    for (std::uint32_t a = 0; a < cfg_.actions; ++a)
+      if (u[a]) return false;
+    return true;
+  }
   /// Real-time safe. A stamp of the chain's edge set: it changes whenever a
   /// row gains or loses a successor (a new outcome, a forgotten one, a
   /// merge, a load), not when only counts change. Stamps are unique across

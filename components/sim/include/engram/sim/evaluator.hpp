@@ -72,6 +72,9 @@ struct EvalResult {
   double goal_recognition = std::numeric_limits<double>::quiet_NaN();
   double percept_accuracy = std::numeric_limits<double>::quiet_NaN();
   double belief_accuracy = std::numeric_limits<double>::quiet_NaN();
+  /// Consolidation after training: expected transitions the smoother moved
+  /// off the percepts' winners (0 with consolidation.history = 0).
+  double relabelled = 0;
   double train_steps_per_second = 0, steps_per_second = 0;
   std::uint64_t total_steps = 0;
   /// One JSON object (NaN as null).
