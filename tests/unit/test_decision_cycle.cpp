@@ -169,9 +169,76 @@ TEST(DecisionCycle, AsksWhereItIsWhenTwoPlacesLookAlikeAndObeysTheAnswer) {
   EXPECT_EQ(go.decision.source, Source::Autonomous);
 }
 
+// A loop of three places A -> B -> C -> A, one action, 30 rounds; each view
+// matches its own node at distance 1 and the others at 1.3. Once, B's view
+// is mistaken for C (C at 1, B at 1.05): the online chain learns A -> C and
+// C -> C, jumps that do not exist. Consolidation reads the run both ways
+// and gives those counts back to A -> B and B -> C; counts learned before
+// the history began are kept.
+TEST(Consolidation, TheSmootherGivesAMistakenViewBackToItsPlace) {
+  MarkovChain chain({3, 1, 4});
+  for (int k = 0; k < 5; ++k) chain.record(0, 0, 1);  // before the history's time
+  History h(1000);
+  std::uint32_t prev = clustering::kNoNode;
+  int mistakes = 0;
+  for (int t = 0; t < 90; ++t) {
+    const std::uint32_t truth = static_cast<std::uint32_t>(t % 3);
+    std::array<Match, 3> m{Match{truth, 1.0f}, Match{(truth + 1) % 3, 1.3f}, Match{(truth + 2) % 3, 1.3f}};
+    if (t == 31) {  // true B, seen as C
+      m = {Match{2, 1.0f}, Match{1, 1.05f}, Match{0, 1.3f}};
+      ++mistakes;
+    }
+    if (prev != clustering::kNoNode) chain.record(prev, 0, m[0].node);
+    h.push(prev == clustering::kNoNode ? History::kBreak : std::uint8_t{0}, m);
+    prev = m[0].node;
+  }
+  ASSERT_EQ(mistakes, 1);
+  EXPECT_EQ(chain.count(0, 0, 2), 1u);  // A -> C
+  EXPECT_EQ(chain.count(2, 0, 2), 1u);  // C -> C
+  const std::uint32_t ab = chain.count(0, 0, 1), bc = chain.count(1, 0, 2);
+  ConsolidationConfig cc;
+  cc.history = 1000;
+  const ConsolidationStats st = consolidate(h, chain, cc);
+  EXPECT_EQ(st.steps, 90u);
+  EXPECT_EQ(st.transitions, 89u);
+  EXPECT_NEAR(st.relabelled, 2.0, 0.1);  // the two transitions around the mistaken view
+  EXPECT_EQ(chain.count(0, 0, 2), 0u);
+  EXPECT_EQ(chain.count(2, 0, 2), 0u);
+  EXPECT_EQ(chain.count(0, 0, 1), ab + 1);  // the 5 from before the history, and every A -> B of it
+  EXPECT_EQ(chain.count(1, 0, 2), bc + 1);
+  EXPECT_EQ(chain.total(0, 0), 5u + 30u);
+  EXPECT_NEAR(chain.probability(2, 0, 0), 1.0, 1e-12);
+}
+
+TEST(Consolidation, TheHistoryKeepsTheNewestStepsAndFollowsMerges) {
+  History h(3);
+  for (std::uint32_t n = 0; n < 4; ++n) {
+    const Match m[2] = {{n, 1.0f}, {(n + 1) % 4, 1.5f}};
+    h.push(n == 0 ? History::kBreak : std::uint8_t{0}, m);
+  }
+  ASSERT_EQ(h.size(), 3u);
+  EXPECT_EQ(h.at(0).matches[0].node, 1u);  // the oldest kept
+  EXPECT_EQ(h.at(2).matches[0].node, 3u);
+  // 2 joins 1; the last node, 3, takes id 2. The step {2, 3} becomes {1, 2};
+  // the step {1, 2} becomes {1} (its second match is the same node now).
+  h.merge(1, 2, 3);
+  EXPECT_EQ(h.at(0).count, 1u);
+  EXPECT_EQ(h.at(0).matches[0].node, 1u);
+  EXPECT_EQ(h.at(1).matches[0].node, 1u);
+  EXPECT_EQ(h.at(1).matches[1].node, 2u);
+  EXPECT_EQ(h.at(2).matches[0].node, 2u);
+  // An empty history, or none kept, changes nothing.
+  MarkovChain chain({4, 1, 4});
+  chain.record(0, 0, 1);
+  History none(1);
+  EXPECT_EQ(consolidate(none, chain, ConsolidationConfig{}).steps, 0u);
+  EXPECT_EQ(chain.count(0, 0, 1), 1u);
+}
+
 TEST(DecisionCycle, AStepWithBeliefAndLearningAllocatesNothing) {
   DecisionCycleConfig c;
   c.chain = ChainConfig{64, 3, 8};
+  c.consolidation.history = 256;  // kept steps are pushed and renamed on merges in the cycle too
   DecisionCycle dc(c);
   clustering::Bsoc memory(16, 64, clustering::BsocMerge::Distance, true);
   std::vector<float> x(16);
@@ -197,6 +264,10 @@ TEST(DecisionCycle, AStepWithBeliefAndLearningAllocatesNothing) {
   for (int k = 0; k < 2000; ++k) step(t += 10, act);
   EXPECT_EQ(engram::test::allocations() - before, 0) << "allocations in 2000 learn + decide steps";
   EXPECT_GT(dc.learned(), 1000u);
+  EXPECT_EQ(dc.history().size(), 256u);
+  const std::uint64_t learned_before = dc.chain().transitions();
+  EXPECT_EQ(dc.consolidate().steps, 256u);  // (not real-time: allowed to allocate)
+  EXPECT_GT(dc.chain().transitions(), learned_before);
   dc.set_mode(Mode::Seek, true);
   dc.set_goal(3);
   const long before_seek = engram::test::allocations();

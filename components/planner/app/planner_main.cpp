@@ -65,7 +65,7 @@ class Planner final : public rt::Component {
     const std::int64_t now = rt::monotonic_ns();
     planner::DecisionCycle& dc = *cycle_;
     if (!memory_->follow(dc, now)) return CycleResult::Stop;  // on_deactivate says why
-    requests_.apply(dc);
+    if (requests_.apply(dc)) consolidations_.exploring_ended(dc);  // (off unless consolidation.history > 0)
     planner::CycleInput in;
     in.now_ns = now;
     if (const rt::ReadStatus ps = percepts_.read(memory_->sync(), now, percept_); ps != rt::ReadStatus::NoData) {
@@ -111,10 +111,10 @@ class Planner final : public rt::Component {
     memory_->report();
     static const char* modes[] = {"idle", "explore", "seek", "teleop"};
     const std::uint64_t forgot = memory_->forgotten();
-    h.status(fmt::format("mode {}, {} learned, {} merges, {} percepts waited for merges ({} in vain), {} unconfirmed, {} asked where, {} located{}",
+    h.status(fmt::format("mode {}, {} learned, {} merges, {} percepts waited for merges ({} in vain), {} unconfirmed, {} asked where, {} located{}{}",
                          modes[static_cast<int>(requests_.mode()) & 3], learned_.load(), memory_->applied(), percepts_.waited(),
                          percepts_.timed_out(), unconfirmed_.load(), asked_where_.load(), requests_.located(),
-                         forgot ? fmt::format(", {} memory resyncs", forgot) : ""));
+                         forgot ? fmt::format(", {} memory resyncs", forgot) : "", consolidations_.status()));
   }
 
  private:
@@ -129,6 +129,7 @@ class Planner final : public rt::Component {
   rt::Reader<msg::ActuatorState> states_;
   planner::RequestsIn requests_;
   planner::DecisionsOut out_;
+  planner::Consolidations consolidations_;
   std::atomic<std::uint64_t> learned_{0}, unconfirmed_{0}, asked_where_{0};
 };
 

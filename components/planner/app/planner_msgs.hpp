@@ -210,17 +210,42 @@ class OverridesIn {
   std::atomic<std::uint64_t> superseded_{0};
 };
 
+/// The chain re-learned from the kept history when exploring ends
+/// (consolidation.history > 0; see planner/consolidation.hpp).
+class Consolidations {
+ public:
+  /// NOT real-time safe when the history holds steps: the calling cycle is
+  /// late by the consolidation's time (about 10 ms per 1000 steps kept).
+  /// Does nothing with consolidation off (an empty history).
+  void exploring_ended(DecisionCycle& dc) {
+    if (dc.history().size() == 0) return;
+    const ConsolidationStats cs = dc.consolidate();
+    done_.fetch_add(1, std::memory_order_relaxed);
+    last_us_.store(static_cast<std::uint64_t>(cs.seconds * 1e6), std::memory_order_relaxed);
+  }
+  /// For the health status (any thread): "" until the first consolidation.
+  std::string status() const {
+    const std::uint64_t n = done_.load(std::memory_order_relaxed);
+    return n ? fmt::format(", consolidated {}x (last {:.1f} ms)", n, static_cast<double>(last_us_.load(std::memory_order_relaxed)) / 1000.0) : "";
+  }
+
+ private:
+  std::atomic<std::uint64_t> done_{0}, last_us_{0};
+};
+
 /// hri/mode, memory/goal_node and hri/locate: what people ask of the planner.
 class RequestsIn {
  public:
   rt::Reader<msg::ModeRequest> modes;
   rt::Reader<msg::GoalNode> goals;
   rt::Reader<msg::Locate> locates;
-  /// Real-time safe.
-  void apply(DecisionCycle& dc) noexcept {
+  /// Real-time safe. True when this call ended exploring (the mode left Explore).
+  bool apply(DecisionCycle& dc) noexcept {
+    bool explored = false;
     if (modes.read_latest() == rt::ReadStatus::NewData) {
       Mode m = Mode::Idle;
       components::from_msg(modes.latest().mode(), m);
+      explored = dc.mode() == Mode::Explore && m != Mode::Explore;
       dc.set_mode(m, modes.latest().learning());
     }
     if (goals.read_latest() == rt::ReadStatus::NewData) {
@@ -234,6 +259,7 @@ class RequestsIn {
       located_.fetch_add(1, std::memory_order_relaxed);
     }
     mode_.store(static_cast<int>(dc.mode()), std::memory_order_relaxed);
+    return explored;
   }
   std::uint64_t located() const noexcept { return located_.load(std::memory_order_relaxed); }
   Mode mode() const noexcept { return static_cast<Mode>(mode_.load(std::memory_order_relaxed)); }
