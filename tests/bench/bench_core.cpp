@@ -268,12 +268,18 @@ int bench_cycle(const Args& a) {
   kc.heading_jitter_deg = 3;
   sim::Kinematics kin(*world, kc);
   sim::Renderer renderer(*world, kc.headings, rc);
-  clustering::FeatureConfig fc;
-  if (a.str("features", "hog") == "hog") {
-    fc.kind = clustering::FeatureKind::Hog;
-    fc.width = 4;
-    fc.height = 3;
+  // The shipped features (the schema's defaults, as engram-clustering and
+  // engram-eval take them), or the thumbnail with --features pixels.
+  ConfigSchema schema;
+  clustering::add_capacity_schema(schema);
+  clustering::add_memory_schema(schema);
+  auto defaults = load_config_text(schema, "{}", "defaults", {});
+  if (!defaults) {
+    fmt::print(stderr, "engram-bench: {}\n", defaults.error().message);
+    return 2;
   }
+  clustering::FeatureConfig fc = clustering::feature_config_from(defaults.value());
+  if (a.str("features", "hog") != "hog") fc = clustering::FeatureConfig{};
   clustering::FeatureExtractor fx(fc);
   auto memory = make(a.str("clusterer", "bsoc"), nodes, fx.dims(),
                      a.str("features", "hog") == "hog" ? clustering::BsocMerge::Ward : clustering::BsocMerge::Distance);
