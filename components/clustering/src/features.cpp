@@ -81,22 +81,21 @@ void FeatureExtractor::blur(float* out, int W, int H, int C) noexcept {
   const int r = static_cast<int>(kernel_.size() / 2);
   const float* k = kernel_.data() + r;  // k[-r .. r]
   const int row = W * C;
-  // Along rows: clamped taps only within r of either end.
+  // Along rows, tap by tap over the whole row (the inner loop runs along
+  // memory and vectorises); the columns past either end take the edge pixel.
   for (int y = 0; y < H; ++y) {
     const float* src = out + static_cast<std::ptrdiff_t>(y) * row;
     float* dst = tmp_.data() + static_cast<std::ptrdiff_t>(y) * row;
-    for (int x = 0; x < W; ++x) {
-      const bool inside = x >= r && x + r < W;
-      for (int c = 0; c < C; ++c) {
-        float sum = 0;
-        if (inside) {
-          const float* p = src + x * C + c;
-          for (int i = -r; i <= r; ++i) sum += k[i] * p[i * C];
-        } else {
-          for (int i = -r; i <= r; ++i) sum += k[i] * src[std::clamp(x + i, 0, W - 1) * C + c];
-        }
-        dst[x * C + c] = sum;
-      }
+    std::fill(dst, dst + row, 0.0f);
+    for (int i = -r; i <= r; ++i) {
+      const float w = k[i];
+      const int x0 = std::clamp(-i, 0, W), x1 = std::clamp(W - i, 0, W);  // x + i inside [0, W)
+      const int shift = i * C;
+      for (int j = x0 * C; j < x1 * C; ++j) dst[j] += w * src[j + shift];
+      for (int x = 0; x < x0; ++x)
+        for (int c = 0; c < C; ++c) dst[x * C + c] += w * src[c];
+      for (int x = std::max(x1, x0); x < W; ++x)
+        for (int c = 0; c < C; ++c) dst[x * C + c] += w * src[(W - 1) * C + c];
     }
   }
   // Down columns: whole rows at a time, so the inner loop runs along memory.
