@@ -1,5 +1,5 @@
 # engram-clustering defaults: BSOC with 1024 nodes and Ward's merge rule,
-# over histograms of oriented gradients on a 3x3 grid (blurred first) with each cell's
+# over histograms of oriented gradients on a 3x3 grid (blurred 2.3 px first) with each cell's
 # chroma (the configuration that holds up best under camera noise, lighting
 # drift and a body that never stops at exactly the same spot; see README,
 # "Realistic perception").

@@ -3,9 +3,10 @@
 # (operator none), 5000 training steps, 50 goals, mean over seeds.
 #   tests/bench/memory_figures.sh [BUILD_DIR] [SEEDS] [WORLDS]
 # e.g. tests/bench/memory_figures.sh build "1 2 3" "default corridors photos"
-# Prints one markdown row per world: realistic, no pose jitter, labelled
-# memory (perfect clusterer, same features), oracle memory (perfect
-# perception), ideal profile. Each cell: mean goals reached, mean steps /
+# Prints one markdown row per world: realistic, realistic with the chain
+# consolidated after training, no pose jitter, labelled memory (perfect
+# clusterer, same features) without and with consolidation, oracle memory
+# (perfect perception), ideal profile. Each cell: mean goals reached, mean steps /
 # optimal over the reached goals. Runs two evaluations at a time.
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
@@ -19,10 +20,12 @@ declare -A SETS=(
   [realistic]=""
   [nojitter]="--set kinematics.position_jitter=0 --set kinematics.heading_jitter_deg=0"
   [labelled]="--set labelled_memory=true"
+  [labcons]="--set labelled_memory=true --set consolidation.history=8192"
+  [cons]="--set consolidation.history=8192"
   [oracle]="--set oracle_memory=true"
   [ideal]="--set sim.profile=ideal"
 )
-COLS="realistic nojitter labelled oracle ideal"
+COLS="realistic cons nojitter labelled labcons oracle ideal"
 jobs=()
 for w in $WORLDS; do
   for c in $COLS; do
@@ -35,8 +38,8 @@ for w in $WORLDS; do
   done
 done
 wait
-echo "| world | realistic | no jitter | labelled memory | oracle memory | ideal |"
-echo "|---|---|---|---|---|---|"
+echo "| world | realistic | realistic, consolidated | no jitter | labelled memory | labelled, consolidated | oracle memory | ideal |"
+echo "|---|---|---|---|---|---|---|---|"
 for w in $WORLDS; do
   row="| $w |"
   for c in $COLS; do

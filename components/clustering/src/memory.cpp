@@ -106,9 +106,9 @@ void add_memory_schema(ConfigSchema& s) {
                {"pixels", "hog"});
   s.add_int("features.width", 0, 0, 320, "pixels: feature image width; hog: cells across (0 = 32 pixels or 3 cells)");
   s.add_int("features.height", 0, 0, 240, "pixels: feature image height; hog: cells down (0 = 24 pixels or 3 cells)");
-  s.add_int("features.hog_cell", 21, 2, 128, "hog: pixels per cell side of the working image");
+  s.add_int("features.hog_cell", 16, 2, 128, "hog: pixels per cell side of the working image");
   s.add_int("features.hog_bins", 9, 2, 36, "hog: orientation bins over 0-180 degrees");
-  s.add_double("features.hog_blur", 3.0, 0.0, 20.0, "hog: Gaussian std-dev in working pixels before the gradients (0 = none)");
+  s.add_double("features.hog_blur", 2.3, 0.0, 20.0, "hog: Gaussian std-dev in working pixels before the gradients (0 = none)");
   s.add_double("features.hog_color", 0.5, 0.0, 10.0, "hog: weight of each cell's chroma against its edges (0 = edges only)");
   s.add_string("features.color", "grey", "feature colour space", {"grey", "yuv"});
   s.add_string("features.normalize", "patch", "patch: SeqSLAM patch normalisation (robust to lighting); none: raw [0, 1]",
