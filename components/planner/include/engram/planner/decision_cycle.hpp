@@ -13,11 +13,15 @@
 //     and asks, reason Ambiguous, with the top candidates; locate() answers;
 //  4. the policy decides (override / help / explore / seek) from the belief's
 //     most probable node.
-// Merges from the memory (apply_merge) keep the chain, the belief and every
-// node id held here in step with the memory's ids.
+// With consolidation.history > 0 each view it learns from or acts on is also
+// kept in a fixed ring, and consolidate() (not real-time) re-learns the chain
+// from it (consolidation.hpp).
+// Merges from the memory (apply_merge) keep the chain, the belief, the ring
+// and every node id held here in step with the memory's ids.
 //
 // Threading: one thread (the planner loop, or the evaluator). Everything but
-// the constructor is real-time safe: no allocation, no locks, no exceptions.
+// the constructor and consolidate() is real-time safe: no allocation, no
+// locks, no exceptions.
 #include <array>
 #include <cstdint>
 
