@@ -33,7 +33,7 @@ void add_belief_schema(ConfigSchema& s) {
   s.add_double("belief.recovery", 0.05, 0.0, 1.0, "fraction of the belief taken from the percept alone each cycle");
   s.add_double("belief.ambiguous_below", 0.3, 0.0, 1.0, "seeking with the best node below this probability ...");
   s.add_int("belief.ambiguous_cycles", 8, 1, 100000, "... for this many decisions in a row: ask where the robot is");
-  s.add_int("consolidation.history", 0, 0, 1'000'000,
+  s.add_int("consolidation.history", 0, 0, 65'536,
             "steps of experience kept to re-learn the chain from when exploring ends (0 = off; not real-time: the planner's cycle that "
             "ends exploring is late by about 10 ms per 1000 steps)");
   s.add_int("consolidation.iterations", 4, 1, 100, "expectation-maximisation iterations per consolidation");
