@@ -66,7 +66,7 @@ void Belief::correct(std::span<const clustering::Match> matches) noexcept {
   // setting holds for any feature scale. A node as near as the winner weighs
   // as much; one 20% farther weighs 1.2^-sharpness.
   const double d0 = std::max(1e-12, static_cast<double>(matches[0].distance));
-  auto weight = [&](float d) { return std::pow(d0 / std::max(d0, static_cast<double>(d)), cfg_.sharpness); };
+  auto weight = [&](float d) { return match_likelihood(d0, d, cfg_.sharpness); };
   // With a single match the percept names one node and nothing else.
   const double far = matches.size() > 1 ? weight(matches.back().distance) : 0.0;
   // Observation-only distribution over the matches, for recovery.

@@ -1,4 +1,5 @@
 #include "engram/planner/consolidation.hpp"
+#include "engram/planner/belief.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -58,7 +59,7 @@ ConsolidationStats consolidate(const History& history, MarkovChain& chain, const
     const History::Step& s = history.at(t);
     const double d0 = s.count ? std::max(1e-12, static_cast<double>(s.matches[0].distance)) : 1.0;
     for (std::uint8_t k = 0; k < s.count; ++k)
-      like[t][k] = std::pow(d0 / std::max(d0, static_cast<double>(s.matches[k].distance)), cfg.sharpness);
+      like[t][k] = match_likelihood(d0, s.matches[k].distance, cfg.sharpness);
   }
   auto linked = [&](std::uint32_t t) {  // step t follows step t-1 by a known action
     const History::Step& s = history.at(t);
@@ -88,7 +89,11 @@ ConsolidationStats consolidate(const History& history, MarkovChain& chain, const
     }
   }
   std::vector<double> soft_total(base_total.size(), 0.0);
-  for (const auto& [key, v] : soft) soft_total[row_of(key)] += v;
+  auto total_soft = [&] {
+    std::fill(soft_total.begin(), soft_total.end(), 0.0);
+    for (const auto& [key, v] : soft) soft_total[row_of(key)] += v;
+  };
+  total_soft();
 
   // P(j | i, a) from base + soft, with `unseen` for a pair never counted; a
   // row never counted at all says nothing (every candidate alike).
@@ -96,7 +101,7 @@ ConsolidationStats consolidate(const History& history, MarkovChain& chain, const
     const std::size_t r = static_cast<std::size_t>(i) * A + a;
     const double n = base_total[r] + soft_total[r];
     if (!(n > 0.5)) return 1.0 / candidates;
-    const std::uint64_t key = key_of(static_cast<std::size_t>(i) * A + a, j);
+    const std::uint64_t key = key_of(r, j);
     double c = cfg.unseen;
     if (auto b = base.find(key); b != base.end()) c += b->second;
     if (auto s = soft.find(key); s != soft.end()) c += s->second;
@@ -179,33 +184,25 @@ ConsolidationStats consolidate(const History& history, MarkovChain& chain, const
         }
     }
     soft.swap(next_soft);
-    std::fill(soft_total.begin(), soft_total.end(), 0.0);
-    for (const auto& [key, v] : soft) soft_total[row_of(key)] += v;
+    total_soft();
   }
 
   // Written back in whole counts, row by row, most counted first.
-  std::unordered_map<std::size_t, std::vector<Successor>> rows;
-  auto put = [&](std::uint64_t key, double v) {
-    auto& row = rows[row_of(key)];
-    const auto to = static_cast<std::uint32_t>(key & 0xFFFFFFFFu);
-    for (Successor& s : row)
-      if (s.node == to) {
-        s.cost += static_cast<float>(v);  // (the sum, for now; the chain recomputes costs)
-        return;
-      }
-    row.push_back(Successor{to, 0, static_cast<float>(v)});
-  };
-  for (const auto& [key, v] : base) put(key, v);
-  for (const auto& [key, v] : soft) put(key, v);
+  for (const auto& [key, v] : soft) base[key] += v;
+  std::unordered_map<std::size_t, std::vector<std::pair<std::uint32_t, double>>> rows;
+  for (const auto& [key, v] : base) rows[row_of(key)].emplace_back(static_cast<std::uint32_t>(key & 0xFFFFFFFFu), v);
+  std::vector<Successor> out;
   for (auto& [r, row] : rows) {
-    std::sort(row.begin(), row.end(), [](const Successor& x, const Successor& y) { return x.cost > y.cost; });
-    for (Successor& s : row) s.count = static_cast<std::uint32_t>(std::lround(s.cost));
-    // A row seen only in doubt (every share under one half) keeps its likeliest outcome.
-    if (!row.empty() && row.front().count == 0 && row.front().cost > 0.25f) row.front().count = 1;
-    const auto i = static_cast<std::uint32_t>(r / A), a = static_cast<std::uint32_t>(r % A);
-    std::size_t used = 0;
-    while (used < row.size() && row[used].count > 0) ++used;
-    chain.set_row(i, a, std::span<const Successor>(row.data(), used));
+    std::sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+    out.clear();
+    for (const auto& [to, v] : row) {
+      auto n = static_cast<std::uint32_t>(std::lround(v));
+      // A row seen only in doubt (every share under one half) keeps its likeliest outcome.
+      if (out.empty() && n == 0 && v > 0.25) n = 1;
+      if (n == 0) break;
+      out.push_back(Successor{to, n, 0.0f});
+    }
+    chain.set_row(static_cast<std::uint32_t>(r / A), static_cast<std::uint32_t>(r % A), out);
   }
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return st;

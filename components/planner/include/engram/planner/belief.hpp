@@ -18,6 +18,8 @@
 //
 // Everything after construction is real-time safe: fixed arrays, no
 // allocation, no locks.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -32,6 +34,13 @@ struct BeliefConfig {
   double recovery = 0.05;   // mass taken from the percept alone, each correction
   double floor = 1e-6;      // probabilities below this are dropped
 };
+
+/// Real-time safe. A match's likelihood against the nearest match (distance
+/// d_min): (d_min / d)^sharpness, 1 for the nearest. The belief's correction
+/// and consolidation weigh matches alike with it.
+inline double match_likelihood(double d_min, double d, double sharpness) noexcept {
+  return std::pow(d_min / std::max(d_min, d), sharpness);
+}
 
 struct Hypothesis {
   std::uint32_t node = clustering::kNoNode;
