@@ -33,6 +33,19 @@ READ="node $SRC/tests/record/read_mcap.mjs"
 LAUNCH=$!
 for _ in $(seq 1 30); do "$BIN/engram-console" status --timeout 1 > /dev/null 2>&1 && break; done
 "$BIN/engram-console" mode explore > /dev/null || fail "mode explore"
+# What the pipeline said, shown with any failure below: a component that
+# crashed and was restarted, or one that ran late, is then named.
+evidence() {
+  echo "   --- launch log (restarts, exits, warnings):"
+  grep -E "^\[launch\]|error|warning" "$T/launch.log" | tail -n 20 | sed 's/^/   /'
+  echo "   --- status:"
+  "$BIN/engram-console" status --timeout 2 2>&1 | sed 's/^/   /'
+}
+# Record once the memory is learning (frames reach it and percepts leave it).
+for _ in $(seq 1 20); do
+  "$BIN/engram-console" status --timeout 1 2> /dev/null | grep -qE "^clustering .* [1-9][0-9]* nodes" && break
+  sleep 0.5
+done
 
 echo "== 1. a 4 s recording"
 "$BIN/engram-record" --out "$T/run.mcap" --seconds 4 > "$T/rec.txt" 2> "$T/rec.err" || fail "engram-record: $(cat "$T/rec.err")"
@@ -49,6 +62,8 @@ for t in camera/frame memory/percept planner/command actuator/state; do
   n=$(count "$t")
   [ "${n:-0}" -gt 10 ] && pass "$t: $n messages" || fail "$t: ${n:-0} messages"
 done
+[ $FAILS = 0 ] || evidence
+grep -q "^\[launch\] restarting" "$T/launch.log" && fail "a component was restarted during the recording: $(grep '^\[launch\]' "$T/launch.log" | tail -n 5)"
 total=$(echo "$j" | grep -oE '"messages":[0-9]+,"statistics' | grep -oE '[0-9]+')
 stats=$(echo "$j" | grep -oE '"statistics_messages":[0-9]+' | grep -oE '[0-9]+$')
 said=$(grep -oE '^engram-record: [0-9]+ messages' "$T/rec.txt" | grep -oE '[0-9]+')
