@@ -108,6 +108,50 @@ start: {x: 1, y: 1}
   EXPECT_EQ(r->help_requests.at("no_path") + r->help_requests.at("over_estimate"), 0u);
 }
 
+// The diagnostics that split the labelled memory's losses: a chain learned
+// from the true states and a goal taken for its true state. The tiny world's
+// views repeat exactly but are aliased (a quarter of the percepts name
+// another state): the chain learned from them leaves the belief about as
+// wrong as the percept, the true chain lets it tell the places apart. They
+// refuse a run they cannot mean anything in.
+TEST(Eval, TrueChainAndTrueGoalDiagnostics) {
+  auto w = load_world_text(R"(
+map: |
+  ######
+  #....#
+  #.#..#
+  ######
+start: {x: 1, y: 1}
+)", "tiny.yaml", ".");
+  ASSERT_TRUE(w) << w.error().message;
+  EvalConfig c = small(clustering::ClustererKind::Bsoc);
+  c.labelled_memory = true;
+  c.true_chain = true;
+  c.true_goal = true;
+  c.train_steps = 3000;
+  c.goals = 20;
+  auto refused = run_eval(*w, c);  // learning in episodes would undo the true chain
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, 2);
+  EXPECT_NE(refused.error().message.find("learn_in_episodes=false"), std::string::npos) << refused.error().message;
+  c.learn_in_episodes = false;
+  auto r = run_eval(*w, c);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->clusterer, "labelled");
+  EXPECT_DOUBLE_EQ(r->goal_recognition, 1.0);
+  EXPECT_LT(r->percept_accuracy, 0.9);
+  c.true_chain = false;
+  auto learned = run_eval(*w, c);
+  ASSERT_TRUE(learned) << learned.error().message;
+  EXPECT_DOUBLE_EQ(learned->goal_recognition, 1.0);
+  EXPECT_GT(r->belief_accuracy, learned->belief_accuracy + 0.2);
+  EXPECT_GT(r->success_rate, learned->success_rate + 0.3);
+  c.labelled_memory = false;
+  auto no_labels = run_eval(*w, c);
+  ASSERT_FALSE(no_labels);
+  EXPECT_NE(no_labels.error().message.find("labelled_memory"), std::string::npos) << no_labels.error().message;
+}
+
 TEST(Eval, OracleOperatorAnswersHelpWithOverrides) {
   const World w = load("default");
   EvalConfig c = small(clustering::ClustererKind::Kohonen);  // a weak memory: it will ask

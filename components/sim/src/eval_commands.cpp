@@ -42,6 +42,9 @@ ConfigSchema eval_schema() {
   s.add_bool("oracle_memory", false, "test aid: a perfect memory (node = true state) instead of the clusterer");
   s.add_bool("labelled_memory", false,
              "diagnostic: one prototype per true state from labelled views, matched by the features (a perfect clusterer)");
+  s.add_bool("diagnose.true_chain", false,
+             "diagnostic, with labelled_memory and learn_in_episodes=false: the chain learned from the true states, not the percepts");
+  s.add_bool("diagnose.true_goal", false, "diagnostic, with labelled_memory: the goal image taken for the goal's true state");
   s.add_int("trace_goals", 0, 0, 1000000, "diagnostic: print every cycle of the first N goals to stderr");
   clustering::add_memory_schema(s);
   sim::add_sim_schema(s);
@@ -116,6 +119,8 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.step_limit = c.get_double("step_limit");
   e.oracle_memory = c.get_bool("oracle_memory");
   e.labelled_memory = c.get_bool("labelled_memory");
+  e.true_chain = c.get_bool("diagnose.true_chain");
+  e.true_goal = c.get_bool("diagnose.true_goal");
   e.trace_goals = static_cast<std::uint32_t>(c.get_int("trace_goals"));
   planner::belief_config_into(c, e.decision);
   e.clusterer.seed = e.seed;

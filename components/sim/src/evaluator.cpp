@@ -150,6 +150,10 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   if (cfg.kinematics.headings != 4 && cfg.kinematics.headings != 8) return make_error("headings must be 4 or 8", 2);
   Kinematics kin(world, cfg.kinematics);
   if (!kin.valid(world.start)) return make_error(fmt::format("the world's start heading {} is not one of {} headings", world.start.heading, cfg.kinematics.headings), 2);
+  if ((cfg.true_chain || cfg.true_goal) && (!cfg.labelled_memory || cfg.oracle_memory))
+    return make_error("diagnose.true_chain and diagnose.true_goal need labelled_memory=true (and no oracle_memory)", 2);
+  if (cfg.true_chain && cfg.learn_in_episodes)
+    return make_error("diagnose.true_chain needs learn_in_episodes=false (learning from percepts would undo the true chain)", 2);
   clustering::FeatureExtractor features(cfg.features);
   auto made = clustering::make_clusterer(cfg.clusterer, features.dims(), features.tag());
   if (!made) return made.error();
@@ -224,18 +228,35 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
 
   // ---- training: explore from the start, learning on ----
   Pose pose = kin.jitter(world.start);
+  // diagnose.true_chain: the same walk's transitions between true states.
+  planner::MarkovChain truth(cfg.true_chain ? cycle.chain().config() : planner::ChainConfig{1, 1, 1});
   cycle.set_mode(planner::Mode::Explore, true);
   const auto t_train = std::chrono::steady_clock::now();
   for (std::uint32_t s = 0; s < cfg.train_steps; ++s) {
     const planner::CycleOutput& out = cycle_once(pose, true, false, Action::Stop);
-    if (out.decided && out.decision.action != Action::Stop) act_on(pose, out);
+    if (out.decided && out.decision.action != Action::Stop) {
+      const auto from = static_cast<std::uint32_t>(optimal.state_index(pose));
+      act_on(pose, out);
+      if (cfg.true_chain)
+        truth.record(from, static_cast<std::uint32_t>(planner::index_of(out.decision.action)),
+                     static_cast<std::uint32_t>(optimal.state_index(pose)));
+    }
     if (progress && (s % 250 == 0 || s + 1 == cfg.train_steps)) progress("train", s + 1, cfg.train_steps);
+  }
+  if (cfg.true_chain) {
+    std::vector<planner::Successor> row;
+    for (std::uint32_t i = 0; i < truth.nodes(); ++i)
+      for (std::uint32_t a = 0; a < truth.actions(); ++a) {
+        row.assign(truth.successors(i, a).begin(), truth.successors(i, a).end());
+        std::sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return x.count > y.count; });
+        cycle.chain().set_row(i, a, row);
+      }
   }
   r.train_steps_per_second = cfg.train_steps / std::max(1e-9, seconds_since(t_train));
   // The night after the day's exploration: the chain re-learned from it
   // (with consolidation.history > 0; engram-planner does the same when
   // exploring ends).
-  if (!cfg.oracle_memory) r.relabelled = cycle.consolidate().relabelled;
+  if (!cfg.oracle_memory && !cfg.true_chain) r.relabelled = cycle.consolidate().relabelled;
   cycle.set_mode(planner::Mode::Seek, cfg.learn_in_episodes);
 
   // The loss figures: is this node the true state's (by the tally)?
@@ -317,7 +338,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     // The goal image: a view at the goal pose, as a person's photo of the place.
     (void)features.extract(renderer.render(kin.jitter(goal), see.frame + 1), goal_x.data());
     goal_node = cfg.oracle_memory ? static_cast<std::uint32_t>(optimal.state_index(goal)) : memory->classify(goal_x.data()).node;
-    if (labelled) goal_node = lab.match(goal_x.data(), nullptr);
+    if (labelled) goal_node = cfg.true_goal ? static_cast<std::uint32_t>(optimal.state_index(goal)) : lab.match(goal_x.data(), nullptr);
     if (by_state) {
       cycle.set_goal(goal_node);
     } else {

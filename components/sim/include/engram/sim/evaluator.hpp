@@ -42,6 +42,14 @@ struct EvalConfig {
   /// state's views (labelled by the simulator), matched by the features:
   /// what the features allow with a perfect clusterer.
   bool labelled_memory = false;
+  /// Diagnostic, with the labelled memory: after training the chain holds
+  /// the transitions between the true states the robot went through (not
+  /// the percepts' winners), and learning stops (learn_in_episodes must be
+  /// false): what a perfectly learned chain is worth.
+  bool true_chain = false;
+  /// Diagnostic, with the labelled memory: the goal image is taken for the
+  /// goal's true state (a perfectly recognised goal).
+  bool true_goal = false;
   /// Diagnostic: print every cycle of the first N goals (true state, percept,
   /// belief and their states, action, optimal action) to stderr.
   std::uint32_t trace_goals = 0;
