@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # The README's "Realistic perception" table: goals reached with no help
 # (operator none), 5000 training steps, 50 goals, mean over seeds.
-#   tests/bench/memory_figures.sh [BUILD_DIR] [SEEDS] [WORLDS]
+#   tests/bench/memory_figures.sh [BUILD_DIR] [SEEDS] [WORLDS] [TABLE]
 # e.g. tests/bench/memory_figures.sh build "1 2 3" "default corridors photos"
+# TABLE "losses" prints the README's second table instead: what the labelled
+# memory (a perfect clusterer) loses to the chain learned from its percepts
+# and to the goal image (diagnose.true_chain, diagnose.true_goal).
 # Prints one markdown row per world: realistic, realistic with the chain
 # consolidated after training, no pose jitter, labelled memory (perfect
 # clusterer, same features) without and with consolidation, oracle memory
@@ -13,6 +16,7 @@ SRC=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$SRC/build}
 SEEDS=${2:-1 2 3}
 WORLDS=${3:-default corridors photos}
+TABLE=${4:-memory}
 EVAL=$BUILD/bin/engram-eval
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
@@ -24,8 +28,17 @@ declare -A SETS=(
   [cons]="--set consolidation.history=8192"
   [oracle]="--set oracle_memory=true"
   [ideal]="--set sim.profile=ideal"
+  [labfixed]="--set labelled_memory=true --set learn_in_episodes=false"
+  [truechain]="--set labelled_memory=true --set learn_in_episodes=false --set diagnose.true_chain=true"
+  [truegoal]="--set labelled_memory=true --set diagnose.true_goal=true"
+  [trueboth]="--set labelled_memory=true --set learn_in_episodes=false --set diagnose.true_chain=true --set diagnose.true_goal=true"
 )
 COLS="realistic cons nojitter labelled labcons oracle ideal"
+HEADER="| world | realistic | realistic, consolidated | no jitter | labelled memory | labelled, consolidated | oracle memory | ideal |"
+if [ "$TABLE" = losses ]; then
+  COLS="labelled labfixed truechain truegoal trueboth oracle"
+  HEADER="| world | labelled memory | labelled, not learning in episodes | that, true chain | labelled, true goal | true chain and goal | oracle memory |"
+fi
 jobs=()
 for w in $WORLDS; do
   for c in $COLS; do
@@ -38,8 +51,8 @@ for w in $WORLDS; do
   done
 done
 wait
-echo "| world | realistic | realistic, consolidated | no jitter | labelled memory | labelled, consolidated | oracle memory | ideal |"
-echo "|---|---|---|---|---|---|---|---|"
+echo "$HEADER"
+echo "$HEADER" | sed 's/[^|]\+/---/g' 
 for w in $WORLDS; do
   row="| $w |"
   for c in $COLS; do
