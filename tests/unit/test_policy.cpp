@@ -203,9 +203,13 @@ TEST(Policy, PerceptionLostStopsAndAsksOnce) {
 // Node 0 is two places that look alike. From one of them F reaches the
 // goal 9; from the other it leads to 1, and L brings the robot back to 0.
 // The chain, which cannot tell them apart, learned F from 0 as half and
-// half: Q(0, F) = 1 + 0.5 V(1) = 3, better than the sure way R (5 steps). The
-// robot is in fact at the other place, so F keeps failing. Each earlier
-// try adds repeat_penalty (1.5) steps: 4.5 after one, 6 after two, and R wins.
+// half: Q(0, F) = 1 + 0.5 V(1) = 3 with V(1) = 1 + V(0) = 4, better than the
+// sure way R (5 steps). The robot is in fact at the other place, so F keeps
+// failing. Each earlier try adds repeat_penalty (1.5) steps to Q(0, F) in
+// the value sweeps, so the loop's values rise together (LRTA*): after one
+// try of each, V(1) = 1 + V(0) + 1.5 and V(0) = min(1 + 0.5 V(1) + 1.5, 5) =
+// 5 (the loop alone would settle at 7.5), so V(1) = 7.5, and R wins on the
+// second visit.
 TEST(Policy, RepeatPenaltyBreaksALoopBetweenLookAlikePlaces) {
   auto make = [] {
     MarkovChain c({12, 3, 4});
@@ -243,10 +247,12 @@ TEST(Policy, RepeatPenaltyBreaksALoopBetweenLookAlikePlaces) {
     if (penalty == 0.0) {
       for (Action a : at0) EXPECT_EQ(a, Action::Forward);  // round and round
     } else {
-      ASSERT_EQ(at0.size(), 3u);
+      ASSERT_EQ(at0.size(), 2u);
       EXPECT_EQ(at0[0], Action::Forward);
-      EXPECT_EQ(at0[1], Action::Forward);  // 3 + 1.5 < 5
-      EXPECT_EQ(at0[2], Action::SpinRight);
+      EXPECT_EQ(at0[1], Action::SpinRight);
+      // The way into the loop grew costlier too, not only the action tried.
+      EXPECT_NEAR(pol.values().value(0), 5.0, 0.05);
+      EXPECT_NEAR(pol.values().value(1), 7.5, 0.05);
     }
   }
 }

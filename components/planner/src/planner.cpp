@@ -282,7 +282,8 @@ float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a
   const auto t = static_cast<float>(total);
   if (self >= t) return cap();  // the action never leaves this node
   // (1 + sum_j P_j V_j) / (1 - P_self), with P = count / total.
-  return std::min(cap(), (t + rest) / (t - self));
+  const float extra = tries_ ? per_try_ * static_cast<float>(tries_[static_cast<std::size_t>(i) * tries_stride_ + a]) : 0.0f;
+  return std::min(cap(), (t + rest) / (t - self) + extra);
 }
 
 bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps) noexcept {

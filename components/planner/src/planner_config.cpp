@@ -21,7 +21,7 @@ void add_policy_schema(ConfigSchema& s) {
                "value: fewest expected steps, every outcome weighed (value iteration); path: Dijkstra's most probable path",
                {"value", "path"});
   s.add_double("policy.repeat_penalty", 1.0, 0.0, 1000.0,
-               "value: steps added to an action for each time it was already tried from the same node for this goal (breaks loops between look-alike places)");
+               "value: steps added to Q(node, action) for each time it was already tried for this goal, in the value sweeps, so a loop's nodes and the ways into it grow costlier (LRTA*; breaks loops between look-alike places)");
   s.add_int("policy.lookaround", 4, 0, 1000, "with no known way from here, steps taken to find a known view before asking for help");
   s.add_int("policy.value_sweeps", 8, 1, 100000, "value: most value-iteration sweeps per decision");
   s.add_int("policy.max_successors", 16, 1, 255, "successors kept per (node, action) in the chain");

@@ -42,7 +42,12 @@ Policy::Policy(const PolicyConfig& cfg, const ChainConfig& chain)
       bfs_queue_(chain.nodes),
       bfs_seen_(chain.nodes, 0),
       bfs_first_(chain.nodes, 0),
-      rng_(cfg.seed) {}
+      rng_(cfg.seed) {
+  // The tries' penalty is part of Q in the value sweeps, so it raises the
+  // values of every node on a loop, and of the nodes that lead into it (as
+  // LRTA* learns its heuristic), not only of the action tried.
+  values_.set_tries(tries_.data(), static_cast<std::uint32_t>(A_), static_cast<float>(cfg_.repeat_penalty));
+}
 
 void Policy::set_mode(Mode m) noexcept {
   if (m != mode_) {
@@ -180,14 +185,9 @@ std::pair<Action, float> Policy::weighed_action(const MarkovChain& chain, std::s
     double e = 0, w = 0;
     for (const Hypothesis& x : h) {
       if (x.node >= chain.nodes() || !(x.probability > 0)) continue;
-      // At a goal node the goal is reached whatever the action: it adds no steps.
-      // Each earlier try of the same action from the same node in this
-      // episode adds repeat_penalty steps: where two places share a view, the
-      // chain cannot tell them apart and the expected costs would send the
-      // robot round the same loop; trying something else breaks it (as
-      // LRTA* raises the value of a state it keeps coming back to).
-      const double tried = cfg_.repeat_penalty * static_cast<double>(tries_[static_cast<std::size_t>(x.node) * A_ + a]);
-      e += x.probability * (is_goal(x.node) ? 0.0 : static_cast<double>(values_.q(chain, x.node, a)) + tried);
+      // At a goal node the goal is reached whatever the action: it adds no
+      // steps. Q includes the repeat penalty (set_tries above).
+      e += x.probability * (is_goal(x.node) ? 0.0 : static_cast<double>(values_.q(chain, x.node, a)));
       w += x.probability;
     }
     if (!(w > 0)) continue;
@@ -326,6 +326,7 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
   if (by_value && in.node < chain.nodes() && index_of(act) >= 0) {
     std::uint16_t& t = tries_[static_cast<std::size_t>(in.node) * A_ + static_cast<std::size_t>(index_of(act))];
     if (t < 0xFFFF) ++t;
+    values_.tries_changed();
   }
   return d;
 }

@@ -141,6 +141,15 @@ class ValuePlanner {
   float q(const MarkovChain& chain, std::uint32_t node, std::uint32_t action) const noexcept;
   float cap() const noexcept { return static_cast<float>(cfg_.nodes); }
   bool converged() const noexcept { return converged_; }
+  /// Real-time safe. Steps added to Q(i, a) per count in tries[i * actions + a]
+  /// (null: none); the values settle again.
+  void set_tries(const std::uint16_t* tries, std::uint32_t stride, float per_try) noexcept {
+    tries_ = tries;
+    tries_stride_ = stride;
+    per_try_ = per_try;
+    converged_ = false;
+  }
+  void tries_changed() noexcept { converged_ = false; }
   std::uint64_t sweeps() const noexcept { return sweeps_; }
 
  private:
@@ -151,6 +160,9 @@ class ValuePlanner {
   }
   ChainConfig cfg_;
   std::vector<float> values_;
+  const std::uint16_t* tries_ = nullptr;
+  std::uint32_t tries_stride_ = 0;
+  float per_try_ = 0;
   std::array<std::uint32_t, 8> goals_{};
   std::uint32_t goal_count_ = 0;
   bool converged_ = false;

@@ -60,7 +60,7 @@ struct PolicyConfig {
   PlanRule plan = PlanRule::Value;
   std::uint32_t value_sweeps = 8;   // value: most sweeps per decision
   std::uint32_t lookaround = 4;     // steps taken to find a known view before asking for help (no path)
-  double repeat_penalty = 1.0;      // value: steps added per earlier try of (node, action) for this goal
+  double repeat_penalty = 1.0;      // value: steps added to Q(node, action) per earlier try for this goal, in the sweeps
   std::uint64_t seed = 1;
 };
 
@@ -98,6 +98,9 @@ class Policy {
  public:
   /// Not real-time safe.
   Policy(const PolicyConfig& cfg, const ChainConfig& chain);
+  // The value planner holds a pointer to tries_: not copied or moved.
+  Policy(const Policy&) = delete;
+  Policy& operator=(const Policy&) = delete;
 
   /// Real-time safe.
   void set_mode(Mode m) noexcept;
@@ -125,6 +128,7 @@ class Policy {
   std::uint32_t goal() const noexcept { return goal_count_ ? goals_[0] : clustering::kNoNode; }
   bool waiting_for_help() const noexcept { return waiting_; }
   bool goal_reached() const noexcept { return reached_; }
+  const ValuePlanner& values() const noexcept { return values_; }
 
   /// Real-time safe. One decision per cycle.
   Decision decide(const MarkovChain& chain, const PolicyInput& in) noexcept;
