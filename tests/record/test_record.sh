@@ -48,17 +48,34 @@ for _ in $(seq 1 20); do
 done
 
 echo "== 1. a 4 s recording"
-"$BIN/engram-record" --out "$T/run.mcap" --seconds 4 > "$T/rec.txt" 2> "$T/rec.err" || fail "engram-record: $(cat "$T/rec.err")"
-echo "   $(cat "$T/rec.txt")"
-$READ "$T/run.mcap" > "$T/read.json" 2> "$T/read.err" && pass "@mcap/core reads the file (indexed: summary, chunk indexes, messages)" ||
-  fail "@mcap/core: $(cat "$T/read.err")"
-j=$(cat "$T/read.json")
-has() { echo "$j" | grep -q -- "$1"; }
+TOPICS="camera/frame memory/percept planner/command actuator/state"
 count() { echo "$j" | grep -oE "\"$1\":\{\"messages\":[0-9]+" | grep -oE '[0-9]+$'; }
+record() {  # record SECONDS: the recording, read back into $j
+  "$BIN/engram-record" --out "$T/run.mcap" --seconds "$1" > "$T/rec.txt" 2> "$T/rec.err" || fail "engram-record: $(cat "$T/rec.err")"
+  echo "   $(cat "$T/rec.txt")"
+  read_ok=true
+  $READ "$T/run.mcap" > "$T/read.json" 2> "$T/read.err" || read_ok=false
+  j=$(cat "$T/read.json")
+}
+record 4
+# What is tested is the recorder, not the pipeline's rate: on a loaded
+# machine a stage may be slow for a few seconds (a CI run once had 9
+# percepts in 4 s). Then the evidence is shown and a longer recording is
+# made; only a topic still short in it fails.
+short=""
+for t in $TOPICS; do n=$(count "$t"); [ "${n:-0}" -gt 10 ] || short="$short $t:${n:-0}"; done
+if [ -n "$short" ]; then
+  echo "   short of messages:$short; the pipeline, then a 10 s recording:"
+  evidence
+  record 10
+fi
+$read_ok && pass "@mcap/core reads the file (indexed: summary, chunk indexes, messages)" ||
+  fail "@mcap/core: $(cat "$T/read.err")"
+has() { echo "$j" | grep -q -- "$1"; }
 has '"engram::msg::Frame":"omgidl"' && has '"engram::msg::ActionCommand":"omgidl"' && pass "engram's types have omgidl schemas" || fail "schemas: $j"
 has '"geometry_msgs/msg/Twist":"ros2msg"' && pass "cmd_vel has a ros2msg schema" || fail "no ros2msg schema"
 ! echo "$j" | grep -oE '"encoding":"[a-z0-9]*"' | grep -qv '"cdr"' && pass "every channel is cdr" || fail "a channel is not cdr"
-for t in camera/frame memory/percept planner/command actuator/state; do
+for t in $TOPICS; do
   n=$(count "$t")
   [ "${n:-0}" -gt 10 ] && pass "$t: $n messages" || fail "$t: ${n:-0} messages"
 done
