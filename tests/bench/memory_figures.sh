@@ -52,7 +52,7 @@ for w in $WORLDS; do
 done
 wait
 echo "$HEADER"
-echo "$HEADER" | sed 's/[^|]\+/---/g' 
+echo "$HEADER" | sed 's/[^|]\+/---/g'
 for w in $WORLDS; do
   row="| $w |"
   for c in $COLS; do

@@ -17,6 +17,18 @@ World load(const std::string& name) {
   EXPECT_TRUE(w) << w.error().message;
   return std::move(w).value();
 }
+// A 2x4 room with one pillar: small enough to learn fully, aliased enough
+// that some views name another state.
+Result<World> tiny_world() {
+  return load_world_text(R"(
+map: |
+  ######
+  #....#
+  #.#..#
+  ######
+start: {x: 1, y: 1}
+)", "tiny.yaml", ".");
+}
 EvalConfig small(clustering::ClustererKind kind) {
   EvalConfig c;
   c.clusterer.kind = kind;
@@ -88,14 +100,7 @@ TEST(Eval, LossFiguresFollowTheMemorysNodes) {
 }
 
 TEST(Eval, PerfectMemoryOnATinyWorldReachesEveryGoal) {
-  auto w = load_world_text(R"(
-map: |
-  ######
-  #....#
-  #.#..#
-  ######
-start: {x: 1, y: 1}
-)", "tiny.yaml", ".");
+  auto w = tiny_world();
   ASSERT_TRUE(w) << w.error().message;
   EvalConfig c = small(clustering::ClustererKind::Bsoc);
   c.oracle_memory = true;
@@ -115,14 +120,7 @@ start: {x: 1, y: 1}
 // wrong as the percept, the true chain lets it tell the places apart. They
 // refuse a run they cannot mean anything in.
 TEST(Eval, TrueChainAndTrueGoalDiagnostics) {
-  auto w = load_world_text(R"(
-map: |
-  ######
-  #....#
-  #.#..#
-  ######
-start: {x: 1, y: 1}
-)", "tiny.yaml", ".");
+  auto w = tiny_world();
   ASSERT_TRUE(w) << w.error().message;
   EvalConfig c = small(clustering::ClustererKind::Bsoc);
   c.labelled_memory = true;

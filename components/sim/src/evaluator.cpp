@@ -235,10 +235,10 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   for (std::uint32_t s = 0; s < cfg.train_steps; ++s) {
     const planner::CycleOutput& out = cycle_once(pose, true, false, Action::Stop);
     if (out.decided && out.decision.action != Action::Stop) {
-      const auto from = static_cast<std::uint32_t>(optimal.state_index(pose));
+      const int from = cfg.true_chain ? optimal.state_index(pose) : 0;
       act_on(pose, out);
       if (cfg.true_chain)
-        truth.record(from, static_cast<std::uint32_t>(planner::index_of(out.decision.action)),
+        truth.record(static_cast<std::uint32_t>(from), static_cast<std::uint32_t>(planner::index_of(out.decision.action)),
                      static_cast<std::uint32_t>(optimal.state_index(pose)));
     }
     if (progress && (s % 250 == 0 || s + 1 == cfg.train_steps)) progress("train", s + 1, cfg.train_steps);

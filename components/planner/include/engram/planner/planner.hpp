@@ -149,6 +149,7 @@ class ValuePlanner {
     per_try_ = per_try;
     converged_ = false;
   }
+  /// Real-time safe. A count in the tries array changed: the values settle again.
   void tries_changed() noexcept { converged_ = false; }
   std::uint64_t sweeps() const noexcept { return sweeps_; }
 
