@@ -164,6 +164,26 @@ TEST(Eval, WorldWithAMissingPhotoExitsTwoNamingTheFile) {
   (void)run("rm -rf " + dir);
 }
 
+// separability's twin line: a world whose two ends look exactly alike (a
+// plain corridor, mirror-symmetric) has identical views at distinct
+// states; the default world, whose walls vary from cell to cell, has none.
+TEST(Eval, SeparabilityCountsPlacesThatLookExactlyAlike) {
+  const std::string dir = "/tmp/engram-test-twins-" + std::to_string(getpid());
+  ASSERT_EQ(run("mkdir -p " + dir).code, 0);
+  ASSERT_EQ(run("printf 'map: |\\n  #######\\n  #.....#\\n  #######\\nstart: {x: 1, y: 1}\\n' > " + dir + "/w.yaml").code, 0);
+  auto twins_of = [](const std::string& out) {
+    const auto at = out.find("is identical (distance < 1e-4): ");
+    return at == std::string::npos ? -1.0 : std::atof(out.c_str() + at + 33);
+  };
+  auto r = run(kBin + "/engram-eval separability --world " + dir + "/w.yaml --set sim.profile=ideal");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_GT(twins_of(r.out), 10.0) << r.out;
+  r = run(kBin + "/engram-eval separability --world " + std::string(kSourceDir) + "/config/worlds/default.yaml --set sim.profile=ideal");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(twins_of(r.out), 0.0) << r.out;
+  (void)run("rm -rf " + dir);
+}
+
 // One memory, one capacity: a planner whose memory.nodes differs from the
 // clustering's (memory/info) says so and exits 1, rather than plan on ids
 // it cannot hold.

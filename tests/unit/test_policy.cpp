@@ -288,6 +288,37 @@ TEST(Policy, ValuePlanningWeighsTheActionOverTheBeliefsHypotheses) {
   EXPECT_EQ(pol2.decide(chain, in).action, Action::SpinLeft);
 }
 
+// The belief holds node 0 (0.8) and node 1 (0.2). From 0, F is one step to
+// the goal and L two; from 1, F was never tried and L is two steps. An
+// untried action says nothing about the action: at 1 it costs 1's best way
+// (2) plus policy.untried (1), so F: 0.8 x 1 + 0.2 x 3 = 1.4 against L: 2.
+// Counted as the cap (10 nodes; untried < 0), F would be 0.8 + 0.2 x 10 =
+// 2.8 and the robot would step away from a goal one step off.
+TEST(Policy, AnActionUntriedAtAnUnlikelyHypothesisDoesNotVetoIt) {
+  MarkovChain chain({10, 3, 4});
+  auto many = [&chain](std::uint32_t i, std::uint32_t a, std::uint32_t j, int n) {
+    for (int k = 0; k < n; ++k) chain.record(i, a, j);
+  };
+  const std::uint32_t goal = 5;
+  many(0, 0, goal, 3);
+  many(0, 1, 2, 3);
+  many(2, 0, goal, 3);
+  many(1, 1, 3, 3);
+  many(3, 0, goal, 3);
+  const Hypothesis h[] = {{0, 0.8f}, {1, 0.2f}};
+  PolicyInput in = at(0);
+  in.hypotheses = h;
+  for (const double untried : {1.0, -1.0}) {
+    PolicyConfig c = cfg();
+    c.slack = 10;
+    c.untried = untried;
+    Policy pol(c, chain.config());
+    pol.set_mode(Mode::Seek);
+    pol.set_goal(goal);
+    EXPECT_EQ(pol.decide(chain, in).action, untried >= 0 ? Action::Forward : Action::SpinLeft) << "untried " << untried;
+  }
+}
+
 // Explore by frontier: every action has been tried at 0, 1 and 2; node 3
 // has none tried. From 0 the way there starts with F, every time.
 TEST(Policy, FrontierExplorationHeadsForTheNearestUntriedAction) {

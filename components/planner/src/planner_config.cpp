@@ -22,6 +22,9 @@ void add_policy_schema(ConfigSchema& s) {
                {"value", "path"});
   s.add_double("policy.repeat_penalty", 1.0, 0.0, 1000.0,
                "value: steps added to Q(node, action) for each time it was already tried for this goal, in the value sweeps, so a loop's nodes and the ways into it grow costlier (LRTA*; breaks loops between look-alike places)");
+  s.add_double("policy.untried", 1.0, -1.0, 1000.0,
+               "value, choosing over the belief's hypotheses: an action never tried at one of them costs there its best known "
+               "way plus this many steps (negative: the cap, the node count), and one that knows no way is left out");
   s.add_int("policy.lookaround", 4, 0, 1000, "with no known way from here, steps taken to find a known view before asking for help");
   s.add_int("policy.value_sweeps", 8, 1, 100000, "value: most value-iteration sweeps per decision");
   s.add_int("policy.max_successors", 16, 1, 255, "successors kept per (node, action) in the chain");
@@ -68,6 +71,7 @@ PolicyConfig policy_config_from(const Config& c) {
   p.plan = c.get_string("policy.plan") == "path" ? PlanRule::Path : PlanRule::Value;
   p.value_sweeps = static_cast<std::uint32_t>(c.get_int("policy.value_sweeps"));
   p.repeat_penalty = c.get_double("policy.repeat_penalty");
+  p.untried = c.get_double("policy.untried");
   p.lookaround = static_cast<std::uint32_t>(c.get_int("policy.lookaround"));
   return p;
 }

@@ -181,13 +181,25 @@ std::pair<Action, float> Policy::weighed_action(const MarkovChain& chain, std::s
   const std::uint32_t A = std::min<std::uint32_t>(cfg_.actions, chain.actions());
   Action best = Action::Stop;
   float best_e = values_.cap();
+  const bool substitute = cfg_.untried >= 0;
   for (std::uint32_t a = 0; a < A; ++a) {
     double e = 0, w = 0;
     for (const Hypothesis& x : h) {
       if (x.node >= chain.nodes() || !(x.probability > 0)) continue;
       // At a goal node the goal is reached whatever the action: it adds no
       // steps. Q includes the repeat penalty (set_tries above).
-      e += x.probability * (is_goal(x.node) ? 0.0 : static_cast<double>(values_.q(chain, x.node, a)));
+      double q = 0;
+      if (!is_goal(x.node)) {
+        const float v = values_.value(x.node);
+        // A place that knows no way to the goal at all says nothing about
+        // any action: left out. An action never tried at a place (a view
+        // seen little) says nothing about the action: it costs what the
+        // place's best known way does, plus `untried` steps.
+        if (substitute && v >= values_.cap()) continue;
+        q = substitute && chain.total(x.node, a) == 0 ? static_cast<double>(v) + cfg_.untried
+                                                       : static_cast<double>(values_.q(chain, x.node, a));
+      }
+      e += x.probability * q;
       w += x.probability;
     }
     if (!(w > 0)) continue;

@@ -389,7 +389,7 @@ int run_separability(int argc, char** argv) {
     return std::sqrt(best);
   };
   std::vector<double> same, other, ratio;
-  std::size_t wrong = 0, wrong_near = 0;
+  std::size_t wrong = 0, wrong_near = 0, twins = 0;
   for (std::size_t s = 0; s < states.size(); ++s) {
     const double d_same = dist(s, s);
     double d_other = 1e300;
@@ -402,6 +402,7 @@ int run_separability(int argc, char** argv) {
         }
     same.push_back(d_same);
     other.push_back(d_other);
+    twins += d_other < 1e-4;  // another place looks exactly alike: no single view tells them apart
     ratio.push_back(d_same / std::max(1e-12, d_other));
     if (d_other < d_same) {
       ++wrong;
@@ -421,6 +422,10 @@ int run_separability(int argc, char** argv) {
   fmt::print("  nearest prototype is another state's: {:.1f}% ({:.1f}% one action away), ratio p50 {:.3f} p90 {:.3f}\n",
              100.0 * static_cast<double>(wrong) / static_cast<double>(states.size()),
              100.0 * static_cast<double>(wrong_near) / static_cast<double>(states.size()), pct(ratio, 0.5), pct(ratio, 0.9));
+  // With exact views (sim.profile=ideal) this bounds what a single goal
+  // image can name: a twin's goal is reached only by luck.
+  fmt::print("  another state's prototype is identical (distance < 1e-4): {:.1f}%\n",
+             100.0 * static_cast<double>(twins) / static_cast<double>(states.size()));
   return 0;
 }
 

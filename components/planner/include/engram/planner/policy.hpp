@@ -60,6 +60,7 @@ struct PolicyConfig {
   PlanRule plan = PlanRule::Value;
   std::uint32_t value_sweeps = 8;   // value: most sweeps per decision
   std::uint32_t lookaround = 4;     // steps taken to find a known view before asking for help (no path)
+  double untried = 1.0;            // value, over the belief's hypotheses: an action untried at one costs its best way + this (< 0: the cap)
   double repeat_penalty = 1.0;      // value: steps added to Q(node, action) per earlier try for this goal, in the sweeps
   std::uint64_t seed = 1;
 };
@@ -72,7 +73,11 @@ struct PolicyInput {
   // The belief's most probable nodes (node first among them). With value
   // planning the action is the one of fewest expected steps over them
   // (QMDP, Littman, Cassandra and Kaelbling 1995), so a robot unsure between
-  // two places takes a step that is good from both.
+  // two places takes a step that is good from both. An action never tried
+  // at a hypothesis counts there as its best known way plus `untried` steps
+  // (not as the cap: one unlikely view seen little would veto the action
+  // the likely place knows), and a hypothesis that knows no way at all is
+  // left out.
   std::span<const Hypothesis> hypotheses{};
   // Whether this decision sees a frame the last one did not: only new views
   // count toward goal_hold_cycles (the same frame twice confirms nothing).
