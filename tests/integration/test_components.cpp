@@ -172,8 +172,9 @@ TEST(Eval, SeparabilityCountsPlacesThatLookExactlyAlike) {
   ASSERT_EQ(run("mkdir -p " + dir).code, 0);
   ASSERT_EQ(run("printf 'map: |\\n  #######\\n  #.....#\\n  #######\\nstart: {x: 1, y: 1}\\n' > " + dir + "/w.yaml").code, 0);
   auto twins_of = [](const std::string& out) {
-    const auto at = out.find("is identical (distance < 1e-4): ");
-    return at == std::string::npos ? -1.0 : std::atof(out.c_str() + at + 33);
+    const std::string label = "is identical (distance < 1e-4): ";
+    const auto at = out.find(label);
+    return at == std::string::npos ? -1.0 : std::atof(out.c_str() + at + label.size());
   };
   auto r = run(kBin + "/engram-eval separability --world " + dir + "/w.yaml --set sim.profile=ideal");
   ASSERT_EQ(r.code, 0) << r.out;
