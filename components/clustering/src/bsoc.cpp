@@ -20,11 +20,23 @@ Bsoc::Bsoc(int dims, std::uint32_t max_nodes, BsocMerge rule, bool keep_norm)
       best_(max_nodes + 1, Edge{kInf, kNoNode}) {}
 
 void Bsoc::rescan(std::uint32_t k) noexcept {
+  // The same weights as weight(k, j), the loop-invariant part hoisted: this
+  // is the memory's hot loop when a merge leaves many nodes to rescan.
+  const float* row = &dist_[static_cast<std::size_t>(k) * stride_];
+  const auto nk = static_cast<float>(counts_[k]);
   Edge e{kInf, kNoNode};
-  for (std::uint32_t j = 0; j < node_count_; ++j) {
-    if (j == k) continue;
-    const float w = weight(k, j);
-    if (w < e.weight) e = Edge{w, j};
+  const std::uint32_t n = node_count_;
+  for (std::uint32_t j = 0; j < n; ++j) {
+    float w;
+    if (rule_ == BsocMerge::Distance) {
+      w = row[j];
+    } else if (rule_ == BsocMerge::Ward) {
+      const auto nj = static_cast<float>(counts_[j]);
+      w = std::sqrt(nk * nj / (nk + nj)) * row[j];
+    } else {
+      w = static_cast<float>(std::max(counts_[k], counts_[j])) * row[j];
+    }
+    if (w < e.weight && j != k) e = Edge{w, j};
   }
   best_[k] = e;
 }
