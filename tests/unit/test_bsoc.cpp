@@ -102,15 +102,20 @@ TEST(Bsoc, CompactIdsAndMovedNodeHistoryFollows) {
 }
 
 TEST(Bsoc, MatchesBruteForceOnRandomData) {
-  // The cached lightest edges must pick the same merge as a full O(M^2) scan.
-  const std::uint32_t M = 12;
+  // The cached lightest edges must pick the same merge as a full O(M^2) scan,
+  // under Ferrer's count weight and under Ward's (whose fresh input is the
+  // lightest edge of most heavy nodes: the edges it displaced are restored
+  // without a rescan when it joins a node).
+  for (const BsocMerge rule : {BsocMerge::Count, BsocMerge::Ward}) {
+  SCOPED_TRACE(rule == BsocMerge::Ward ? "ward" : "count");
+  const std::uint32_t M = rule == BsocMerge::Ward ? 40 : 12;
   const int d = 3;
-  Bsoc b(d, M);
+  Bsoc b(d, M, rule);
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(0, 1);
   std::vector<std::vector<float>> ref;  // reference model
   std::vector<std::uint64_t> ref_n;
-  for (int step = 0; step < 300; ++step) {
+  for (int step = 0; step < (rule == BsocMerge::Ward ? 1500 : 300); ++step) {
     std::vector<float> x(d);
     for (auto& v : x) v = u(rng);
     (void)b.learn(x.data());
@@ -123,7 +128,8 @@ TEST(Bsoc, MatchesBruteForceOnRandomData) {
         for (std::size_t j = i + 1; j < ref.size(); ++j) {
           float s = 0;
           for (int k = 0; k < d; ++k) s += (ref[i][k] - ref[j][k]) * (ref[i][k] - ref[j][k]);
-          const float w = static_cast<float>(std::max(ref_n[i], ref_n[j])) * std::sqrt(s);
+          const auto ni = static_cast<float>(ref_n[i]), nj = static_cast<float>(ref_n[j]);
+          const float w = rule == BsocMerge::Ward ? std::sqrt(ni * nj / (ni + nj)) * std::sqrt(s) : std::max(ni, nj) * std::sqrt(s);
           if (w < best) {
             best = w;
             ba = i;
@@ -146,6 +152,7 @@ TEST(Bsoc, MatchesBruteForceOnRandomData) {
       ASSERT_EQ(b.count(i), ref_n[i]) << "step " << step << " node " << i;
       for (int k = 0; k < d; ++k) ASSERT_NEAR(b.prototype(i)[k], ref[i][k], 1e-5) << "step " << step;
     }
+  }
   }
 }
 

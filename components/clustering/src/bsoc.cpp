@@ -17,7 +17,8 @@ Bsoc::Bsoc(int dims, std::uint32_t max_nodes, BsocMerge rule, bool keep_norm)
       keep_norm_(keep_norm),
       stride_(max_nodes + 1),
       dist_(static_cast<std::size_t>(max_nodes + 1) * (max_nodes + 1), 0.0f),
-      best_(max_nodes + 1, Edge{kInf, kNoNode}) {}
+      best_(max_nodes + 1, Edge{kInf, kNoNode}),
+      displaced_(max_nodes + 1, Edge{kInf, kNoNode}) {}
 
 void Bsoc::rescan(std::uint32_t k) noexcept {
   // The same weights as weight(k, j), the loop-invariant part hoisted: this
@@ -79,7 +80,10 @@ Match Bsoc::learn(const float* x) noexcept {
   best_[t] = Edge{kInf, kNoNode};
   for (std::uint32_t k = 0; k < t; ++k) {
     const float w = weight(k, t);
-    if (w < best_[k].weight) best_[k] = Edge{w, t};
+    if (w < best_[k].weight) {
+      displaced_[k] = best_[k];  // restored below if the input joins a node (no rescan)
+      best_[k] = Edge{w, t};
+    }
     if (w < best_[t].weight) best_[t] = Edge{w, k};
   }
   if (node_count_ <= capacity_) {
@@ -128,7 +132,17 @@ Match Bsoc::learn(const float* x) noexcept {
   refresh_distances(a);
   for (std::uint32_t k = 0; k < node_count_; ++k) {
     if (k == a) continue;
-    if (best_[k].partner == a || best_[k].partner == b || best_[k].partner >= node_count_) {
+    if (b == t && best_[k].partner == t && displaced_[k].partner < node_count_ && displaced_[k].partner != a) {
+      // The input was k's lightest edge and joined a. Every other edge of k
+      // is as it was before the input came, when the displaced edge was the
+      // lightest, except the edge to a: the lighter of the two, the lower
+      // id on a tie (as a rescan would choose). A Ward memory's fresh input
+      // is the lightest edge of hundreds of heavy nodes, so this replaces
+      // hundreds of rescans of the whole memory per input.
+      const Edge p = displaced_[k];
+      const float wa = weight(k, a);
+      best_[k] = wa < p.weight || (wa == p.weight && a < p.partner) ? Edge{wa, a} : p;
+    } else if (best_[k].partner == a || best_[k].partner == b || best_[k].partner >= node_count_) {
       rescan(k);
     } else {
       const float w = weight(k, a);

@@ -75,6 +75,7 @@ class Bsoc final : public Clusterer {
   std::uint32_t stride_;
   std::vector<float> dist_;  // (M+1) x (M+1), symmetric
   std::vector<Edge> best_;   // each node's lightest edge
+  std::vector<Edge> displaced_;  // learn(): the lightest edge each node had before the input took its place
   std::uint64_t merges_ = 0;
 };
 
