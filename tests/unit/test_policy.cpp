@@ -261,18 +261,29 @@ TEST(Policy, RepeatPenaltyBreaksALoopBetweenLookAlikePlaces) {
 // one step to the goal; from 1, F leads to a node with no way on. L is two
 // steps from either. The most probable node alone says F; weighed over both
 // (QMDP), L: 0.6 x 2 + 0.4 x 2 = 2 against 0.6 x 1 + 0.4 x 10 = 4.6.
-TEST(Policy, ValuePlanningWeighsTheActionOverTheBeliefsHypotheses) {
+// Ten nodes, goal 5: from 0, F is one step to the goal and L two (via 2);
+// from 1, L is two steps (via 3), and F, with forward_from_1, leads to 4,
+// which knows no way on. Each transition seen three times.
+namespace {
+constexpr std::uint32_t kTwoWaysGoal = 5;
+MarkovChain two_ways_to_the_goal(bool forward_from_1) {
   MarkovChain chain({10, 3, 4});
-  auto many = [&chain](std::uint32_t i, std::uint32_t a, std::uint32_t j, int n) {
-    for (int k = 0; k < n; ++k) chain.record(i, a, j);
+  auto many = [&chain](std::uint32_t i, std::uint32_t a, std::uint32_t j) {
+    for (int k = 0; k < 3; ++k) chain.record(i, a, j);
   };
-  const std::uint32_t goal = 5;
-  many(0, 0, goal, 3);
-  many(1, 0, 4, 3);
-  many(0, 1, 2, 3);
-  many(2, 0, goal, 3);
-  many(1, 1, 3, 3);
-  many(3, 0, goal, 3);
+  many(0, 0, kTwoWaysGoal);
+  if (forward_from_1) many(1, 0, 4);
+  many(0, 1, 2);
+  many(2, 0, kTwoWaysGoal);
+  many(1, 1, 3);
+  many(3, 0, kTwoWaysGoal);
+  return chain;
+}
+}  // namespace
+
+TEST(Policy, ValuePlanningWeighsTheActionOverTheBeliefsHypotheses) {
+  const MarkovChain chain = two_ways_to_the_goal(true);
+  const std::uint32_t goal = kTwoWaysGoal;
   PolicyConfig c = cfg();
   c.slack = 10;
   Policy pol(c, chain.config());
@@ -295,16 +306,8 @@ TEST(Policy, ValuePlanningWeighsTheActionOverTheBeliefsHypotheses) {
 // Counted as the cap (10 nodes; untried < 0), F would be 0.8 + 0.2 x 10 =
 // 2.8 and the robot would step away from a goal one step off.
 TEST(Policy, AnActionUntriedAtAnUnlikelyHypothesisDoesNotVetoIt) {
-  MarkovChain chain({10, 3, 4});
-  auto many = [&chain](std::uint32_t i, std::uint32_t a, std::uint32_t j, int n) {
-    for (int k = 0; k < n; ++k) chain.record(i, a, j);
-  };
-  const std::uint32_t goal = 5;
-  many(0, 0, goal, 3);
-  many(0, 1, 2, 3);
-  many(2, 0, goal, 3);
-  many(1, 1, 3, 3);
-  many(3, 0, goal, 3);
+  const MarkovChain chain = two_ways_to_the_goal(false);
+  const std::uint32_t goal = kTwoWaysGoal;
   const Hypothesis h[] = {{0, 0.8f}, {1, 0.2f}};
   PolicyInput in = at(0);
   in.hypotheses = h;
