@@ -4,6 +4,8 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastrtps/rtps/attributes/PropertyPolicy.h>
+#include <fastdds/dds/log/Log.hpp>
+#include <cstdlib>
 #include <set>
 
 namespace engram::rt {
@@ -46,6 +48,7 @@ dds::DataWriterQos writer_qos(QosPreset p) {
   }
   // Preallocate with room to grow: sequences are bounded but sized per sample.
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  q.data_sharing().off();  // why: writer_qos() in dds.hpp
   return q;
 }
 
@@ -56,6 +59,7 @@ dds::DataReaderQos reader_qos(QosPreset p) {
   q.history() = w.history();
   q.durability().kind = w.durability().kind;
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  q.data_sharing().off();
   return q;
 }
 
@@ -71,6 +75,16 @@ Result<Participant> Participant::create(const std::string& xml_file, const std::
   static std::mutex load_mutex;
   static std::set<std::string> loaded;
   auto* factory = dds::DomainParticipantFactory::get_instance();
+  if (const char* level = std::getenv("ENGRAM_DDS_LOG"); level && *level) {
+    // Fast DDS's own log (stderr): errors only unless asked; its warnings
+    // name SHM ports marked dead, pools overtaken, QoS mismatches.
+    using eprosima::fastdds::dds::Log;
+    const std::string l = level;
+    if (l == "error") Log::SetVerbosity(Log::Error);
+    else if (l == "warning") Log::SetVerbosity(Log::Warning);
+    else if (l == "info") Log::SetVerbosity(Log::Info);
+    else return make_error(fmt::format("ENGRAM_DDS_LOG is '{}': use error, warning or info", l));
+  }
   auto st = std::make_shared<ParticipantState>();
   if (security.enabled()) {
     if (auto ok = check_security(security); !ok) return ok.error();

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <vector>
@@ -303,6 +304,20 @@ TEST(DdsWriter, PublishFromOutboxArrives) {
   EXPECT_EQ(expect, 6u);
 }
 
+// Fast DDS 2.9 delivers bounded types (all of engram's) between processes
+// of one host by data sharing unless told not to. With it, the clustering
+// could stop receiving camera/frame for good while readers came and went
+// (tests/bench/reader_churn.sh). Within one process Fast DDS uses neither,
+// so that the pipeline leaves no data-sharing segment is checked across
+// processes, in tests/record/test_record.sh.
+TEST(DdsQos, DataSharingIsOffInEveryPreset) {
+  for (QosPreset q : {QosPreset::Frames, QosPreset::Commands, QosPreset::Events, QosPreset::Latched, QosPreset::Status,
+                      QosPreset::Operator}) {
+    EXPECT_EQ(writer_qos(q).data_sharing().kind(), eprosima::fastdds::dds::OFF) << static_cast<int>(q);
+    EXPECT_EQ(reader_qos(q).data_sharing().kind(), eprosima::fastdds::dds::OFF) << static_cast<int>(q);
+  }
+}
+
 TEST(DdsParticipant, BadProfileFileAndNameAreClearErrors) {
   auto p = Participant::create("/nonexistent.xml", "engram_local", "x");
   ASSERT_FALSE(p);
@@ -310,6 +325,11 @@ TEST(DdsParticipant, BadProfileFileAndNameAreClearErrors) {
   auto q = Participant::create(profile(), "no_such_profile", "x");
   ASSERT_FALSE(q);
   EXPECT_NE(q.error().message.find("no_such_profile"), std::string::npos);
+  setenv("ENGRAM_DDS_LOG", "verbose", 1);
+  auto l = Participant::create(profile(), "engram_local", "x", domain());
+  unsetenv("ENGRAM_DDS_LOG");
+  ASSERT_FALSE(l);
+  EXPECT_NE(l.error().message.find("ENGRAM_DDS_LOG is 'verbose'"), std::string::npos) << l.error().message;
 }
 
 using RawModeType = engram::test::RawType<m::ModeRequestPubSubType>;

@@ -5,6 +5,7 @@
 #     ros2msg one; every channel is cdr; camera/frame, memory/percept,
 #     planner/command and actuator/state have messages; the indexed reader's
 #     count equals the summary's and the recorder's;
+#     no Fast DDS data-sharing segment appears meanwhile;
 #  2. a recorder killed with SIGKILL: the file it leaves is still read, up to
 #     its last complete chunk, by the streaming reader.
 # Usage: test_record.sh BIN_DIR SOURCE_DIR
@@ -29,6 +30,11 @@ shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>
 shm_clean
 trap 'cleanup; shm_clean' EXIT
 READ="node $SRC/tests/record/read_mcap.mjs"
+# Data-sharing pools (Fast DDS makes one per endpoint in /dev/shm when it
+# delivers by data sharing) that exist before the pipeline starts: engram's
+# endpoints turn data sharing off, so none may appear while it runs.
+ds_segments() { ls /dev/shm 2> /dev/null | grep '^fast_datasharing_' | sort; }
+ds_segments > "$T/ds.before"
 "$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$T/launch.log" 2>&1 &
 LAUNCH=$!
 for _ in $(seq 1 30); do "$BIN/engram-console" status --timeout 1 > /dev/null 2>&1 && break; done
@@ -86,6 +92,10 @@ stats=$(echo "$j" | grep -oE '"statistics_messages":[0-9]+' | grep -oE '[0-9]+$'
 said=$(grep -oE '^engram-record: [0-9]+ messages' "$T/rec.txt" | grep -oE '[0-9]+')
 [ -n "$total" ] && [ "$total" = "$stats" ] && [ "$total" = "$said" ] && pass "$total messages read = the summary's = the recorder's" ||
   fail "messages read ${total:-?}, summary ${stats:-?}, recorder ${said:-?}"
+
+new_ds=$(ds_segments | comm -13 "$T/ds.before" -)
+[ -z "$new_ds" ] && pass "no data-sharing segment appeared (the SHM transport carries every topic)" ||
+  fail "data-sharing segments appeared: $(echo "$new_ds" | head -n 3 | tr '\n' ' ')"
 
 echo "== 2. a recorder killed with SIGKILL"
 "$BIN/engram-record" --out "$T/cut.mcap" --seconds 30 > /dev/null 2>&1 &

@@ -155,6 +155,7 @@ int record_topics(const std::vector<TopicSpec>& chosen, const std::string& out, 
     q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     q.history().depth = 32;
     q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    q.data_sharing().off();  // as engram's own readers (rt::reader_qos)
     std::map<std::string, std::uint16_t> schema_ids;
     for (const TopicSpec& s : chosen) {
       fdds::TypeSupport ts(s.make_type());

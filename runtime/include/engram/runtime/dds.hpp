@@ -73,6 +73,12 @@ struct Topic {
   QosPreset qos;
 };
 
+/// The QoS of a preset. Not real-time safe. Data sharing is off in both:
+/// Fast DDS 2.9 turns it on by itself for bounded types between processes
+/// of one host (every engram type is bounded), and with it the clustering
+/// could stop receiving camera/frame for good while readers came and went
+/// (tests/bench/reader_churn.sh). The SHM transport of config/dds/*.xml
+/// carries those samples instead.
 dds::DataWriterQos writer_qos(QosPreset p);
 dds::DataReaderQos reader_qos(QosPreset p);
 
