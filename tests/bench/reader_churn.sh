@@ -8,10 +8,12 @@
 # (the pipeline stopped carrying frames or percepts). Prints one line per
 # round and a summary; exits 1 if any round stalled.
 #
-# With Fast DDS's automatic data sharing (before it was turned off in
-# rt::writer_qos/reader_qos), 3 of 4 runs of 40 rounds under stress-ng
-# stalled for good, the clustering no longer receiving camera/frame; this is
-# what record_mcap once saw in CI (memory/percept: 8, then 0 messages).
+# With Fast DDS's automatic data sharing (before f28d031 turned it off in
+# rt::writer_qos/reader_qos and engram-record), `--kill` runs of 30 rounds
+# under stress-ng stalled for good in 2 of 2 (from round 16 and 17), and
+# unloaded runs of 6-40 rounds in 6 of 8: the clustering no longer received
+# camera/frame. That is what record_mcap saw in CI (memory/percept: 8, then
+# 0 messages). With it off: 0 stalls in 2 loaded runs and 4 unloaded ones.
 # Usage: tests/bench/reader_churn.sh [--rounds N] [--load none|cpu2] [--kill] [--build DIR]
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
