@@ -190,160 +190,195 @@ int bench_plan(const Args& a) {
   return 0;
 }
 
+// The whole decision cycle as engram-eval and engram-planner run it, on
+// realistic frames of the default world (noise, drift, jitter; rendered
+// outside the timed part, as the camera does): features, learn, belief and
+// plan. The robot explores for its first 1 000 steps, then seeks a goal that
+// changes every 50 steps, so every step plans. The shipped memory by default
+// (HOG 4x3 with chroma, BSOC with Ward's merge, value planning); --features
+// pixels --plan path gives the first wave's. Not real-time safe to build.
+class ShippedCycle {
+ public:
+  static std::unique_ptr<ShippedCycle> create(const Args& a, std::uint32_t default_nodes) {
+    auto world = sim::load_world(a.str("world", std::string(kSourceDir) + "/config/worlds/default.yaml"));
+    if (!world) {
+      fmt::print(stderr, "engram-bench: {}\n", world.error().message);
+      return nullptr;
+    }
+    // The shipped features (the schema's defaults, as engram-clustering and
+    // engram-eval take them), or the thumbnail with --features pixels.
+    ConfigSchema schema;
+    clustering::add_capacity_schema(schema);
+    clustering::add_memory_schema(schema);
+    auto defaults = load_config_text(schema, "{}", "defaults", {});
+    if (!defaults) {
+      fmt::print(stderr, "engram-bench: {}\n", defaults.error().message);
+      return nullptr;
+    }
+    clustering::FeatureConfig fc = clustering::feature_config_from(defaults.value());
+    if (a.str("features", "hog") != "hog") fc = clustering::FeatureConfig{};
+    return std::unique_ptr<ShippedCycle>(
+        new ShippedCycle(a, std::move(world).value(), fc, static_cast<std::uint32_t>(a.num("nodes", default_nodes))));
+  }
+
+  /// One step (the frame rendered untimed); its features-to-decision time in µs.
+  double step(long long i) {
+    const cv::Mat& img = renderer_.render(pose_, static_cast<std::uint64_t>(i));
+    const auto t0 = rt::monotonic_ns();
+    planner::PerceptInput p;
+    p.frame_seq = static_cast<std::uint64_t>(i) + 1;
+    p.frame_stamp_ns = now_;
+    (void)fx_.extract(img, x_.data());
+    p.node = memory_->learn(x_.data()).node;
+    p.match_count = static_cast<std::uint32_t>(memory_->last_matches(std::span(p.matches.data(), planner::kMaxMatches)));
+    planner::CycleInput in;
+    in.now_ns = now_;
+    in.percept = &p;
+    in.percept_fresh = true;
+    in.actuator = &act_;
+    const planner::CycleOutput& out = cycle_.step(in);
+    const double us = static_cast<double>(rt::monotonic_ns() - t0) / 1e3;
+    now_ += 10'000'000;
+    if (i == 1000) cycle_.set_mode(planner::Mode::Seek, true);
+    if (i >= 1000 && i % 50 == 0) cycle_.set_goal(static_cast<std::uint32_t>(rng_() % memory_->node_count()));
+    if (out.decided && out.decision.action != planner::Action::Stop) {
+      pose_ = kin_.step(pose_, out.decision.action).pose;
+      act_ = planner::ActuatorInput{out.decision_seq, true, now_ - 5'000'000};
+    } else if (out.decided && out.decision.help != planner::HelpReason::None) {
+      cycle_.set_mode(planner::Mode::Explore, true);  // no operator here: wander on, seek again at the next goal
+      cycle_.set_mode(planner::Mode::Seek, true);
+    }
+    return us;
+  }
+  /// Steps [from, to), timed.
+  std::vector<double> window(long long from, long long to) {
+    std::vector<double> us;
+    us.reserve(static_cast<std::size_t>(to - from));
+    for (long long i = from; i < to; ++i) us.push_back(step(i));
+    return us;
+  }
+  void run(long long from, long long to) {
+    for (long long i = from; i < to; ++i) (void)step(i);
+  }
+
+  std::uint32_t nodes() const { return nodes_; }
+  int dims() const { return fx_.dims(); }
+  std::string features() const { return fx_.tag(); }
+  const planner::DecisionCycle& cycle() const { return cycle_; }
+  std::uint32_t node_count() const { return memory_->node_count(); }
+
+ private:
+  struct Forward final : clustering::MergeListener {
+    planner::DecisionCycle* c = nullptr;
+    void on_merge(std::uint32_t k, std::uint32_t r, std::uint32_t m) noexcept override { c->apply_merge(k, r, m); }
+  };
+  static sim::RenderConfig render_config() {
+    sim::RenderConfig rc;
+    rc.noise = 4;
+    rc.drift = 0.2;
+    return rc;
+  }
+  static sim::KinematicsConfig kinematics_config() {
+    sim::KinematicsConfig kc;
+    kc.slip = 0.05;
+    kc.position_jitter = 0.1;
+    kc.heading_jitter_deg = 3;
+    return kc;
+  }
+  static planner::DecisionCycleConfig cycle_config(const Args& a, std::uint32_t nodes, std::uint32_t actions) {
+    planner::DecisionCycleConfig dc;
+    dc.policy.plan = a.str("plan", "value") == "path" ? planner::PlanRule::Path : planner::PlanRule::Value;
+    dc.chain = planner::ChainConfig{nodes, actions, 16};
+    dc.policy.actions = dc.chain.actions;
+    dc.policy.hop_penalty = 0.1f;
+    dc.ambiguous_below = 0;  // measure the cycle, not a robot waiting for an answer
+    return dc;
+  }
+  ShippedCycle(const Args& a, sim::World world, const clustering::FeatureConfig& fc, std::uint32_t nodes)
+      : world_(std::move(world)),
+        kc_(kinematics_config()),
+        kin_(world_, kc_),
+        renderer_(world_, kc_.headings, render_config()),
+        fx_(fc),
+        memory_(make(a.str("clusterer", "bsoc"), nodes, fx_.dims(),
+                     a.str("features", "hog") == "hog" ? clustering::BsocMerge::Ward : clustering::BsocMerge::Distance)),
+        cycle_(cycle_config(a, nodes, static_cast<std::uint32_t>(kin_.actions()))),
+        nodes_(nodes),
+        x_(static_cast<std::size_t>(fx_.dims())),
+        pose_(kin_.jitter(world_.start)) {
+    forward_.c = &cycle_;
+    memory_->add_merge_listener(&forward_);
+    cycle_.set_mode(planner::Mode::Explore, true);
+  }
+
+  sim::World world_;
+  sim::KinematicsConfig kc_;
+  sim::Kinematics kin_;
+  sim::Renderer renderer_;
+  clustering::FeatureExtractor fx_;
+  std::unique_ptr<clustering::Clusterer> memory_;
+  planner::DecisionCycle cycle_;
+  Forward forward_;
+  std::uint32_t nodes_;
+  std::vector<float> x_;
+  sim::Pose pose_;
+  planner::ActuatorInput act_;
+  std::int64_t now_ = 0;
+  std::mt19937_64 rng_{3};
+};
+
+// Does a step cost the same after 100 000 steps as after 1 000? The shipped
+// cycle (ShippedCycle, 512 nodes by default: the memory is full from step
+// 512, so both windows run at capacity), 2 000 steps timed from step 1 000
+// and again from step 100 000; the ratio of the p50s, and of the p99s.
 int bench_constant_time(const Args& a) {
   apply_fifo(a);
-  // One learn + one chain update + one plan per step, with the default
-  // memory (Touzet, 64 nodes, 32x24 grey = 768 dims, 3 actions), measured
-  // over a window after 1 000 steps and again after 100 000 steps.
-  const auto nodes = static_cast<std::uint32_t>(a.num("nodes", 64));
-  const int dims = static_cast<int>(a.num("dims", 768));
-  planner::ChainConfig cc{nodes, static_cast<std::uint32_t>(a.num("actions", 3)), 16};
-  auto c = make("touzet", nodes, dims);
-  planner::MarkovChain chain(cc);
-  planner::Planner planner(cc);
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<float> u(0, 1);
-  std::uniform_int_distribution<std::uint32_t> act(0, cc.actions - 1);
-  const std::size_t pool = 4096;
-  std::vector<float> data(pool * static_cast<std::size_t>(dims));
-  for (auto& v : data) v = u(rng);
-  std::uint32_t prev = 0;
-  auto step = [&](long long i) {
-    const float* x = &data[(static_cast<std::size_t>(i) % pool) * static_cast<std::size_t>(dims)];
-    const auto m = c->learn(x);
-    chain.record(prev, act(rng), m.node);
-    (void)planner.plan(chain, m.node, static_cast<std::uint32_t>(i * 7919 % nodes));
-    prev = m.node;
-  };
-  const long long window = 2000;
-  auto measure = [&](long long start) {
-    std::vector<double> us;
-    for (long long i = start; i < start + window; ++i) {
-      const auto t0 = rt::monotonic_ns();
-      step(i);
-      us.push_back(static_cast<double>(rt::monotonic_ns() - t0) / 1e3);
-    }
-    return summarize(us).p50;
-  };
-  for (long long i = 0; i < 1000; ++i) step(i);
-  const double early = measure(1000);
-  fmt::print(stderr, "constant-time: early window done, running to 100000 steps\n");
-  for (long long i = 1000 + window; i < 100'000; ++i) step(i);
-  const double late = measure(100'000);
+  auto c = ShippedCycle::create(a, 512);
+  if (!c) return 2;
+  const long long window = 2000, late_at = a.num("steps", 100'000);
+  c->run(0, 1000);
+  const Summary e = summarize(c->window(1000, 1000 + window));
+  fmt::print(stderr, "constant-time: early window done, running to {} steps\n", late_at);
+  c->run(1000 + window, late_at);
+  const Summary l = summarize(c->window(late_at, late_at + window));
   Json()
       .str("bench", "constant-time")
-      .integer("nodes", nodes)
-      .integer("dims", dims)
-      .num("early_us", early)
-      .num("late_us", late)
-      .num("ratio", late / early)
-      .integer("chain_transitions", static_cast<long long>(chain.transitions()))
+      .str("features", c->features())
+      .integer("nodes", c->nodes())
+      .integer("dims", c->dims())
+      .integer("late_at", late_at)
+      .num("early_p50_us", e.p50)
+      .num("late_p50_us", l.p50)
+      .num("ratio", l.p50 / e.p50)
+      .num("early_p99_us", e.p99)
+      .num("late_p99_us", l.p99)
+      .num("ratio_p99", l.p99 / e.p99)
+      .integer("transitions", static_cast<long long>(c->cycle().chain().transitions()))
       .integer("fifo", a.num("fifo", 0))
       .print();
   return 0;
 }
 
-// The whole decision cycle as engram-eval and engram-planner run it, on
-// realistic frames of the default world (noise, drift, jitter; rendered
-// outside the timed part, as the camera does): features, learn, belief and
-// plan, timed per step over a window after 1 000 steps and again after
-// --steps (default 100 000). The robot seeks a goal that changes every 50
-// steps, so every step plans. The shipped memory by default (HOG 4x3 with
-// chroma, BSOC 1024 nodes with Ward's merge, value planning); --features
-// pixels --nodes 512 --plan path measures the first wave's.
+// The shipped cycle's latency (ShippedCycle, 1 024 nodes by default), timed
+// per step over a window after 1 000 steps and again after --steps
+// (default 100 000).
 int bench_cycle(const Args& a) {
   apply_fifo(a);
-  auto world = sim::load_world(a.str("world", std::string(kSourceDir) + "/config/worlds/default.yaml"));
-  if (!world) {
-    fmt::print(stderr, "engram-bench: {}\n", world.error().message);
-    return 2;
-  }
-  const auto nodes = static_cast<std::uint32_t>(a.num("nodes", 1024));
-  sim::RenderConfig rc;
-  rc.noise = 4;
-  rc.drift = 0.2;
-  sim::KinematicsConfig kc;
-  kc.slip = 0.05;
-  kc.position_jitter = 0.1;
-  kc.heading_jitter_deg = 3;
-  sim::Kinematics kin(*world, kc);
-  sim::Renderer renderer(*world, kc.headings, rc);
-  // The shipped features (the schema's defaults, as engram-clustering and
-  // engram-eval take them), or the thumbnail with --features pixels.
-  ConfigSchema schema;
-  clustering::add_capacity_schema(schema);
-  clustering::add_memory_schema(schema);
-  auto defaults = load_config_text(schema, "{}", "defaults", {});
-  if (!defaults) {
-    fmt::print(stderr, "engram-bench: {}\n", defaults.error().message);
-    return 2;
-  }
-  clustering::FeatureConfig fc = clustering::feature_config_from(defaults.value());
-  if (a.str("features", "hog") != "hog") fc = clustering::FeatureConfig{};
-  clustering::FeatureExtractor fx(fc);
-  auto memory = make(a.str("clusterer", "bsoc"), nodes, fx.dims(),
-                     a.str("features", "hog") == "hog" ? clustering::BsocMerge::Ward : clustering::BsocMerge::Distance);
-  planner::DecisionCycleConfig dc;
-  dc.policy.plan = a.str("plan", "value") == "path" ? planner::PlanRule::Path : planner::PlanRule::Value;
-  dc.chain = planner::ChainConfig{nodes, static_cast<std::uint32_t>(kin.actions()), 16};
-  dc.policy.actions = dc.chain.actions;
-  dc.policy.hop_penalty = 0.1f;
-  dc.ambiguous_below = 0;  // measure the cycle, not a robot waiting for an answer
-  planner::DecisionCycle cycle(dc);
-  struct Forward final : clustering::MergeListener {
-    planner::DecisionCycle* c;
-    void on_merge(std::uint32_t k, std::uint32_t r, std::uint32_t m) noexcept override { c->apply_merge(k, r, m); }
-  } forward;
-  forward.c = &cycle;
-  memory->add_merge_listener(&forward);
-  cycle.set_mode(planner::Mode::Explore, true);
-  std::vector<float> x(static_cast<std::size_t>(fx.dims()));
-  sim::Pose pose = kin.jitter(world->start);
-  planner::ActuatorInput act;
-  std::int64_t now = 0;
-  std::mt19937_64 rng(3);
-  auto step = [&](long long i, bool timed, std::vector<double>& us) {
-    const cv::Mat& img = renderer.render(pose, static_cast<std::uint64_t>(i));
-    const auto t0 = rt::monotonic_ns();
-    planner::PerceptInput p;
-    p.frame_seq = static_cast<std::uint64_t>(i) + 1;
-    p.frame_stamp_ns = now;
-    (void)fx.extract(img, x.data());
-    p.node = memory->learn(x.data()).node;
-    p.match_count = static_cast<std::uint32_t>(memory->last_matches(std::span(p.matches.data(), planner::kMaxMatches)));
-    planner::CycleInput in;
-    in.now_ns = now;
-    in.percept = &p;
-    in.percept_fresh = true;
-    in.actuator = &act;
-    const planner::CycleOutput& out = cycle.step(in);
-    if (timed) us.push_back(static_cast<double>(rt::monotonic_ns() - t0) / 1e3);
-    now += 10'000'000;
-    if (i == 1000) cycle.set_mode(planner::Mode::Seek, true);
-    if (i >= 1000 && i % 50 == 0) cycle.set_goal(static_cast<std::uint32_t>(rng() % memory->node_count()));
-    if (out.decided && out.decision.action != planner::Action::Stop) {
-      pose = kin.step(pose, out.decision.action).pose;
-      act = planner::ActuatorInput{out.decision_seq, true, now - 5'000'000};
-    } else if (out.decided && out.decision.help != planner::HelpReason::None) {
-      cycle.set_mode(planner::Mode::Explore, true);  // no operator here: wander on, seek again at the next goal
-      cycle.set_mode(planner::Mode::Seek, true);
-    }
-  };
+  auto c = ShippedCycle::create(a, 1024);
+  if (!c) return 2;
   const long long window = 2000, steps = a.num("steps", 100'000);
-  std::vector<double> none, early, late;
-  for (long long i = 0; i < 1000; ++i) step(i, false, none);
-  for (long long i = 1000; i < 1000 + window; ++i) step(i, true, early);
+  c->run(0, 1000);
+  const Summary e = summarize(c->window(1000, 1000 + window));
   fmt::print(stderr, "cycle: early window done, running to {} steps\n", steps);
-  for (long long i = 1000 + window; i < steps; ++i) step(i, false, none);
-  for (long long i = steps; i < steps + window; ++i) step(i, true, late);
-  const Summary e = summarize(early), l = summarize(late);
+  c->run(1000 + window, steps);
+  const Summary l = summarize(c->window(steps, steps + window));
   Json()
       .str("bench", "cycle")
       .str("clusterer", a.str("clusterer", "bsoc"))
-      .str("features", fx.tag())
+      .str("features", c->features())
       .str("plan", a.str("plan", "value"))
-      .integer("nodes", nodes)
-      .integer("dims", fx.dims())
+      .integer("nodes", c->nodes())
+      .integer("dims", c->dims())
       .integer("steps", steps)
       .num("early_p50_us", e.p50)
       .num("early_p99_us", e.p99)
@@ -351,7 +386,7 @@ int bench_cycle(const Args& a) {
       .num("late_p99_us", l.p99)
       .num("late_max_us", l.max)
       .num("ratio_p50", l.p50 / e.p50)
-      .integer("transitions", static_cast<long long>(cycle.chain().transitions()))
+      .integer("transitions", static_cast<long long>(c->cycle().chain().transitions()))
       .integer("fifo", a.num("fifo", 0))
       .print();
   return 0;
