@@ -1,5 +1,6 @@
 // Cognitive core benchmarks: clusterer learn/classify, Dijkstra, and the
 // constant-time check (per-step cost early and late in a run).
+#include <array>
 #include <random>
 #include <span>
 
@@ -229,15 +230,21 @@ class ShippedCycle {
     p.frame_seq = static_cast<std::uint64_t>(i) + 1;
     p.frame_stamp_ns = now_;
     (void)fx_.extract(img, x_.data());
+    const auto t1 = rt::monotonic_ns();
     p.node = memory_->learn(x_.data()).node;
     p.match_count = static_cast<std::uint32_t>(memory_->last_matches(std::span(p.matches.data(), planner::kMaxMatches)));
+    const auto t2 = rt::monotonic_ns();
     planner::CycleInput in;
     in.now_ns = now_;
     in.percept = &p;
     in.percept_fresh = true;
     in.actuator = &act_;
     const planner::CycleOutput& out = cycle_.step(in);
-    const double us = static_cast<double>(rt::monotonic_ns() - t0) / 1e3;
+    const auto t3 = rt::monotonic_ns();
+    const double us = static_cast<double>(t3 - t0) / 1e3;
+    part_us_[0].push_back(static_cast<double>(t1 - t0) / 1e3);
+    part_us_[1].push_back(static_cast<double>(t2 - t1) / 1e3);
+    part_us_[2].push_back(static_cast<double>(t3 - t2) / 1e3);
     now_ += 10'000'000;
     if (i == 1000) cycle_.set_mode(planner::Mode::Seek, true);
     if (i >= 1000 && i % 50 == 0) cycle_.set_goal(static_cast<std::uint32_t>(rng_() % memory_->node_count()));
@@ -259,6 +266,14 @@ class ShippedCycle {
   }
   void run(long long from, long long to) {
     for (long long i = from; i < to; ++i) (void)step(i);
+    for (auto& v : part_us_) v.clear();
+  }
+  /// The p50 of each part over the timed windows since the last run():
+  /// features, memory (learn and matches), decision cycle (belief, plan).
+  std::array<double, 3> part_p50() const {
+    std::array<double, 3> p{};
+    for (std::size_t k = 0; k < 3; ++k) p[k] = summarize(part_us_[k]).p50;
+    return p;
   }
 
   std::uint32_t nodes() const { return nodes_; }
@@ -266,6 +281,17 @@ class ShippedCycle {
   std::string features() const { return fx_.tag(); }
   const planner::DecisionCycle& cycle() const { return cycle_; }
   std::uint32_t node_count() const { return memory_->node_count(); }
+  /// Value sweeps made so far, and the mean number of outcomes of a tried
+  /// (node, action) row: what a sweep's cost grows with.
+  std::uint64_t sweeps() const { return cycle_.policy().values().sweeps(); }
+  double mean_row_outcomes() const {
+    const planner::MarkovChain& c = cycle_.chain();
+    double sum = 0, rows = 0;
+    for (std::uint32_t i = 0; i < c.nodes(); ++i)
+      for (std::uint32_t a = 0; a < c.actions(); ++a)
+        if (const std::uint8_t u = c.node_used(i)[a]; u > 0) sum += u, rows += 1;
+    return rows > 0 ? sum / rows : 0;
+  }
 
  private:
   struct Forward final : clustering::MergeListener {
@@ -325,35 +351,55 @@ class ShippedCycle {
   planner::ActuatorInput act_;
   std::int64_t now_ = 0;
   std::mt19937_64 rng_{3};
+  std::array<std::vector<double>, 3> part_us_;
 };
 
 // Does a step cost the same after 100 000 steps as after 1 000? The shipped
 // cycle (ShippedCycle, 512 nodes by default: the memory is full from step
 // 512, so both windows run at capacity), 2 000 steps timed from step 1 000
-// and again from step 100 000; the ratio of the p50s, and of the p99s.
+// and from step 100 000; the ratio of the p50s, and of the p99s. This VM's
+// speed drifts by a third within a minute, so the two windows are timed
+// interleaved, 200 steps at a time, on two runs of the same seed: one held
+// early, one taken to step 100 000 first.
 int bench_constant_time(const Args& a) {
   apply_fifo(a);
-  auto c = ShippedCycle::create(a, 512);
-  if (!c) return 2;
-  const long long window = 2000, late_at = a.num("steps", 100'000);
-  c->run(0, 1000);
-  const Summary e = summarize(c->window(1000, 1000 + window));
-  fmt::print(stderr, "constant-time: early window done, running to {} steps\n", late_at);
-  c->run(1000 + window, late_at);
-  const Summary l = summarize(c->window(late_at, late_at + window));
+  auto early = ShippedCycle::create(a, 512), late = ShippedCycle::create(a, 512);
+  if (!early || !late) return 2;
+  const long long window = 2000, slice = 200, late_at = a.num("steps", 100'000);
+  late->run(0, late_at);
+  early->run(0, 1000);
+  const std::uint64_t early_sweeps0 = early->sweeps(), late_sweeps0 = late->sweeps();
+  std::vector<double> e, l;
+  for (long long k = 0; k < window; k += slice) {
+    for (double us : early->window(1000 + k, 1000 + k + slice)) e.push_back(us);
+    for (double us : late->window(late_at + k, late_at + k + slice)) l.push_back(us);
+  }
+  const Summary se = summarize(e), sl = summarize(l);
+  const auto pe = early->part_p50(), pl = late->part_p50();
   Json()
       .str("bench", "constant-time")
-      .str("features", c->features())
-      .integer("nodes", c->nodes())
-      .integer("dims", c->dims())
+      .str("features", late->features())
+      .integer("nodes", late->nodes())
+      .integer("dims", late->dims())
       .integer("late_at", late_at)
-      .num("early_p50_us", e.p50)
-      .num("late_p50_us", l.p50)
-      .num("ratio", l.p50 / e.p50)
-      .num("early_p99_us", e.p99)
-      .num("late_p99_us", l.p99)
-      .num("ratio_p99", l.p99 / e.p99)
-      .integer("transitions", static_cast<long long>(c->cycle().chain().transitions()))
+      .num("early_p50_us", se.p50)
+      .num("late_p50_us", sl.p50)
+      .num("ratio", sl.p50 / se.p50)
+      .num("early_p99_us", se.p99)
+      .num("late_p99_us", sl.p99)
+      .num("ratio_p99", sl.p99 / se.p99)
+      .num("features_p50_us_early", pe[0])
+      .num("features_p50_us_late", pl[0])
+      .num("memory_p50_us_early", pe[1])
+      .num("memory_p50_us_late", pl[1])
+      .num("cycle_p50_us_early", pe[2])
+      .num("cycle_p50_us_late", pl[2])
+      .num("sweeps_per_step_early", static_cast<double>(early->sweeps() - early_sweeps0) / static_cast<double>(window))
+      .num("sweeps_per_step_late", static_cast<double>(late->sweeps() - late_sweeps0) / static_cast<double>(window))
+      .num("row_outcomes_early", early->mean_row_outcomes())
+      .num("row_outcomes_late", late->mean_row_outcomes())
+      .integer("early_transitions", static_cast<long long>(early->cycle().chain().transitions()))
+      .integer("late_transitions", static_cast<long long>(late->cycle().chain().transitions()))
       .integer("fifo", a.num("fifo", 0))
       .print();
   return 0;

@@ -134,6 +134,7 @@ class DecisionCycle {
   const MarkovChain& chain() const noexcept { return chain_; }
   MarkovChain& chain() noexcept { return chain_; }
   const Belief& belief() const noexcept { return belief_; }
+  const Policy& policy() const noexcept { return policy_; }
   std::uint64_t learned() const noexcept { return learned_; }
   std::uint64_t unconfirmed() const noexcept { return unconfirmed_; }
   std::uint64_t ambiguous_asked() const noexcept { return ambiguous_asked_; }
