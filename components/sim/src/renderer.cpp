@@ -1,12 +1,25 @@
 #include "engram/sim/renderer.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace engram::sim {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 inline std::uint8_t clamp8(float v) noexcept { return static_cast<std::uint8_t>(v < 0 ? 0 : v > 255 ? 255 : v); }
+
+// p[k] += z[k], saturated to 0..255. Written so that g++ vectorises it at
+// -O2 (no aliasing, a fixed 16-bit lane): 35% of a rendered frame's time
+// went to the scalar form of this loop.
+__attribute__((optimize("vect-cost-model=dynamic"))) void add_saturated(std::uint8_t* __restrict p, const std::int16_t* __restrict z, int n) noexcept {
+#pragma GCC ivdep
+  for (int k = 0; k < n; ++k) {
+    const std::int16_t v = static_cast<std::int16_t>(p[k] + z[k]);
+    p[k] = static_cast<std::uint8_t>(std::min<std::int16_t>(255, std::max<std::int16_t>(0, v)));
+  }
+}
 
 // xorshift64*: a fast, seeded stream for pixel noise.
 struct Noise {
@@ -153,14 +166,7 @@ void Renderer::render_into(const Pose& pose, std::uint64_t frame, cv::Mat& out) 
     n.uniform();
     const std::size_t offset = static_cast<std::size_t>(n.s % (noise_field_.size() - per_frame));
     const std::int16_t* z = noise_field_.data() + offset;
-    for (int y = 0; y < H; ++y) {
-      auto* p = out.ptr<std::uint8_t>(y);
-      const std::int16_t* zr = z + static_cast<std::size_t>(y) * static_cast<std::size_t>(W) * 3;
-      for (int k = 0; k < W * 3; ++k) {
-        const int v = static_cast<int>(p[k]) + zr[k];
-        p[k] = static_cast<std::uint8_t>(v < 0 ? 0 : v > 255 ? 255 : v);
-      }
-    }
+    for (int y = 0; y < H; ++y) add_saturated(out.ptr<std::uint8_t>(y), z + static_cast<std::size_t>(y) * static_cast<std::size_t>(W) * 3, W * 3);
   }
 }
 
