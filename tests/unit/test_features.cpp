@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <random>
 #include <vector>
 
 using namespace engram::clustering;
@@ -157,4 +159,30 @@ TEST(Features, HogIgnoresBrightnessAndContrastAndToleratesASmallShift) {
   // A flat grey image has no edges and no chroma: all zeros, not NaN.
   std::vector<std::uint8_t> grey(96 * 72 * 3, 128);
   for (float x : hog_of(fx, grey)) EXPECT_EQ(x, 0.0f);
+}
+
+// The grey row goes 16 pixels at a time where the build has SIMD: every
+// pixel, in the vector part and in the tail (37 = 2 x 16 + 5), must have
+// exactly the bits of the formula computed one pixel at a time.
+TEST(Features, GreyRowIsTheScalarFormulaBitForBit) {
+  std::mt19937 rng(7);
+  std::vector<std::uint8_t> rgb(37 * 3);
+  for (auto& v : rgb) v = static_cast<std::uint8_t>(rng() & 0xFF);
+  rgb[0] = rgb[1] = rgb[2] = 255;  // white and black, at both ends
+  rgb[108] = rgb[109] = rgb[110] = 0;
+  std::vector<float> got(37, -1.0f);
+  rgb_to_grey_row(rgb.data(), got.data(), 37);
+  for (int x = 0; x < 37; ++x) {
+    const volatile float r = static_cast<float>(rgb[3 * x]), g = static_cast<float>(rgb[3 * x + 1]),
+                         b = static_cast<float>(rgb[3 * x + 2]);
+    const volatile float sum = 0.299f * r + 0.587f * g;
+    const volatile float all = sum + 0.114f * b;
+    const float want = all * (1.0f / 255.0f);
+    std::uint32_t gw, ww;
+    std::memcpy(&gw, &got[static_cast<std::size_t>(x)], 4);
+    std::memcpy(&ww, &want, 4);
+    EXPECT_EQ(gw, ww) << "pixel " << x << ": " << got[static_cast<std::size_t>(x)] << " against " << want;
+  }
+  EXPECT_FLOAT_EQ(got[0], 1.0f);
+  EXPECT_FLOAT_EQ(got[36], 0.0f);
 }

@@ -1,5 +1,7 @@
 #include "engram/clustering/features.hpp"
 
+#include <opencv2/core/hal/intrin.hpp>
+
 #include <fmt/core.h>
 
 #include <opencv2/imgproc.hpp>
@@ -77,6 +79,43 @@ Status FeatureExtractor::extract(const cv::Mat& image, float* out) {
 // shifted by a pixel or two (the body never rests at exactly the same
 // heading) then changes the vector a little instead of flipping fine
 // texture in and out of phase.
+// A quarter of the HOG features' time went to this loop, pixel by pixel.
+// Sixteen pixels at a time with OpenCV's universal intrinsics: the same
+// multiplies and adds in the same order (no fused multiply-add), so the same
+// floats as the tail.
+void rgb_to_grey_row(const std::uint8_t* src, float* g, int n) noexcept {
+  constexpr float kR = 0.299f, kG = 0.587f, kB = 0.114f, kScale = 1.0f / 255.0f;
+  int x = 0;
+#if CV_SIMD128
+  const cv::v_float32x4 r4 = cv::v_setall_f32(kR), g4 = cv::v_setall_f32(kG), b4 = cv::v_setall_f32(kB),
+                        s4 = cv::v_setall_f32(kScale);
+  for (; x + 16 <= n; x += 16) {
+    cv::v_uint8x16 R, G, B;
+    cv::v_load_deinterleave(src + 3 * x, R, G, B);
+    cv::v_uint16x8 R16[2], G16[2], B16[2];
+    cv::v_expand(R, R16[0], R16[1]);
+    cv::v_expand(G, G16[0], G16[1]);
+    cv::v_expand(B, B16[0], B16[1]);
+    for (int h = 0; h < 2; ++h) {
+      cv::v_uint32x4 R32[2], G32[2], B32[2];
+      cv::v_expand(R16[h], R32[0], R32[1]);
+      cv::v_expand(G16[h], G32[0], G32[1]);
+      cv::v_expand(B16[h], B32[0], B32[1]);
+      for (int q = 0; q < 2; ++q) {
+        const cv::v_float32x4 fr = cv::v_cvt_f32(cv::v_reinterpret_as_s32(R32[q]));
+        const cv::v_float32x4 fg = cv::v_cvt_f32(cv::v_reinterpret_as_s32(G32[q]));
+        const cv::v_float32x4 fb = cv::v_cvt_f32(cv::v_reinterpret_as_s32(B32[q]));
+        cv::v_store(g + x + 8 * h + 4 * q, ((r4 * fr + g4 * fg) + b4 * fb) * s4);
+      }
+    }
+  }
+#endif
+  for (; x < n; ++x)
+    g[x] = (kR * static_cast<float>(src[3 * x]) + kG * static_cast<float>(src[3 * x + 1]) +
+            kB * static_cast<float>(src[3 * x + 2])) *
+           kScale;
+}
+
 void FeatureExtractor::blur(float* out, int W, int H, int C) noexcept {
   const int r = static_cast<int>(kernel_.size() / 2);
   const float* k = kernel_.data() + r;  // k[-r .. r]
@@ -188,10 +227,10 @@ Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
     float* g = src_grey_.data() + static_cast<std::size_t>(y) * IW;
     if (IC == 3) {
       double* sums = cell_rgb_.data() + static_cast<std::size_t>(cell_of_y_[static_cast<std::size_t>(y)]) * NX * 3;
+      rgb_to_grey_row(src, g, IW);
       int r = 0, gr = 0, b = 0, cx = 0;
       for (int x = 0; x < IW; ++x) {
         const int R = src[3 * x], G = src[3 * x + 1], Bl = src[3 * x + 2];
-        g[x] = (0.299f * static_cast<float>(R) + 0.587f * static_cast<float>(G) + 0.114f * static_cast<float>(Bl)) * (1.0f / 255.0f);
         const int k = cell_of_x_[static_cast<std::size_t>(x)];
         if (k != cx) {
           sums[cx * 3] += r;

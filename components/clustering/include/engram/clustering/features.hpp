@@ -59,6 +59,13 @@ struct FeatureConfig {
   int dims() const { return width * height * channels(); }
 };
 
+/// Real-time safe. One row of `n` RGB pixels to grey in [0, 1], weighed as
+/// cv::COLOR_RGB2GRAY does (ITU-R BT.601): (0.299 R + 0.587 G + 0.114 B) /
+/// 255, in exactly that float arithmetic for every pixel (SIMD where the
+/// build has it, with no fused multiply-add, so the same bits as one pixel
+/// at a time).
+void rgb_to_grey_row(const std::uint8_t* rgb, float* grey, int n) noexcept;
+
 class FeatureExtractor {
  public:
   /// Not real-time safe.
