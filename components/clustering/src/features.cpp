@@ -116,7 +116,9 @@ void rgb_to_grey_row(const std::uint8_t* src, float* g, int n) noexcept {
            kScale;
 }
 
-void FeatureExtractor::blur(float* out, int W, int H, int C) noexcept {
+// Its loops are element by element (no sums across elements), so letting
+// g++ vectorise them whatever their trip count gives the same floats.
+__attribute__((optimize("vect-cost-model=dynamic"))) void FeatureExtractor::blur(float* out, int W, int H, int C) noexcept {
   const int r = static_cast<int>(kernel_.size() / 2);
   const float* k = kernel_.data() + r;  // k[-r .. r]
   const int row = W * C;
@@ -199,7 +201,9 @@ void FeatureExtractor::AreaMap::build(int n, int m) {
   }
 }
 
-Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
+// As blur(): g++ vectorises only loops without sums across elements (float
+// reductions keep their order), so the features stay the same floats.
+__attribute__((optimize("vect-cost-model=dynamic"))) Status FeatureExtractor::extract_hog(const cv::Mat& image, float* out) {
   const int C = cfg_.hog_cell, NX = cfg_.width, NY = cfg_.height, B = cfg_.hog_bins, CH = cfg_.channels();
   const int W = NX * C, H = NY * C;
   const int IC = image.channels();
