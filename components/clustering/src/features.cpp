@@ -75,10 +75,6 @@ Status FeatureExtractor::extract(const cv::Mat& image, float* out) {
   return {};
 }
 
-// Separable Gaussian, edges clamped, through a preallocated buffer: a view
-// shifted by a pixel or two (the body never rests at exactly the same
-// heading) then changes the vector a little instead of flipping fine
-// texture in and out of phase.
 // A quarter of the HOG features' time went to this loop, pixel by pixel.
 // Sixteen pixels at a time with OpenCV's universal intrinsics: the same
 // multiplies and adds in the same order (no fused multiply-add), so the same
@@ -116,6 +112,10 @@ void rgb_to_grey_row(const std::uint8_t* src, float* g, int n) noexcept {
            kScale;
 }
 
+// Separable Gaussian, edges clamped, through a preallocated buffer: a view
+// shifted by a pixel or two (the body never rests at exactly the same
+// heading) then changes the vector a little instead of flipping fine
+// texture in and out of phase.
 // Its loops are element by element (no sums across elements), so letting
 // g++ vectorise them whatever their trip count gives the same floats.
 __attribute__((optimize("vect-cost-model=dynamic"))) void FeatureExtractor::blur(float* out, int W, int H, int C) noexcept {
