@@ -222,8 +222,9 @@ class ShippedCycle {
         new ShippedCycle(a, std::move(world).value(), fc, static_cast<std::uint32_t>(a.num("nodes", default_nodes))));
   }
 
-  /// One step (the frame rendered untimed); its features-to-decision time in µs.
-  double step(long long i) {
+  /// One step (the frame rendered untimed); its features-to-decision time in
+  /// µs. `timed`: its parts are kept for part_p50() (window(), not run()).
+  double step(long long i, bool timed) {
     const cv::Mat& img = renderer_.render(pose_, static_cast<std::uint64_t>(i));
     const auto t0 = rt::monotonic_ns();
     planner::PerceptInput p;
@@ -242,9 +243,11 @@ class ShippedCycle {
     const planner::CycleOutput& out = cycle_.step(in);
     const auto t3 = rt::monotonic_ns();
     const double us = static_cast<double>(t3 - t0) / 1e3;
-    part_us_[0].push_back(static_cast<double>(t1 - t0) / 1e3);
-    part_us_[1].push_back(static_cast<double>(t2 - t1) / 1e3);
-    part_us_[2].push_back(static_cast<double>(t3 - t2) / 1e3);
+    if (timed) {
+      part_us_[0].push_back(static_cast<double>(t1 - t0) / 1e3);
+      part_us_[1].push_back(static_cast<double>(t2 - t1) / 1e3);
+      part_us_[2].push_back(static_cast<double>(t3 - t2) / 1e3);
+    }
     now_ += 10'000'000;
     if (i == 1000) cycle_.set_mode(planner::Mode::Seek, true);
     if (i >= 1000 && i % 50 == 0) cycle_.set_goal(static_cast<std::uint32_t>(rng_() % memory_->node_count()));
@@ -261,14 +264,13 @@ class ShippedCycle {
   std::vector<double> window(long long from, long long to) {
     std::vector<double> us;
     us.reserve(static_cast<std::size_t>(to - from));
-    for (long long i = from; i < to; ++i) us.push_back(step(i));
+    for (long long i = from; i < to; ++i) us.push_back(step(i, true));
     return us;
   }
   void run(long long from, long long to) {
-    for (long long i = from; i < to; ++i) (void)step(i);
-    for (auto& v : part_us_) v.clear();
+    for (long long i = from; i < to; ++i) (void)step(i, false);
   }
-  /// The p50 of each part over the timed windows since the last run():
+  /// The p50 of each part over every timed window:
   /// features, memory (learn and matches), decision cycle (belief, plan).
   std::array<double, 3> part_p50() const {
     std::array<double, 3> p{};
