@@ -14,7 +14,6 @@ inline std::uint8_t clamp8(float v) noexcept { return static_cast<std::uint8_t>(
 // -O2 (no aliasing, a fixed 16-bit lane): 35% of a rendered frame's time
 // went to the scalar form of this loop.
 __attribute__((optimize("vect-cost-model=dynamic"))) void add_saturated(std::uint8_t* __restrict p, const std::int16_t* __restrict z, int n) noexcept {
-#pragma GCC ivdep
   for (int k = 0; k < n; ++k) {
     const std::int16_t v = static_cast<std::int16_t>(p[k] + z[k]);
     p[k] = static_cast<std::uint8_t>(std::min<std::int16_t>(255, std::max<std::int16_t>(0, v)));
