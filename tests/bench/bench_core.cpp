@@ -10,6 +10,7 @@
 #include "engram/clustering/memory.hpp"
 #include "engram/planner/decision_cycle.hpp"
 #include "engram/planner/planner.hpp"
+#include "engram/planner/planner_config.hpp"
 #include "engram/runtime/clock.hpp"
 #include "engram/sim/renderer.hpp"
 #include "engram/version.hpp"
@@ -286,6 +287,7 @@ class ShippedCycle {
   /// Value sweeps made so far, and the mean number of outcomes of a tried
   /// (node, action) row: what a sweep's cost grows with.
   std::uint64_t sweeps() const { return cycle_.policy().values().sweeps(); }
+  std::uint64_t sweep_work() const { return cycle_.policy().values().work(); }
   double mean_row_outcomes() const {
     const planner::MarkovChain& c = cycle_.chain();
     double sum = 0, rows = 0;
@@ -313,12 +315,24 @@ class ShippedCycle {
     kc.heading_jitter_deg = 3;
     return kc;
   }
+  // The planner's shipped defaults (the schema's, as engram-planner and
+  // engram-eval take them), with --plan path and --sweep-work N to compare.
   static planner::DecisionCycleConfig cycle_config(const Args& a, std::uint32_t nodes, std::uint32_t actions) {
+    ConfigSchema schema;
+    planner::add_policy_schema(schema);
+    planner::add_belief_schema(schema);
+    auto defaults = load_config_text(schema, "{}", "defaults", {});
     planner::DecisionCycleConfig dc;
-    dc.policy.plan = a.str("plan", "value") == "path" ? planner::PlanRule::Path : planner::PlanRule::Value;
+    if (defaults) {
+      dc.policy = planner::policy_config_from(defaults.value());
+      planner::belief_config_into(defaults.value(), dc);
+    } else {
+      fmt::print(stderr, "engram-bench: {} (the struct defaults are used)\n", defaults.error().message);
+    }
+    if (a.str("plan", "value") == "path") dc.policy.plan = planner::PlanRule::Path;
+    dc.policy.sweep_work = static_cast<std::uint32_t>(a.num("sweep-work", dc.policy.sweep_work));
     dc.chain = planner::ChainConfig{nodes, actions, 16};
     dc.policy.actions = dc.chain.actions;
-    dc.policy.hop_penalty = 0.1f;
     dc.ambiguous_below = 0;  // measure the cycle, not a robot waiting for an answer
     return dc;
   }
@@ -371,6 +385,7 @@ int bench_constant_time(const Args& a) {
   late->run(0, late_at);
   early->run(0, 1000);
   const std::uint64_t early_sweeps0 = early->sweeps(), late_sweeps0 = late->sweeps();
+  const std::uint64_t early_work0 = early->sweep_work(), late_work0 = late->sweep_work();
   std::vector<double> e, l;
   for (long long k = 0; k < window; k += slice) {
     for (double us : early->window(1000 + k, 1000 + k + slice)) e.push_back(us);
@@ -398,6 +413,8 @@ int bench_constant_time(const Args& a) {
       .num("cycle_p50_us_late", pl[2])
       .num("sweeps_per_step_early", static_cast<double>(early->sweeps() - early_sweeps0) / static_cast<double>(window))
       .num("sweeps_per_step_late", static_cast<double>(late->sweeps() - late_sweeps0) / static_cast<double>(window))
+      .num("sweep_work_per_step_early", static_cast<double>(early->sweep_work() - early_work0) / static_cast<double>(window))
+      .num("sweep_work_per_step_late", static_cast<double>(late->sweep_work() - late_work0) / static_cast<double>(window))
       .num("row_outcomes_early", early->mean_row_outcomes())
       .num("row_outcomes_late", late->mean_row_outcomes())
       .integer("early_transitions", static_cast<long long>(early->cycle().chain().transitions()))

@@ -127,8 +127,8 @@ int main(int argc, char** argv) {
 #ifdef ENGRAM_BENCH_CORE
   if (cmd == "som") return bench_som(Args(argc, argv, 2, {"clusterer", "nodes", "dims", "updates", "seed"}));
   if (cmd == "plan") return bench_plan(Args(argc, argv, 2, {"nodes", "actions", "count", "seed", "rule", "per-goal", "sweeps", "learn"}));
-  if (cmd == "constant-time") return bench_constant_time(Args(argc, argv, 2, {"nodes", "clusterer", "steps", "world", "features", "plan"}));
-  if (cmd == "cycle") return bench_cycle(Args(argc, argv, 2, {"nodes", "clusterer", "steps", "world", "features", "plan"}));
+  if (cmd == "constant-time") return bench_constant_time(Args(argc, argv, 2, {"nodes", "clusterer", "steps", "world", "features", "plan", "sweep-work"}));
+  if (cmd == "cycle") return bench_cycle(Args(argc, argv, 2, {"nodes", "clusterer", "steps", "world", "features", "plan", "sweep-work"}));
   if (cmd == "render") return bench_render(Args(argc, argv, 2, {"world", "width", "height", "frames"}));
 #endif
   fmt::print(stderr, "engram-bench: unknown subcommand '{}'\n", cmd);

@@ -177,10 +177,52 @@ TEST(ValuePlanner, FewSweepsPerCallConvergeAcrossCallsAndMergesFollowTheGoal) {
   EXPECT_NEAR(v.value(0), 5.0f, 0.02f);
 }
 
+// A bound on the work of a call (rows plus outcomes read): each call stays
+// within it (plus at most one node's rows), a sweep cut short goes on at the
+// next call, and the values settle to the same expected steps as unbounded.
+TEST(ValuePlanner, BoundedWorkPerCallResumesAndSettlesToTheSameValues) {
+  // A corridor 0 -> 1 -> ... -> 39 -> goal 40 whose rows hold several
+  // outcomes: forward reaches the next node 3 times in 4, stays put once.
+  const std::uint32_t n = 64, goal = 40;  // values are capped at n steps
+  MarkovChain c({n, 2, 4});
+  for (std::uint32_t k = 0; k < goal; ++k) {
+    many(c, k, 0, k + 1, 3);
+    many(c, k, 0, k, 1);
+    many(c, k, 1, k, 2);  // the spin stays
+  }
+  ValuePlanner free(c.config()), bounded(c.config());
+  free.set_goals(std::span<const std::uint32_t>(&goal, 1));
+  bounded.set_goals(std::span<const std::uint32_t>(&goal, 1));
+  while (!free.update(c, 1000)) {
+  }
+  const std::uint64_t bound = 50;  // a fifth of one sweep (64 nodes x 2 rows, and 120 outcomes)
+  const std::uint64_t one_node = 2 * (1 + 4);
+  int calls = 0;
+  bool settled = false;
+  while (!settled && calls < 100000) {
+    const std::uint64_t before = bounded.work();
+    settled = bounded.update(c, 8, bound);
+    EXPECT_LE(bounded.work() - before, bound + one_node);
+    ++calls;
+  }
+  ASSERT_TRUE(settled);
+  EXPECT_GT(calls, 10);  // it took many calls: the bound held
+  for (std::uint32_t k = 0; k < n; ++k) EXPECT_NEAR(bounded.value(k), free.value(k), 0.05f) << "node " << k;
+  EXPECT_NEAR(bounded.value(0), goal * 4.0f / 3.0f, 0.05f);  // 40 steps of 4/3 expected tries each
+  // A new goal restarts the sweep from the first node.
+  const std::uint32_t other = 20;
+  bounded.set_goals(std::span<const std::uint32_t>(&other, 1));
+  while (!bounded.update(c, 8, bound)) {
+  }
+  EXPECT_NEAR(bounded.value(0), 20 * 4.0f / 3.0f, 0.05f);
+  EXPECT_FLOAT_EQ(bounded.value(30), bounded.cap());  // past the new goal: the corridor goes only on, to no goal
+}
+
 TEST(Planner, SeveralGoalsTheNearestWins) {
   MarkovChain c({6, 2, 4});
   for (std::uint32_t k = 0; k < 4; ++k) many(c, k, 0, k + 1, 2);  // 0 -F-> ... -F-> 4
   many(c, 0, 1, 5, 2);                                           // 0 -L-> 5
+
   Planner p(c.config());
   const std::uint32_t goals[] = {4, 2};
   const Plan& pl = p.plan(c, 0, std::span<const std::uint32_t>(goals, 2));

@@ -261,6 +261,7 @@ void ValuePlanner::set_goals(std::span<const std::uint32_t> goals) noexcept {
   std::fill(values_.begin(), values_.end(), cap());
   for (std::uint32_t k = 0; k < goal_count_; ++k) values_[goals_[k]] = 0.0f;
   converged_ = goal_count_ == 0;
+  cursor_ = 0;
 }
 
 float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a) const noexcept {
@@ -286,28 +287,43 @@ float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a
   return std::min(cap(), (t + rest) / (t - self) + extra);
 }
 
-bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps) noexcept {
+bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps, std::uint64_t max_work) noexcept {
   if (goal_count_ == 0 || chain.nodes() != cfg_.nodes) return converged_ = true;
   // Settled, and nothing learned since: the values stand, no sweep needed.
   if (converged_ && chain.transitions() == settled_at_) return true;
   const std::uint32_t n = cfg_.nodes, actions = std::min(chain.actions(), cfg_.actions);
+  std::uint64_t work = 0;
   for (std::uint32_t sweep = 0; sweep < max_sweeps; ++sweep) {
-    float change = 0;
-    for (std::uint32_t k = 0; k < n; ++k) {
-      const std::uint32_t i = forward_ ? k : n - 1 - k;
+    if (cursor_ == 0) {
+      sweep_change_ = 0;
+      sweep_from_ = chain.transitions();
+    }
+    for (; cursor_ < n; ++cursor_) {
+      if (max_work > 0 && work >= max_work) {
+        work_ += work;
+        return converged_ = false;  // the rest of this sweep at the next call
+      }
+      const std::uint32_t i = forward_ ? cursor_ : n - 1 - cursor_;
       if (is_goal(i)) continue;
       float best = cap();
-      for (std::uint32_t a = 0; a < actions; ++a) best = std::min(best, q(chain, i, a));
-      change = std::max(change, std::abs(best - values_[i]));
+      const std::uint8_t* used = chain.node_used(i);
+      for (std::uint32_t a = 0; a < actions; ++a) {
+        best = std::min(best, q(chain, i, a));
+        work += 1u + used[a];
+      }
+      sweep_change_ = std::max(sweep_change_, std::abs(best - values_[i]));
       values_[i] = best;
     }
+    cursor_ = 0;
     forward_ = !forward_;
     ++sweeps_;
-    if (change < 0.01f) {
-      settled_at_ = chain.transitions();
+    if (sweep_change_ < 0.01f) {
+      work_ += work;
+      settled_at_ = sweep_from_;  // a transition learned during the sweep: settle again
       return converged_ = true;
     }
   }
+  work_ += work;
   return converged_ = false;
 }
 

@@ -27,6 +27,9 @@ void add_policy_schema(ConfigSchema& s) {
                "way plus this many steps (negative: the cap, the node count), and one that knows no way is left out");
   s.add_int("policy.lookaround", 4, 0, 1000, "with no known way from here, steps taken to find a known view before asking for help");
   s.add_int("policy.value_sweeps", 8, 1, 100000, "value: most value-iteration sweeps per decision");
+  s.add_int("policy.sweep_work", 60, 0, 100000,
+            "value: most rows plus outcomes the sweeps read per decision, per memory node (0 = no bound); a sweep cut short goes on at "
+            "the next decision, so a decision costs no more however full the chain's rows grow");
   s.add_int("policy.max_successors", 16, 1, 255, "successors kept per (node, action) in the chain");
 }
 
@@ -70,6 +73,7 @@ PolicyConfig policy_config_from(const Config& c) {
   p.hop_penalty = static_cast<float>(c.get_double("policy.hop_penalty"));
   p.plan = c.get_string("policy.plan") == "path" ? PlanRule::Path : PlanRule::Value;
   p.value_sweeps = static_cast<std::uint32_t>(c.get_int("policy.value_sweeps"));
+  p.sweep_work = static_cast<std::uint32_t>(c.get_int("policy.sweep_work"));
   p.repeat_penalty = c.get_double("policy.repeat_penalty");
   p.untried = c.get_double("policy.untried");
   p.lookaround = static_cast<std::uint32_t>(c.get_int("policy.lookaround"));

@@ -263,7 +263,7 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
   }
   hold_ = 0;
   const bool by_value = cfg_.plan == PlanRule::Value;
-  if (by_value) values_.update(chain, cfg_.value_sweeps);
+  if (by_value) values_.update(chain, cfg_.value_sweeps, static_cast<std::uint64_t>(cfg_.sweep_work) * chain.nodes());
   // Whether any way leads there is Dijkstra's verdict, exact at once; the
   // values, which may still be settling after a new goal or many merges,
   // choose the step once they reach this node.

@@ -117,7 +117,11 @@ class Planner {
 /// bounded number of Gauss-Seidel sweeps per cycle (alternating direction),
 /// so learning between cycles and merges are absorbed without a restart and
 /// each cycle costs at most sweeps x nodes x actions x max_successors; once
-/// settled, a cycle with nothing new learned costs no sweep at all.
+/// settled, a cycle with nothing new learned costs no sweep at all. A work
+/// bound per call (rows plus outcomes read) caps it lower: as the rows fill
+/// (1.7 outcomes per tried row after 1 000 steps, 6.7 after 100 000), a
+/// sweep costs about four times more, and the bound keeps the cycle's cost
+/// flat by letting the values settle over more cycles instead.
 /// Every function but the constructor is real-time safe.
 class ValuePlanner {
  public:
@@ -127,7 +131,11 @@ class ValuePlanner {
   void set_goals(std::span<const std::uint32_t> goals) noexcept;
   /// Real-time safe. Up to `max_sweeps` sweeps, fewer once a sweep changes
   /// no value by more than 0.01 steps; returns whether the values have converged.
-  bool update(const MarkovChain& chain, std::uint32_t max_sweeps) noexcept;
+  /// `max_work` > 0 bounds the call's work, counted in rows read plus the
+  /// outcomes read in them, so that a call costs the same however full the
+  /// rows have grown: a sweep cut short goes on from the same node at the
+  /// next call (converged only after a whole sweep settles).
+  bool update(const MarkovChain& chain, std::uint32_t max_sweeps, std::uint64_t max_work = 0) noexcept;
   /// Real-time safe. The best action from `from` and, for display and the
   /// step budget, the path of each best action's likeliest outcome.
   /// found = false when the goal cannot be reached by what the chain knows
@@ -152,6 +160,8 @@ class ValuePlanner {
   /// Real-time safe. A count in the tries array changed: the values settle again.
   void tries_changed() noexcept { converged_ = false; }
   std::uint64_t sweeps() const noexcept { return sweeps_; }
+  /// Rows plus outcomes read by update() so far (what max_work counts).
+  std::uint64_t work() const noexcept { return work_; }
 
  private:
   bool is_goal(std::uint32_t n) const noexcept {
@@ -170,6 +180,10 @@ class ValuePlanner {
   std::uint64_t settled_at_ = 0;  // the chain's transition count when the values last settled
   bool forward_ = true;
   std::uint64_t sweeps_ = 0;
+  std::uint64_t work_ = 0;
+  std::uint32_t cursor_ = 0;          // next node of a sweep cut short by max_work
+  float sweep_change_ = 0;            // largest change so far in that sweep
+  std::uint64_t sweep_from_ = 0;      // the chain's transition count when it began
   std::vector<std::uint32_t> path_nodes_;
   std::vector<Action> path_actions_;
   Plan plan_;

@@ -59,6 +59,7 @@ struct PolicyConfig {
   float hop_penalty = 0.01f;  // added to -log P per edge: shortest among the most probable
   PlanRule plan = PlanRule::Value;
   std::uint32_t value_sweeps = 8;   // value: most sweeps per decision
+  std::uint32_t sweep_work = 60;    // value: most rows + outcomes the sweeps read per decision, per node (0 = no bound)
   std::uint32_t lookaround = 4;     // steps taken to find a known view before asking for help (no path)
   double untried = 1.0;            // value, over the belief's hypotheses: an action untried at one costs its best way + this (< 0: the cap)
   double repeat_penalty = 1.0;      // value: steps added to Q(node, action) per earlier try for this goal, in the sweeps
