@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <array>
+#include <map>
+#include <sstream>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -162,6 +164,47 @@ TEST(Eval, WorldWithAMissingPhotoExitsTwoNamingTheFile) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("bad.jpg is not a readable image"), std::string::npos) << r.out;
   (void)run("rm -rf " + dir);
+}
+
+// engram-eval sweep over perception settings and seeds: one CSV row per
+// combination, carrying its settings, and each setting reaches its run (the
+// runs are deterministic, so two that differ only in noise differ in their
+// quantisation error only if the noise was set). A value that is not a
+// number, or a perception axis with the ideal profile, is refused (exit 2).
+TEST(Eval, SweepCrossesPerceptionSettingsAndSeeds) {
+  const std::string csv = "/tmp/engram-test-sweep-" + std::to_string(getpid()) + ".csv";
+  auto r = run(kBin + "/engram-eval sweep --clusterers bsoc --nodes 64 --train-steps 60 --operators none --set goals=1 "
+               "--noise 0,8 --jitter 0.2 --seeds 1,2 --csv " + csv);
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto f = run("cat " + csv);
+  std::istringstream lines(f.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line.rfind("world,clusterer,nodes,train_steps,operator,noise,drift,slip,jitter,goals,seed,success_rate", 0), 0u) << line;
+  std::map<std::pair<std::string, std::string>, double> qe;  // (noise, seed) -> quantisation error
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    ASSERT_GE(c.size(), 20u) << line;
+    EXPECT_EQ(c[8], "0.2") << line;
+    qe[{c[5], c[10]}] = std::atof(c[19].c_str());
+    ++rows;
+  }
+  EXPECT_EQ(rows, 4);
+  ASSERT_EQ(qe.size(), 4u);
+  for (const std::string seed : {"1", "2"}) {
+    const double noisy = qe[std::make_pair(std::string("8"), seed)], clean = qe[std::make_pair(std::string("0"), seed)];
+    EXPECT_NE(noisy, clean) << "seed " << seed << ": the same run twice, --noise did not reach it";
+  }
+  r = run(kBin + "/engram-eval sweep --noise 4,x");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--noise: 'x' is not a number"), std::string::npos) << r.out;
+  r = run(kBin + "/engram-eval sweep --drift 0.4 --set sim.profile=ideal");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("need sim.profile=realistic"), std::string::npos) << r.out;
+  (void)run("rm -f " + csv);
 }
 
 // separability's twin line: a world whose two ends look exactly alike (a

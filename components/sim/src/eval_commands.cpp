@@ -3,11 +3,14 @@
 //   engram-eval --world FILE --clusterer touzet|kohonen|bsoc --nodes N --train-steps T
 //               --goals G --seed S [--operator none|oracle] [--json] [--config F] [--set k=v]...
 //   engram-eval sweep --world FILE [--clusterers a,b] [--nodes 64,256] [--train-steps 5000,...]
-//               [--operators none,oracle] [--goals G] [--seed S] [--csv FILE] [--jobs J]
+//               [--operators none,oracle] [--noise 0,4] [--drift 0,0.2] [--slip 0,0.05] [--jitter 0,0.1]
+//               [--seeds 1,2,3] [--goals G] [--seed S] [--csv FILE] [--jobs J]
 #include <fmt/core.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <atomic>
 #include <random>
 #include <fstream>
@@ -192,6 +195,8 @@ int run_one(int argc, char** argv) {
 
 int run_sweep(int argc, char** argv) {
   std::string clusterers = "touzet,kohonen,bsoc", nodes = "64,256", steps = "5000", operators = "none,oracle", csv;
+  // The perception axes (empty: the configuration's value) and the seeds.
+  std::string noises, drifts, slips, jitters, seeds;
   int jobs = 2;
   std::vector<std::string> rest{argv[0]};
   for (int i = 2; i < argc; ++i) {
@@ -207,6 +212,11 @@ int run_sweep(int argc, char** argv) {
     else if (a == "--nodes") val(nodes);
     else if (a == "--train-steps") val(steps);
     else if (a == "--operators") val(operators);
+    else if (a == "--noise") val(noises);
+    else if (a == "--drift") val(drifts);
+    else if (a == "--slip") val(slips);
+    else if (a == "--jitter") val(jitters);
+    else if (a == "--seeds") val(seeds);
     else if (a == "--csv") val(csv);
     else if (a == "--jobs") {
       std::string j;
@@ -216,32 +226,77 @@ int run_sweep(int argc, char** argv) {
   }
   Parsed p;
   const Config base = config_from_rest(rest, "engram-eval sweep",
-                                       "clusterers x node counts x training steps x operators on one world", &p);
+                                       "clusterers x node counts x training steps x operators x perception x seeds on one world, each a comma list: "
+                                       "--clusterers touzet,kohonen,bsoc --nodes 64,256 --train-steps 5000 --operators none,oracle "
+                                       "--noise 0,2,4,8 --drift 0,0.2,0.4 --slip 0,0.05,0.1 --jitter 0,0.1,0.2 (the rest position's "
+                                       "std-dev in cells; the heading's is 30x it in degrees) --seeds 1,2,3; --csv FILE, --jobs J",
+                                       &p);
   auto world = sim::load_world(base.get_string("world"));
   if (!world) {
     fmt::print(stderr, "engram-eval: {}\n", world.error().message);
     return 2;
   }
+  if (base.get_string("sim.profile") == "ideal" && !(noises + drifts + slips + jitters).empty()) {
+    fmt::print(stderr, "engram-eval sweep: --noise, --drift, --slip and --jitter need sim.profile=realistic (ideal sets them all to 0)\n");
+    return 2;
+  }
+  // A perception axis: the values to set, or the configuration's own value once.
+  auto axis = [&](const std::string& list, const char* flag, const char* key) {
+    std::vector<std::string> v;
+    if (list.empty()) {
+      v.push_back(fmt::format("{}", base.get_double(key)));
+      return v;
+    }
+    for (const auto& x : split(list)) {
+      char* e = nullptr;
+      const double d = std::strtod(x.c_str(), &e);
+      if (x.empty() || *e != '\0' || !std::isfinite(d)) {
+        fmt::print(stderr, "engram-eval sweep: {}: '{}' is not a number\n", flag, x);
+        std::exit(2);
+      }
+      v.push_back(x);
+    }
+    return v;
+  };
+  const auto noise_v = axis(noises, "--noise", "render.noise"), drift_v = axis(drifts, "--drift", "render.drift"),
+             slip_v = axis(slips, "--slip", "kinematics.slip"), jitter_v = axis(jitters, "--jitter", "kinematics.position_jitter");
+  std::vector<std::string> seed_v = seeds.empty() ? std::vector<std::string>{std::to_string(base.get_int("seed"))} : split(seeds);
   struct Job {
     sim::EvalConfig cfg;
+    std::string noise, drift, slip, jitter;
     Result<sim::EvalResult> result = make_error("not run");
   };
   std::vector<Job> work;
   for (const auto& k : split(clusterers))
     for (const auto& n : split(nodes))
       for (const auto& t : split(steps))
-        for (const auto& o : split(operators)) {
-          std::vector<std::string> sets{"memory.clusterer=" + k, "memory.nodes=" + n, "train_steps=" + t, "operator=" + o};
-          std::vector<std::string> args = p.args;
-          for (auto& s : sets) {
-            args.push_back("--set");
-            args.push_back(s);
-          }
-          std::vector<char*> v;
-          for (auto& a : args) v.push_back(a.data());
-          Config c = load_config_or_exit(eval_schema(), static_cast<int>(v.size()), v.data(), "engram-eval sweep", "");
-          work.push_back(Job{eval_config_from(c)});
-        }
+        for (const auto& o : split(operators))
+          for (const auto& nz : noise_v)
+            for (const auto& dr : drift_v)
+              for (const auto& sl : slip_v)
+                for (const auto& ji : jitter_v)
+                  for (const auto& sd : seed_v) {
+                    std::vector<std::string> sets{"memory.clusterer=" + k, "memory.nodes=" + n, "train_steps=" + t, "operator=" + o,
+                                                  "seed=" + sd};
+                    if (!noises.empty()) sets.push_back("render.noise=" + nz);
+                    if (!drifts.empty()) sets.push_back("render.drift=" + dr);
+                    if (!slips.empty()) sets.push_back("kinematics.slip=" + sl);
+                    if (!jitters.empty()) {
+                      // Jitter j: the rest position's std-dev j of a cell and the
+                      // heading's 30 j degrees (the defaults 0.1 and 3 together).
+                      sets.push_back("kinematics.position_jitter=" + ji);
+                      sets.push_back(fmt::format("kinematics.heading_jitter_deg={}", 30.0 * std::strtod(ji.c_str(), nullptr)));
+                    }
+                    std::vector<std::string> args = p.args;
+                    for (auto& s : sets) {
+                      args.push_back("--set");
+                      args.push_back(s);
+                    }
+                    std::vector<char*> v;
+                    for (auto& a : args) v.push_back(a.data());
+                    Config c = load_config_or_exit(eval_schema(), static_cast<int>(v.size()), v.data(), "engram-eval sweep", "");
+                    work.push_back(Job{eval_config_from(c), nz, dr, sl, ji});
+                  }
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex print;
   std::vector<std::thread> pool;
@@ -255,14 +310,19 @@ int run_sweep(int argc, char** argv) {
     });
   for (auto& t : pool) t.join();
   fmt::print(stderr, "\n");
-  fmt::print("| world | clusterer | nodes | train steps | operator | goals reached | goal node | steps/optimal (mean, median) | help requests | overrides | QE | TE | closed-loop steps/s |\n");
-  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print("| world | clusterer | nodes | train steps | operator | noise | drift | slip | jitter | seed | goals reached | goal node | "
+             "steps/optimal (mean, median) | help requests | overrides | QE | TE | closed-loop steps/s |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::ofstream out;
   if (!csv.empty()) {
     out.open(csv);
-    out << "world,clusterer,nodes,train_steps,operator,goals,seed,success_rate,goal_node_rate,steps_ratio_mean,"
-           "steps_ratio_median,help_no_path,help_over_estimate,overrides,quantization_error,topographic_error,"
-           "train_steps_per_second,steps_per_second\n";
+    if (!out) {
+      fmt::print(stderr, "engram-eval sweep: cannot write {}\n", csv);
+      return 2;
+    }
+    out << "world,clusterer,nodes,train_steps,operator,noise,drift,slip,jitter,goals,seed,success_rate,goal_node_rate,"
+           "steps_ratio_mean,steps_ratio_median,help_no_path,help_over_estimate,help_ambiguous,overrides,quantization_error,"
+           "topographic_error,train_steps_per_second,steps_per_second\n";
   }
   int failed = 0;
   for (const auto& j : work) {
@@ -272,17 +332,18 @@ int run_sweep(int argc, char** argv) {
       continue;
     }
     const auto& r = j.result.value();
-    const unsigned np = r.help_requests.count("no_path") ? r.help_requests.at("no_path") : 0;
-    const unsigned oe = r.help_requests.count("over_estimate") ? r.help_requests.at("over_estimate") : 0;
-    fmt::print("| {} | {} | {} | {} | {} | {:.0f}% | {:.0f}% | {:.2f}, {:.2f} | {} no path, {} over estimate | {} | {:.3f} | {:.3f} | {:.0f} |\n",
-               r.world, r.clusterer, r.nodes, r.train_steps, r.operator_kind, 100 * r.success_rate,
-               100 * r.goal_node_rate, r.steps_ratio_mean, r.steps_ratio_median, np, oe, r.overrides,
+    auto help = [&](const char* k) { return r.help_requests.count(k) ? r.help_requests.at(k) : 0u; };
+    const unsigned np = help("no_path"), oe = help("over_estimate"), am = help("ambiguous");
+    fmt::print("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0f}% | {:.0f}% | {:.2f}, {:.2f} | {} no path, {} over estimate, {} ambiguous | "
+               "{} | {:.3f} | {:.3f} | {:.0f} |\n",
+               r.world, r.clusterer, r.nodes, r.train_steps, r.operator_kind, j.noise, j.drift, j.slip, j.jitter, r.seed,
+               100 * r.success_rate, 100 * r.goal_node_rate, r.steps_ratio_mean, r.steps_ratio_median, np, oe, am, r.overrides,
                r.quantization_error, r.topographic_error, r.steps_per_second);
     if (out) {
-      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.world, r.clusterer, r.nodes,
-                         r.train_steps, r.operator_kind, r.goals, r.seed, r.success_rate, r.goal_node_rate,
-                         r.steps_ratio_mean, r.steps_ratio_median, np, oe, r.overrides, r.quantization_error,
-                         r.topographic_error, r.train_steps_per_second, r.steps_per_second);
+      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.world, r.clusterer, r.nodes,
+                         r.train_steps, r.operator_kind, j.noise, j.drift, j.slip, j.jitter, r.goals, r.seed, r.success_rate,
+                         r.goal_node_rate, r.steps_ratio_mean, r.steps_ratio_median, np, oe, am, r.overrides,
+                         r.quantization_error, r.topographic_error, r.train_steps_per_second, r.steps_per_second);
     }
   }
   return failed ? 1 : 0;
