@@ -6,7 +6,8 @@ add_library(engram_clustering STATIC
   src/kohonen_som.cpp
   src/memory.cpp
   src/memory_service.cpp
-  src/touzet_som.cpp)
+  src/touzet_som.cpp
+  src/whitener.cpp)
 target_include_directories(engram_clustering PUBLIC include)
 target_link_libraries(engram_clustering PUBLIC engram_rt_core Eigen3::Eigen ${OpenCV_LIBS} PRIVATE engram_warnings)
 target_include_directories(engram_clustering SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -84,13 +84,15 @@ TEST(PeriodicLoop, CatchUpPolicyRunsMissedCycles) {
 
 TEST(PeriodicLoop, StopPolicyLeavesOnOverrun) {
   LoopConfig cfg;
-  cfg.period_ns = 5'000'000;  // wide: a late wake-up on a busy machine must not count as the overrun
+  // Wide: a late wake-up on a busy machine must not count as the overrun
+  // (5 ms was not enough with both cores loaded by other tests).
+  cfg.period_ns = 50'000'000;
   cfg.overrun = OverrunPolicy::Stop;
   PeriodicLoop loop(cfg);
   int cycles = 0;
   const auto exit = loop.run([&](const CycleInfo& c) {
     ++cycles;
-    if (c.cycle == 3) busy_for(12'000'000);
+    if (c.cycle == 3) busy_for(120'000'000);
     return CycleResult::Continue;
   });
   EXPECT_EQ(exit, LoopExit::Overrun);

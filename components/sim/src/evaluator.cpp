@@ -82,6 +82,15 @@ struct Perception {
   const OptimalPaths* oracle = nullptr;    // perfect memory: node = true state
   const OptimalPaths* states = nullptr;    // the simulator's labels, for the labelled memory
   LabelledMemory* labelled = nullptr;      // diagnostic: per-state prototypes
+  clustering::Whitener* whiten = nullptr;  // the features' map (identity until estimated)
+  std::vector<float> raw;                  // the last view's features before the map
+  /// Features of an image into out, mapped by the whitening once it is active.
+  void extract(const cv::Mat& img, float* out) {
+    (void)features.extract(img, out);
+    if (!whiten) return;
+    if (whiten->config().pairs > 0 && !whiten->active()) raw.assign(out, out + features.dims());
+    whiten->apply_in_place(out);
+  }
   planner::PerceptInput see(const Pose& p, bool learn, std::int64_t stamp) {
     planner::PerceptInput in;
     in.frame_seq = ++frame;
@@ -99,8 +108,7 @@ struct Perception {
       in.match_count = 1;
       return in;
     }
-    const cv::Mat& img = renderer.render(p, frame);
-    (void)features.extract(img, x.data());
+    extract(renderer.render(p, frame), x.data());
     in.node = learn ? memory.learn(x.data()).node : memory.classify(x.data()).node;
     in.match_count = static_cast<std::uint32_t>(memory.last_matches(std::span(in.matches.data(), planner::kMaxMatches)));
     return in;
@@ -179,11 +187,13 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   tally.seen.resize(memory->capacity());
   memory->add_merge_listener(&tally);
   Perception see{renderer, features, *memory, std::vector<float>(static_cast<std::size_t>(features.dims())), 0,
-                 cfg.oracle_memory ? &optimal : nullptr, &optimal, nullptr};
+                 cfg.oracle_memory ? &optimal : nullptr, &optimal, nullptr, nullptr, {}};
   LabelledMemory lab{static_cast<std::size_t>(features.dims()),
                      std::vector<float>(labelled ? static_cast<std::size_t>(states) * static_cast<std::size_t>(features.dims()) : 0, 0.0f),
                      std::vector<double>(labelled ? states : 0, 0.0), {}};
   if (labelled) see.labelled = &lab;
+  clustering::Whitener whiten(features.dims(), cfg.whiten);
+  if (cfg.whiten.pairs > 0 && !cfg.oracle_memory && !labelled) see.whiten = &whiten;
 
   EvalResult r;
   r.world = world.name;
@@ -232,8 +242,17 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   planner::MarkovChain truth(cfg.true_chain ? cycle.chain().config() : planner::ChainConfig{1, 1, 1});
   cycle.set_mode(planner::Mode::Explore, true);
   const auto t_train = std::chrono::steady_clock::now();
+  Action led_here = Action::Stop;  // the action that led to this step's view
   for (std::uint32_t s = 0; s < cfg.train_steps; ++s) {
     const planner::CycleOutput& out = cycle_once(pose, true, false, Action::Stop);
+    if (see.whiten && !whiten.active()) {
+      const int turn = led_here == Action::SpinLeft ? 1 : led_here == Action::SpinRight ? -1 : 0;
+      if (whiten.observe(see.raw.data(), turn)) {
+        if (auto st = whiten.estimate(); !st) return make_error("engram-eval: " + st.error().message);
+        memory->transform_prototypes(whiten.matrix());
+      }
+    }
+    led_here = out.decided ? out.decision.action : Action::Stop;
     if (out.decided && out.decision.action != Action::Stop) {
       const int from = cfg.true_chain ? optimal.state_index(pose) : 0;
       act_on(pose, out);
@@ -271,7 +290,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     if (sample.size() > 2000) sample.resize(2000);
     std::vector<float> views;
     for (const Pose& p : sample) {
-      (void)features.extract(renderer.render(kin.jitter(p), see.frame + 1), see.x.data());
+      see.extract(renderer.render(kin.jitter(p), see.frame + 1), see.x.data());
       views.insert(views.end(), see.x.begin(), see.x.end());
     }
     r.quantization_error = clustering::quantization_error(*memory, views, features.dims());
@@ -285,7 +304,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     for (std::size_t s2 = 0; s2 < n_states; ++s2) {
       std::set<std::uint32_t> nodes;
       for (std::size_t k = 0; k < 3; ++k) {
-        (void)features.extract(renderer.render(kin.jitter(reachable[s2]), see.frame + 1 + s2 * 3 + k), see.x.data());
+        see.extract(renderer.render(kin.jitter(reachable[s2]), see.frame + 1 + s2 * 3 + k), see.x.data());
         const std::uint32_t n = memory->classify(see.x.data()).node;
         view_node[s2 * 3 + k] = n;
         ++by_node[n][s2];
@@ -315,7 +334,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     if (by_state) return static_cast<std::uint32_t>(optimal.state_index(p));
     Pose exact = p;
     exact.off_x = exact.off_y = exact.off_heading_deg = 0;
-    (void)features.extract(ideal.render(exact, 0), see.x.data());
+    see.extract(ideal.render(exact, 0), see.x.data());
     return memory->classify(see.x.data()).node;
   };
 
@@ -336,7 +355,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       best = optimal.distance(start);
     } while (best <= 0);
     // The goal image: a view at the goal pose, as a person's photo of the place.
-    (void)features.extract(renderer.render(kin.jitter(goal), see.frame + 1), goal_x.data());
+    see.extract(renderer.render(kin.jitter(goal), see.frame + 1), goal_x.data());
     goal_node = cfg.oracle_memory ? static_cast<std::uint32_t>(optimal.state_index(goal)) : memory->classify(goal_x.data()).node;
     if (labelled) goal_node = cfg.true_goal ? static_cast<std::uint32_t>(optimal.state_index(goal)) : lab.match(goal_x.data(), nullptr);
     if (by_state) {

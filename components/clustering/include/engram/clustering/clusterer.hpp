@@ -76,6 +76,13 @@ class Clusterer {
   virtual Match learn(const float* x) noexcept = 0;
 
   const float* prototype(std::uint32_t node) const noexcept { return protos_.row(node).data(); }
+  /// Not real-time safe. Every prototype p becomes W p (the features are
+  /// mapped by W from now on: see Whitener), and what is derived from the
+  /// prototypes (distances, edges) is rebuilt.
+  void transform_prototypes(const Eigen::MatrixXf& W) {
+    protos_ = (protos_ * W.transpose()).eval();
+    on_loaded();
+  }
   std::uint64_t count(std::uint32_t node) const noexcept { return counts_[node]; }
 
   /// For the topographic error: are two nodes neighbours on the map? False
@@ -110,6 +117,7 @@ class Clusterer {
   virtual Status load_params(persist::BlobReader& r) = 0;
   /// After a successful deserialize(): rebuild derived state.
   virtual void on_loaded() noexcept {}
+
   /// copy_state_from(): kind-specific saved state.
   virtual void copy_params_from(const Clusterer& /*other*/) noexcept {}
   void notify_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {

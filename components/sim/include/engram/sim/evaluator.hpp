@@ -15,6 +15,7 @@
 #include <string>
 
 #include "engram/clustering/memory.hpp"
+#include "engram/clustering/whitener.hpp"
 #include "engram/planner/decision_cycle.hpp"
 #include "engram/sim/renderer.hpp"
 
@@ -23,6 +24,9 @@ namespace engram::sim {
 struct EvalConfig {
   clustering::ClustererConfig clusterer;
   clustering::FeatureConfig features;
+  /// The features' map learned from spin-away-and-back pairs while
+  /// exploring (pairs = 0: off). engram-clustering does not apply it yet.
+  clustering::WhitenConfig whiten;
   RenderConfig render;
   KinematicsConfig kinematics;
   planner::PolicyConfig policy;
