@@ -17,8 +17,8 @@
 // differ that way.
 //
 // observe() and apply() are real-time safe (fixed buffers); estimate() is
-// not (an eigen-decomposition of a dims x dims matrix, about 5 ms at 99
-// dims), and runs once, when `pairs` pairs have been seen.
+// not (an eigen-decomposition of a dims x dims matrix), and runs once, when
+// `pairs` pairs have been seen.
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
