@@ -2,7 +2,12 @@
 // goal answers and memory view, with no DDS and no sleeps.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
 #include <thread>
 
 #include "alloc_counter.hpp"
@@ -173,4 +178,130 @@ TEST(MemoryService, TheCycleAllocatesNothingWithAFullMemory) {
   EXPECT_EQ(test::allocations() - before, 0) << "allocations in 400 clustering steps";
   EXPECT_EQ(s.memory().steps() - steps_before, 200u) << "half of the steps learned, on a full memory";
   EXPECT_EQ(s.memory().node_count(), 8u);
+}
+
+// The whitening in the clustering's step: frames marked as the views after
+// spins away and back (left, right, left, ...) make pairs; once
+// memory.whiten_pairs of them are seen the map is estimated, the memory is
+// mapped with it, and from then on every frame and goal image goes through
+// it. The map is kept in the memory file and comes back with it; a file of
+// a memory without a map (today's files) loads with none.
+TEST(MemoryService, TheWhiteningStartsAfterItsPairsAndIsKeptInTheMemoryFile) {
+  MemoryServiceConfig c = small_config(16);
+  c.whiten.pairs = 6;
+  auto made = MemoryService::make(c);
+  ASSERT_TRUE(made);
+  MemoryService& s = **made;
+  PerceptResult p;
+  // Not outcomes (the default): no pairs, however the frames come.
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(s.step(image(frame_of(i % 3, static_cast<std::uint32_t>(i))), true, p));
+  EXPECT_EQ(s.whitener().pairs_seen(), 0u);
+  EXPECT_FALSE(s.whitener().active());
+  int turn = 1;
+  for (int i = 0; i < 20 && !s.whitener().active(); ++i) {
+    // Back and forth between two places; every second view is the first one again, with new noise.
+    ASSERT_TRUE(s.step(image(frame_of(i % 2 == 0 ? 4 : 5, static_cast<std::uint32_t>(100 + i))), true, p, turn));
+    turn = -turn;
+  }
+  ASSERT_TRUE(s.whitener().active());
+  EXPECT_EQ(s.whitener().pairs_seen(), 6u);
+  ASSERT_NE(s.memory().feature_map(), nullptr);
+  EXPECT_TRUE(s.memory().feature_map()->isApprox(s.whitener().matrix()));
+  // A goal image goes through the map as the frames do: the same picture
+  // as a goal and as a frame finds the same node at the same distance.
+  const auto g = frame_of(4, 1000);
+  const Image gi = image(g);
+  ASSERT_TRUE(s.step(gi, false, p));
+  GoalRequest r = s.make_goal_request();
+  s.prepare_goal(GoalKind::Image, 1, 0, &gi, r);
+  const GoalAnswer a = s.answer(r);
+  ASSERT_TRUE(a.valid);
+  EXPECT_EQ(a.node, p.best.node);
+  EXPECT_FLOAT_EQ(a.distance, p.best.distance);
+  // Mapped, the cycle still allocates nothing.
+  std::vector<std::vector<std::uint8_t>> frames;
+  for (int i = 0; i < 20; ++i) frames.push_back(frame_of(i % 6, static_cast<std::uint32_t>(300 + i)));
+  const long before = test::allocations();
+  for (int i = 0; i < 100; ++i) {
+    (void)s.step(image(frames[static_cast<std::size_t>(i % 20)]), i % 2 == 0, p, i % 3 - 1);
+    (void)s.answer(r);
+  }
+  EXPECT_EQ(test::allocations() - before, 0) << "allocations in 100 mapped clustering steps";
+  ASSERT_TRUE(s.step(image(frame_of(4, 999)), false, p));
+  const std::uint32_t seen4 = p.best.node;
+  // Saved and loaded: the map comes back, and the same frame finds the same node.
+  const std::string file = "/tmp/engram-test-whiten-" + std::to_string(::getpid()) + ".mem";
+  ASSERT_TRUE(save_clusterer(file, s.memory()));
+  auto again = MemoryService::make(c);
+  ASSERT_TRUE(again);
+  ASSERT_TRUE((*again)->load(file));
+  EXPECT_TRUE((*again)->whitener().active());
+  ASSERT_NE((*again)->memory().feature_map(), nullptr);
+  EXPECT_TRUE((*again)->memory().feature_map()->isApprox(s.whitener().matrix()));
+  PerceptResult q;
+  ASSERT_TRUE((*again)->step(image(frame_of(4, 999)), false, q));
+  EXPECT_EQ(q.best.node, seen4);
+  // A memory without a map writes the file it always wrote, and loads with none.
+  auto plain = MemoryService::make(small_config(16));
+  ASSERT_TRUE(plain);
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE((*plain)->step(image(frame_of(i % 3, static_cast<std::uint32_t>(i))), true, p));
+  ASSERT_TRUE(save_clusterer(file, (*plain)->memory()));
+  auto read_plain = MemoryService::make(c);
+  ASSERT_TRUE(read_plain);
+  ASSERT_TRUE((*read_plain)->load(file));
+  EXPECT_EQ((*read_plain)->memory().feature_map(), nullptr);
+  EXPECT_FALSE((*read_plain)->whitener().active());
+  (void)std::remove(file.c_str());
+}
+
+// A memory file whose map section is cut short or holds a non-finite value
+// is refused with a message naming the file, never read half.
+TEST(MemoryService, AMemoryFileWithADamagedMapIsRefused) {
+  MemoryServiceConfig c = small_config(16);
+  auto made = MemoryService::make(c);
+  ASSERT_TRUE(made);
+  MemoryService& s = **made;
+  PerceptResult p;
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(s.step(image(frame_of(i % 3, static_cast<std::uint32_t>(i))), true, p));
+  const int D = s.features().dims();
+  Eigen::MatrixXf bad = Eigen::MatrixXf::Identity(D, D);
+  bad(2, 3) = std::numeric_limits<float>::infinity();
+  s.memory().transform_prototypes(Eigen::MatrixXf::Identity(D, D));  // a map: the file gets its section
+  auto payload = s.memory().serialize();
+  // Cut the last value off: the map section is short.
+  std::vector<char> cut(payload.begin(), payload.end() - 4);
+  auto fresh = MemoryService::make(c);
+  ASSERT_TRUE(fresh);
+  auto st = (*fresh)->memory().deserialize(cut, "memory file m.mem");
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("m.mem"), std::string::npos) << st.error().message;
+  // A non-finite value in the map.
+  std::vector<char> inf = payload;
+  const float v = std::numeric_limits<float>::infinity();
+  std::memcpy(inf.data() + inf.size() - 4, &v, 4);
+  st = (*fresh)->memory().deserialize(inf, "memory file m.mem");
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("feature map holds a non-finite value"), std::string::npos) << st.error().message;
+  EXPECT_EQ((*fresh)->memory().feature_map(), nullptr);
+}
+
+// Which frames are the views after an action: the first frame captured
+// after the action finished, once; after a gap in the commands, turn 0.
+TEST(OutcomeViews, TheFirstFrameAfterAnActionFinishedIsItsOutcome) {
+  OutcomeViews o;
+  EXPECT_EQ(o.frame(100), OutcomeViews::kNotAnOutcome);  // no action yet
+  o.actuator(1, 1, false, 0);                              // spin left, not done
+  EXPECT_EQ(o.frame(200), OutcomeViews::kNotAnOutcome);
+  o.actuator(1, 1, true, 250);                             // done at 250
+  EXPECT_EQ(o.frame(240), OutcomeViews::kNotAnOutcome);    // captured before it finished
+  EXPECT_EQ(o.frame(260), 1);
+  EXPECT_EQ(o.frame(270), OutcomeViews::kNotAnOutcome);    // only the first
+  o.actuator(1, 1, true, 250);                             // the same state again: nothing new
+  EXPECT_EQ(o.frame(280), OutcomeViews::kNotAnOutcome);
+  o.actuator(2, -1, true, 300);
+  EXPECT_EQ(o.frame(310), -1);
+  o.actuator(4, 1, true, 400);                             // command 3's outcome was never seen
+  EXPECT_EQ(o.frame(410), 0);
+  o.actuator(5, -1, true, 500);
+  EXPECT_EQ(o.frame(510), -1);
 }

@@ -4,6 +4,8 @@
 // computes an image's features first), publishes every merge on
 // memory/merge and, from a view thread, a low-rate memory/view. The memory
 // is loaded at start and saved on a period (saver thread) and at shutdown.
+// actuator/state tells which frames show where an action ended, for the
+// features' whitening (memory.whiten_pairs, off by default).
 #include <fmt/core.h>
 
 #include <filesystem>
@@ -53,6 +55,7 @@ class Clustering final : public rt::Component {
                            [](msg::Frame& f) { components::reserve(f); })) &&
         (st = goals_.reader.open(participant(), rt::topics::kGoal, rt::Delivery::Latest, 1, goal_ok)) &&
         (st = modes_.open(participant(), rt::topics::kMode, rt::Delivery::Latest)) &&
+        (st = states_.open(participant(), rt::topics::kActuatorState, rt::Delivery::Latest)) &&
         (st = percepts_.open(participant(), rt::topics::kPercept, 8, [](msg::Percept& p) { components::reserve(p); })) &&
         (st = goal_nodes_.open(participant(), rt::topics::kGoalNode, 4)) &&
         (st = ids_.merges.open(participant(), rt::topics::kMerge, 256)) &&
@@ -72,10 +75,16 @@ class Clustering final : public rt::Component {
 
   CycleResult on_cycle(const rt::CycleInfo& info) override {
     if (modes_.read_latest() == rt::ReadStatus::NewData) learning_.store(modes_.latest().learning(), std::memory_order_relaxed);
+    if (states_.read_latest() == rt::ReadStatus::NewData) {
+      // For the whitening (memory.whiten_pairs): which frame shows where an action ended.
+      const msg::ActuatorState& a = states_.latest();
+      const int turn = a.action() == msg::ACTION_SPIN_LEFT ? 1 : a.action() == msg::ACTION_SPIN_RIGHT ? -1 : 0;
+      outcomes_.actuator(a.command_seq(), turn, a.done(), a.done_stamp_ns());
+    }
     if (frames_.read_latest() == rt::ReadStatus::NewData) {
       const std::int64_t taken = rt::realtime_ns();
       const msg::Frame& f = frames_.latest();
-      if (!svc_->step(clustering::image_of(f), learning_.load(std::memory_order_relaxed), percept_)) {
+      if (!svc_->step(clustering::image_of(f), learning_.load(std::memory_order_relaxed), percept_, outcomes_.frame(f.stamp_ns()))) {
         bad_frames_.fetch_add(1, std::memory_order_relaxed);
       } else if (msg::Percept* p = percepts_.begin_publish()) {
         clustering::to_msg(f, taken, percept_, *p);
@@ -101,7 +110,7 @@ class Clustering final : public rt::Component {
   void on_cleanup() override {
     goals_.close(), view_.close();
     saver_.stop_and_save(*svc_);
-    frames_.close(), modes_.close(), percepts_.close(), goal_nodes_.close(), ids_.close();
+    frames_.close(), modes_.close(), states_.close(), percepts_.close(), goal_nodes_.close(), ids_.close();
   }
 
   void fill_health(msg::Health& h) override {
@@ -127,6 +136,8 @@ class Clustering final : public rt::Component {
   std::uint64_t save_every_ = 0, view_every_ = 0, reported_bad_ = 0;
   rt::Reader<msg::Frame> frames_;
   rt::Reader<msg::ModeRequest> modes_;
+  rt::Reader<msg::ActuatorState> states_;
+  clustering::OutcomeViews outcomes_;
   rt::Writer<msg::Percept> percepts_;
   rt::Writer<msg::GoalNode> goal_nodes_;
   clustering::GoalIn goals_;

@@ -29,7 +29,8 @@ Clusterer::Clusterer(ClustererKind kind, int dims, std::uint32_t capacity, std::
       capacity_(capacity),
       protos_(Prototypes::Zero(capacity + extra_rows, dims)),
       counts_(capacity + extra_rows, 0),
-      dist2_(Vec::Zero(capacity + extra_rows)) {}
+      dist2_(Vec::Zero(capacity + extra_rows)),
+      feature_map_(Eigen::MatrixXf::Identity(dims, dims)) {}
 
 bool Clusterer::set_alignment(const Alignment& a) {
   if (a.max_shift < 0 || a.max_shift > 127) return false;
@@ -134,6 +135,19 @@ void Clusterer::classify2(const float* x, Match& best, Match& second) const noex
 
 bool Clusterer::adjacent(std::uint32_t, std::uint32_t) const noexcept { return false; }
 
+void Clusterer::transform_prototypes(const Eigen::MatrixXf& W) {
+  protos_ = (protos_ * W.transpose()).eval();
+  feature_map_ = has_map_ ? Eigen::MatrixXf(W * feature_map_) : W;
+  has_map_ = true;
+  on_loaded();
+}
+
+namespace {
+// A memory whose features go through a map (Whitener) ends with this
+// section; a memory without one ends as before, so its file is the same.
+constexpr std::uint32_t kFeatureMapMark = 0x50414D46u;  // "FMAP"
+}  // namespace
+
 std::vector<char> Clusterer::serialize() const {
   persist::BlobWriter w;
   w.put<std::uint8_t>(static_cast<std::uint8_t>(kind_));
@@ -146,6 +160,10 @@ std::vector<char> Clusterer::serialize() const {
   save_params(w);
   w.put_array(protos_.data(), static_cast<std::size_t>(node_count_) * static_cast<std::size_t>(dims_));
   w.put_array(counts_.data(), node_count_);
+  if (has_map_) {
+    w.put<std::uint32_t>(kFeatureMapMark);
+    w.put_array(feature_map_.data(), static_cast<std::size_t>(feature_map_.size()));
+  }
   return w.bytes();
 }
 
@@ -184,7 +202,20 @@ Status Clusterer::deserialize(const std::vector<char>& payload, const std::strin
   if (protos.size() != static_cast<std::size_t>(count) * static_cast<std::size_t>(dims) || counts.size() != count) {
     return make_error(fmt::format("{}: prototype or count arrays do not match {} nodes", what, count));
   }
-  if (!r.at_end()) return make_error(fmt::format("{}: unexpected bytes after the memory", what));
+  Eigen::MatrixXf map;
+  if (!r.at_end()) {
+    std::uint32_t mark = 0;
+    if (auto st = r.get(mark); !st) return st;
+    if (mark != kFeatureMapMark) return make_error(fmt::format("{}: unexpected bytes after the memory", what));
+    std::vector<float> m;
+    const auto want = static_cast<std::size_t>(dims) * static_cast<std::size_t>(dims);
+    if (auto st = r.get_array(m, want); !st) return st;
+    if (m.size() != want) return make_error(fmt::format("{}: its feature map holds {} values, {} x {} expected", what, m.size(), dims, dims));
+    for (float v : m)
+      if (!std::isfinite(v)) return make_error(fmt::format("{}: its feature map holds a non-finite value", what));
+    map = Eigen::Map<const Eigen::MatrixXf>(m.data(), dims, dims);
+    if (!r.at_end()) return make_error(fmt::format("{}: unexpected bytes after the feature map", what));
+  }
   // Features are scaled to [0, 1] or patch-normalised (a few units); a value
   // beyond this bound is damage, and its squared distances would overflow.
   constexpr float kMaxMagnitude = 1e6f;
@@ -197,6 +228,8 @@ Status Clusterer::deserialize(const std::vector<char>& payload, const std::strin
   node_count_ = count;
   steps_ = steps;
   version_ = version;
+  has_map_ = map.size() > 0;
+  feature_map_ = has_map_ ? map : Eigen::MatrixXf::Identity(dims_, dims_);
   protos_.setZero();
   std::fill(counts_.begin(), counts_.end(), 0);
   if (count > 0) {

@@ -16,6 +16,8 @@ Result<std::unique_ptr<MemoryService>> MemoryService::make(const MemoryServiceCo
   if (!made) return made.error();
   s->memory_ = std::move(made).value();
   s->x_.assign(static_cast<std::size_t>(s->fx_->dims()), 0.0f);
+  s->goal_x_.assign(s->x_.size(), 0.0f);
+  s->whiten_ = std::make_unique<Whitener>(s->fx_->dims(), cfg.whiten);
   return s;
 }
 
@@ -29,15 +31,28 @@ MemoryServiceConfig MemoryService::config_from(const Config& c) {
   m.features = feature_config_from(c);
   m.clusterer = clusterer_config_from(c);
   m.goal_match_max = static_cast<float>(c.get_double("memory.goal_match_max"));
+  m.whiten = whiten_config_from(c);
   return m;
 }
 
-Status MemoryService::load(const std::string& path) { return load_clusterer(path, *memory_); }
+Status MemoryService::load(const std::string& path) {
+  if (auto st = load_clusterer(path, *memory_); !st) return st;
+  // A memory learned through a map keeps it: the features go through it again.
+  if (const Eigen::MatrixXf* m = memory_->feature_map()) return whiten_->set_matrix(*m);
+  return {};
+}
 
-bool MemoryService::step(const Image& frame, bool learning, PerceptResult& out) noexcept {
+bool MemoryService::step(const Image& frame, bool learning, PerceptResult& out, int turn) noexcept {
   out.learned = false;
   if (!fx_->extract(frame.data, frame.size, frame.width, frame.height, frame.format, x_.data())) return false;
   have_view_ = true;
+  if (whiten_->active()) {
+    whiten_->apply_in_place(x_.data());
+  } else if (turn != kNotAnOutcome && whiten_->observe(x_.data(), turn)) {
+    // Once: the map from the pairs seen, and the memory mapped with it.
+    if (whiten_->estimate()) memory_->transform_prototypes(whiten_->matrix());
+    whiten_->apply_in_place(x_.data());
+  }
   out.best = learning ? memory_->learn(x_.data()) : memory_->classify(x_.data());
   out.learned = learning;
   out.node_count = memory_->node_count();
@@ -71,7 +86,8 @@ GoalAnswer MemoryService::answer(const GoalRequest& r) const noexcept {
   switch (r.kind) {
     case GoalKind::Image:
       if (r.features_ok && r.x.size() == x_.size()) {
-        const Match m = memory_->classify(r.x.data());  // never learned from
+        whiten_->apply(r.x.data(), goal_x_.data());  // the map, if any, as for the frames
+        const Match m = memory_->classify(goal_x_.data());  // never learned from
         const bool known = cfg_.goal_match_max <= 0 || m.distance <= cfg_.goal_match_max;
         a.valid = m.node != kNoNode && known;
         a.unknown_place = m.node == kNoNode || !known;

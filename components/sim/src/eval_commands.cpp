@@ -48,10 +48,6 @@ ConfigSchema eval_schema() {
   s.add_bool("diagnose.true_chain", false,
              "diagnostic, with labelled_memory and learn_in_episodes=false: the chain learned from the true states, not the percepts");
   s.add_bool("diagnose.true_goal", false, "diagnostic, with labelled_memory: the goal image taken for the goal's true state");
-  s.add_int("memory.whiten_pairs", 0, 0, 100000,
-            "engram-eval only for now: once this many spin-away-and-back pairs are seen while exploring, map the features by the "
-            "inverse square root of their within-place scatter (0 = off; see clustering/whitener.hpp)");
-  s.add_double("memory.whiten_lambda", 0.1, 0.0, 100.0, "the whitening's regularisation, a fraction of the mean variance");
   s.add_int("trace_goals", 0, 0, 1000000, "diagnostic: print every cycle of the first N goals to stderr");
   clustering::add_memory_schema(s);
   sim::add_sim_schema(s);
@@ -126,8 +122,7 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.step_limit = c.get_double("step_limit");
   e.oracle_memory = c.get_bool("oracle_memory");
   e.labelled_memory = c.get_bool("labelled_memory");
-  e.whiten.pairs = static_cast<std::uint32_t>(c.get_int("memory.whiten_pairs"));
-  e.whiten.lambda = c.get_double("memory.whiten_lambda");
+  e.whiten = clustering::whiten_config_from(c);
   e.true_chain = c.get_bool("diagnose.true_chain");
   e.true_goal = c.get_bool("diagnose.true_goal");
   e.trace_goals = static_cast<std::uint32_t>(c.get_int("trace_goals"));

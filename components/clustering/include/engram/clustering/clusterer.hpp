@@ -78,11 +78,12 @@ class Clusterer {
   const float* prototype(std::uint32_t node) const noexcept { return protos_.row(node).data(); }
   /// Not real-time safe. Every prototype p becomes W p (the features are
   /// mapped by W from now on: see Whitener), and what is derived from the
-  /// prototypes (distances, edges) is rebuilt.
-  void transform_prototypes(const Eigen::MatrixXf& W) {
-    protos_ = (protos_ * W.transpose()).eval();
-    on_loaded();
-  }
+  /// prototypes (distances, edges) is rebuilt. The map is part of the
+  /// memory (its prototypes mean mapped features): kept in its file.
+  void transform_prototypes(const Eigen::MatrixXf& W);
+  /// The map the features go through before this memory (W of every
+  /// transform_prototypes() so far, composed); null: none (the identity).
+  const Eigen::MatrixXf* feature_map() const noexcept { return has_map_ ? &feature_map_ : nullptr; }
   std::uint64_t count(std::uint32_t node) const noexcept { return counts_[node]; }
 
   /// For the topographic error: are two nodes neighbours on the map? False
@@ -101,6 +102,8 @@ class Clusterer {
     node_count_ = other.node_count_;
     steps_ = other.steps_;
     version_ = other.version_;
+    feature_map_ = other.feature_map_;  // equal sizes: no allocation
+    has_map_ = other.has_map_;
     copy_params_from(other);
   }
 
@@ -147,6 +150,8 @@ class Clusterer {
   std::vector<float> aligned_;              // the input aligned to a node
   std::vector<MergeListener*> listeners_;
   std::string feature_tag_;
+  Eigen::MatrixXf feature_map_;  // dims x dims (allocated once: copies do not allocate)
+  bool has_map_ = false;
 };
 
 /// Grid geometry shared by the two SOMs.

@@ -9,6 +9,7 @@
 #include "engram/clustering/features.hpp"
 #include "engram/clustering/kohonen_som.hpp"
 #include "engram/clustering/touzet_som.hpp"
+#include "engram/clustering/whitener.hpp"
 #include "engram/runtime/config.hpp"
 
 namespace engram::clustering {
@@ -41,6 +42,8 @@ Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, in
 void add_capacity_schema(ConfigSchema& s);
 /// Adds memory.* (memory.nodes included) and features.* keys to a component's schema.
 void add_memory_schema(ConfigSchema& s);
+/// memory.whiten_pairs and memory.whiten_lambda (add_memory_schema).
+WhitenConfig whiten_config_from(const Config& c);
 ClustererConfig clusterer_config_from(const Config& c);
 FeatureConfig feature_config_from(const Config& c);
 

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "engram/clustering/memory.hpp"
+#include "engram/clustering/whitener.hpp"
 
 namespace engram::clustering {
 
@@ -74,7 +75,13 @@ struct MemoryServiceConfig {
   FeatureConfig features;
   ClustererConfig clusterer;
   float goal_match_max = 0;  // a goal image farther than this from every node is unknown (0 = always match)
+  WhitenConfig whiten;       // the features' map from spin-away-and-back pairs (pairs = 0: off)
 };
+
+/// What the frame given to step() is, for the whitening: the first view
+/// after an action finished, with the action's turn (+1 a spin left, -1 a
+/// spin right, 0 anything else), or any other frame.
+inline constexpr int kNotAnOutcome = OutcomeViews::kNotAnOutcome;
 
 class MemoryService {
  public:
@@ -89,9 +96,15 @@ class MemoryService {
   /// mismatched one with a message, leaving the memory empty and the file as it is.
   Status load(const std::string& path);
 
-  /// Real-time safe (once warmed up for the frame size). False when the
-  /// frame's bytes do not match its size and format.
-  bool step(const Image& frame, bool learning, PerceptResult& out) noexcept;
+  /// Real-time safe (once warmed up for the frame size), except once: the
+  /// step that completes memory.whiten_pairs estimates the map and maps the
+  /// memory (an eigen-decomposition of dims x dims and a rebuild of the
+  /// memory's edges: tens of ms at 1024 nodes, once in the robot's life).
+  /// False when the frame's bytes do not match its size and format.
+  /// `turn`: what the frame is (kNotAnOutcome, or an action outcome's turn).
+  bool step(const Image& frame, bool learning, PerceptResult& out, int turn = kNotAnOutcome) noexcept;
+  /// The features' map: active once estimated (or loaded with the memory).
+  const Whitener& whitener() const noexcept { return *whiten_; }
 
   /// Not real-time safe. A request with its feature buffer allocated.
   GoalRequest make_goal_request() const;
@@ -117,8 +130,10 @@ class MemoryService {
   MemoryServiceConfig cfg_;
   std::unique_ptr<FeatureExtractor> fx_, goal_fx_;  // the cycle's, the goal thread's
   std::unique_ptr<Clusterer> memory_;
-  std::vector<float> x_;  // the last frame's features
+  std::vector<float> x_;  // the last frame's features (mapped once the whitening is active)
   bool have_view_ = false;
+  std::unique_ptr<Whitener> whiten_;
+  mutable std::vector<float> goal_x_;  // a goal's features, mapped (answer(), in the cycle)
 };
 
 /// Not real-time safe (OpenCV resizes). Draws node i's prototype (its grey

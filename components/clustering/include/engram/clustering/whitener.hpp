@@ -73,4 +73,39 @@ class Whitener {
   Eigen::VectorXf tmp_;
 };
 
+/// Which frames are the views after an action, for the whitening, from the
+/// actuator's state and each frame's capture time: the first frame captured
+/// after an action finished is its outcome (the rule the planner learns by).
+/// An outcome after a gap (an action whose outcome was not seen) counts as
+/// turn 0, so no pair spans the gap. Real-time safe.
+class OutcomeViews {
+ public:
+  static constexpr int kNotAnOutcome = 2;
+  /// The actuator's latest state: its command, whether it is done and
+  /// when, and the command's turn (+1 spin left, -1 spin right, 0 other).
+  void actuator(std::uint64_t command_seq, int turn, bool done, std::int64_t done_stamp_ns) noexcept {
+    if (!done || (seen_any_ && command_seq == seen_seq_)) return;
+    seen_any_ = true;
+    seen_seq_ = command_seq;
+    pending_ = true;
+    pending_turn_ = turn;
+    pending_stamp_ = done_stamp_ns;
+  }
+  /// A frame captured at `stamp_ns`: kNotAnOutcome, or the turn of the action it is the first view after.
+  int frame(std::int64_t stamp_ns) noexcept {
+    if (!pending_ || stamp_ns <= pending_stamp_) return kNotAnOutcome;
+    pending_ = false;
+    const bool gap = have_last_ && seen_seq_ != last_seq_ + 1;
+    have_last_ = true;
+    last_seq_ = seen_seq_;
+    return gap ? 0 : pending_turn_;
+  }
+
+ private:
+  bool seen_any_ = false, pending_ = false, have_last_ = false;
+  std::uint64_t seen_seq_ = 0, last_seq_ = 0;
+  int pending_turn_ = 0;
+  std::int64_t pending_stamp_ = 0;
+};
+
 }  // namespace engram::clustering
