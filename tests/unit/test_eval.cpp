@@ -188,3 +188,36 @@ TEST(Eval, NodeTallyFollowsMerges) {
   EXPECT_EQ(t.state_of(0), -1);
   EXPECT_EQ(t.state_of(99), -1);
 }
+
+// The features' whitening in the evaluator: with exact repeats its pairs do
+// not differ, so no map is made and the run is the run without it; with
+// jittered views the map is made once its pairs are seen (about one step in
+// five ends a spin away and back), and the run then differs.
+TEST(Eval, WhiteningIsInertOnExactRepeatsAndLearnedFromJitteredViews) {
+  const World w = load("default");
+  EvalConfig c = small(clustering::ClustererKind::Bsoc);
+  c.clusterer.nodes = 1024;
+  c.clusterer.bsoc_merge = clustering::BsocMerge::Ward;
+  c.train_steps = 1500;
+  c.goals = 5;
+  auto plain = run_eval(w, c);
+  c.whiten.pairs = 100;
+  auto same = run_eval(w, c);
+  ASSERT_TRUE(plain && same);
+  EXPECT_EQ(same->whitened_at, 0u);
+  EXPECT_EQ(same->total_steps, plain->total_steps);
+  EXPECT_DOUBLE_EQ(same->quantization_error, plain->quantization_error);
+  c.render.noise = 4;
+  c.render.drift = 0.2;
+  c.kinematics.slip = 0.05;
+  c.kinematics.position_jitter = 0.1;
+  c.kinematics.heading_jitter_deg = 3;
+  auto mapped = run_eval(w, c);
+  c.whiten.pairs = 0;
+  auto unmapped = run_eval(w, c);
+  ASSERT_TRUE(mapped && unmapped);
+  EXPECT_EQ(unmapped->whitened_at, 0u);
+  EXPECT_GT(mapped->whitened_at, 100u);  // at least two steps per pair
+  EXPECT_LT(mapped->whitened_at, 1500u);
+  EXPECT_NE(mapped->quantization_error, unmapped->quantization_error);
+}

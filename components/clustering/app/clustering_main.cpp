@@ -35,7 +35,9 @@ class Clustering final : public rt::Component {
     if (!file_.empty() && std::filesystem::exists(file_)) {
       // A damaged or mismatched file is refused and left as it is.
       if (auto st = svc_->load(file_); !st) return make_error(st.error().message + " (move it away to start with an empty memory)", 1);
-      fmt::print("engram-clustering: loaded {} nodes ({} steps) from {}\n", svc_->memory().node_count(), svc_->memory().steps(), file_);
+      fmt::print("engram-clustering: loaded {} nodes ({} steps) from {}{}\n", svc_->memory().node_count(), svc_->memory().steps(), file_,
+                 svc_->whitener().active() ? ", features whitened" : "");
+      whitened_.store(svc_->whitener().active(), std::memory_order_relaxed);
     }
     std::fflush(stdout);
     saver_.start(*svc_, file_);
@@ -94,6 +96,8 @@ class Clustering final : public rt::Component {
         percepts_.commit_publish();
       }
       if (percept_.learned) learn_steps_.fetch_add(1, std::memory_order_relaxed);
+      whiten_pairs_.store(svc_->whitener().pairs_seen(), std::memory_order_relaxed);
+      whitened_.store(svc_->whitener().active(), std::memory_order_relaxed);
       ids_.stepped();
     }
     if (const clustering::GoalRequest* g = goals_.next()) {
@@ -122,8 +126,12 @@ class Clustering final : public rt::Component {
       fmt::print(stderr, "engram-clustering: dropped {} frames of impossible size or encoding\n", bad - reported_bad_);
       reported_bad_ = bad;
     }
-    h.status(fmt::format("{} nodes, learning {}, {} merges sent, {} frames superseded", ids_.node_count(),
-                         learning_.load(std::memory_order_relaxed) ? "on" : "off", ids_.sent(), frames_.superseded()));
+    const std::uint32_t want = svc_->config().whiten.pairs;
+    const std::string whitening = whitened_.load(std::memory_order_relaxed) ? "features whitened"
+                                  : want == 0                               ? "whitening off"
+                                               : fmt::format("whitening after {} of {} pairs", whiten_pairs_.load(std::memory_order_relaxed), want);
+    h.status(fmt::format("{} nodes, learning {}, {} merges sent, {} frames superseded, {}", ids_.node_count(),
+                         learning_.load(std::memory_order_relaxed) ? "on" : "off", ids_.sent(), frames_.superseded(), whitening));
     saver_.report();
   }
 
@@ -144,6 +152,8 @@ class Clustering final : public rt::Component {
   clustering::ViewOut view_;
   clustering::MergeOut ids_;
   std::atomic<std::uint64_t> bad_frames_{0}, learn_steps_{0};
+  std::atomic<std::uint32_t> whiten_pairs_{0};  // written by the cycle, read by the health thread
+  std::atomic<bool> whitened_{false};
 };
 
 }  // namespace

@@ -116,7 +116,7 @@ void add_memory_schema(ConfigSchema& s) {
   s.add_double("features.blur", 0.0, 0.0, 20.0, "Gaussian blur std-dev in feature pixels before normalising (0 = none)");
   s.add_int("features.patch", 8, 1, 240, "patch normalisation block size (feature pixels)");
   s.add_double("features.flat_std", 0.02, 1e-4, 1.0, "std-dev floor of a block ([0, 1] units): flatter blocks are not amplified");
-  s.add_int("memory.whiten_pairs", 0, 0, 100000,
+  s.add_int("memory.whiten_pairs", 250, 0, 100000,
             "once this many spin-away-and-back pairs of views are seen, map the features by the inverse square root of their "
             "within-place scatter, so where the body came to rest counts for less (0 = off; kept in the memory file)");
   s.add_double("memory.whiten_lambda", 0.1, 0.0, 100.0, "the whitening's regularisation, a fraction of the mean variance");

@@ -138,11 +138,11 @@ std::string EvalResult::json() const {
       "\"steps_ratio_mean\": {}, \"steps_ratio_median\": {}, \"help_requests\": {}, \"episode_ends\": {}, \"overrides\": {}, "
       "\"quantization_error\": {}, \"topographic_error\": {}, \"train_steps_per_second\": {}, "
       "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}, "
-      "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"relabelled\": {}}}",
+      "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"relabelled\": {}, \"whitened_at\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(place_purity),
-      num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(relabelled));
+      num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(relabelled), whitened_at);
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
@@ -247,9 +247,11 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     const planner::CycleOutput& out = cycle_once(pose, true, false, Action::Stop);
     if (see.whiten && !whiten.active()) {
       const int turn = led_here == Action::SpinLeft ? 1 : led_here == Action::SpinRight ? -1 : 0;
-      if (whiten.observe(see.raw.data(), turn)) {
-        if (auto st = whiten.estimate(); !st) return make_error("engram-eval: " + st.error().message);
+      // Once: the map, and the memory mapped with it. Pairs that do not differ
+      // at all (exact repeats, sim.profile=ideal) give none: the features stay as they are.
+      if (whiten.observe(see.raw.data(), turn) && whiten.estimate()) {
         memory->transform_prototypes(whiten.matrix());
+        r.whitened_at = s + 1;
       }
     }
     led_here = out.decided ? out.decision.action : Action::Stop;

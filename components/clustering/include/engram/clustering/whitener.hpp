@@ -28,7 +28,7 @@
 namespace engram::clustering {
 
 struct WhitenConfig {
-  std::uint32_t pairs = 0;  // spin-away-and-back pairs to estimate from (0 = off)
+  std::uint32_t pairs = 0;  // spin-away-and-back pairs to estimate from (0 = off; the schema default is 250)
   double lambda = 0.1;      // regularisation, a fraction of the mean variance
   double trim = 0.2;        // fraction of the farthest pairs left out
 };
