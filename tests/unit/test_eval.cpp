@@ -38,6 +38,15 @@ EvalConfig small(clustering::ClustererKind kind) {
   c.seed = 3;
   return c;
 }
+// The shipped memory (BSOC, 1024 nodes, Ward's merge) on `steps` training steps.
+EvalConfig shipped_memory(std::uint32_t steps, std::uint32_t goals) {
+  EvalConfig c = small(clustering::ClustererKind::Bsoc);
+  c.clusterer.nodes = 1024;
+  c.clusterer.bsoc_merge = clustering::BsocMerge::Ward;
+  c.train_steps = steps;
+  c.goals = goals;
+  return c;
+}
 }  // namespace
 
 TEST(Eval, SeededRunIsDeterministicAndJsonHasEveryField) {
@@ -71,11 +80,7 @@ TEST(Eval, SeededRunIsDeterministicAndJsonHasEveryField) {
 // has none.
 TEST(Eval, LossFiguresFollowTheMemorysNodes) {
   const World w = load("default");
-  EvalConfig c = small(clustering::ClustererKind::Bsoc);
-  c.clusterer.nodes = 1024;
-  c.clusterer.bsoc_merge = clustering::BsocMerge::Ward;
-  c.train_steps = 5000;
-  c.goals = 10;
+  EvalConfig c = shipped_memory(5000, 10);
   auto exact = run_eval(w, c);
   ASSERT_TRUE(exact) << exact.error().message;
   EXPECT_DOUBLE_EQ(exact->goal_recognition, 1.0);
@@ -195,11 +200,7 @@ TEST(Eval, NodeTallyFollowsMerges) {
 // five ends a spin away and back), and the run then differs.
 TEST(Eval, WhiteningIsInertOnExactRepeatsAndLearnedFromJitteredViews) {
   const World w = load("default");
-  EvalConfig c = small(clustering::ClustererKind::Bsoc);
-  c.clusterer.nodes = 1024;
-  c.clusterer.bsoc_merge = clustering::BsocMerge::Ward;
-  c.train_steps = 1500;
-  c.goals = 5;
+  EvalConfig c = shipped_memory(1500, 5);
   auto plain = run_eval(w, c);
   c.whiten.pairs = 100;
   auto same = run_eval(w, c);
