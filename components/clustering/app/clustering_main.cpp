@@ -5,7 +5,7 @@
 // memory/merge and, from a view thread, a low-rate memory/view. The memory
 // is loaded at start and saved on a period (saver thread) and at shutdown.
 // actuator/state tells which frames show where an action ended, for the
-// features' whitening (memory.whiten_pairs, off by default).
+// features' whitening (memory.whiten_pairs).
 #include <fmt/core.h>
 
 #include <filesystem>

@@ -25,7 +25,8 @@ struct EvalConfig {
   clustering::ClustererConfig clusterer;
   clustering::FeatureConfig features;
   /// The features' map learned from spin-away-and-back pairs while
-  /// exploring (pairs = 0: off). engram-clustering does not apply it yet.
+  /// exploring (pairs = 0: off, the struct's default; the schema's is 250),
+  /// as engram-clustering's MemoryService does.
   clustering::WhitenConfig whiten;
   RenderConfig render;
   KinematicsConfig kinematics;
