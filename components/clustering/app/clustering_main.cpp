@@ -127,9 +127,10 @@ class Clustering final : public rt::Component {
       reported_bad_ = bad;
     }
     const std::uint32_t want = svc_->config().whiten.pairs;
-    const std::string whitening = whitened_.load(std::memory_order_relaxed) ? "features whitened"
-                                  : want == 0                               ? "whitening off"
-                                               : fmt::format("whitening after {} of {} pairs", whiten_pairs_.load(std::memory_order_relaxed), want);
+    // Short: the status is at most 96 characters (the IDL's bound).
+    const std::string whitening = whitened_.load(std::memory_order_relaxed) ? "whitened"
+                                  : want == 0                               ? "no whitening"
+                                               : fmt::format("whitening {}/{}", whiten_pairs_.load(std::memory_order_relaxed), want);
     h.status(fmt::format("{} nodes, learning {}, {} merges sent, {} frames superseded, {}", ids_.node_count(),
                          learning_.load(std::memory_order_relaxed) ? "on" : "off", ids_.sent(), frames_.superseded(), whitening));
     saver_.report();
