@@ -61,6 +61,12 @@ bool MemoryService::step(const Image& frame, bool learning, PerceptResult& out, 
   return true;
 }
 
+bool MemoryService::view_features(const Image& image, float* out) noexcept {
+  if (!fx_->extract(image.data, image.size, image.width, image.height, image.format, out)) return false;
+  whiten_->apply_in_place(out);
+  return true;
+}
+
 GoalRequest MemoryService::make_goal_request() const {
   GoalRequest r;
   r.x.assign(x_.size(), 0.0f);

@@ -10,6 +10,7 @@
 #include <random>
 #include <set>
 
+#include "engram/clustering/memory_service.hpp"
 #include "engram/sim/optimal_paths.hpp"
 
 #include <span>
@@ -71,32 +72,36 @@ struct LabelledMemory {
   }
 };
 
-// One closed-loop step's perception: render, features, learn or classify,
-// and the percept the clustering component would publish.
+// A rendered image as the bytes of a camera frame (the renderer draws RGB).
+clustering::Image image_of(const cv::Mat& m) {
+  return clustering::Image{m.data, m.total() * m.elemSize(), m.cols, m.rows,
+                           m.channels() == 3 ? clustering::PixelFormat::Rgb8 : clustering::PixelFormat::Gray8};
+}
+
+// One closed-loop step's perception: render, then engram-clustering's own
+// MemoryService (features, whitening, learn or classify), and the percept
+// it would publish.
 struct Perception {
   Renderer& renderer;
-  clustering::FeatureExtractor& features;
-  clustering::Clusterer& memory;
+  clustering::MemoryService& svc;
   std::vector<float> x;
   std::uint64_t frame = 0;
-  const OptimalPaths* oracle = nullptr;    // perfect memory: node = true state
-  const OptimalPaths* states = nullptr;    // the simulator's labels, for the labelled memory
-  LabelledMemory* labelled = nullptr;      // diagnostic: per-state prototypes
-  clustering::Whitener* whiten = nullptr;  // the features' map (identity until estimated)
-  std::vector<float> raw;                  // the last view's features before the map
-  /// Features of an image into out, mapped by the whitening once it is active.
-  void extract(const cv::Mat& img, float* out) {
-    (void)features.extract(img, out);
-    if (!whiten) return;
-    if (whiten->config().pairs > 0 && !whiten->active()) raw.assign(out, out + features.dims());
-    whiten->apply_in_place(out);
-  }
-  planner::PerceptInput see(const Pose& p, bool learn, std::int64_t stamp) {
+  const OptimalPaths* oracle = nullptr;  // perfect memory: node = true state
+  const OptimalPaths* states = nullptr;  // the simulator's labels, for the labelled memory
+  LabelledMemory* labelled = nullptr;    // diagnostic: per-state prototypes
+  clustering::PerceptResult result;
+  /// Features of an image into out, mapped as the frames are (the map is
+  /// learned only from the frames given to see()).
+  void extract(const cv::Mat& img, float* out) { (void)svc.view_features(image_of(img), out); }
+  /// `turn`: what the view is for the whitening (clustering::kNotAnOutcome,
+  /// or the turn of the action it is the outcome of), as engram-clustering
+  /// tells from the actuator's state.
+  planner::PerceptInput see(const Pose& p, bool learn, std::int64_t stamp, int turn) {
     planner::PerceptInput in;
     in.frame_seq = ++frame;
     in.frame_stamp_ns = stamp;
     if (labelled) {
-      (void)features.extract(renderer.render(p, frame), x.data());
+      extract(renderer.render(p, frame), x.data());
       const auto s = static_cast<std::size_t>(states->state_index(p));
       if (learn) labelled->learn(s, x.data());
       in.node = labelled->match(x.data(), &in);
@@ -108,9 +113,10 @@ struct Perception {
       in.match_count = 1;
       return in;
     }
-    extract(renderer.render(p, frame), x.data());
-    in.node = learn ? memory.learn(x.data()).node : memory.classify(x.data()).node;
-    in.match_count = static_cast<std::uint32_t>(memory.last_matches(std::span(in.matches.data(), planner::kMaxMatches)));
+    (void)svc.step(image_of(renderer.render(p, frame)), learn, result, turn);
+    in.node = result.best.node;
+    in.match_count = static_cast<std::uint32_t>(result.match_count);
+    std::copy_n(result.matches.begin(), result.match_count, in.matches.begin());
     return in;
   }
 };
@@ -162,10 +168,15 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     return make_error("diagnose.true_chain and diagnose.true_goal need labelled_memory=true (and no oracle_memory)", 2);
   if (cfg.true_chain && cfg.learn_in_episodes)
     return make_error("diagnose.true_chain needs learn_in_episodes=false (learning from percepts would undo the true chain)", 2);
-  clustering::FeatureExtractor features(cfg.features);
-  auto made = clustering::make_clusterer(cfg.clusterer, features.dims(), features.tag());
+  clustering::MemoryServiceConfig mcfg;
+  mcfg.features = cfg.features;
+  mcfg.clusterer = cfg.clusterer;
+  mcfg.whiten = cfg.oracle_memory || cfg.labelled_memory ? clustering::WhitenConfig{} : cfg.whiten;
+  auto made = clustering::MemoryService::make(mcfg);
   if (!made) return made.error();
-  auto memory = std::move(made).value();
+  auto svc = std::move(made).value();
+  clustering::Clusterer* memory = &svc->memory();
+  const int dims = svc->features().dims();
   OptimalPaths optimal(world, kin);
   const auto states = static_cast<std::uint32_t>(optimal.states().size());
   const auto actions = static_cast<std::uint32_t>(kin.actions());
@@ -186,14 +197,12 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   NodeTally tally;
   tally.seen.resize(memory->capacity());
   memory->add_merge_listener(&tally);
-  Perception see{renderer, features, *memory, std::vector<float>(static_cast<std::size_t>(features.dims())), 0,
-                 cfg.oracle_memory ? &optimal : nullptr, &optimal, nullptr, nullptr, {}};
-  LabelledMemory lab{static_cast<std::size_t>(features.dims()),
-                     std::vector<float>(labelled ? static_cast<std::size_t>(states) * static_cast<std::size_t>(features.dims()) : 0, 0.0f),
+  Perception see{renderer, *svc, std::vector<float>(static_cast<std::size_t>(dims)), 0,
+                 cfg.oracle_memory ? &optimal : nullptr, &optimal, nullptr, {}};
+  LabelledMemory lab{static_cast<std::size_t>(dims),
+                     std::vector<float>(labelled ? static_cast<std::size_t>(states) * static_cast<std::size_t>(dims) : 0, 0.0f),
                      std::vector<double>(labelled ? states : 0, 0.0), {}};
   if (labelled) see.labelled = &lab;
-  clustering::Whitener whiten(features.dims(), cfg.whiten);
-  if (cfg.whiten.pairs > 0 && !cfg.oracle_memory && !labelled) see.whiten = &whiten;
 
   EvalResult r;
   r.world = world.name;
@@ -216,8 +225,17 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   planner::ActuatorInput act;
   auto major_of = [&](std::uint32_t n) { return by_state ? static_cast<int>(n) : tally.state_of(n); };
   planner::PerceptInput last_percept;
+  // What the next view is to the whitening, as engram-clustering tells it
+  // from the actuator's state: the outcome of the action just applied (its
+  // turn), the first view after the body was carried elsewhere (turn 0: no
+  // pair spans it), or no outcome at all.
+  int next_turn = clustering::kNotAnOutcome;
+  std::uint64_t views_seen = 0;
   auto cycle_once = [&](const Pose& pose, bool learn, bool has_override, Action override_action) -> const planner::CycleOutput& {
-    const planner::PerceptInput percept = see.see(pose, learn, now);
+    const planner::PerceptInput percept = see.see(pose, learn, now, next_turn);
+    next_turn = clustering::kNotAnOutcome;
+    ++views_seen;
+    if (r.whitened_at == 0 && svc->whitener().active()) r.whitened_at = views_seen;
     last_percept = percept;
     if (learn && !by_state) tally.learned(percept.node, optimal.state_index(pose));
     planner::CycleInput in;
@@ -234,6 +252,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   auto act_on = [&](Pose& pose, const planner::CycleOutput& out) {
     pose = kin.step(pose, out.decision.action).pose;
     act = planner::ActuatorInput{out.decision_seq, true, now - kCycleNs / 2};
+    next_turn = out.decision.action == Action::SpinLeft ? 1 : out.decision.action == Action::SpinRight ? -1 : 0;
   };
 
   // ---- training: explore from the start, learning on ----
@@ -242,19 +261,8 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   planner::MarkovChain truth(cfg.true_chain ? cycle.chain().config() : planner::ChainConfig{1, 1, 1});
   cycle.set_mode(planner::Mode::Explore, true);
   const auto t_train = std::chrono::steady_clock::now();
-  Action led_here = Action::Stop;  // the action that led to this step's view
   for (std::uint32_t s = 0; s < cfg.train_steps; ++s) {
     const planner::CycleOutput& out = cycle_once(pose, true, false, Action::Stop);
-    if (see.whiten && !whiten.active()) {
-      const int turn = led_here == Action::SpinLeft ? 1 : led_here == Action::SpinRight ? -1 : 0;
-      // Once: the map, and the memory mapped with it. Pairs that do not differ
-      // at all (exact repeats, sim.profile=ideal) give none: the features stay as they are.
-      if (whiten.observe(see.raw.data(), turn) && whiten.estimate()) {
-        memory->transform_prototypes(whiten.matrix());
-        r.whitened_at = s + 1;
-      }
-    }
-    led_here = out.decided ? out.decision.action : Action::Stop;
     if (out.decided && out.decision.action != Action::Stop) {
       const int from = cfg.true_chain ? optimal.state_index(pose) : 0;
       act_on(pose, out);
@@ -295,8 +303,8 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       see.extract(renderer.render(kin.jitter(p), see.frame + 1), see.x.data());
       views.insert(views.end(), see.x.begin(), see.x.end());
     }
-    r.quantization_error = clustering::quantization_error(*memory, views, features.dims());
-    r.topographic_error = clustering::topographic_error(*memory, views, features.dims());
+    r.quantization_error = clustering::quantization_error(*memory, views, dims);
+    r.topographic_error = clustering::topographic_error(*memory, views, dims);
     // Place purity: three fresh views of every reachable state; a view counts
     // when its node stands mostly for its own state (the node's majority).
     const std::size_t n_states = std::min<std::size_t>(reachable.size(), 2000);
@@ -346,7 +354,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   std::uint32_t successes = 0, node_reached = 0;
   std::uint64_t loop_steps = 0;
   const auto t_goals = std::chrono::steady_clock::now();
-  std::vector<float> goal_x(static_cast<std::size_t>(features.dims()));
+  std::vector<float> goal_x(static_cast<std::size_t>(dims));
   for (std::uint32_t g = 0; g < cfg.goals; ++g) {
     Pose start, goal;
     int best = 0;
@@ -370,6 +378,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     goals_recognised += labelled_as(goal_node, goal);
     pose = kin.jitter(start);
     cycle.relocated();  // carried to the start: no transition to learn, no belief to keep
+    next_turn = 0;
     const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best));
     std::uint32_t steps = 0;
     bool override_next = false, success = false, reached_node = false;
@@ -422,7 +431,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     }
     // The goal node counts as reached if the robot perceived it at some cycle
     // (for a success, the view at the final pose).
-    if (success && !reached_node) reached_node = see.see(pose, false, now).node == goal_node;
+    if (success && !reached_node) reached_node = see.see(pose, false, now, clustering::kNotAnOutcome).node == goal_node;
     node_reached += reached_node;
     if (progress) progress("goals", g + 1, cfg.goals);
   }

@@ -105,6 +105,12 @@ class MemoryService {
   bool step(const Image& frame, bool learning, PerceptResult& out, int turn = kNotAnOutcome) noexcept;
   /// The features' map: active once estimated (or loaded with the memory).
   const Whitener& whitener() const noexcept { return *whiten_; }
+  /// Real-time safe once warmed up for the image size. An image's features,
+  /// mapped as step() maps a frame's, into out (features().dims() floats):
+  /// nothing is learned and the whitening is not fed. It uses the cycle's
+  /// extractor, so call it from the thread that calls step(). False when the
+  /// bytes do not match the size and format.
+  bool view_features(const Image& image, float* out) noexcept;
 
   /// Not real-time safe. A request with its feature buffer allocated.
   GoalRequest make_goal_request() const;

@@ -64,7 +64,7 @@ struct EvalResult {
   std::string world, clusterer, operator_kind;
   std::uint32_t nodes = 0, nodes_used = 0, train_steps = 0, goals = 0;
   std::uint64_t seed = 0;
-  std::uint32_t whitened_at = 0;  // the training step at which the features' map was made (0: none)
+  std::uint64_t whitened_at = 0;  // the view (counted from the first training step, on into the goals) at which the features' map was made (0: none)
   double success_rate = 0, goal_node_rate = 0;
   double steps_ratio_mean = 0, steps_ratio_median = 0;
   std::map<std::string, std::uint32_t> help_requests;  // by reason
