@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 
 namespace engram::sim {
@@ -139,21 +140,33 @@ void Renderer::render_into(const Pose& pose, std::uint64_t frame, cv::Mat& out) 
     const int y1 = std::min(H, static_cast<int>(std::ceil(top + line - 0.5)));
     const float shade = drift * (side == 1 ? 0.8f : 1.0f) *
                         static_cast<float>(L.ambient + (1.0 - L.ambient) / (1.0 + L.falloff * perp * perp));
-    for (int y = 0; y < y0; ++y) *(out.ptr<cv::Vec3b>(y) + c) = ceiling_row_[static_cast<std::size_t>(y)];
+    // Down the column by pointer (the image's rows are `row` bytes apart).
+    std::uint8_t* px = out.data + static_cast<std::size_t>(c) * 3;
+    const std::size_t row = out.step;
+    for (int y = 0; y < y0; ++y, px += row) std::memcpy(px, &ceiling_row_[static_cast<std::size_t>(y)], 3);
     const double tex_step = T / line;
-    for (int y = y0; y < y1; ++y) {
-      auto* px = out.ptr<cv::Vec3b>(y) + c;
-      if (!tex) {
-        *px = cv::Vec3b(128, 128, 128);
-        continue;
+    if (tex) {
+      const std::uint8_t* column = tex->data + static_cast<std::size_t>(tx) * 3;
+      const std::size_t tex_row = tex->step;
+      // A near wall spans more rows than its texture has: each texel's
+      // shaded colour is worked out once and repeated down its rows.
+      int last_ty = -1;
+      std::uint8_t shaded[3] = {0, 0, 0};
+      for (int y = y0; y < y1; ++y, px += row) {
+        const int ty = std::clamp(static_cast<int>((y + 0.5 - top) * tex_step), 0, T - 1);
+        if (ty != last_ty) {
+          const std::uint8_t* tc = column + static_cast<std::size_t>(ty) * tex_row;
+          shaded[0] = clamp8(tc[0] * shade);
+          shaded[1] = clamp8(tc[1] * shade);
+          shaded[2] = clamp8(tc[2] * shade);
+          last_ty = ty;
+        }
+        std::memcpy(px, shaded, 3);
       }
-      const int ty = std::clamp(static_cast<int>((y + 0.5 - top) * tex_step), 0, T - 1);
-      const cv::Vec3b tc = tex->at<cv::Vec3b>(ty, tx);
-      (*px)[0] = clamp8(tc[0] * shade);
-      (*px)[1] = clamp8(tc[1] * shade);
-      (*px)[2] = clamp8(tc[2] * shade);
+    } else {
+      for (int y = y0; y < y1; ++y, px += row) px[0] = px[1] = px[2] = 128;
     }
-    for (int y = y1; y < H; ++y) *(out.ptr<cv::Vec3b>(y) + c) = floor_row_[static_cast<std::size_t>(y)];
+    for (int y = y1; y < H; ++y, px += row) std::memcpy(px, &floor_row_[static_cast<std::size_t>(y)], 3);
   }
   if (cfg_.noise > 0 && !noise_field_.empty()) {
     // Pixel noise: a window of a precomputed field of normal samples (four
