@@ -264,7 +264,10 @@ void ValuePlanner::set_goals(std::span<const std::uint32_t> goals) noexcept {
   cursor_ = 0;
 }
 
-float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a) const noexcept {
+// Inlined into the sweeps, so that the divisions of a node's actions overlap
+// (a call per action left each waiting for the last: a third of a seeking
+// step's time).
+inline __attribute__((always_inline)) float ValuePlanner::q_inline(const MarkovChain& chain, std::uint32_t i, std::uint32_t a) const noexcept {
   const std::uint64_t total = chain.total(i, a);
   if (total == 0 || i >= values_.size()) return cap();
   const std::uint32_t K = chain.config().max_successors;
@@ -287,6 +290,8 @@ float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a
   return std::min(cap(), (t + rest) / (t - self) + extra);
 }
 
+float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a) const noexcept { return q_inline(chain, i, a); }
+
 bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps, std::uint64_t max_work) noexcept {
   if (goal_count_ == 0 || chain.nodes() != cfg_.nodes) return converged_ = true;
   // Settled, and nothing learned since: the values stand, no sweep needed.
@@ -308,7 +313,7 @@ bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps, st
       float best = cap();
       const std::uint8_t* used = chain.node_used(i);
       for (std::uint32_t a = 0; a < actions; ++a) {
-        best = std::min(best, q(chain, i, a));
+        best = std::min(best, q_inline(chain, i, a));
         work += 1u + used[a];
       }
       sweep_change_ = std::max(sweep_change_, std::abs(best - values_[i]));
