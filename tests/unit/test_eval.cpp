@@ -222,3 +222,26 @@ TEST(Eval, WhiteningIsInertOnExactRepeatsAndLearnedFromJitteredViews) {
   EXPECT_LT(mapped->whitened_at, 1500u);
   EXPECT_NE(mapped->quantization_error, unmapped->quantization_error);
 }
+
+// The evaluator's perception is engram-clustering's MemoryService, which
+// goes on collecting spin pairs while seeking, as the component does: a
+// whitening that needs more views than the training gives completes during
+// the goals, and is reported there.
+TEST(Eval, TheWhiteningGoesOnLearningDuringTheGoalsAsTheClusteringDoes) {
+  const World w = load("default");
+  EvalConfig c = shipped_memory(200, 40);
+  c.render.noise = 4;
+  c.kinematics.position_jitter = 0.1;
+  c.kinematics.heading_jitter_deg = 3;
+  c.whiten.pairs = 60;
+  auto r = run_eval(w, c);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_GT(r->whitened_at, 200u);
+  EXPECT_LT(r->whitened_at, r->total_steps);
+  // A shorter whitening completes during the training, as before.
+  c.whiten.pairs = 10;
+  auto early = run_eval(w, c);
+  ASSERT_TRUE(early) << early.error().message;
+  EXPECT_GT(early->whitened_at, 20u);
+  EXPECT_LE(early->whitened_at, 200u);
+}
