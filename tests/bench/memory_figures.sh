@@ -5,7 +5,10 @@
 # e.g. tests/bench/memory_figures.sh build "1 2 3" "default corridors photos"
 # TABLE "losses" prints the README's second table instead: what the labelled
 # memory (a perfect clusterer) loses to the chain learned from its percepts
-# and to the goal image (diagnose.true_chain, diagnose.true_goal).
+# and to the goal image (diagnose.true_chain, diagnose.true_goal). TABLE
+# "held_out" prints the defaults with and without the whitening, and the
+# oracle memory; with WORLDS "gallery maze" it runs the held-out worlds of
+# tests/bench/worlds/ (a world not in config/worlds/ is looked up there).
 # Prints one markdown row per world: realistic, realistic with the chain
 # consolidated after training, no pose jitter, labelled memory (perfect
 # clusterer, same features) without and with consolidation, oracle memory
@@ -28,6 +31,7 @@ declare -A SETS=(
   [cons]="--set consolidation.history=8192"
   [oracle]="--set oracle_memory=true"
   [ideal]="--set sim.profile=ideal"
+  [nowhiten]="--set memory.whiten_pairs=0"
   [labfixed]="--set labelled_memory=true --set learn_in_episodes=false"
   [truechain]="--set labelled_memory=true --set learn_in_episodes=false --set diagnose.true_chain=true"
   [truegoal]="--set labelled_memory=true --set diagnose.true_goal=true"
@@ -39,12 +43,17 @@ if [ "$TABLE" = losses ]; then
   COLS="labelled labfixed truechain truegoal trueboth oracle"
   HEADER="| world | labelled memory | labelled, not learning in episodes | that, true chain | labelled, true goal | true chain and goal | oracle memory |"
 fi
+if [ "$TABLE" = held_out ]; then
+  COLS="realistic nowhiten oracle"
+  HEADER="| world | realistic (whitened, the default) | not whitened (memory.whiten_pairs=0) | oracle memory |"
+fi
+world_file() { if [ -f "$SRC/config/worlds/$1.yaml" ]; then echo "$SRC/config/worlds/$1.yaml"; else echo "$SRC/tests/bench/worlds/$1.yaml"; fi; }
 jobs=()
 for w in $WORLDS; do
   for c in $COLS; do
     for s in $SEEDS; do
       # shellcheck disable=SC2086
-      ( "$EVAL" --world "$SRC/config/worlds/$w.yaml" --goals 50 --seed "$s" --json ${SETS[$c]} 2>/dev/null | tail -1 > "$OUT/$w.$c.$s.json" ) &
+      ( "$EVAL" --world "$(world_file "$w")" --goals 50 --seed "$s" --json ${SETS[$c]} 2>/dev/null | tail -1 > "$OUT/$w.$c.$s.json" ) &
       jobs+=($!)
       if [ "${#jobs[@]}" -ge 2 ]; then wait "${jobs[0]}"; jobs=("${jobs[@]:1}"); fi
     done

@@ -52,6 +52,15 @@ TEST(World, ShippedWorldsLoad) {
   }
 }
 
+TEST(World, HeldOutBenchWorldsLoad) {
+  for (const char* name : {"gallery", "maze"}) {
+    auto w = load_world(std::string(kSourceDir) + "/tests/bench/worlds/" + name + ".yaml");
+    ASSERT_TRUE(w) << w.error().message;
+    EXPECT_EQ(w->name, name);
+    EXPECT_GT(w->free_cells(), 50);
+  }
+}
+
 TEST(World, BadFilesAreRefusedWithTheirMessage) {
   EXPECT_NE(refused("map: |\n  ###\n  #.#\n  ###\nstart: {x: 1, y: 1}\ncolour: red\n").find("unknown key 'colour'"),
             std::string::npos);
