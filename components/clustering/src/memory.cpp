@@ -120,12 +120,14 @@ void add_memory_schema(ConfigSchema& s) {
             "once this many spin-away-and-back pairs of views are seen, map the features by the inverse square root of their "
             "within-place scatter, so where the body came to rest counts for less (0 = off; kept in the memory file)");
   s.add_double("memory.whiten_lambda", 0.1, 0.0, 100.0, "the whitening's regularisation, a fraction of the mean variance");
+  s.add_double("memory.whiten_trim", 0.2, 0.0, 0.9, "the whitening leaves out this fraction of the pairs, the farthest (spins that slipped)");
 }
 
 WhitenConfig whiten_config_from(const Config& c) {
   WhitenConfig w;
   w.pairs = static_cast<std::uint32_t>(c.get_int("memory.whiten_pairs"));
   w.lambda = c.get_double("memory.whiten_lambda");
+  w.trim = c.get_double("memory.whiten_trim");
   return w;
 }
 
