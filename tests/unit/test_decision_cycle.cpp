@@ -127,6 +127,49 @@ TEST(DecisionCycle, LearnsOnlyFromAFrameCapturedAfterTheActionWasDone) {
   EXPECT_EQ(dc.chain().count(0, a, 1), 1u);
 }
 
+// A spin in place is undone by the opposite spin: its outcome teaches the
+// way back too. A move forward teaches only itself (a blocked one leaves
+// the body where it was, so "back" would be a guess).
+TEST(DecisionCycle, ASpinsOutcomeAlsoTeachesTheOppositeSpinsWayBack) {
+  for (const bool inverse : {true, false}) {
+    DecisionCycleConfig c = line_config();
+    c.use_belief = false;
+    c.inverse_spins = inverse;
+    DecisionCycle dc(c);
+    dc.set_mode(Mode::Explore, true);
+    std::int64_t t = 1000;
+    std::uint64_t frame = 0, last_seq = 0;
+    // Views of nodes 0, 1, 2 in turn, after a spin left, then a forward.
+    const Action acts[2] = {Action::SpinLeft, Action::Forward};
+    for (std::uint32_t k = 0; k < 3; ++k) {
+      const PerceptInput p = percept(++frame, t - 50, {{k, 0.0f}});
+      CycleInput in = input(t, &p);
+      const ActuatorInput done{last_seq, true, t - 100};
+      if (k > 0) in.actuator = &done;
+      if (k < 2) {
+        in.has_override = true;
+        in.override_action = acts[k];
+      }
+      const CycleOutput& o = dc.step(in);
+      ASSERT_TRUE(o.decided) << "step " << k;
+      last_seq = o.decision_seq;
+      t += 1000;
+    }
+    const auto left = static_cast<std::uint32_t>(index_of(Action::SpinLeft));
+    const auto right = static_cast<std::uint32_t>(index_of(Action::SpinRight));
+    const auto fwd = static_cast<std::uint32_t>(index_of(Action::Forward));
+    const auto back = static_cast<std::uint32_t>(index_of(Action::Back));
+    EXPECT_EQ(dc.chain().count(0, left, 1), 1u);
+    EXPECT_EQ(dc.chain().count(1, right, 0), inverse ? 1u : 0u);
+    EXPECT_EQ(dc.chain().count(1, fwd, 2), 1u);
+    EXPECT_EQ(dc.chain().total(2, right), 0u);  // nothing taught from node 2
+    if (back < dc.chain().actions()) {
+      EXPECT_EQ(dc.chain().total(2, back), 0u);
+    }
+    EXPECT_EQ(dc.learned(), 2u);  // the transitions seen, not the ones inferred
+  }
+}
+
 TEST(DecisionCycle, AsksWhereItIsWhenTwoPlacesLookAlikeAndObeysTheAnswer) {
   DecisionCycle dc(line_config());
   // 0 -F-> 1 -F-> 2 -F-> 3, learned.

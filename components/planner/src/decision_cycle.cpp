@@ -127,6 +127,10 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
       if (cfg_.learning && prev_node_ != kNoNode && p->node < chain_.nodes()) {
         chain_.record(prev_node_, a, p->node);
         ++learned_;
+        if (cfg_.inverse_spins && (in_flight_action_ == Action::SpinLeft || in_flight_action_ == Action::SpinRight)) {
+          const auto back = static_cast<std::uint32_t>(index_of(in_flight_action_ == Action::SpinLeft ? Action::SpinRight : Action::SpinLeft));
+          if (back < chain_.actions()) chain_.record(p->node, back, prev_node_);
+        }
         linked_action_ = static_cast<std::uint8_t>(a);
       }
       in_flight_ = false;

@@ -39,6 +39,9 @@ void add_belief_schema(ConfigSchema& s) {
   s.add_double("belief.recovery", 0.05, 0.0, 1.0, "fraction of the belief taken from the percept alone each cycle");
   s.add_double("belief.ambiguous_below", 0.3, 0.0, 1.0, "seeking with the best node below this probability ...");
   s.add_int("belief.ambiguous_cycles", 8, 1, 100000, "... for this many decisions in a row: ask where the robot is");
+  s.add_bool("chain.inverse_spins", true,
+             "when the chain learns a spin's outcome it also learns the opposite spin's way back (a spin in place is undone by the "
+             "opposite one)");
   s.add_int("consolidation.history", 0, 0, 65'536,
             "steps of experience kept to re-learn the chain from when exploring ends (0 = off; not real-time: the planner's cycle that "
             "ends exploring is late by about 10 ms per 1000 steps)");
@@ -57,6 +60,7 @@ void belief_config_into(const Config& c, DecisionCycleConfig& d) {
   d.consolidation.unseen = c.get_double("consolidation.unseen");
   d.consolidation.sharpness = d.belief.sharpness;
   d.goal_ratio = c.get_double("policy.goal_ratio");
+  d.inverse_spins = c.get_bool("chain.inverse_spins");
 }
 
 PolicyConfig policy_config_from(const Config& c) {

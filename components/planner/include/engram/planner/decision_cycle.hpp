@@ -45,6 +45,10 @@ struct DecisionCycleConfig {
   std::uint32_t ambiguous_cycles = 8;  // ... for this many seek decisions in a row: ask where it is
   std::int64_t perception_timeout_ns = 2'000'000'000;
   std::int64_t action_timeout_ns = 2'000'000'000;
+  /// A spin in place is undone by the opposite spin: when the chain learns
+  /// (i, spin left) -> j it also learns (j, spin right) -> i, and the
+  /// reverse (chain.inverse_spins).
+  bool inverse_spins = true;
   bool learning = true;
   double goal_ratio = 1.0;  // goal nodes: matches within this x the nearest distance (1 = the nearest only)
 };
