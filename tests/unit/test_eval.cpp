@@ -138,6 +138,10 @@ TEST(Eval, TrueChainAndTrueGoalDiagnostics) {
   EXPECT_EQ(refused.error().code, 2);
   EXPECT_NE(refused.error().message.find("learn_in_episodes=false"), std::string::npos) << refused.error().message;
   c.learn_in_episodes = false;
+  // The chain learned from the percepts alone, without the ways back its
+  // spins imply (chain.inverse_spins): on this small look-alike world those
+  // alone make it as good as the true one.
+  c.decision.inverse_spins = false;
   auto r = run_eval(*w, c);
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_EQ(r->clusterer, "labelled");
@@ -229,11 +233,11 @@ TEST(Eval, WhiteningIsInertOnExactRepeatsAndLearnedFromJitteredViews) {
 // the goals, and is reported there.
 TEST(Eval, TheWhiteningGoesOnLearningDuringTheGoalsAsTheClusteringDoes) {
   const World w = load("default");
-  EvalConfig c = shipped_memory(200, 40);
+  EvalConfig c = shipped_memory(200, 80);
   c.render.noise = 4;
   c.kinematics.position_jitter = 0.1;
   c.kinematics.heading_jitter_deg = 3;
-  c.whiten.pairs = 60;
+  c.whiten.pairs = 45;  // 200 exploring steps see about 38
   auto r = run_eval(w, c);
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_GT(r->whitened_at, 200u);
