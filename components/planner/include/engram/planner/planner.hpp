@@ -169,9 +169,10 @@ class ValuePlanner {
       if (goals_[k] == n) return true;
     return false;
   }
+  /// q(), inlined into update()'s sweeps.
+  float q_inline(const MarkovChain& chain, std::uint32_t node, std::uint32_t action) const noexcept;
   ChainConfig cfg_;
   std::vector<float> values_;
-  float q_inline(const MarkovChain& chain, std::uint32_t node, std::uint32_t action) const noexcept;
   const std::uint16_t* tries_ = nullptr;
   std::uint32_t tries_stride_ = 0;
   float per_try_ = 0;
