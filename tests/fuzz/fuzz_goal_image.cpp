@@ -1,5 +1,5 @@
-// Goal photos: a file's bytes through the console's decoder (every format
-// OpenCV reads), then, as engram-clustering does with the hri/goal sample,
+// Goal photos: a file's bytes through the console's decoder (PNG, JPEG, BMP
+// or WebP; anything else is refused), then, as engram-clustering does with the hri/goal sample,
 // the size check and the feature extractor.
 #include <cstddef>
 #include <cstdint>

@@ -113,3 +113,42 @@ TEST(GoalImage, AVeryThinPhotoKeepsOnePixelAndBytesThatAreNoImageAreRefused) {
   EXPECT_NE(bad.error().message.find("x.png is not a readable image"), std::string::npos);
   EXPECT_FALSE(components::decode_goal_image({}, "empty.png"));
 }
+
+// Found by fuzz_goal_image: bytes with "DICM" at offset 128 went from
+// cv::imdecode to GDCM, which aborted the process on a malformed file (the
+// web console's upload and engram-console both decode goal photos). Only
+// PNG, JPEG, BMP and WebP files reach OpenCV now; others are refused with
+// a message, and those four still decode.
+TEST(GoalImage, OnlyPhotoFormatsReachTheDecoder) {
+  std::vector<std::uint8_t> dicom(132, 0);
+  dicom[0] = '#';
+  dicom[1] = '?';
+  dicom[128] = 'D';
+  dicom[129] = 'I';
+  dicom[130] = 'C';
+  dicom[131] = 'M';
+  dicom.push_back('R');
+  auto refused = components::decode_goal_image(dicom, "scan.dcm");
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, 2);
+  EXPECT_NE(refused.error().message.find("scan.dcm is not a readable image (a goal image is PNG, JPEG, BMP or WebP)"),
+            std::string::npos)
+      << refused.error().message;
+  // A TIFF header in front of the same bytes is refused too (TIFF's decoder comes after GDCM's).
+  std::vector<std::uint8_t> tiff = dicom;
+  tiff[0] = 'I';
+  tiff[1] = 'I';
+  tiff[2] = 42;
+  tiff[3] = 0;
+  EXPECT_FALSE(components::decode_goal_image(tiff, "scan.tif"));
+  cv::Mat photo(30, 40, CV_8UC3, cv::Scalar(10, 20, 30));
+  for (const char* ext : {".png", ".jpg", ".bmp", ".webp"}) {
+    std::vector<std::uint8_t> bytes;
+    if (!cv::imencode(ext, photo, bytes)) continue;  // an encoder this OpenCV lacks
+    ASSERT_TRUE(components::goal_image_format_ok(bytes)) << ext;
+    auto img = components::decode_goal_image(bytes, std::string("photo") + ext);
+    ASSERT_TRUE(img) << img.error().message;
+    EXPECT_EQ(img.value().cols, 40);
+    EXPECT_EQ(img.value().rows, 30);
+  }
+}
