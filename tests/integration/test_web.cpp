@@ -59,6 +59,12 @@ class WebTest : public ::testing::Test {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   }
+  // The server's writer may match this reader before this reader matches
+  // it (discovery runs on both sides); a sample sent in between is lost.
+  template <typename T>
+  void wait_matched(const rt::Reader<T>& r) {
+    for (int i = 0; i < 500 && r.matched() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   template <typename T>
   T* wait_front(rt::Reader<T>& r) {
     for (int i = 0; i < 100; ++i) {
@@ -140,6 +146,7 @@ TEST_F(WebTest, UploadsTooLargeAre413AndNonImages400WithTheReason) {
 }
 
 TEST_F(WebTest, AGoalPostedOverHttpAppearsOnDds) {
+  wait_matched(goals_);
   auto r = post_matched("/api/goal", R"({"node": 7})");
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
@@ -164,6 +171,7 @@ TEST_F(WebTest, AGoalPostedOverHttpAppearsOnDds) {
 }
 
 TEST_F(WebTest, AnOverridePostedOverHttpAppearsOnceOnDds) {
+  wait_matched(overrides_);
   auto r = post_matched("/api/override", R"({"action": "spin_left"})");
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
