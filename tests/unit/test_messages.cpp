@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <iterator>
 #include <limits>
 
 using namespace engram;
@@ -146,9 +148,59 @@ TEST(GoalImage, OnlyPhotoFormatsReachTheDecoder) {
     std::vector<std::uint8_t> bytes;
     if (!cv::imencode(ext, photo, bytes)) continue;  // an encoder this OpenCV lacks
     ASSERT_TRUE(components::goal_image_format_ok(bytes)) << ext;
+    const auto claimed = components::goal_image_claimed_size(bytes);
+    EXPECT_EQ(claimed.width, 40u) << ext;
+    EXPECT_EQ(claimed.height, 30u) << ext;
     auto img = components::decode_goal_image(bytes, std::string("photo") + ext);
     ASSERT_TRUE(img) << img.error().message;
     EXPECT_EQ(img.value().cols, 40);
     EXPECT_EQ(img.value().rows, 30);
   }
+  // A lossy WebP (a VP8 frame, where the default above is lossless VP8L) names its size too.
+  std::vector<std::uint8_t> lossy;
+  if (cv::imencode(".webp", photo, lossy, {cv::IMWRITE_WEBP_QUALITY, 80})) {
+    const auto claimed = components::goal_image_claimed_size(lossy);
+    EXPECT_EQ(claimed.width, 40u);
+    EXPECT_EQ(claimed.height, 30u);
+    EXPECT_TRUE(components::decode_goal_image(lossy, "photo.webp"));
+  }
+}
+
+// Found by fuzz_goal_image: a 50-byte BMP whose header claims 15934 x 65535
+// pixels made imdecode allocate 3 GB (OpenCV's own limit is 2^30 pixels).
+// A header that claims more than 40 Mpixels, or no size, is refused before
+// decoding; a photo of an ordinary size still decodes (test above).
+TEST(GoalImage, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
+  std::vector<std::uint8_t> bmp(50, 0x3e);
+  bmp[0] = 'B';
+  bmp[1] = 'M';
+  const std::uint8_t info[] = {0x28, 0, 0, 0, 0x3e, 0x3e, 0, 0, 0xff, 0xff, 0, 0};  // size 40, 15934 x 65535
+  std::copy(std::begin(info), std::end(info), bmp.begin() + 14);
+  const auto claimed = components::goal_image_claimed_size(bmp);
+  EXPECT_EQ(claimed.width, 15934u);
+  EXPECT_EQ(claimed.height, 65535u);
+  auto refused = components::decode_goal_image(bmp, "bomb.bmp");
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, 2);
+  EXPECT_NE(refused.error().message.find("bomb.bmp claims 15934 x 65535 pixels"), std::string::npos) << refused.error().message;
+
+  // A top-down BMP's negative height counts by its size, and a PNG's IHDR is read too.
+  bmp[22] = 0x01;
+  bmp[23] = 0x00;
+  bmp[24] = 0xff;
+  bmp[25] = 0xff;  // height -65535
+  EXPECT_EQ(components::goal_image_claimed_size(bmp).height, 65535u);
+  std::vector<std::uint8_t> png;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(2, 2, CV_8UC3, cv::Scalar(1, 2, 3)), png));
+  png[16] = png[20] = 0x00;
+  png[17] = png[21] = 0x01;  // 65536+ x 65536+
+  EXPECT_FALSE(components::decode_goal_image(png, "big.png"));
+
+  // A JPEG cut before its frame header names no size.
+  std::vector<std::uint8_t> jpg;
+  ASSERT_TRUE(cv::imencode(".jpg", cv::Mat(8, 8, CV_8UC3, cv::Scalar(1, 2, 3)), jpg));
+  jpg.resize(20);
+  auto cut = components::decode_goal_image(jpg, "cut.jpg");
+  ASSERT_FALSE(cut);
+  EXPECT_NE(cut.error().message.find("cut.jpg is not a readable image"), std::string::npos) << cut.error().message;
 }
