@@ -149,6 +149,33 @@ TEST(ValuePlanner, ExpectedStepsRefuseTheOneInTenShortcutDijkstraTakes) {
   EXPECT_EQ(v.plan(c, 0).first_action(), Action::SpinLeft);
 }
 
+// 0 and 1 each reach the goal 3 four times in ten and otherwise each other:
+// V = 1 + 0.6 V, so 2.5 expected steps, while the likeliest outcomes loop
+// 0 -> 1 -> 0 for ever. The plan's path stops where it would come back
+// (before, it ran to the node count, and the step budget taken from its
+// length was then hundreds of steps, so the robot never asked for help).
+TEST(ValuePlanner, APathOfLikeliestOutcomesStopsWhereItWouldLoop) {
+  MarkovChain c({8, 1, 4});
+  const std::uint32_t goal = 3;
+  many(c, 0, 0, 1, 6);
+  many(c, 0, 0, goal, 4);
+  many(c, 1, 0, 0, 6);
+  many(c, 1, 0, goal, 4);
+  ValuePlanner v(c.config());
+  v.set_goals(std::span<const std::uint32_t>(&goal, 1));
+  EXPECT_TRUE(v.update(c, 1000));
+  EXPECT_NEAR(v.value(0), 2.5f, 0.02f);
+  const Plan& p = v.plan(c, 0);
+  ASSERT_TRUE(p.found);
+  EXPECT_EQ(p.length, 1u);
+  EXPECT_EQ(p.nodes[1], 1u);
+  EXPECT_EQ(p.first_action(), Action::Forward);
+  EXPECT_NEAR(p.probability, 0.6, 1e-9);
+  // Called again (a new stamp), the same path.
+  EXPECT_EQ(v.plan(c, 1).length, 1u);
+  EXPECT_EQ(v.plan(c, 1).nodes[1], 0u);
+}
+
 TEST(ValuePlanner, FewSweepsPerCallConvergeAcrossCallsAndMergesFollowTheGoal) {
   MarkovChain c({8, 1, 2});
   for (std::uint32_t k = 0; k < 6; ++k) many(c, k, 0, k + 1, 2);  // 0 -> 1 -> ... -> 6

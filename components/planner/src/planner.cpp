@@ -252,7 +252,8 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::spa
 }
 
 ValuePlanner::ValuePlanner(const ChainConfig& cfg)
-    : cfg_(cfg), values_(cfg.nodes, static_cast<float>(cfg.nodes)), path_nodes_(cfg.nodes + 1), path_actions_(cfg.nodes + 1) {}
+    : cfg_(cfg), values_(cfg.nodes, static_cast<float>(cfg.nodes)), path_nodes_(cfg.nodes + 1), path_actions_(cfg.nodes + 1),
+      on_path_(cfg.nodes, 0) {}
 
 void ValuePlanner::set_goals(std::span<const std::uint32_t> goals) noexcept {
   goal_count_ = 0;
@@ -357,9 +358,14 @@ const Plan& ValuePlanner::plan(const MarkovChain& chain, std::uint32_t from) noe
   if (!(values_[from] < cap())) return plan_;
   const std::uint32_t actions = std::min(chain.actions(), cfg_.actions);
   // Follow each best action's likeliest outcome that leaves the node, up to
-  // the goal, a node with no way on, or `nodes` steps (a loop of likeliest
-  // outcomes, which expected costs allow).
+  // the goal, a node with no way on, or a node already on the path (a loop
+  // of likeliest outcomes, which expected costs allow: the path so far).
+  if (++path_stamp_ == 0) {
+    std::fill(on_path_.begin(), on_path_.end(), 0u);
+    path_stamp_ = 1;
+  }
   std::uint32_t len = 0, at = from;
+  on_path_[from] = path_stamp_;
   double prob = 1.0;
   while (len < n && !is_goal(at)) {
     std::uint32_t best_a = 0;
@@ -377,7 +383,8 @@ const Plan& ValuePlanner::plan(const MarkovChain& chain, std::uint32_t from) noe
         best_c = s.count;
         next = s.node;
       }
-    if (next == clustering::kNoNode || total == 0) break;
+    if (next == clustering::kNoNode || total == 0 || next >= n || on_path_[next] == path_stamp_) break;
+    on_path_[next] = path_stamp_;
     path_actions_[len] = action_of(static_cast<int>(best_a));
     prob *= static_cast<double>(best_c) / static_cast<double>(total);
     path_nodes_[++len] = next;

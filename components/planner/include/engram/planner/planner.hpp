@@ -137,7 +137,9 @@ class ValuePlanner {
   /// next call (converged only after a whole sweep settles).
   bool update(const MarkovChain& chain, std::uint32_t max_sweeps, std::uint64_t max_work = 0) noexcept;
   /// Real-time safe. The best action from `from` and, for display and the
-  /// step budget, the path of each best action's likeliest outcome.
+  /// step budget, the path of each best action's likeliest outcome, up to
+  /// the goal or the first node it would visit twice (likeliest outcomes
+  /// may loop where expected costs do not).
   /// found = false when the goal cannot be reached by what the chain knows
   /// (decided only once the values have converged; see converged()).
   const Plan& plan(const MarkovChain& chain, std::uint32_t from) noexcept;
@@ -188,6 +190,8 @@ class ValuePlanner {
   std::uint64_t sweep_from_ = 0;      // the chain's transition count when it began
   std::vector<std::uint32_t> path_nodes_;
   std::vector<Action> path_actions_;
+  std::vector<std::uint32_t> on_path_;  // plan(): the call's stamp on each node its path has visited
+  std::uint32_t path_stamp_ = 0;
   Plan plan_;
 };
 
