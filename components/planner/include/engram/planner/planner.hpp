@@ -135,10 +135,7 @@ class ValuePlanner {
   /// `max_work` > 0 bounds the call's work, counted in rows read plus the
   /// outcomes read in them, so that a call costs the same however full the
   /// rows have grown: a sweep cut short goes on from the same node at the
-  /// next call (converged only after a whole sweep settles). The first call
-  /// after set_goals() also makes the sweeps' order, outside that bound:
-  /// two passes over every row and a breadth-first search, about what one
-  /// sweep reads, once per goal.
+  /// next call (converged only after a whole sweep settles).
   bool update(const MarkovChain& chain, std::uint32_t max_sweeps, std::uint64_t max_work = 0) noexcept;
   /// Real-time safe. The best action from `from` and, for display and the
   /// step budget, the path of each best action's likeliest outcome, up to
