@@ -204,30 +204,6 @@ TEST(ValuePlanner, FewSweepsPerCallConvergeAcrossCallsAndMergesFollowTheGoal) {
   EXPECT_NEAR(v.value(0), 5.0f, 0.02f);
 }
 
-// The sweeps visit nodes by fewest known steps back from the goal, so a
-// corridor settles in one sweep (and one more that changes nothing) however
-// its node ids run: in id order, a corridor numbered away from the goal
-// took a sweep per node.
-TEST(ValuePlanner, SweepsInOrderOfStepsBackFromTheGoalSettleAnyNumbering) {
-  const std::uint32_t n = 48, len = 40;
-  std::vector<std::uint32_t> ids(n);
-  for (std::uint32_t k = 0; k < n; ++k) ids[k] = k;
-  std::mt19937 rng(7);
-  for (int numbering = 0; numbering < 3; ++numbering) {
-    if (numbering == 1) std::reverse(ids.begin(), ids.end());
-    if (numbering == 2) std::shuffle(ids.begin(), ids.end(), rng);
-    MarkovChain c({n, 1, 4});
-    for (std::uint32_t k = 0; k < len; ++k) many(c, ids[k], 0, ids[k + 1], 2);  // ids[0] -> ... -> ids[40], the goal
-    ValuePlanner v(c.config());
-    const std::uint32_t goal = ids[len];
-    v.set_goals(std::span<const std::uint32_t>(&goal, 1));
-    EXPECT_TRUE(v.update(c, 100)) << "numbering " << numbering;
-    EXPECT_LE(v.sweeps(), 2u) << "numbering " << numbering;
-    for (std::uint32_t k = 0; k <= len; ++k) EXPECT_FLOAT_EQ(v.value(ids[k]), static_cast<float>(len - k)) << "numbering " << numbering;
-    EXPECT_FLOAT_EQ(v.value(ids[len + 1]), v.cap());  // off the corridor: no way
-  }
-}
-
 // A bound on the work of a call (rows plus outcomes read): each call stays
 // within it (plus at most one node's rows), a sweep cut short goes on at the
 // next call, and the values settle to the same expected steps as unbounded.
@@ -257,7 +233,7 @@ TEST(ValuePlanner, BoundedWorkPerCallResumesAndSettlesToTheSameValues) {
     ++calls;
   }
   ASSERT_TRUE(settled);
-  EXPECT_GE(calls, 5);  // a sweep reads about 250 (rows + outcomes): at 50 a call, five calls at least
+  EXPECT_GT(calls, 10);  // it took many calls: the bound held
   for (std::uint32_t k = 0; k < n; ++k) EXPECT_NEAR(bounded.value(k), free.value(k), 0.05f) << "node " << k;
   EXPECT_NEAR(bounded.value(0), goal * 4.0f / 3.0f, 0.05f);  // 40 steps of 4/3 expected tries each
   // A new goal restarts the sweep from the first node.

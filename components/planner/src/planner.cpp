@@ -253,52 +253,7 @@ const Plan& Planner::plan(const MarkovChain& chain, std::uint32_t from, std::spa
 
 ValuePlanner::ValuePlanner(const ChainConfig& cfg)
     : cfg_(cfg), values_(cfg.nodes, static_cast<float>(cfg.nodes)), path_nodes_(cfg.nodes + 1), path_actions_(cfg.nodes + 1),
-      on_path_(cfg.nodes, 0),
-      order_(cfg.nodes),
-      in_start_(static_cast<std::size_t>(cfg.nodes) + 1),
-      in_from_(static_cast<std::size_t>(cfg.nodes) * cfg.actions * cfg.max_successors) {
-  for (std::uint32_t i = 0; i < cfg.nodes; ++i) order_[i] = i;
-}
-
-void ValuePlanner::build_order(const MarkovChain& chain) noexcept {
-  const std::uint32_t n = cfg_.nodes, actions = std::min(chain.actions(), cfg_.actions);
-  order_stale_ = false;
-  // Rows reversed: in_from_[in_start_[v] .. in_start_[v + 1]) are the nodes with an outcome v.
-  std::fill(in_start_.begin(), in_start_.end(), 0u);
-  for (std::uint32_t i = 0; i < n; ++i)
-    for (std::uint32_t a = 0; a < actions; ++a)
-      for (const Successor& s : chain.successors(i, a))
-        if (s.node < n && s.node != i) ++in_start_[s.node + 1];
-  for (std::uint32_t v = 0; v < n; ++v) in_start_[v + 1] += in_start_[v];
-  if (in_start_[n] > in_from_.size()) {  // more outcomes than the chain's shape holds: id order
-    for (std::uint32_t i = 0; i < n; ++i) order_[i] = i;
-    return;
-  }
-  // on_path_ serves as each node's fill cursor, then as the search's mark.
-  for (std::uint32_t v = 0; v < n; ++v) on_path_[v] = in_start_[v];
-  for (std::uint32_t i = 0; i < n; ++i)
-    for (std::uint32_t a = 0; a < actions; ++a)
-      for (const Successor& s : chain.successors(i, a))
-        if (s.node < n && s.node != i) in_from_[on_path_[s.node]++] = i;
-  std::fill(on_path_.begin(), on_path_.end(), 0u);
-  path_stamp_ = 0;  // plan()'s stamps start afresh
-  std::uint32_t count = 0;
-  for (std::uint32_t k = 0; k < goal_count_; ++k) {
-    on_path_[goals_[k]] = 1;
-    order_[count++] = goals_[k];
-  }
-  for (std::uint32_t head = 0; head < count; ++head) {
-    const std::uint32_t v = order_[head];
-    for (std::uint32_t e = in_start_[v]; e < in_start_[v + 1]; ++e)
-      if (const std::uint32_t u = in_from_[e]; on_path_[u] == 0) {
-        on_path_[u] = 1;
-        order_[count++] = u;
-      }
-  }
-  for (std::uint32_t i = 0; i < n; ++i)
-    if (on_path_[i] == 0) order_[count++] = i;
-  std::fill(on_path_.begin(), on_path_.end(), 0u);
-}
+      on_path_(cfg.nodes, 0) {}
 
 void ValuePlanner::set_goals(std::span<const std::uint32_t> goals) noexcept {
   goal_count_ = 0;
@@ -308,7 +263,6 @@ void ValuePlanner::set_goals(std::span<const std::uint32_t> goals) noexcept {
   for (std::uint32_t k = 0; k < goal_count_; ++k) values_[goals_[k]] = 0.0f;
   converged_ = goal_count_ == 0;
   cursor_ = 0;
-  order_stale_ = true;
 }
 
 // Inlined into the sweeps, so that the divisions of a node's actions overlap
@@ -344,7 +298,6 @@ bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps, st
   // Settled, and nothing learned since: the values stand, no sweep needed.
   if (converged_ && chain.transitions() == settled_at_) return true;
   const std::uint32_t n = cfg_.nodes, actions = std::min(chain.actions(), cfg_.actions);
-  if (order_stale_) build_order(chain);
   std::uint64_t work = 0;
   for (std::uint32_t sweep = 0; sweep < max_sweeps; ++sweep) {
     if (cursor_ == 0) {
@@ -356,7 +309,7 @@ bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps, st
         work_ += work;
         return converged_ = false;  // the rest of this sweep at the next call
       }
-      const std::uint32_t i = order_[cursor_];
+      const std::uint32_t i = forward_ ? cursor_ : n - 1 - cursor_;
       if (is_goal(i)) continue;
       float best = cap();
       const std::uint8_t* used = chain.node_used(i);
@@ -368,6 +321,7 @@ bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps, st
       values_[i] = best;
     }
     cursor_ = 0;
+    forward_ = !forward_;
     ++sweeps_;
     if (sweep_change_ < 0.01f) {
       work_ += work;

@@ -183,6 +183,7 @@ class ValuePlanner {
   std::uint32_t goal_count_ = 0;
   bool converged_ = false;
   std::uint64_t settled_at_ = 0;  // the chain's transition count when the values last settled
+  bool forward_ = true;
   std::uint64_t sweeps_ = 0;
   std::uint64_t work_ = 0;
   std::uint32_t cursor_ = 0;          // next node of a sweep cut short by max_work
@@ -191,13 +192,6 @@ class ValuePlanner {
   std::vector<std::uint32_t> path_nodes_;
   std::vector<Action> path_actions_;
   std::vector<std::uint32_t> on_path_;  // plan(): the call's stamp on each node its path has visited
-  // The sweeps' order: nodes by fewest known steps back from the goals
-  // (breadth first over the chain's reversed rows, made at the first update
-  // after set_goals), then the nodes that know no way; with the rows it was
-  // made from reversed into in_start_ / in_from_.
-  void build_order(const MarkovChain& chain) noexcept;
-  std::vector<std::uint32_t> order_, in_start_, in_from_;
-  bool order_stale_ = true;
   std::uint32_t path_stamp_ = 0;
   Plan plan_;
 };
