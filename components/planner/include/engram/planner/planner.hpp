@@ -114,8 +114,7 @@ class Planner {
 /// every outcome, so a false edge costs what it is worth.
 ///
 /// The values are kept across cycles for the same goal and refined by a
-/// bounded number of Gauss-Seidel sweeps per cycle (nodes by fewest known
-/// steps back from the goals, so values flow out from them in one sweep),
+/// bounded number of Gauss-Seidel sweeps per cycle (alternating direction),
 /// so learning between cycles and merges are absorbed without a restart and
 /// each cycle costs at most sweeps x nodes x actions x max_successors; once
 /// settled, a cycle with nothing new learned costs no sweep at all. A work
