@@ -401,6 +401,19 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
                    optimal.state_index(pose), optimal.distance(pose), last_percept.node, major_of(last_percept.node), out.node,
                    major_of(out.node), out.node_probability, planner::to_string(d.action), planner::to_string(optimal.best_action(pose)),
                    d.plan_length, planner::to_string(d.help));
+      if (g < cfg.trace_goals && out.node < cycle.chain().nodes()) {
+        // The belief's node: each action's Q and its learned outcomes
+        // (node, the state it stands for most, count, value), to see which
+        // outcomes a choice rests on.
+        const planner::MarkovChain& ch = cycle.chain();
+        const planner::ValuePlanner& vp = cycle.policy().values();
+        for (std::uint32_t a = 0; a < ch.actions(); ++a) {
+          fmt::print(stderr, "    {:<10} q {:6.1f} :", planner::to_string(planner::action_of(static_cast<int>(a))), vp.q(ch, out.node, a));
+          for (const planner::Successor& s2 : ch.successors(out.node, a))
+            fmt::print(stderr, "  {} (maj {}) x{} V {:.1f};", s2.node, major_of(s2.node), s2.count, vp.value(s2.node));
+          fmt::print(stderr, "\n");
+        }
+      }
       if (d.goal_reached) {  // the robot believes it is there and stops
         end = pose == goal ? "reached" : "stopped_elsewhere";
         break;
