@@ -57,16 +57,6 @@ if(ENGRAM_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The cognitive core's hot loops (features, memory, belief, value sweeps and
-# the simulator's renderer) at -O3 in optimised builds: measured 3-4% more
-# closed-loop steps/s in engram-eval, with every result bit for bit the same
-# (no -ffast-math: float sums keep their order). Sanitizer and fuzz builds
-# keep their own flags.
-set(ENGRAM_HOT_FLAGS "")
-if(CMAKE_BUILD_TYPE MATCHES "^(RelWithDebInfo|Release)$" AND ENGRAM_SANITIZE STREQUAL "" AND NOT ENGRAM_FUZZ)
-  set(ENGRAM_HOT_FLAGS -O3)
-endif()
-
 set(ENGRAM_SOURCE_DIR ${CMAKE_SOURCE_DIR})
 include(GNUInstallDirs)
 set(ENGRAM_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/engram)

@@ -11,4 +11,3 @@ add_library(engram_clustering STATIC
 target_include_directories(engram_clustering PUBLIC include)
 target_link_libraries(engram_clustering PUBLIC engram_rt_core Eigen3::Eigen ${OpenCV_LIBS} PRIVATE engram_warnings)
 target_include_directories(engram_clustering SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_compile_options(engram_clustering PRIVATE ${ENGRAM_HOT_FLAGS})

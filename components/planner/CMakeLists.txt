@@ -12,4 +12,3 @@ add_library(engram_planning STATIC
   src/policy.cpp)
 target_include_directories(engram_planning PUBLIC include)
 target_link_libraries(engram_planning PUBLIC engram_clustering engram_rt_core PRIVATE engram_warnings)
-target_compile_options(engram_planning PRIVATE ${ENGRAM_HOT_FLAGS})

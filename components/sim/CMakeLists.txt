@@ -14,4 +14,3 @@ target_link_libraries(engram_sim PUBLIC engram_planning engram_actuation engram_
 
 add_executable(engram-eval src/eval_main.cpp src/eval_commands.cpp)
 target_link_libraries(engram-eval PRIVATE engram_sim engram_warnings)
-target_compile_options(engram_sim PRIVATE ${ENGRAM_HOT_FLAGS})
