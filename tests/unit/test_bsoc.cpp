@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
 #include <tuple>
 #include <vector>
@@ -153,6 +154,52 @@ TEST(Bsoc, MatchesBruteForceOnRandomData) {
       for (int k = 0; k < d; ++k) ASSERT_NEAR(b.prototype(i)[k], ref[i][k], 1e-5) << "step " << step;
     }
   }
+  }
+}
+
+// learn() ends by naming the input's node from the distances it worked out
+// before the merge, only the merged node's and the moved node's again: the
+// match and the match list must be a fresh classify()'s, bit for bit, under
+// every merge rule, with the input merged into a node or kept, and with
+// exact duplicates (the lowest id wins a tie).
+TEST(Bsoc, LearnNamesTheSameNodeAsAFreshClassify) {
+  for (const BsocMerge rule : {BsocMerge::Count, BsocMerge::Distance, BsocMerge::Ward}) {
+    for (const bool keep_norm : {false, true}) {
+      SCOPED_TRACE(::testing::Message() << "rule " << static_cast<int>(rule) << " keep_norm " << keep_norm);
+      const int d = 5;
+      Bsoc b(d, 24, rule, keep_norm);
+      std::mt19937 rng(11);
+      std::uniform_real_distribution<float> u(0, 1);
+      std::vector<std::vector<float>> seen;
+      int kept_input = 0, merged_input = 0;
+      for (int step = 0; step < 800; ++step) {
+        std::vector<float> x(d);
+        if (!seen.empty() && step % 5 == 0) {
+          x = seen[static_cast<std::size_t>(rng() % seen.size())];  // an exact repeat
+        } else {
+          for (auto& v : x) v = u(rng);
+        }
+        seen.push_back(x);
+        const std::uint64_t merges_before = b.merges();
+        const Match learned = b.learn(x.data());
+        std::array<Match, 8> after_learn{};
+        const std::size_t n_learn = b.last_matches(after_learn);
+        const Match fresh = b.classify(x.data());
+        std::array<Match, 8> after_classify{};
+        const std::size_t n_classify = b.last_matches(after_classify);
+        ASSERT_EQ(learned.node, fresh.node) << "step " << step;
+        ASSERT_EQ(learned.distance, fresh.distance) << "step " << step;  // bit for bit, not near
+        ASSERT_EQ(n_learn, n_classify);
+        for (std::size_t k = 0; k < n_learn; ++k) {
+          ASSERT_EQ(after_learn[k].node, after_classify[k].node) << "step " << step << " match " << k;
+          ASSERT_EQ(after_learn[k].distance, after_classify[k].distance) << "step " << step << " match " << k;
+        }
+        if (b.merges() > merges_before) (fresh.distance == 0.0f && b.count(fresh.node) == 1 ? kept_input : merged_input)++;
+      }
+      // Both ways a merge can end were exercised.
+      EXPECT_GT(kept_input, 10);
+      EXPECT_GT(merged_input, 10);
+    }
   }
 }
 

@@ -157,8 +157,10 @@ Match Bsoc::learn(const float* x) noexcept {
   }
   // The percept is the winner after learning, as classify() would say for
   // the same view (with exact duplicates the lowest id), so that the chain
-  // and goal lookups agree on the node of a view.
-  return classify(x);
+  // and goal lookups agree on the node of a view. The input's distances to
+  // the nodes the merge left alone stand: only a (merged) and b (now the
+  // node that was last) are worked out again.
+  return reclassify(x, a, b != last ? b : kNoNode);
 }
 
 void Bsoc::rebuild() noexcept {

@@ -90,12 +90,20 @@ Match Clusterer::classify(const float* x) const noexcept {
     return m;
   }
   // Row by row over contiguous memory: Eigen vectorises each squaredNorm.
-  const ConstVecMap xv(x, dims_);
+  for (std::uint32_t i = 0; i < node_count_; ++i) dist2_[i] = squared_distance(i, x);
+  return nearest();
+}
+
+float Clusterer::squared_distance(std::uint32_t i, const float* x) const noexcept {
+  return (ConstVecMap(protos_.row(i).data(), dims_) - ConstVecMap(x, dims_)).squaredNorm();
+}
+
+Match Clusterer::nearest() const noexcept {
+  Match m;
   std::uint32_t best = 0;
   float best_d2 = std::numeric_limits<float>::infinity();
   for (std::uint32_t i = 0; i < node_count_; ++i) {
-    const float d2 = (ConstVecMap(protos_.row(i).data(), dims_) - xv).squaredNorm();
-    dist2_[i] = d2;
+    const float d2 = dist2_[i];
     if (d2 < best_d2) {
       best_d2 = d2;
       best = i;
@@ -104,6 +112,13 @@ Match Clusterer::classify(const float* x) const noexcept {
   m.node = best;
   m.distance = std::sqrt(best_d2);
   return m;
+}
+
+Match Clusterer::reclassify(const float* x, std::uint32_t a, std::uint32_t b) noexcept {
+  if (align_.max_shift > 0 || node_count_ == 0) return classify(x);
+  if (a < node_count_) dist2_[a] = squared_distance(a, x);
+  if (b < node_count_) dist2_[b] = squared_distance(b, x);
+  return nearest();
 }
 
 std::size_t Clusterer::last_matches(std::span<Match> out) const noexcept {

@@ -126,6 +126,17 @@ class Clusterer {
   void notify_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
     for (auto* l : listeners_) l->on_merge(kept, removed, moved);
   }
+  /// Real-time safe. classify(x) when dist2_ already holds x's squared
+  /// distances to every node but `a` and `b` (kNoNode: none), whose
+  /// prototypes changed since (a merge): only those are worked out again,
+  /// in the same arithmetic, so the match and last_matches() are
+  /// classify()'s bit for bit at a fraction of its cost. With alignment on,
+  /// a full classify().
+  Match reclassify(const float* x, std::uint32_t a, std::uint32_t b) noexcept;
+  /// Real-time safe. |prototype(i) - x|^2, as classify() works it out.
+  float squared_distance(std::uint32_t i, const float* x) const noexcept;
+  /// Real-time safe. The nearest node by dist2_ (the lowest id on a tie).
+  Match nearest() const noexcept;
   /// Real-time safe. After classify(x): x aligned (shifted) to `node`, in a
   /// buffer of the clusterer's own that the next classify() leaves alone;
   /// x itself when alignment is off.
