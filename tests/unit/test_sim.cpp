@@ -155,6 +155,31 @@ TEST(Renderer, DeterministicSizedAndHeadingDependent) {
   EXPECT_GT(cv::norm(n1.render(Pose{1, 2, 0}, 5).clone(), a, cv::NORM_L1), 0.0);
 }
 
+// The renderer shades a texel's three channels in one SIMD step; every byte
+// value at every position, under shades that darken, brighten, saturate and
+// black out, gives the scalar formula's bytes.
+TEST(Renderer, ShadedTexelsAreTheScalarFormulasBytes) {
+  auto scalar = [](std::uint8_t c, float shade) {
+    const float v = static_cast<float>(c) * shade;
+    return static_cast<std::uint8_t>(v < 0 ? 0 : v > 255 ? 255 : v);
+  };
+  const float shades[] = {0.0f, 1e-3f, 0.1f, 0.3333333f, 0.8f, 0.95f, 1.0f, 1.0000001f, 1.17f, 1.6f, 2.5f, 300.0f};
+  int saturated = 0, truncated = 0;
+  for (const float shade : shades)
+    for (int v = 0; v < 256; ++v) {
+      const std::uint8_t tc[3] = {static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(255 - v), static_cast<std::uint8_t>((v * 37) % 256)};
+      std::uint8_t out[3] = {0, 0, 0};
+      engram::sim::shade_texel(tc, shade, out);
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(out[c], scalar(tc[c], shade)) << "channel " << c << " value " << int(tc[c]) << " shade " << shade;
+        saturated += out[c] == 255 && tc[c] != 255;
+        truncated += static_cast<float>(tc[c]) * shade != static_cast<float>(out[c]);
+      }
+    }
+  EXPECT_GT(saturated, 100);  // the clamp was exercised ...
+  EXPECT_GT(truncated, 100);  // ... and so was the truncation
+}
+
 TEST(OptimalPaths, HandCheckedLengths) {
   World w = tiny();
   Kinematics k(w, {});

@@ -1,5 +1,7 @@
 #include "engram/sim/renderer.hpp"
 
+#include <opencv2/core/hal/intrin.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -34,6 +36,21 @@ struct Noise {
   float normal() noexcept { return (uniform() + uniform() + uniform() + uniform() - 2.0f) * 1.7320508f; }
 };
 }  // namespace
+
+// Two thirds of a frame went to shading texels one channel at a time.
+void shade_texel(const std::uint8_t* tc, float shade, std::uint8_t* out) noexcept {
+#if CV_SIMD128
+  const cv::v_float32x4 f = cv::v_cvt_f32(cv::v_int32x4(tc[0], tc[1], tc[2], 0)) * cv::v_setall_f32(shade);
+  const cv::v_int32x4 r = cv::v_trunc(cv::v_min(cv::v_max(f, cv::v_setzero_f32()), cv::v_setall_f32(255.0f)));
+  out[0] = static_cast<std::uint8_t>(cv::v_extract_n<0>(r));
+  out[1] = static_cast<std::uint8_t>(cv::v_extract_n<1>(r));
+  out[2] = static_cast<std::uint8_t>(cv::v_extract_n<2>(r));
+#else
+  out[0] = clamp8(tc[0] * shade);
+  out[1] = clamp8(tc[1] * shade);
+  out[2] = clamp8(tc[2] * shade);
+#endif
+}
 
 Renderer::Renderer(const World& world, int headings, const RenderConfig& cfg)
     : world_(&world), headings_(headings), cfg_(cfg), tex_by_id_(256, nullptr) {
@@ -156,9 +173,7 @@ void Renderer::render_into(const Pose& pose, std::uint64_t frame, cv::Mat& out) 
         const int ty = std::clamp(static_cast<int>((y + 0.5 - top) * tex_step), 0, T - 1);
         if (ty != last_ty) {
           const std::uint8_t* tc = column + static_cast<std::size_t>(ty) * tex_row;
-          shaded[0] = clamp8(tc[0] * shade);
-          shaded[1] = clamp8(tc[1] * shade);
-          shaded[2] = clamp8(tc[2] * shade);
+          shade_texel(tc, shade, shaded);
           last_ty = ty;
         }
         std::memcpy(px, shaded, 3);

@@ -23,6 +23,12 @@ struct RenderConfig {
   std::uint64_t seed = 1;
 };
 
+/// Real-time safe. An RGB texel times a shade: out[c] = the float
+/// tc[c] * shade, clamped to [0, 255] and truncated, for the three channels
+/// (SIMD where the build has it: the same IEEE operations, so the same bytes
+/// as one channel at a time).
+void shade_texel(const std::uint8_t* tc, float shade, std::uint8_t* out) noexcept;
+
 class Renderer {
  public:
   /// Not real-time safe.
