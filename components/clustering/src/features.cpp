@@ -304,7 +304,9 @@ __attribute__((optimize("vect-cost-model=dynamic"))) Status FeatureExtractor::ex
       float a = cv::fastAtan2(gy, gx);
       if (a >= 180.0f) a -= 180.0f;
       const float b = a * bins_per_degree - 0.5f;
-      int b0 = static_cast<int>(std::floor(b));
+      // floor(b) for b in [-0.5, B): truncation, and -1 below zero (without
+      // SSE4.1 std::floor is a library call, 15% of this function).
+      int b0 = b < 0.0f ? -1 : static_cast<int>(b);
       const float fb = b - static_cast<float>(b0);
       if (b0 < 0) b0 += B;
       const int b1 = b0 + 1 == B ? 0 : b0 + 1;
