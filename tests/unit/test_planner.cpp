@@ -204,6 +204,64 @@ TEST(ValuePlanner, FewSweepsPerCallConvergeAcrossCallsAndMergesFollowTheGoal) {
   EXPECT_NEAR(v.value(0), 5.0f, 0.02f);
 }
 
+// The sweeps sum a node's rows side by side; each sweep's values must be,
+// bit for bit, those of the formula worked one row at a time, in the same
+// order (Gauss-Seidel, alternating direction), on a random chain with
+// self-loops, rows of different lengths, unvisited nodes and tries.
+TEST(ValuePlanner, SweepsGiveTheOneRowAtATimeFormulasValuesBitForBit) {
+  const std::uint32_t N = 60, A = 3;
+  MarkovChain c({N, A, 16});
+  std::mt19937 gen(5);
+  auto rng = [&gen] { return static_cast<std::uint32_t>(gen()); };
+  for (int k = 0; k < 4000; ++k) {
+    const std::uint32_t from = rng() % (N - 5), a = rng() % A;  // nodes 55..59 never left
+    // Long rows (up to 16 outcomes) of varied counts, so that summing a
+    // row's terms in any other order would round differently.
+    const std::uint32_t to = rng() % 4 == 0 ? from : (rng() % 3 == 0 ? rng() % N : (from + 1 + rng() % 5) % N);
+    c.record(from, a, to);
+  }
+  std::vector<std::uint16_t> tries(N * A);
+  for (auto& t : tries) t = static_cast<std::uint16_t>(rng() % 3);
+  ValuePlanner v(c.config());
+  v.set_tries(tries.data(), A, 1.0f);
+  const std::uint32_t goals[] = {0, 17};
+  v.set_goals(goals);
+  const float cap = static_cast<float>(N);
+  std::vector<float> ref(N, cap);
+  ref[0] = ref[17] = 0.0f;
+  auto q = [&](std::uint32_t i, std::uint32_t a) {
+    const std::uint64_t total = c.total(i, a);
+    if (total == 0) return cap;
+    float self = 0, rest = 0;
+    for (const Successor& s : c.successors(i, a)) {
+      if (s.node == i) self += static_cast<float>(s.count);
+      else rest += static_cast<float>(s.count) * ref[s.node];
+    }
+    const auto t = static_cast<float>(total);
+    if (self >= t) return cap;
+    return std::min(cap, (t + rest) / (t - self) + 1.0f * static_cast<float>(tries[i * A + a]));
+  };
+  bool forward = true, converged = false;
+  int sweeps = 0;
+  for (; sweeps < 40 && !converged; ++sweeps, forward = !forward) {
+    converged = v.update(c, 1);
+    for (std::uint32_t k = 0; k < N; ++k) {
+      const std::uint32_t i = forward ? k : N - 1 - k;
+      if (i == 0 || i == 17) continue;
+      float best = cap;
+      for (std::uint32_t a = 0; a < A; ++a) best = std::min(best, q(i, a));
+      ref[i] = best;
+    }
+    for (std::uint32_t i = 0; i < N; ++i) ASSERT_EQ(v.value(i), ref[i]) << "sweep " << sweeps << " node " << i;
+  }
+  EXPECT_TRUE(converged);
+  EXPECT_GT(sweeps, 2);
+  int known = 0;
+  for (std::uint32_t i = 0; i < N; ++i) known += ref[i] < cap;
+  EXPECT_GT(known, 20);        // many nodes know a way ...
+  EXPECT_EQ(v.value(57), cap);  // ... a node never left knows none
+}
+
 // A bound on the work of a call (rows plus outcomes read): each call stays
 // within it (plus at most one node's rows), a sweep cut short goes on at the
 // next call, and the values settle to the same expected steps as unbounded.

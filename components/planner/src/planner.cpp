@@ -293,6 +293,55 @@ inline __attribute__((always_inline)) float ValuePlanner::q_inline(const MarkovC
 
 float ValuePlanner::q(const MarkovChain& chain, std::uint32_t i, std::uint32_t a) const noexcept { return q_inline(chain, i, a); }
 
+float ValuePlanner::min_q_each(const MarkovChain& chain, std::uint32_t i, std::uint32_t actions) const noexcept {
+  float best = cap();
+  for (std::uint32_t a = 0; a < actions; ++a) best = std::min(best, q_inline(chain, i, a));
+  return best;
+}
+
+// min_a Q(i, a) over the first `actions` actions, the rows summed side by
+// side: each row's sums take the same terms in the same order as
+// q_inline(), so the same floats, but the rows' additions overlap instead
+// of each waiting for the last (the sweeps are a quarter of a seeking step).
+inline __attribute__((always_inline)) float ValuePlanner::min_q(const MarkovChain& chain, std::uint32_t i, std::uint32_t actions) const noexcept {
+  if (actions != 3) return min_q_each(chain, i, actions);
+  // Three rows (forward and the two spins), their sums in registers.
+  const std::uint32_t K = chain.config().max_successors;
+  const Successor* r0 = chain.node_slots(i);
+  const Successor* r1 = r0 + K;
+  const Successor* r2 = r1 + K;
+  const std::uint8_t* used = chain.node_used(i);
+  const std::uint32_t u0 = used[0], u1 = used[1], u2 = used[2];
+  const float* v = values_.data();
+  const auto n = static_cast<std::uint32_t>(values_.size());
+  const float c_ = cap();
+  float s0 = 0, s1 = 0, s2 = 0, q0 = 0, q1 = 0, q2 = 0;
+  auto term = [&](const Successor& s, float& self, float& rest) {
+    const auto c = static_cast<float>(s.count);
+    if (s.node == i) self += c;
+    else rest += c * (s.node < n ? v[s.node] : c_);
+  };
+  const std::uint32_t longest = std::max(u0, std::max(u1, u2));
+  for (std::uint32_t k = 0; k < longest; ++k) {
+    if (k < u0) term(r0[k], s0, q0);
+    if (k < u1) term(r1[k], s1, q1);
+    if (k < u2) term(r2[k], s2, q2);
+  }
+  auto finish = [&](std::uint32_t a, float self, float rest) {
+    const std::uint64_t total = chain.total(i, a);
+    if (total == 0) return c_;
+    const auto t = static_cast<float>(total);
+    if (self >= t) return c_;
+    const float extra = tries_ ? per_try_ * static_cast<float>(tries_[static_cast<std::size_t>(i) * tries_stride_ + a]) : 0.0f;
+    return std::min(c_, (t + rest) / (t - self) + extra);
+  };
+  float best = c_;
+  best = std::min(best, finish(0, s0, q0));
+  best = std::min(best, finish(1, s1, q1));
+  best = std::min(best, finish(2, s2, q2));
+  return best;
+}
+
 bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps, std::uint64_t max_work) noexcept {
   if (goal_count_ == 0 || chain.nodes() != cfg_.nodes) return converged_ = true;
   // Settled, and nothing learned since: the values stand, no sweep needed.
@@ -311,12 +360,9 @@ bool ValuePlanner::update(const MarkovChain& chain, std::uint32_t max_sweeps, st
       }
       const std::uint32_t i = forward_ ? cursor_ : n - 1 - cursor_;
       if (is_goal(i)) continue;
-      float best = cap();
       const std::uint8_t* used = chain.node_used(i);
-      for (std::uint32_t a = 0; a < actions; ++a) {
-        best = std::min(best, q_inline(chain, i, a));
-        work += 1u + used[a];
-      }
+      for (std::uint32_t a = 0; a < actions; ++a) work += 1u + used[a];
+      const float best = min_q(chain, i, actions);
       sweep_change_ = std::max(sweep_change_, std::abs(best - values_[i]));
       values_[i] = best;
     }

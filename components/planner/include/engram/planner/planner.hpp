@@ -173,6 +173,9 @@ class ValuePlanner {
   }
   /// q(), inlined into update()'s sweeps.
   float q_inline(const MarkovChain& chain, std::uint32_t node, std::uint32_t action) const noexcept;
+  /// min_a Q(node, a) as q_inline() gives each, the rows summed side by side (at most kMaxActions).
+  float min_q(const MarkovChain& chain, std::uint32_t node, std::uint32_t actions) const noexcept;
+  float min_q_each(const MarkovChain& chain, std::uint32_t node, std::uint32_t actions) const noexcept;
   ChainConfig cfg_;
   std::vector<float> values_;
   const std::uint16_t* tries_ = nullptr;
