@@ -173,7 +173,9 @@ class ValuePlanner {
   }
   /// q(), inlined into update()'s sweeps.
   float q_inline(const MarkovChain& chain, std::uint32_t node, std::uint32_t action) const noexcept;
-  /// min_a Q(node, a) as q_inline() gives each, the rows summed side by side (at most kMaxActions).
+  /// min_a Q(node, a) over the first `actions` actions, each as q_inline()
+  /// gives it: with three actions the rows are summed side by side; with
+  /// any other count, min_q_each() takes q_inline() action by action.
   float min_q(const MarkovChain& chain, std::uint32_t node, std::uint32_t actions) const noexcept;
   float min_q_each(const MarkovChain& chain, std::uint32_t node, std::uint32_t actions) const noexcept;
   ChainConfig cfg_;
