@@ -65,7 +65,7 @@ TEST(Eval, SeededRunIsDeterministicAndJsonHasEveryField) {
     for (const char* field : {"success_rate", "goal_node_rate", "steps_ratio_mean", "steps_ratio_median",
                               "help_requests", "overrides", "quantization_error", "topographic_error",
                               "train_steps_per_second", "steps_per_second", "goal_recognition", "percept_accuracy",
-                              "belief_accuracy"}) {
+                              "belief_accuracy", "success_recognised", "success_unrecognised"}) {
       EXPECT_NE(j.find(std::string("\"") + field + "\""), std::string::npos) << field;
     }
     EXPECT_GT(a->total_steps, 0u);
@@ -86,6 +86,9 @@ TEST(Eval, LossFiguresFollowTheMemorysNodes) {
   EXPECT_DOUBLE_EQ(exact->goal_recognition, 1.0);
   EXPECT_DOUBLE_EQ(exact->percept_accuracy, 1.0);
   EXPECT_DOUBLE_EQ(exact->belief_accuracy, 1.0);
+  // Every goal recognised: its success is the run's, and there are no others.
+  EXPECT_DOUBLE_EQ(exact->success_recognised, exact->success_rate);
+  EXPECT_TRUE(std::isnan(exact->success_unrecognised));
   c.render.noise = 8;
   c.kinematics.position_jitter = 0.2;
   c.kinematics.heading_jitter_deg = 5;
@@ -102,6 +105,34 @@ TEST(Eval, LossFiguresFollowTheMemorysNodes) {
   auto oracle = run_eval(w, c);
   ASSERT_TRUE(oracle);
   EXPECT_TRUE(std::isnan(oracle->goal_recognition));
+  EXPECT_TRUE(std::isnan(oracle->success_recognised));
+  EXPECT_TRUE(std::isnan(oracle->success_unrecognised));
+}
+
+// Goals reached, split by whether the goal image's node stands for the
+// goal's state: under realistic perception some goal images are taken for
+// another place, and the two shares, each weighed by the goals it covers,
+// add up to the run's success.
+TEST(Eval, SuccessSplitsByWhetherTheGoalImageWasRecognised) {
+  const World w = load("default");
+  EvalConfig c = shipped_memory(5000, 30);
+  c.render.noise = 4;
+  c.render.drift = 0.2;
+  c.kinematics.slip = 0.05;
+  c.kinematics.position_jitter = 0.1;
+  c.kinematics.heading_jitter_deg = 3;
+  c.whiten.pairs = 250;
+  auto r = run_eval(w, c);
+  ASSERT_TRUE(r) << r.error().message;
+  const double recognised = r->goal_recognition * c.goals;
+  ASSERT_GT(recognised, 0.0);
+  ASSERT_LT(recognised, static_cast<double>(c.goals)) << "every goal image recognised: the split is not exercised";
+  for (double v : {r->success_recognised, r->success_unrecognised}) {
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 1.0);
+  }
+  EXPECT_NEAR(r->success_recognised * recognised + r->success_unrecognised * (c.goals - recognised), r->success_rate * c.goals,
+              1e-9);
 }
 
 TEST(Eval, PerfectMemoryOnATinyWorldReachesEveryGoal) {

@@ -144,11 +144,13 @@ std::string EvalResult::json() const {
       "\"steps_ratio_mean\": {}, \"steps_ratio_median\": {}, \"help_requests\": {}, \"episode_ends\": {}, \"overrides\": {}, "
       "\"quantization_error\": {}, \"topographic_error\": {}, \"train_steps_per_second\": {}, "
       "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}, "
-      "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"relabelled\": {}, \"whitened_at\": {}}}",
+      "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"success_recognised\": {}, "
+      "\"success_unrecognised\": {}, \"relabelled\": {}, \"whitened_at\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(place_purity),
-      num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(relabelled), whitened_at);
+      num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(success_recognised),
+      num(success_unrecognised), num(relabelled), whitened_at);
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
@@ -291,6 +293,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   // The loss figures: is this node the true state's (by the tally)?
   auto labelled_as = [&](std::uint32_t node, const Pose& p) { return major_of(node) == optimal.state_index(p); };
   std::uint64_t goals_recognised = 0, decisions = 0, percepts_right = 0, beliefs_right = 0;
+  std::uint64_t reached_recognised = 0, reached_unrecognised = 0;
   // Map quality on the views of every reachable pose (up to 2000, seeded sample).
   std::mt19937_64 rng(cfg.seed * 7919 + 17);
   const std::vector<Pose> reachable = optimal.reachable_from(world.start);
@@ -375,7 +378,8 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       const std::size_t gn = memory->last_matches(std::span(gm.data(), gm.size()));
       cycle.set_goal(std::span<const clustering::Match>(gm.data(), gn));
     }
-    goals_recognised += labelled_as(goal_node, goal);
+    const bool recognised = labelled_as(goal_node, goal);
+    goals_recognised += recognised;
     pose = kin.jitter(start);
     cycle.relocated();  // carried to the start: no transition to learn, no belief to keep
     next_turn = 0;
@@ -440,6 +444,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     ++r.episode_ends[end];
     if (success) {
       ++successes;
+      ++(recognised ? reached_recognised : reached_unrecognised);
       ratios.push_back(static_cast<double>(steps) / best);
     }
     // The goal node counts as reached if the robot perceived it at some cycle
@@ -453,6 +458,9 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   r.goal_node_rate = cfg.goals ? static_cast<double>(node_reached) / cfg.goals : 0;
   if (!cfg.oracle_memory && cfg.goals && decisions) {
     r.goal_recognition = static_cast<double>(goals_recognised) / cfg.goals;
+    if (goals_recognised) r.success_recognised = static_cast<double>(reached_recognised) / static_cast<double>(goals_recognised);
+    if (goals_recognised < cfg.goals)
+      r.success_unrecognised = static_cast<double>(reached_unrecognised) / static_cast<double>(cfg.goals - goals_recognised);
     r.percept_accuracy = static_cast<double>(percepts_right) / static_cast<double>(decisions);
     r.belief_accuracy = static_cast<double>(beliefs_right) / static_cast<double>(decisions);
   }

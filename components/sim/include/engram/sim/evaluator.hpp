@@ -86,6 +86,12 @@ struct EvalResult {
   double goal_recognition = std::numeric_limits<double>::quiet_NaN();
   double percept_accuracy = std::numeric_limits<double>::quiet_NaN();
   double belief_accuracy = std::numeric_limits<double>::quiet_NaN();
+  /// The goals reached among those whose goal image's node stands for the
+  /// goal's state, and among the rest (NaN when there are none, and for the
+  /// oracle memory): what the robot loses to taking the picture for another
+  /// place, against what it loses on the way.
+  double success_recognised = std::numeric_limits<double>::quiet_NaN();
+  double success_unrecognised = std::numeric_limits<double>::quiet_NaN();
   /// Consolidation after training: expected transitions the smoother moved
   /// off the percepts' winners (0 with consolidation.history = 0).
   double relabelled = 0;
