@@ -47,6 +47,15 @@ EvalConfig shipped_memory(std::uint32_t steps, std::uint32_t goals) {
   c.goals = goals;
   return c;
 }
+// The realistic defaults' perception: noise, drift, slip and a body that
+// never rests at the same spot.
+void realistic_perception(EvalConfig& c) {
+  c.render.noise = 4;
+  c.render.drift = 0.2;
+  c.kinematics.slip = 0.05;
+  c.kinematics.position_jitter = 0.1;
+  c.kinematics.heading_jitter_deg = 3;
+}
 }  // namespace
 
 TEST(Eval, SeededRunIsDeterministicAndJsonHasEveryField) {
@@ -116,11 +125,7 @@ TEST(Eval, LossFiguresFollowTheMemorysNodes) {
 TEST(Eval, SuccessSplitsByWhetherTheGoalImageWasRecognised) {
   const World w = load("default");
   EvalConfig c = shipped_memory(5000, 30);
-  c.render.noise = 4;
-  c.render.drift = 0.2;
-  c.kinematics.slip = 0.05;
-  c.kinematics.position_jitter = 0.1;
-  c.kinematics.heading_jitter_deg = 3;
+  realistic_perception(c);
   c.whiten.pairs = 250;
   auto r = run_eval(w, c);
   ASSERT_TRUE(r) << r.error().message;
@@ -243,11 +248,7 @@ TEST(Eval, WhiteningIsInertOnExactRepeatsAndLearnedFromJitteredViews) {
   EXPECT_EQ(same->whitened_at, 0u);
   EXPECT_EQ(same->total_steps, plain->total_steps);
   EXPECT_DOUBLE_EQ(same->quantization_error, plain->quantization_error);
-  c.render.noise = 4;
-  c.render.drift = 0.2;
-  c.kinematics.slip = 0.05;
-  c.kinematics.position_jitter = 0.1;
-  c.kinematics.heading_jitter_deg = 3;
+  realistic_perception(c);
   auto mapped = run_eval(w, c);
   c.whiten.pairs = 0;
   auto unmapped = run_eval(w, c);
