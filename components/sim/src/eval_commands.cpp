@@ -160,9 +160,13 @@ void print_table(const sim::EvalResult& r) {
   if (r.whitened_at > 0) fmt::print(stderr, "  features whitened    at step {}{}\n", r.whitened_at, r.whitened_at > r.train_steps ? " (during the goals)" : "");
   fmt::print(stderr, "  goal recognised      {:.3f}   percept right {:.3f}, belief right {:.3f} (seek decisions)\n",
              r.goal_recognition, r.percept_accuracy, r.belief_accuracy);
-  if (std::isfinite(r.goal_recognition))
-    fmt::print(stderr, "  goals reached        {:.1f} % of the recognised, {:.1f} % of the others\n", 100 * r.success_recognised,
+  if (std::isfinite(r.success_recognised) && std::isfinite(r.success_unrecognised))
+    fmt::print(stderr, "  by goal image        {:.1f} % of the recognised reached, {:.1f} % of the others\n", 100 * r.success_recognised,
                100 * r.success_unrecognised);
+  else if (std::isfinite(r.success_recognised))
+    fmt::print(stderr, "  by goal image        every one recognised\n");
+  else if (std::isfinite(r.success_unrecognised))
+    fmt::print(stderr, "  by goal image        none recognised\n");
   fmt::print(stderr, "  speed                {:.0f} training steps/s, {:.0f} closed-loop steps/s\n",
              r.train_steps_per_second, r.steps_per_second);
 }
