@@ -8,6 +8,8 @@
 #     only, skipped otherwise): saves fail with a clear message, the last
 #     good file survives and loads, the component keeps running, and saving
 #     resumes once there is room;
+#     Then whether the clustering restarted after the last kill takes
+#     frames again is reported, and the pipeline starts afresh;
 #  4. a second camera writes frames at 10x the camera's rate: the
 #     clustering keeps only the newest (Latest delivery), nothing restarts;
 #  5. a hostile writer sends impossible values and damaged bytes on four
@@ -49,10 +51,13 @@ field() { awk -v c="$1" -v k="$2" '$1 == c { print $k }' "$STATE/status.txt"; }
 actuator_count() { grep -oE "[0-9]+ $1" "$STATE/status.txt" | head -1 | awk '{print $1}'; }
 started() { grep -c "started $1 pid" "$LOG"; }
 
-"$BIN/engram-launch" "$SRC/tests/integration/faults.yaml" > "$LOG" 2>&1 &
-LAUNCH=$!
-for i in $(seq 1 50); do con status --timeout 1 > /dev/null 2>&1 && break; sleep 0.2; done
-con mode explore > /dev/null || fail "mode explore"
+launch() {
+  "$BIN/engram-launch" "$SRC/tests/integration/faults.yaml" >> "$LOG" 2>&1 &
+  LAUNCH=$!
+  for i in $(seq 1 50); do con status --timeout 1 > /dev/null 2>&1 && break; sleep 0.2; done
+  con mode explore > /dev/null || fail "mode explore"
+}
+launch
 for i in $(seq 1 40); do [ -s "$ENGRAM_STATE_DIR/clustering.mem" ] && break; sleep 0.25; done
 [ -s "$ENGRAM_STATE_DIR/clustering.mem" ] && pass "memory saved" || fail "no memory file after 10 s"
 sleep 1
@@ -124,6 +129,21 @@ else
   echo "   skipped: needs root to mount a small tmpfs"
 fi
 
+# Whether the clustering that the launcher restarted after its last SIGKILL
+# takes frames again (it learns them: its node count is not 0). Reported,
+# not asserted: Fast DDS 2.9's shared-memory transport can leave a process
+# restarted after a crash matched but deaf (eProsima/Fast-DDS#2811, #5053),
+# which CI met twice in about twenty runs and this machine never in 24
+# restarts. Sections 4 and 5 then run on a fresh start, so that they test
+# what they name.
+for i in 1 2 3; do status; [ "$(field clustering 9)" != 0 ] && break; sleep 0.2; done
+echo "   the restarted clustering: $(field clustering 9) nodes, $(field clustering 4) cycles" \
+     "$([ "$(field clustering 9)" = 0 ] && echo "(no frame taken: Fast DDS's shared memory after a crash)")"
+kill -TERM "$LAUNCH"; wait "$LAUNCH" 2>/dev/null
+shm_clean
+launch
+sleep 1
+
 echo "== 4. a frame burst at 10x the camera's rate from a second writer"
 status
 clu_cycles0=$(field clustering 4); clu_miss0=$(field clustering 5)
@@ -131,7 +151,15 @@ super0=$(grep -oE "[0-9]+ frames superseded" "$STATE/status.txt" | awk '{print $
 "$BIN/engram-camera" --config "$SRC/config/camera.yaml" --set loop.period_us=800 --set rt.fifo_priority=0 \
   --set "camera.source=sim:$ENGRAM_WORLD" --set sim.profile=ideal > "$STATE/camera2.log" 2>&1 &
 CAM2=$!
+# At least 3 s of burst, and up to 10 s until the clustering has seen the
+# second writer (discovery takes longer on a loaded machine; a status takes
+# about 2 s).
 sleep 3
+for i in 1 2 3 4; do
+  status
+  [ "$(grep -oE "[0-9]+ frames superseded" "$STATE/status.txt" | awk '{print $1}')" -gt "${super0:-0}" ] 2>/dev/null && break
+  sleep 0.5
+done
 kill -TERM $CAM2; wait $CAM2 2>/dev/null
 status
 super1=$(grep -oE "[0-9]+ frames superseded" "$STATE/status.txt" | awk '{print $1}')

@@ -105,6 +105,18 @@ int main(int argc, char** argv) {
                                              0,    0,    0,    0,    1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0xff,
                                              0xff, 0xff, 0xff, 1,    2, 3, 4, 5, 6, 7, 8};
     const std::vector<std::uint8_t> not_cdr = {0x09, 0x07, 0x00, 0x00, 1, 2, 3, 4, 5, 6, 7, 8};
+    // Each typed writer first waits (up to 10 s) for a reader: on a loaded
+    // machine discovery can take longer than the sending itself.
+    const auto wait_until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    auto matched = [](fdds::DataWriter* w) {
+      fdds::PublicationMatchedStatus st;
+      return w && w->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK && st.current_count > 0;
+    };
+    while (!(matched(frames.raw()) && matched(commands.raw()) && matched(percepts.raw())) &&
+           std::chrono::steady_clock::now() < wait_until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    fmt::print("engram-test-hostile: readers matched: frames {}, commands {}, percepts {}\n", matched(frames.raw()),
+               matched(commands.raw()), matched(percepts.raw()));
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     std::uint64_t i = 0;
     while (std::chrono::steady_clock::now() < end) {
