@@ -133,8 +133,9 @@ fi
 # takes frames again (it learns them: its node count is not 0). Reported,
 # not asserted: Fast DDS 2.9's shared-memory transport can leave a process
 # restarted after a crash matched but deaf (eProsima/Fast-DDS#2811, #5053),
-# which CI met twice in about twenty runs and this machine never in about
-# 60 restarts. Sections 4 and 5 then run on a fresh start, so that they test
+# which CI met once and this machine never in about 60 restarts. (The
+# hostile writer waits for its readers for another reason: once in CI the
+# planner took none of its samples in 3 s, the planner never restarted.) Sections 4 and 5 then run on a fresh start, so that they test
 # what they name.
 for i in 1 2 3; do status; [ "$(field clustering 9)" != 0 ] && break; sleep 0.2; done
 echo "   the restarted clustering: $(field clustering 9) nodes, $(field clustering 4) cycles" \
