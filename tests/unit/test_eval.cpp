@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "engram/runtime/config.hpp"
+#include "engram/sim/eval_config.hpp"
 #include "engram/sim/evaluator.hpp"
 #include "engram/sim/node_tally.hpp"
 #include "engram/version.hpp"
@@ -47,14 +49,21 @@ EvalConfig shipped_memory(std::uint32_t steps, std::uint32_t goals) {
   c.goals = goals;
   return c;
 }
-// The realistic defaults' perception: noise, drift, slip and a body that
-// never rests at the same spot.
+// The shipped realistic defaults' perception (sim.profile=realistic, as the
+// schema's defaults set it): noise, drift, slip and a body that never rests
+// at the same spot. The image size stays the test's.
 void realistic_perception(EvalConfig& c) {
-  c.render.noise = 4;
-  c.render.drift = 0.2;
-  c.kinematics.slip = 0.05;
-  c.kinematics.position_jitter = 0.1;
-  c.kinematics.heading_jitter_deg = 3;
+  ConfigSchema schema;
+  add_sim_schema(schema);
+  auto defaults = load_config_text(schema, "", "realistic defaults", {});
+  ASSERT_TRUE(defaults.ok()) << defaults.error().message;
+  const RenderConfig r = render_config_from(*defaults);
+  const KinematicsConfig k = kinematics_config_from(*defaults);
+  c.render.noise = r.noise;
+  c.render.drift = r.drift;
+  c.kinematics.slip = k.slip;
+  c.kinematics.position_jitter = k.position_jitter;
+  c.kinematics.heading_jitter_deg = k.heading_jitter_deg;
 }
 }  // namespace
 
