@@ -7,8 +7,7 @@
 #  3. the disk where the memory is saved fills up (a 16 MB tmpfs; root
 #     only, skipped otherwise): saves fail with a clear message, the last
 #     good file survives and loads, the component keeps running, and saving
-#     resumes once there is room;
-#     Then whether the clustering restarted after the last kill takes
+#     resumes once there is room. Then whether the clustering restarted after the last kill takes
 #     frames again is reported, and the pipeline starts afresh;
 #  4. a second camera writes frames at 10x the camera's rate: the
 #     clustering keeps only the newest (Latest delivery), nothing restarts;
@@ -133,10 +132,10 @@ fi
 # takes frames again (it learns them: its node count is not 0). Reported,
 # not asserted: Fast DDS 2.9's shared-memory transport can leave a process
 # restarted after a crash matched but deaf (eProsima/Fast-DDS#2811, #5053),
-# which CI met once and this machine never in about 60 restarts. (The
+# which CI met once and this machine never in about 60 restarts. Sections
+# 4 and 5 then run on a fresh start, so that they test what they name. (The
 # hostile writer waits for its readers for another reason: once in CI the
-# planner took none of its samples in 3 s, the planner never restarted.) Sections 4 and 5 then run on a fresh start, so that they test
-# what they name.
+# planner, never restarted, took none of its samples in 3 s.)
 for i in 1 2 3; do status; [ "$(field clustering 9)" != 0 ] && break; sleep 0.2; done
 echo "   the restarted clustering: $(field clustering 9) nodes, $(field clustering 4) cycles" \
      "$([ "$(field clustering 9)" = 0 ] && echo "(no frame taken: Fast DDS's shared memory after a crash)")"
