@@ -4,14 +4,24 @@ include(GoogleTest)
 # "runtime_dds" (tests that create DDS participants). ctest -L is a regular
 # expression: -L runtime runs both (the ASan build), -L runtime -LE dds only
 # the first (the TSan build: Fast DDS is not built with TSan).
+#
+# ONE_AT_A_TIME: ctest runs each discovered test as its own process, two at a
+# time (-j2). Tests of one binary that share a DDS domain would then see each
+# other's writers and readers: a reader matched to the other process's
+# writer, a sample sent to the other process's reader and lost. Such a
+# binary's tests take a lock named after it, so they run one after another.
 function(engram_test name)
-  cmake_parse_arguments(T "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "ONE_AT_A_TIME" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock engram_warnings)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT}
+  set(lock)
+  if(T_ONE_AT_A_TIME)
+    set(lock RESOURCE_LOCK ${name})
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT} ${lock}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -21,7 +31,7 @@ engram_test(test_periodic_loop LABEL runtime SOURCES unit/test_periodic_loop.cpp
 engram_test(test_histogram LABEL runtime SOURCES unit/test_histogram.cpp LIBS engram_rt_core)
 engram_test(test_config LABEL runtime SOURCES unit/test_config.cpp LIBS engram_rt_core)
 engram_test(test_config_binary LABEL runtime_dds SOURCES unit/test_config_binary.cpp LIBS engram_runtime)
-engram_test(test_dds LABEL runtime_dds SOURCES integration/test_dds.cpp LIBS engram_runtime)
+engram_test(test_dds ONE_AT_A_TIME LABEL runtime_dds SOURCES integration/test_dds.cpp LIBS engram_runtime)
 engram_test(test_launch LABEL runtime SOURCES integration/test_launch.cpp LIBS engram_runtime)
 target_compile_definitions(test_launch PRIVATE ENGRAM_LAUNCH_BIN="$<TARGET_FILE:engram-launch>")
 target_compile_definitions(test_config_binary PRIVATE ENGRAM_TEST_COMPONENT_BIN="$<TARGET_FILE:engram-test-component>")

@@ -41,7 +41,7 @@ add_test(NAME record_mcap
 set_tests_properties(record_mcap PROPERTIES LABELS "components;record" TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
 # engram-web's HTTP layer (cpp-httplib's client, in process) and, in a real browser, the page.
-engram_test(test_web LABEL web SOURCES integration/test_web.cpp LIBS engram_web PkgConfig::HTTPLIB)
+engram_test(test_web ONE_AT_A_TIME LABEL web SOURCES integration/test_web.cpp LIBS engram_web PkgConfig::HTTPLIB)
 add_test(NAME web_browser
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/web/test_web.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(web_browser PROPERTIES LABELS "components;web" TIMEOUT 180 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

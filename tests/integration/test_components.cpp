@@ -28,6 +28,13 @@ const std::string kBin = ENGRAM_BIN_DIR;
 
 auto run = engram::test::run_command;
 
+// ctest runs these tests two at a time, each in its own process: every test
+// that joins a DDS network has a domain of its own (201-208), so that no two
+// see each other. The shell tests that use 204-231 run alone (RUN_SERIAL).
+constexpr int kCapacityDomain = 206;
+constexpr int kFolderDomain = 207;
+constexpr int kMalformedDomain = 208;
+
 pid_t spawn(const std::vector<std::string>& args, int domain) {
   const pid_t pid = fork();
   if (pid == 0) {
@@ -232,7 +239,7 @@ TEST(Eval, SeparabilityCountsPlacesThatLookExactlyAlike) {
 // clustering's (memory/info) says so and exits 1, rather than plan on ids
 // it cannot hold.
 TEST(Planner, AMemoryOfAnotherCapacityIsRefused) {
-  const std::string d = std::to_string(150 + static_cast<int>((getpid() + 17) % 50));
+  const std::string d = std::to_string(kCapacityDomain);
   auto r = run("timeout -s TERM 12 " + kBin + "/engram-clustering --set memory.nodes=512 --set health.period_s=0.2 --set dds.domain=" +
                d + " > /dev/null 2>&1 & C=$!; timeout -s TERM 10 " + kBin + "/engram-planner --set dds.domain=" + d +
                " --set memory.nodes=1024 2>&1; echo exit=$?; kill -TERM $C; wait $C");
@@ -248,13 +255,13 @@ TEST(Camera, FolderOfImagesRunsAndStopsCleanly) {
   ASSERT_EQ(run(kBin + "/engram-eval view --pose 2,2,3 --out " + dir + "/b.png").code, 0);
   // Runs until stopped: give it a second, then SIGTERM (timeout), and see it stop cleanly.
   auto r = run("timeout --preserve-status -s TERM 1.5 " + kBin + "/engram-camera --set camera.source=file:" + dir +
-               " --set dds.domain=205; echo exit=$?");
+               " --set dds.domain=" + std::to_string(kFolderDomain) + "; echo exit=$?");
   EXPECT_NE(r.out.find("exit=0"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("failed"), std::string::npos) << r.out;
 }
 
 TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
-  const int domain = 150 + static_cast<int>(getpid() % 50);
+  const int domain = kMalformedDomain;
   const std::string world = std::string(kSourceDir) + "/config/worlds/default.yaml";
   std::vector<pid_t> kids{
       spawn({kBin + "/engram-clustering", "--set", "loop.period_us=5000", "--set", "health.period_s=0.2"}, domain),

@@ -20,7 +20,9 @@ namespace m = engram::msg;
 
 namespace {
 std::string profile() { return std::string(kSourceDir) + "/config/dds/local.xml"; }
-int domain() { return 40 + static_cast<int>(getpid() % 100); }  // keep parallel test runs apart
+// Its tests run one at a time (ONE_AT_A_TIME in tests/CMakeLists.txt); the
+// domain still differs per process, away from a second build run at once.
+int domain() { return 40 + static_cast<int>(getpid() % 100); }
 
 Participant make(const char* name) {
   auto p = Participant::create(profile(), "engram_local", name, domain());
