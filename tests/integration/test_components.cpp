@@ -226,12 +226,23 @@ TEST(Eval, SeparabilityCountsPlacesThatLookExactlyAlike) {
     const auto at = out.find(label);
     return at == std::string::npos ? -1.0 : std::atof(out.c_str() + at + label.size());
   };
+  auto nameable_of = [](const std::string& out) {
+    const std::string label = "can name its own state for at most ";
+    const auto at = out.find(label);
+    return at == std::string::npos ? -1.0 : std::atof(out.c_str() + at + label.size());
+  };
   auto r = run(kBin + "/engram-eval separability --world " + dir + "/w.yaml --set sim.profile=ideal");
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_GT(twins_of(r.out), 10.0) << r.out;
+  const double twins = twins_of(r.out), nameable = nameable_of(r.out);
+  EXPECT_GT(twins, 10.0) << r.out;
+  // Each twin is one of m >= 2 alike, named 1 time in m: it loses between
+  // half and all of its share.
+  EXPECT_GT(nameable, 100.0 - twins) << r.out;
+  EXPECT_LE(nameable, 100.0 - twins / 2 + 0.1) << r.out;
   r = run(kBin + "/engram-eval separability --world " + std::string(kSourceDir) + "/config/worlds/default.yaml --set sim.profile=ideal");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(twins_of(r.out), 0.0) << r.out;
+  EXPECT_EQ(nameable_of(r.out), 100.0) << r.out;
   (void)run("rm -rf " + dir);
 }
 

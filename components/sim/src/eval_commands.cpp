@@ -460,16 +460,21 @@ int run_separability(int argc, char** argv) {
   };
   std::vector<double> same, other, ratio;
   std::size_t wrong = 0, wrong_near = 0, twins = 0;
+  double nameable = 0;  // sum over states of 1 / (states that look exactly like it, itself included)
   for (std::size_t s = 0; s < states.size(); ++s) {
     const double d_same = dist(s, s);
     double d_other = 1e300;
-    std::size_t nearest = s;
+    std::size_t nearest = s, alike = 1;
     for (std::size_t t = 0; t < states.size(); ++t)
-      if (t != s)
-        if (const double dd = dist(s, t); dd < d_other) {
+      if (t != s) {
+        const double dd = dist(s, t);
+        alike += dd < 1e-4;
+        if (dd < d_other) {
           d_other = dd;
           nearest = t;
         }
+      }
+    nameable += 1.0 / static_cast<double>(alike);
     same.push_back(d_same);
     other.push_back(d_other);
     twins += d_other < 1e-4;  // another place looks exactly alike: no single view tells them apart
@@ -496,6 +501,12 @@ int run_separability(int argc, char** argv) {
   // image can name: a twin's goal is reached only by luck.
   fmt::print("  another state's prototype is identical (distance < 1e-4): {:.1f}%\n",
              100.0 * static_cast<double>(twins) / static_cast<double>(states.size()));
+  // Of m states that look exactly alike, a goal image names the right one
+  // one time in m at best, whatever the memory: the most goals (drawn
+  // uniformly, as engram-eval draws them) that any memory of these features
+  // can recognise.
+  fmt::print("  a goal image can name its own state for at most {:.1f}% of goals (1 in m of m identical states)\n",
+             100.0 * nameable / static_cast<double>(std::max<std::size_t>(1, states.size())));
   return 0;
 }
 
