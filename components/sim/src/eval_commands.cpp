@@ -477,7 +477,7 @@ int run_separability(int argc, char** argv) {
     nameable += 1.0 / static_cast<double>(alike);
     same.push_back(d_same);
     other.push_back(d_other);
-    twins += d_other < 1e-4;  // another place looks exactly alike: no single view tells them apart
+    twins += alike > 1;  // another place looks exactly alike: no single view tells them apart
     ratio.push_back(d_same / std::max(1e-12, d_other));
     if (d_other < d_same) {
       ++wrong;
