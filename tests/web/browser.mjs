@@ -81,12 +81,38 @@ try {
     await sleep(300);
   }
 
-  // 5. A help request shows the banner: in seek mode, a photo of no known place.
+  // 5. A help request shows the banner: in seek mode, a photo of no known
+  // place (a flat grey card, made as a PNG by the page's own canvas). The
+  // goal is cleared first, so that no help request about node 5 can stand
+  // in for the answer to the photo.
+  await page.click("#goal-clear");
+  await page.waitForFunction(() => window.engram.state?.goal && !window.engram.state.goal.valid && !window.engram.state.goal.unknown_place, null, { timeout: 10000 });
   await page.click('button[data-mode="seek"]');
   await page.waitForFunction(() => window.engram.state?.robot?.mode === "seek", null, { timeout: 10000 });
-  await page.setInputFiles("#goal-photo", process.env.ENGRAM_TEST_PHOTO);
-  const banner = await page.waitForSelector("#help:not(.hidden)", { timeout: 15000 }).then(() => true, () => false);
-  banner ? pass(`a help request shows the banner: "${await page.textContent("#help-reason")}"`) : fail("no help banner");
+  const helpBefore = await page.evaluate(() => window.engram.state?.help?.seq ?? 0);
+  const card = await page.evaluate(() => {
+    const c = document.createElement("canvas");
+    c.width = 64, c.height = 48;
+    const g = c.getContext("2d");
+    g.fillStyle = "#808080";
+    g.fillRect(0, 0, c.width, c.height);
+    return c.toDataURL("image/png").split(",")[1];
+  });
+  await page.setInputFiles("#goal-photo", { name: "card.png", mimeType: "image/png", buffer: Buffer.from(card, "base64") });
+  const accepted = await page.waitForFunction(() => /^goal: the photo|refused/.test(document.getElementById("goal-info").textContent), null, { timeout: 10000 })
+    .then(() => page.textContent("#goal-info"), () => "no answer to the upload");
+  accepted === "goal: the photo card.png"
+    ? pass("the server accepted the goal photo")
+    : fail(`the goal photo: ${accepted} (${await page.textContent("#status")})`);
+  const unknown = await page.waitForFunction(() => window.engram.state?.goal?.unknown_place === true, null, { timeout: 10000 }).then(() => true, () => false);
+  unknown ? pass("the clustering answered that no place looks like the photo") : fail(`the goal answer to the photo: ${JSON.stringify(await page.evaluate(() => window.engram.state.goal))}`);
+  const banner = await page
+    .waitForFunction((s) => (window.engram.state?.help?.seq ?? 0) > s && !document.getElementById("help").classList.contains("hidden"), helpBefore, { timeout: 15000 })
+    .then(() => true, () => false);
+  const reason = banner ? await page.textContent("#help-reason") : "";
+  banner && reason.endsWith("no path")
+    ? pass(`the photo's help request shows the banner: "${reason}"`)
+    : fail(`no help banner for the photo: ${reason || JSON.stringify(await page.evaluate(() => window.engram.state.help))}`);
   await page.screenshot({ path: `${shots}/help.png` });
 
   // Figures: camera capture to the browser's paint, over what was shown.

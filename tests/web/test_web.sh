@@ -14,7 +14,8 @@ CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
 T=$(mktemp -d /tmp/engram-web.XXXXXX)
 export ENGRAM_DOMAIN=205 ENGRAM_STATE_DIR=$T ENGRAM_FIFO=0 ENGRAM_SIM_PROFILE=ideal
 export ENGRAM_WORLD=$SRC/config/worlds/default.yaml
-# Goal photos match no place unless nearly identical: the test's photo asks for help.
+# Goal photos match no place unless nearly identical: the test's photo (a
+# flat grey PNG the page draws) is of no known place, so the robot asks for help.
 export ENGRAM_GOAL_MATCH_MAX=0.001
 unset ENGRAM_SECURITY_DIR
 LAUNCH="" WEB=""
@@ -38,9 +39,7 @@ WEB=$!
 for _ in $(seq 1 50); do [ -s "$T/url" ] && break; sleep 0.1; done
 [ -s "$T/url" ] || { echo "FAIL: engram-web did not start: $(cat "$T/web.log")"; exit 1; }
 for _ in $(seq 1 30); do "$BIN/engram-console" status --timeout 1 > /dev/null 2>&1 && break; done
-# A photo of nothing the robot has seen (a flat grey card).
-printf 'P6\n64 48\n255\n' > "$T/card.ppm"; head -c $((64 * 48 * 3)) /dev/zero | tr '\0' '\200' >> "$T/card.ppm"
-export ENGRAM_TEST_PHOTO=$T/card.ppm CHROMIUM
+export CHROMIUM
 node "$SRC/tests/web/browser.mjs" "$(cat "$T/url")" "$BUILD/web-screenshots"
 RC=$?
 [ $RC = 0 ] || { echo "---- engram-web ----"; tail -5 "$T/web.log"; echo "---- launch ----"; tail -10 "$T/launch.log"; }
