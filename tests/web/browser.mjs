@@ -39,6 +39,8 @@ try {
   await page.waitForFunction(() => (window.engram.state?.mosaic?.nodes ?? 0) >= 20, null, { timeout: 30000 }).catch(() => {});
   const nodes = await page.evaluate(() => window.engram.state?.mosaic?.nodes ?? 0);
   nodes >= 20 ? pass(`the memory mosaic fills while exploring (${nodes} nodes)`) : fail(`the mosaic has ${nodes} nodes`);
+  const where = await page.textContent("#where");
+  /view at \d+\.\d{3} from node \d+/.test(where) ? pass(`the page shows the view's nearest distance: "${where}"`) : fail(`no view distance in "${where}"`);
   await page.screenshot({ path: `${shots}/explore.png` });
 
   // 3. Clicking a node sets that goal: the clustering answers on memory/goal_node.

@@ -253,7 +253,10 @@ function connect() {
     engram.state = state;
     const r = state.robot || {};
     $("mode").textContent = `mode ${r.mode || "?"}`;
-    $("where").textContent = `node ${r.node ?? "?"}${r.goal_node != null ? ` → ${r.goal_node}` : ""}${r.action ? `, ${r.action} (${r.source})` : ""}`;
+    // The view's distance to its nearest node: what a known place stays
+    // under (the scale for memory.goal_match_max).
+    const near = typeof r.distance === "number" ? `, view at ${r.distance.toFixed(3)} from node ${r.percept_node}` : "";
+    $("where").textContent = `node ${r.node ?? "?"}${r.goal_node != null ? ` → ${r.goal_node}` : ""}${r.action ? `, ${r.action} (${r.source})` : ""}${near}`;
     if (state.frame && state.frame.seq) fetchFrame(state.frame.seq);
     if (state.mosaic && state.mosaic.version !== undefined) loadMosaic(state.mosaic.version);
     drawMosaic();
