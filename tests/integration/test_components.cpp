@@ -269,7 +269,7 @@ TEST(Camera, FolderOfImagesRunsAndStopsCleanly) {
                " --set dds.domain=" + std::to_string(kFolderDomain) + "; echo exit=$?");
   EXPECT_NE(r.out.find("exit=0"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("failed"), std::string::npos) << r.out;
-  run("rm -rf " + dir);
+  (void)run("rm -rf " + dir);
 }
 
 TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
