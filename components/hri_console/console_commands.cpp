@@ -280,13 +280,20 @@ int cmd_override(rt::Participant& p, const Opts& o) {
   }
   if (wait) {
     for (int i = 0; i < 100 && (cmds.matched() == 0 || states.matched() == 0); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    // This reader having matched does not mean the actuator's writer has
-    // matched it: with DDS Security that side waits for its own exchange of
-    // keys, and actuator/state is best effort, so until then its samples
-    // are not sent here. A moving robot reports every action it finishes:
-    // wait (up to 2 s) for one, so the round trip is timed over a link that
-    // works. A robot standing still reports nothing until the override moves it.
-    for (int i = 0; i < 40 && !states.front(); ++i) states.wait(50'000'000);
+    // These readers having matched does not mean the planner's and the
+    // actuator's writers have matched them: with DDS Security that side
+    // waits for its own exchange of keys, and until then their samples are
+    // not sent here (a command decided in between would never be seen). A
+    // moving robot reports every decision and every action it finishes:
+    // wait (up to 4 s) for one of each, so the round trip is timed over
+    // links that work. A robot standing still reports nothing until the
+    // override moves it. What came before the override is then dropped.
+    for (int i = 0; i < 80 && !(cmds.front() && states.front()); ++i) {
+      if (!cmds.front()) cmds.wait(50'000'000);
+      else states.wait(50'000'000);
+    }
+    while (cmds.front()) cmds.pop();
+    while (states.front()) states.pop();
   }
   if (!wait) {
     if (!send_to_planner(p, rt::topics::kOverride.name, ov, rt::QosPreset::Operator)) return 1;
