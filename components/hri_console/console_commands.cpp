@@ -285,10 +285,13 @@ int cmd_override(rt::Participant& p, const Opts& o) {
     // waits for its own exchange of keys, and until then their samples are
     // not sent here (a command decided in between would never be seen). A
     // moving robot reports every decision and every action it finishes:
-    // wait (up to 4 s) for one of each, so the round trip is timed over
-    // links that work. A robot standing still reports nothing until the
-    // override moves it. What came before the override is then dropped.
-    for (int i = 0; i < 80 && !(cmds.front() && states.front()); ++i) {
+    // wait (up to 10 s: a lost handshake message is resent every 500 ms,
+    // and under load several in a row have been lost) for one of each, so
+    // the round trip is timed over links that work. A robot standing still
+    // reports nothing until the override moves it. What came before the
+    // override is then dropped.
+    const auto links_end = Clock::now() + std::chrono::seconds(10);
+    while (Clock::now() < links_end && !(cmds.front() && states.front())) {
       if (!cmds.front()) cmds.wait(50'000'000);
       else states.wait(50'000'000);
     }

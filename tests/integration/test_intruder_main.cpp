@@ -5,10 +5,13 @@
 //   engram-test-intruder --commands A,B,... [--gap S]  publish planner/command
 //        with each action in turn, S s apart (a scripted planner), printing
 //        "sent ACTION T_MS" for each
-//   engram-test-intruder --observe [--seconds S]  count actuator/state samples whose
-//        command_seq is a marked one (an intruder's command applied) and
-//        planner/command samples of source operator (an override obeyed),
-//        and memory/percept samples
+//   engram-test-intruder --observe [--seconds S] [--ready FILE [--match-timeout S]]
+//        count actuator/state samples whose command_seq is a marked one (an
+//        intruder's command applied) and planner/command samples of source
+//        operator (an override obeyed), and memory/percept samples; with
+//        --ready, first wait (up to the match timeout, 20 s) until
+//        camera/frame, actuator/state and memory/percept each delivered a
+//        sample, then create FILE and count for S s
 // Security from ENGRAM_SECURITY_DIR / ENGRAM_IDENTITY (none when unset),
 // domain from ENGRAM_DOMAIN, profile from ENGRAM_DDS_PROFILE. Prints one line
 // of key=value; exits 0, or 1 when DDS would not start.
@@ -35,14 +38,17 @@ int main(int argc, char** argv) {
   bool observe = false;
   std::string script;
   double gap = 0.5;
+  intruder::ObserveOptions obs;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--observe") observe = true;
     else if (a == "--seconds" && i + 1 < argc && parse_number(argv[i + 1], 0, 1e6)) seconds = *parse_number(argv[++i], 0, 1e6);
+    else if (a == "--ready" && i + 1 < argc) obs.ready_file = argv[++i];
+    else if (a == "--match-timeout" && i + 1 < argc && parse_number(argv[i + 1], 0, 1e6)) obs.match_timeout = *parse_number(argv[++i], 0, 1e6);
     else if (a == "--commands" && i + 1 < argc) script = argv[++i];
     else if (a == "--gap" && i + 1 < argc && parse_number(argv[i + 1], 0, 1e6)) gap = *parse_number(argv[++i], 0, 1e6);
     else {
-      fmt::print(stderr, "usage: engram-test-intruder [--observe | --commands A,B,...] [--seconds S] [--gap S]\n");
+      fmt::print(stderr, "usage: engram-test-intruder [--observe [--ready FILE] [--match-timeout S] | --commands A,B,...] [--seconds S] [--gap S]\n");
       return 2;
     }
   }
@@ -63,7 +69,10 @@ int main(int argc, char** argv) {
       fmt::print("frames_reader=refused\n");
     }
     if (!script.empty()) rc = intruder::run_script(*p, script, gap);
-    else if (observe) rc = intruder::run_observe(*p, frames, seconds);
+    else if (observe) {
+      obs.seconds = seconds;
+      rc = intruder::run_observe(*p, frames, obs);
+    }
     else rc = intruder::run_intrude(*p, frames, seconds);
   }  // DDS entities go before main returns
   return rc;

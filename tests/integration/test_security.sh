@@ -35,6 +35,16 @@ shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>
 shm_clean
 trap 'cleanup; shm_clean' EXIT
 field() { sed -n "s/.*$1=\([^ ]*\).*/\1/p" "$2"; }
+# The observer first waits until each of its links delivered a sample (with
+# security each has its own handshake and exchange of keys, which under load
+# has taken more than 5 s), then counts for 5 s; the intruder starts then.
+observe() {  # [ENV=VALUE ...]: runs the observer in the background (OBS)
+  rm -f "$T/ready"
+  env "$@" "$BIN/engram-test-intruder" --observe --ready "$T/ready" --match-timeout 30 --seconds 5 > "$T/obs.txt" 2>&1 &
+  OBS=$!
+  for _ in $(seq 1 350); do [ -e "$T/ready" ] && break; sleep 0.1; done
+  sleep 0.2
+}
 start_pipeline() {  # waits until the console sees all four components
   "$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$T/launch.log" 2>&1 &
   LAUNCH=$!
@@ -50,9 +60,7 @@ start_pipeline() {  # waits until the console sees all four components
 echo "== A. security off (control)"
 start_pipeline || fail "the open pipeline did not come up"
 "$BIN/engram-console" mode explore > /dev/null
-"$BIN/engram-test-intruder" --observe --seconds 5 > "$T/obs.txt" 2>&1 &
-OBS=$!
-sleep 0.5
+observe
 "$BIN/engram-test-intruder" --seconds 4 > "$T/intr.txt" 2>&1
 wait $OBS
 echo "   intruder: $(cat "$T/intr.txt")"
@@ -66,9 +74,7 @@ echo "== B. security on"
 export ENGRAM_SECURITY_DIR=$T/certs
 start_pipeline || fail "the secure pipeline did not come up (the console has identity console)"
 "$BIN/engram-console" mode explore > /dev/null || fail "the console (identity console) cannot set the mode"
-ENGRAM_IDENTITY=observer "$BIN/engram-test-intruder" --observe --seconds 5 > "$T/obs.txt" 2>&1 &
-OBS=$!
-sleep 0.5
+observe ENGRAM_IDENTITY=observer
 env -u ENGRAM_SECURITY_DIR "$BIN/engram-test-intruder" --seconds 4 > "$T/intr.txt" 2>&1
 wait $OBS
 echo "   intruder without an identity: $(cat "$T/intr.txt")"
