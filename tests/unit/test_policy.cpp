@@ -106,6 +106,27 @@ TEST(Policy, HelpAfterExceedingTheEstimate) {
   EXPECT_EQ(pol.decide(chain, at(1)).action, Action::Forward);
 }
 
+TEST(Policy, TheBudgetFollowsTheTripsBestEstimate) {
+  auto chain = line();
+  Policy pol(cfg(), chain.config());  // slack 1: budget = the best estimate
+  pol.set_mode(Mode::Seek);
+  pol.set_goal(3);
+  Decision d = pol.decide(chain, at(0));
+  EXPECT_EQ(d.estimate, 3u);  // 0 steps taken + 3 to go
+  EXPECT_EQ(d.action, Action::Forward);
+  // That step went two nodes on (a slip): 1 taken + 1 to go.
+  d = pol.decide(chain, at(2));
+  EXPECT_EQ(d.estimate, 2u);
+  EXPECT_EQ(d.action, Action::Forward);
+  // Stuck there: 2 steps taken, the budget of 2 is spent (it was set at 3
+  // from the first decision alone before).
+  d = pol.decide(chain, at(2));
+  EXPECT_EQ(d.help, HelpReason::OverEstimate);
+  EXPECT_EQ(d.steps_taken, 2u);
+  // A worse estimate later never loosens it.
+  EXPECT_EQ(d.estimate, 2u);
+}
+
 TEST(Policy, OverrideAffectsExactlyOneCycle) {
   auto chain = line();
   Policy pol(cfg(), chain.config());

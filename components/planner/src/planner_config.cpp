@@ -8,7 +8,8 @@ void add_policy_schema(ConfigSchema& s) {
                {"random", "novelty", "frontier"});
   s.add_double("policy.novelty_c", 0.2, 0.001, 1e6, "novelty: chance of action a is c / (c + n(i, a))");
   s.add_string("policy.estimate", "slack", "step budget rule", {"slack", "patience"});
-  s.add_double("policy.slack", 2.0, 1.0, 100.0, "budget = plan length x slack");
+  s.add_double("policy.slack", 4.0, 1.0, 100.0,
+               "budget = slack x the trip's best estimate so far (the least, over its decisions, of steps taken + expected steps left)");
   s.add_int("policy.min_budget", 4, 0, 100000, "steps allowed at least before asking for help");
   s.add_double("policy.p_min", 0.95, 0.01, 0.999999, "patience rule: wanted chance of success");
   s.add_int("policy.goal_hold_cycles", 2, 1, 1000,

@@ -319,11 +319,12 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
   d.has_plan = true;
   d.plan_length = length;
   d.plan_probability = p.probability;
-  if (!budget_set_) {
-    budget_ = budget_for(length, p.probability);
-    budget_set_ = true;
-    steps_ = 0;
-  }
+  // The budget is slack times the best estimate of the whole trip so far
+  // (steps taken + expected steps left), so it tightens as the values settle
+  // after a new goal: the first decision's values can still be near the
+  // cap, and a budget set from them alone would never run out.
+  if (const std::uint32_t b = budget_for(steps_ + length, p.probability); !budget_set_ || b < budget_) budget_ = b;
+  budget_set_ = true;
   d.estimate = budget_;
   if (steps_ >= budget_) {
     waiting_ = true;

@@ -13,9 +13,10 @@
 //    goal node for goal_hold_cycles cycles. Help is asked, and the robot
 //    stops until an override or a new goal, when (a) no path exists or
 //    (b) it has taken more steps since the goal was set (or since the last
-//    help) than the estimate: plan length x slack, or with the patience rule
-//    plan length x (k + 1) for the smallest k with (1 - p)^(k+1) < 1 - p_min,
-//    p the plan's probability.
+//    help) than the budget: L x slack, or with the patience rule L x (k + 1)
+//    for the smallest k with (1 - p)^(k+1) < 1 - p_min, p the plan's
+//    probability; L is the trip's best estimate so far, the least over its
+//    decisions of steps taken + the plan's length from there.
 // decide() is real-time safe.
 #include <array>
 #include <cstdint>
@@ -51,7 +52,7 @@ struct PolicyConfig {
   ExploreRule explore = ExploreRule::Novelty;
   double novelty_c = 0.2;
   EstimateRule estimate = EstimateRule::Slack;
-  double slack = 2.0;
+  double slack = 4.0;
   std::uint32_t min_budget = 4;  // steps allowed at least, whatever the estimate
   double p_min = 0.95;
   std::uint32_t goal_hold_cycles = 2;  // new views in a row on the goal node that count as reached
