@@ -56,12 +56,12 @@ int run_observe(rt::Participant& p, rt::Reader<msg::Frame>& frames, const Observ
     fmt::print(stderr, "engram-test-intruder: cannot open the observer's readers\n");
     return 1;
   }
-  std::uint64_t marked = 0, operator_cmds = 0, seen_states = 0;
+  std::uint64_t marked = 0, operator_cmds = 0, seen_states = 0, seen_cmds = 0;
   std::vector<double> percept_ms;  // frame stamp -> percept received
   std::uint64_t last_frame = 0;
   // Time from opening the readers to each link's first sample: with DDS
   // Security every link waits for its own handshake and exchange of keys.
-  double first_frame_ms = -1, first_state_ms = -1, first_percept_ms = -1;
+  double first_frame_ms = -1, first_state_ms = -1, first_percept_ms = -1, first_command_ms = -1;
   auto ms_now = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count(); };
   auto poll = [&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -76,6 +76,7 @@ int run_observe(rt::Participant& p, rt::Reader<msg::Frame>& frames, const Observ
       states.pop();
     }
     while (msg::ActionCommand* c = cmds.front()) {
+      ++seen_cmds;
       if (c->source() == msg::SOURCE_OPERATOR) ++operator_cmds;
       cmds.pop();
     }
@@ -83,23 +84,24 @@ int run_observe(rt::Participant& p, rt::Reader<msg::Frame>& frames, const Observ
     if (first_frame_ms < 0 && frames.received() > 0) first_frame_ms = ms_now();
     if (first_state_ms < 0 && seen_states > 0) first_state_ms = ms_now();
     if (first_percept_ms < 0 && percepts.received() > 0) first_percept_ms = ms_now();
+    if (first_command_ms < 0 && seen_cmds > 0) first_command_ms = ms_now();
   };
   // Phase 1 (with --ready): until every link delivered once, or the match
   // timeout; then say so in the ready file, so what is observed next is not
   // a matter of how fast the links matched.
   if (!opt.ready_file.empty()) {
     const auto match_end = start + std::chrono::duration<double>(opt.match_timeout);
-    while (std::chrono::steady_clock::now() < match_end && (first_frame_ms < 0 || first_state_ms < 0 || first_percept_ms < 0)) poll();
+    while (std::chrono::steady_clock::now() < match_end && (first_frame_ms < 0 || first_state_ms < 0 || first_percept_ms < 0 || first_command_ms < 0)) poll();
     if (std::FILE* f = std::fopen(opt.ready_file.c_str(), "w")) std::fclose(f);
   }
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(opt.seconds);
   while (std::chrono::steady_clock::now() < end) poll();
   std::sort(percept_ms.begin(), percept_ms.end());
   auto pct = [&](double q) { return percept_ms.empty() ? 0.0 : percept_ms[std::min(percept_ms.size() - 1, static_cast<std::size_t>(q * static_cast<double>(percept_ms.size())))]; };
-  fmt::print("frames={} states={} marked_states={} operator_commands={} percepts={} percept_ms_p50={:.2f} percept_ms_p99={:.2f} "
-             "first_frame_ms={:.0f} first_state_ms={:.0f} first_percept_ms={:.0f}\n",
-             frames.received(), seen_states, marked, operator_cmds, percepts.received(), pct(0.5), pct(0.99), first_frame_ms,
-             first_state_ms, first_percept_ms);
+  fmt::print("frames={} states={} marked_states={} commands={} operator_commands={} percepts={} percept_ms_p50={:.2f} percept_ms_p99={:.2f} "
+             "first_frame_ms={:.0f} first_state_ms={:.0f} first_percept_ms={:.0f} first_command_ms={:.0f}\n",
+             frames.received(), seen_states, marked, seen_cmds, operator_cmds, percepts.received(), pct(0.5), pct(0.99), first_frame_ms,
+             first_state_ms, first_percept_ms, first_command_ms);
   return 0;
 }
 

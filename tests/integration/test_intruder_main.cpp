@@ -8,10 +8,11 @@
 //   engram-test-intruder --observe [--seconds S] [--ready FILE [--match-timeout S]]
 //        count actuator/state samples whose command_seq is a marked one (an
 //        intruder's command applied) and planner/command samples of source
-//        operator (an override obeyed), and memory/percept samples; with
-//        --ready, first wait (up to the match timeout, 20 s) until
-//        camera/frame, actuator/state and memory/percept each delivered a
-//        sample, then create FILE and count for S s
+//        operator (an override obeyed), all planner/command samples, and
+//        memory/percept samples; with --ready, first wait (up to the match
+//        timeout, 20 s) until camera/frame, actuator/state, memory/percept
+//        and planner/command each delivered a sample, then create FILE and
+//        count for S s
 // Security from ENGRAM_SECURITY_DIR / ENGRAM_IDENTITY (none when unset),
 // domain from ENGRAM_DOMAIN, profile from ENGRAM_DDS_PROFILE. Prints one line
 // of key=value; exits 0, or 1 when DDS would not start.

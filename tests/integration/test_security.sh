@@ -4,8 +4,12 @@
 #     camera, and its planner/command and hri/override samples are obeyed
 #     (so the checks in B can fail);
 #  B. security on (deploy/make-certs.sh): the same intruder receives no frame
-#     and nothing it sends is applied; a valid identity without a publish
-#     grant (observer) cannot create the writers, and the console says so;
+#     and nothing it sends is applied while a valid identity (observer) sees
+#     the robot decide and act, and the console's override is obeyed (a
+#     round whose links delivered nothing is run again on a fresh start, at
+#     most twice, with the components' status printed); a valid identity
+#     without a publish grant (observer) cannot create the writers, and the
+#     console says so;
 #  C. broken files: permissions signed by another CA, a tampered governance,
 #     a missing key, a key of another identity: the component exits 1 naming
 #     the file and the reason.
@@ -34,22 +38,25 @@ cleanup() { stop_pipeline; [ $FAILS -gt 0 ] && tail -n 30 "$T/launch.log" 2> /de
 shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
 shm_clean
 trap 'cleanup; shm_clean' EXIT
-field() { sed -n "s/.*$1=\([^ ]*\).*/\1/p" "$2"; }
+field() { tr ' ' '\n' < "$2" | sed -n "s/^$1=//p" | head -n 1; }  # NAME FILE: the value of NAME=VALUE
 # The observer first waits until each of its links delivered a sample (with
 # security each has its own handshake and exchange of keys, which under load
 # has taken more than 5 s), then counts for 5 s; the intruder starts then.
 observe() {  # [ENV=VALUE ...]: runs the observer in the background (OBS)
   rm -f "$T/ready"
-  env "$@" "$BIN/engram-test-intruder" --observe --ready "$T/ready" --match-timeout 30 --seconds 5 > "$T/obs.txt" 2>&1 &
+  env "$@" "$BIN/engram-test-intruder" --observe --ready "$T/ready" --match-timeout 15 --seconds 5 > "$T/obs.txt" 2>&1 &
   OBS=$!
-  for _ in $(seq 1 350); do [ -e "$T/ready" ] && break; sleep 0.1; done
+  for _ in $(seq 1 200); do [ -e "$T/ready" ] && break; sleep 0.1; done
   sleep 0.2
 }
 start_pipeline() {  # waits until the console sees all four components
   "$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$T/launch.log" 2>&1 &
   LAUNCH=$!
-  for _ in $(seq 1 30); do
-    "$BIN/engram-console" status --timeout 1 > /dev/null 2>&1 && return 0
+  # Few long waits rather than many short ones: each call is one more
+  # participant for every component to authenticate (and, for those that
+  # fail, hold a handshake message for).
+  for _ in 1 2 3; do
+    "$BIN/engram-console" status --timeout 10 > /dev/null 2>&1 && return 0
   done
   return 1
 }
@@ -71,18 +78,54 @@ echo "   observer: $(cat "$T/obs.txt")"
 stop_pipeline
 
 echo "== B. security on"
-export ENGRAM_SECURITY_DIR=$T/certs
-start_pipeline || fail "the secure pipeline did not come up (the console has identity console)"
-"$BIN/engram-console" mode explore > /dev/null || fail "the console (identity console) cannot set the mode"
-observe ENGRAM_IDENTITY=observer
-env -u ENGRAM_SECURITY_DIR "$BIN/engram-test-intruder" --seconds 4 > "$T/intr.txt" 2>&1
-wait $OBS
-echo "   intruder without an identity: $(cat "$T/intr.txt")"
-echo "   observer (valid identity): $(cat "$T/obs.txt")"
+# Its own domain, so no shared-memory port of section A's processes is reused.
+export ENGRAM_SECURITY_DIR=$T/certs ENGRAM_DOMAIN=232
+# One round: a fresh secure pipeline, the observer, the intruder, the
+# console's override. Its links are working when the observer got a sample
+# on each of its four links and the console's override went round.
+secure_round() {
+  shm_clean
+  start_pipeline || echo "   the secure pipeline did not come up (the console has identity console)"
+  "$BIN/engram-console" mode explore > /dev/null || echo "   the console (identity console) cannot set the mode"
+  observe ENGRAM_IDENTITY=observer
+  env -u ENGRAM_SECURITY_DIR "$BIN/engram-test-intruder" --seconds 4 > "$T/intr.txt" 2>&1
+  wait $OBS
+  echo "   intruder without an identity: $(cat "$T/intr.txt")"
+  echo "   observer (valid identity): $(cat "$T/obs.txt")"
+  CONSOLE_OUT=$("$BIN/engram-console" override spin_left --wait 2>&1); CONSOLE_RC=$?
+  LINKS_OK=true
+  for f in first_frame_ms first_state_ms first_percept_ms first_command_ms; do
+    [ "$(field $f "$T/obs.txt")" = -1 ] && LINKS_OK=false
+  done
+  [ $CONSOLE_RC = 0 ] || LINKS_OK=false
+  if ! $LINKS_OK; then
+    echo "   a secure link delivered nothing (console: $CONSOLE_OUT); the components said:"
+    "$BIN/engram-console" status --timeout 2 2>&1 | sed 's/^/     /'
+  fi
+}
+# With DDS Security, Fast DDS 2.9.1 leaves about one secure start in ten
+# with a link that never delivers (the planner's commands to the actuator,
+# the clustering's percepts, the actuator's state to the observer; measured
+# here: 2 of 15 starts over shared memory and UDP, 3 of 20 over UDP alone,
+# 0 of 16 without security). Up to two more rounds, each on a fresh start,
+# tell that apart from security refusing a link for good: the checks below
+# take the last round.
+secure_round
+for retry in 1 2; do
+  $LINKS_OK && break
+  echo "   RETRY $retry: a fresh secure pipeline"
+  stop_pipeline
+  secure_round
+done
 [ "$(field frames "$T/obs.txt")" -gt 0 ] 2> /dev/null && pass "secure: a valid identity reads the camera" || fail "secure: the observer read no frame"
 [ "$(field frames "$T/intr.txt")" = 0 ] && pass "secure: the intruder receives no frame" || fail "secure: the intruder received frames"
-[ "$(field marked_states "$T/obs.txt")" = 0 ] && pass "secure: none of the intruder's commands is applied" || fail "secure: intruder commands were applied"
-[ "$(field operator_commands "$T/obs.txt")" = 0 ] && pass "secure: none of the intruder's overrides is obeyed" || fail "secure: intruder overrides were obeyed"
+# Meaningful only where the observer saw the robot act (states) and decide (commands).
+[ "$(field states "$T/obs.txt")" -gt 0 ] 2> /dev/null && [ "$(field marked_states "$T/obs.txt")" = 0 ] &&
+  pass "secure: none of the intruder's commands is applied" || fail "secure: intruder commands were applied, or the observer saw no actuator state"
+[ "$(field commands "$T/obs.txt")" -gt 0 ] 2> /dev/null && [ "$(field operator_commands "$T/obs.txt")" = 0 ] &&
+  pass "secure: none of the intruder's overrides is obeyed" || fail "secure: intruder overrides were obeyed, or the observer saw no planner command"
+[ $CONSOLE_RC = 0 ] && pass "secure: the console's override is applied: ${CONSOLE_OUT#override applied: }" ||
+  fail "secure: the console's override: $CONSOLE_OUT"
 ENGRAM_IDENTITY=observer "$BIN/engram-test-intruder" --seconds 1 2> /dev/null | grep "^frames=" > "$T/ungranted.txt"
 echo "   observer as writer: $(cat "$T/ungranted.txt")"
 [ "$(field override_writer "$T/ungranted.txt")" = refused ] && [ "$(field command_writer "$T/ungranted.txt")" = refused ] &&
@@ -91,8 +134,6 @@ echo "   observer as writer: $(cat "$T/ungranted.txt")"
 out=$("$BIN/engram-console" override forward --identity observer 2>&1); rc=$?
 [ $rc = 1 ] && echo "$out" | grep -q "not granted to publish hri/override" && pass "secure: the console says which grant is missing (exit 1)" ||
   fail "secure: console with identity observer: exit $rc: $out"
-out=$("$BIN/engram-console" override spin_left --wait 2>&1) && pass "secure: the console's override is applied: ${out#override applied: }" ||
-  fail "secure: the console's override: $out"
 stop_pipeline
 unset ENGRAM_SECURITY_DIR
 

@@ -85,7 +85,10 @@ class Actuator final : public rt::Component {
     h.queue_drops(commands_.drops() + states_.drops());
     driver_->flush_log();
     const std::uint64_t faults = control_->faults();
-    h.status(fmt::format("{} commands applied, {} watchdog stops{}{}", control_->applied(), control_->watchdog_stops(),
+    // The matched count tells a planner that is not running (or not
+    // granted) from one whose link has not come up.
+    h.status(fmt::format("{} commands applied ({} planner/command writers), {} watchdog stops{}{}", control_->applied(),
+                         commands_.matched(), control_->watchdog_stops(),
                          control_->stopped_by_watchdog() ? ", stopped by watchdog" : "",
                          faults ? fmt::format(", {} driver faults (last: {})", faults, driver_->fault()) : ""));
   }

@@ -111,9 +111,11 @@ class Planner final : public rt::Component {
     memory_->report();
     static const char* modes[] = {"idle", "explore", "seek", "teleop"};
     const std::uint64_t forgot = memory_->forgotten();
-    h.status(fmt::format("mode {}, {} learned, {} merges, {} percepts waited for merges ({} in vain), {} unconfirmed, {} asked where, {} located{}{}",
-                         modes[static_cast<int>(requests_.mode()) & 3], learned_.load(), memory_->applied(), percepts_.waited(),
-                         percepts_.timed_out(), unconfirmed_.load(), asked_where_.load(), requests_.located(),
+    // Health's status holds 96 characters: what tells a broken link comes first.
+    h.status(fmt::format("mode {}, {} learned, {} unconfirmed, {} command readers, {} merges, {} percepts waited for merges ({} in vain), "
+                         "{} asked where, {} located{}{}",
+                         modes[static_cast<int>(requests_.mode()) & 3], learned_.load(), unconfirmed_.load(), out_.commands.matched(),
+                         memory_->applied(), percepts_.waited(), percepts_.timed_out(), asked_where_.load(), requests_.located(),
                          forgot ? fmt::format(", {} memory resyncs", forgot) : "", consolidations_.status()));
   }
 
