@@ -28,7 +28,7 @@ add_dependencies(test_components engram-test-hostile engram-test-intruder engram
 # DDS Security against the running pipeline: an intruder, an ungranted identity, broken files.
 add_test(NAME security_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_security.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(security_pipeline PROPERTIES LABELS "components;security" TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(security_pipeline PROPERTIES LABELS "components;security" TIMEOUT 360 RUN_SERIAL TRUE)
 
 # Robot and laptop in two network namespaces, secure, with a link cut (root; skipped otherwise).
 add_test(NAME two_hosts

@@ -7,7 +7,7 @@
 #     and nothing it sends is applied while a valid identity (observer) sees
 #     the robot decide and act, and the console's override is obeyed (a
 #     round whose links delivered nothing is run again on a fresh start, at
-#     most twice, with the components' status printed); a valid identity
+#     most three times, with the components' status printed); a valid identity
 #     without a publish grant (observer) cannot create the writers, and the
 #     console says so;
 #  C. broken files: permissions signed by another CA, a tampered governance,
@@ -107,11 +107,11 @@ secure_round() {
 # with a link that never delivers (the planner's commands to the actuator,
 # the clustering's percepts, the actuator's state to the observer; measured
 # here: 2 of 15 starts over shared memory and UDP, 3 of 20 over UDP alone,
-# 0 of 16 without security). Up to two more rounds, each on a fresh start,
-# tell that apart from security refusing a link for good: the checks below
-# take the last round.
+# 0 of 16 without security; more often under load). Up to three more
+# rounds, each on a fresh start, tell that apart from security refusing a
+# link for good: the checks below take the last round.
 secure_round
-for retry in 1 2; do
+for retry in 1 2 3; do
   $LINKS_OK && break
   echo "   RETRY $retry: a fresh secure pipeline"
   stop_pipeline
