@@ -83,7 +83,7 @@ TEST(Eval, SeededRunIsDeterministicAndJsonHasEveryField) {
     for (const char* field : {"success_rate", "goal_node_rate", "steps_ratio_mean", "steps_ratio_median",
                               "help_requests", "overrides", "quantization_error", "topographic_error",
                               "train_steps_per_second", "steps_per_second", "goal_recognition", "percept_accuracy",
-                              "belief_accuracy", "success_recognised", "success_unrecognised"}) {
+                              "belief_accuracy", "success_recognised", "success_unrecognised", "unrecognised_goals"}) {
       EXPECT_NE(j.find(std::string("\"") + field + "\""), std::string::npos) << field;
     }
     EXPECT_GT(a->total_steps, 0u);
@@ -107,6 +107,7 @@ TEST(Eval, LossFiguresFollowTheMemorysNodes) {
   // Every goal recognised: its success is the run's, and there are no others.
   EXPECT_DOUBLE_EQ(exact->success_recognised, exact->success_rate);
   EXPECT_TRUE(std::isnan(exact->success_unrecognised));
+  EXPECT_EQ(exact->unrecognised_no_node, 0u);
   c.render.noise = 8;
   c.kinematics.position_jitter = 0.2;
   c.kinematics.heading_jitter_deg = 5;
@@ -147,6 +148,9 @@ TEST(Eval, SuccessSplitsByWhetherTheGoalImageWasRecognised) {
   }
   EXPECT_NEAR(r->success_recognised * recognised + r->success_unrecognised * (c.goals - recognised), r->success_rate * c.goals,
               1e-9);
+  // Why a goal image was not recognised: a place never seen has no node either.
+  EXPECT_LE(r->unrecognised_no_node, c.goals - static_cast<std::uint32_t>(std::lround(recognised)));
+  EXPECT_LE(r->unrecognised_never_seen, r->unrecognised_no_node);
 }
 
 TEST(Eval, PerfectMemoryOnATinyWorldReachesEveryGoal) {
@@ -241,6 +245,27 @@ TEST(Eval, NodeTallyFollowsMerges) {
   EXPECT_EQ(t.state_of(2), 11);
   EXPECT_EQ(t.state_of(0), -1);
   EXPECT_EQ(t.state_of(99), -1);
+}
+
+// A goal's place: its views over all nodes, and the nodes that stand for it.
+TEST(Eval, NodeTallyCountsAPlacesViewsAndItsOwnNodes) {
+  NodeTally t;
+  t.seen.resize(3);
+  t.learned(0, 10);
+  t.learned(0, 10);
+  t.learned(0, 11);  // a view of 11 in 10's node
+  t.learned(1, 11);
+  t.learned(1, 12);
+  t.learned(1, 12);
+  t.learned(2, 12);
+  EXPECT_EQ(t.count_of(10).views, 2u);
+  EXPECT_EQ(t.count_of(10).nodes, 1u);
+  EXPECT_EQ(t.count_of(11).views, 2u);
+  EXPECT_EQ(t.count_of(11).nodes, 0u) << "seen twice, but no node stands mostly for it";
+  EXPECT_EQ(t.count_of(12).views, 3u);
+  EXPECT_EQ(t.count_of(12).nodes, 2u);
+  EXPECT_EQ(t.count_of(13).views, 0u) << "never seen";
+  EXPECT_EQ(t.count_of(13).nodes, 0u);
 }
 
 // The features' whitening in the evaluator: with exact repeats its pairs do

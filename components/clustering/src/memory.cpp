@@ -84,7 +84,7 @@ void add_capacity_schema(ConfigSchema& s) {
 void add_memory_schema(ConfigSchema& s) {
   // Default: BSOC with Ward merges and 1024 nodes (memory.nodes), the
   // configuration that reaches the most goals on the shipped worlds (the
-  // README says why, and what larger worlds want: "1024 nodes").
+  // docs/memory-experiments.md says why, and what larger worlds want: "1024 nodes").
   s.add_string("memory.clusterer", "bsoc", "clusterer kind", {"touzet", "kohonen", "bsoc"});
   add_capacity_schema(s);
   s.add_string("memory.bsoc_merge", "ward",

@@ -167,6 +167,9 @@ void print_table(const sim::EvalResult& r) {
     fmt::print(stderr, "  by goal image        every one recognised\n");
   else if (std::isfinite(r.success_unrecognised))
     fmt::print(stderr, "  by goal image        none recognised\n");
+  if (std::isfinite(r.success_unrecognised))
+    fmt::print(stderr, "  not recognised       {} whose place has no node of its own, {} of them never seen\n",
+               r.unrecognised_no_node, r.unrecognised_never_seen);
   fmt::print(stderr, "  speed                {:.0f} training steps/s, {:.0f} closed-loop steps/s\n",
              r.train_steps_per_second, r.steps_per_second);
 }

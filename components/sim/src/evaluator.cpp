@@ -145,12 +145,13 @@ std::string EvalResult::json() const {
       "\"quantization_error\": {}, \"topographic_error\": {}, \"train_steps_per_second\": {}, "
       "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}, "
       "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"success_recognised\": {}, "
-      "\"success_unrecognised\": {}, \"relabelled\": {}, \"whitened_at\": {}}}",
+      "\"success_unrecognised\": {}, \"unrecognised_goals\": {{\"no_node\": {}, \"never_seen\": {}}}, "
+      "\"relabelled\": {}, \"whitened_at\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(place_purity),
       num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(success_recognised),
-      num(success_unrecognised), num(relabelled), whitened_at);
+      num(success_unrecognised), unrecognised_no_node, unrecognised_never_seen, num(relabelled), whitened_at);
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
@@ -380,6 +381,11 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     }
     const bool recognised = labelled_as(goal_node, goal);
     goals_recognised += recognised;
+    if (!recognised && !by_state) {
+      const NodeTally::StateCount c = tally.count_of(optimal.state_index(goal));
+      r.unrecognised_no_node += c.nodes == 0;
+      r.unrecognised_never_seen += c.views == 0;
+    }
     pose = kin.jitter(start);
     cycle.relocated();  // carried to the start: no transition to learn, no belief to keep
     next_turn = 0;

@@ -92,6 +92,11 @@ struct EvalResult {
   /// place, against what it loses on the way.
   double success_recognised = std::numeric_limits<double>::quiet_NaN();
   double success_unrecognised = std::numeric_limits<double>::quiet_NaN();
+  /// Of the goal images whose node stands for another state: those whose
+  /// state no node stands for (its views joined other places' nodes), and
+  /// among them those whose state the robot never saw (0 for the oracle and
+  /// labelled memories).
+  std::uint32_t unrecognised_no_node = 0, unrecognised_never_seen = 0;
   /// Consolidation after training: expected transitions the smoother moved
   /// off the percepts' winners (0 with consolidation.history = 0).
   double relabelled = 0;

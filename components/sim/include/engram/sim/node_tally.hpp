@@ -25,6 +25,23 @@ struct NodeTally final : clustering::MergeListener {
   void learned(std::uint32_t node, int state) {
     if (node < seen.size()) ++seen[node][state];
   }
+  /// How many views of `state` the nodes learned (merges followed), and how
+  /// many nodes stand mostly for it: for a goal image taken for another
+  /// place, whether its place was never seen or has no node of its own.
+  /// Not real-time safe (reads every node's map).
+  struct StateCount {
+    std::uint32_t views = 0, nodes = 0;
+  };
+  StateCount count_of(int state) const {
+    StateCount c;
+    for (std::size_t n = 0; n < seen.size(); ++n) {
+      const auto it = seen[n].find(state);
+      if (it == seen[n].end()) continue;
+      c.views += it->second;
+      c.nodes += state_of(static_cast<std::uint32_t>(n)) == state;
+    }
+    return c;
+  }
   /// The state the node stood for most; -1 for one that never learned.
   int state_of(std::uint32_t node) const {
     int best = -1;
