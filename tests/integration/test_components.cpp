@@ -246,6 +246,38 @@ TEST(Eval, SeparabilityCountsPlacesThatLookExactlyAlike) {
   (void)run("rm -rf " + dir);
 }
 
+// separability --whiten N measures the features as the memory matches them
+// once whitened: the map made from N pairs of views of one state, under
+// realistic perception; with exact repeats the pairs do not differ, so it
+// says the views stay unwhitened, as the memory's would.
+TEST(Eval, SeparabilityWhitensAsTheMemoryDoes) {
+  const std::string world = " --world " + std::string(kSourceDir) + "/config/worlds/default.yaml";
+  auto wrong_of = [](const std::string& out) {
+    const std::string label = "nearest prototype is another state's: ";
+    const auto at = out.find(label);
+    return at == std::string::npos ? -1.0 : std::atof(out.c_str() + at + label.size());
+  };
+  auto plain = run(kBin + "/engram-eval separability" + world);
+  auto white = run(kBin + "/engram-eval separability --whiten 250" + world);
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  ASSERT_EQ(white.code, 0) << white.out;
+  EXPECT_NE(white.out.find("whitened from 250 pairs"), std::string::npos) << white.out;
+  EXPECT_EQ(white.out.find("not whitened"), std::string::npos) << white.out;
+  // The map changes which prototype is nearest for some views.
+  EXPECT_GE(wrong_of(plain.out), 0.0) << plain.out;
+  EXPECT_GE(wrong_of(white.out), 0.0) << white.out;
+  EXPECT_NE(wrong_of(plain.out), wrong_of(white.out)) << plain.out << white.out;
+  auto ideal = run(kBin + "/engram-eval separability --whiten 50 --set sim.profile=ideal" + world);
+  ASSERT_EQ(ideal.code, 0) << ideal.out;
+  EXPECT_NE(ideal.out.find("not whitened: the whitening's pairs show no variation"), std::string::npos) << ideal.out;
+  auto bad = run(kBin + "/engram-eval separability --whiten x" + world);
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--whiten: 'x' is not a number of pairs"), std::string::npos) << bad.out;
+  auto few = run(kBin + "/engram-eval separability --whiten 10 --views 2" + world);
+  EXPECT_EQ(few.code, 2) << few.out;
+  EXPECT_NE(few.out.find("--whiten needs --views 3 or more"), std::string::npos) << few.out;
+}
+
 // One memory, one capacity: a planner whose memory.nodes differs from the
 // clustering's (memory/info) says so and exits 1, rather than plan on ids
 // it cannot hold.

@@ -21,6 +21,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "engram/clustering/whitener.hpp"
 #include "engram/runtime/paths.hpp"
 #include "engram/runtime/cli.hpp"
 #include "engram/sim/eval_config.hpp"
@@ -398,18 +399,21 @@ int run_view(int argc, char** argv) {
   return 0;
 }
 
-// engram-eval separability [--world F] [--views K]: how well the features
+// engram-eval separability [--world F] [--views K] [--whiten N]: how well the features
 // tell places apart under the configured perception. For every reachable
 // state it renders K realistic views (jittered pose, noise, drift at spread
 // frames) and reports, over states, the distance between two views of the
 // same state against the distance from a view to the nearest view of another
 // state. A memory can only separate places whose ratio is well below 1.
+// With --whiten N the views are first mapped as the memory maps them once
+// it has seen N spin-away-and-back pairs (memory.whiten_pairs).
 int run_separability(int argc, char** argv) {
-  std::string views_s = "5";
+  std::string views_s = "5", whiten_s = "0";
   std::vector<std::string> rest{argv[0]};
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--views" && i + 1 < argc) views_s = argv[++i];
+    else if (a == "--whiten" && i + 1 < argc) whiten_s = argv[++i];
     else rest.push_back(a);
   }
   const Config cfg = config_from_rest(rest, "engram-eval separability", "same-place vs nearest-other-place feature distances");
@@ -433,9 +437,45 @@ int run_separability(int argc, char** argv) {
       const std::uint64_t frame = rng() % 100000;
       (void)fx.extract(r.render(kin.jitter(states[s]), frame), &v[(s * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)) * D]);
     }
+  const std::size_t Ks = static_cast<std::size_t>(K);
+  // --whiten N: the features mapped as the memory maps them once whitened,
+  // from N pairs of two views of one state (states drawn at random; views 1
+  // and 2, never the query), as a spin away and back gives them.
+  char* whiten_end = nullptr;
+  const long whiten_l = std::strtol(whiten_s.c_str(), &whiten_end, 10);
+  if (whiten_s.empty() || *whiten_end != '\0' || whiten_l < 0 || whiten_l > 100000) {
+    fmt::print(stderr, "engram-eval separability: --whiten: '{}' is not a number of pairs in [0, 100000]\n", whiten_s);
+    return 2;
+  }
+  int n_pairs = static_cast<int>(whiten_l);
+  if (n_pairs > 0) {
+    if (K < 3) {
+      fmt::print(stderr, "engram-eval separability: --whiten needs --views 3 or more\n");
+      return 2;
+    }
+    clustering::WhitenConfig wc = clustering::whiten_config_from(cfg);
+    wc.pairs = static_cast<std::uint32_t>(n_pairs);
+    clustering::Whitener wh(static_cast<int>(D), wc);
+    std::vector<float> spare(D, 0.0f);
+    std::uniform_int_distribution<std::size_t> any(0, states.size() - 1);
+    bool done = false;
+    while (!done) {
+      const std::size_t s = any(rng);
+      (void)wh.observe(&v[(s * Ks + 1) * D], 0);
+      (void)wh.observe(spare.data(), 1);
+      done = wh.observe(&v[(s * Ks + 2) * D], -1);
+    }
+    // With exact repeats the pairs do not differ and the memory makes no
+    // map either: measured unwhitened, as it would match.
+    if (auto st = wh.estimate(); !st) {
+      fmt::print("  not whitened: {}\n", st.error().message);
+      n_pairs = 0;
+    } else {
+      for (std::size_t i = 0; i < states.size() * Ks; ++i) wh.apply_in_place(&v[i * D]);
+    }
+  }
   // Each state's prototype: the mean of its views 1..K-1 (what a memory
   // that averaged them would hold); the query: view 0.
-  const std::size_t Ks = static_cast<std::size_t>(K);
   std::vector<float> proto(states.size() * D, 0.0f);
   for (std::size_t s = 0; s < states.size(); ++s)
     for (std::size_t k = 1; k < Ks; ++k)
@@ -493,8 +533,8 @@ int run_separability(int argc, char** argv) {
     std::sort(x.begin(), x.end());
     return x.empty() ? 0.0 : x[std::min(x.size() - 1, static_cast<std::size_t>(q * static_cast<double>(x.size())))];
   };
-  fmt::print("{}: {} states, prototype = mean of {} views, features {}, max_shift {}\n", world->name, states.size(), K - 1,
-             fx.tag(), align.max_shift);
+  fmt::print("{}: {} states, prototype = mean of {} views, features {}, max_shift {}, whitened from {} pairs\n", world->name,
+             states.size(), K - 1, fx.tag(), align.max_shift, n_pairs);
   fmt::print("  to own prototype      p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(same, 0.1), pct(same, 0.5), pct(same, 0.9));
   fmt::print("  to nearest other one  p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(other, 0.1), pct(other, 0.5), pct(other, 0.9));
   fmt::print("  nearest prototype is another state's: {:.1f}% ({:.1f}% one action away), ratio p50 {:.3f} p90 {:.3f}\n",
