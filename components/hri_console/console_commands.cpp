@@ -150,7 +150,7 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
                      g.kind() == msg::GOAL_CLEAR ? "goal cleared" : "the memory has no node for this goal (yet)");
           return g.kind() == msg::GOAL_CLEAR ? 0 : 1;
         }
-        fmt::print("goal set: node {} (distance {:.3f})\n", a->node(), a->distance());
+        fmt::print("goal set: node {} (distance {:.3f}), goal {}\n", a->node(), a->distance(), a->goal_seq());
         return 0;
       }
       answers.pop();
@@ -452,8 +452,10 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
       planner::Action a = planner::Action::Stop;
       components::from_msg(c->action(), a);
       if (c->goal_reached()) {
-        if (o.json) fmt::print("{{\"event\": \"goal_reached\", \"node\": {}, \"decision\": {}}}\n", c->node(), c->decision_seq());
-        else fmt::print("GOAL  reached at node {}\n", c->node());
+        if (o.json)
+          fmt::print("{{\"event\": \"goal_reached\", \"node\": {}, \"decision\": {}, \"goal_seq\": {}}}\n", c->node(), c->decision_seq(),
+                     c->goal_seq());
+        else fmt::print("GOAL  {} reached at node {}\n", c->goal_seq(), c->node());
       }
       if (o.json)
         fmt::print("{{\"event\": \"command\", \"t_ms\": {}, \"decision\": {}, \"action\": \"{}\", \"source\": \"{}\", \"node\": {}, \"frame\": {}, \"plan_length\": {}}}\n",

@@ -53,7 +53,7 @@ con mode seek > /dev/null || fail "mode seek"
 con watch --json --seconds 20 > "$ENGRAM_STATE_DIR/watch1.json" &
 W=$!
 sleep 0.5
-con goal --image "$ENGRAM_STATE_DIR/goal.png" || fail "goal --image"
+con goal --image "$ENGRAM_STATE_DIR/goal.png" | tee -a "$ENGRAM_STATE_DIR/goals_sent.txt" || fail "goal --image"
 # As a person would: if the robot asks for help, show the goal again (a fresh
 # step budget), at most three times.
 ASKED=0
@@ -62,7 +62,7 @@ for i in $(seq 1 100); do
   H=$(grep -c '"event": "help"' "$ENGRAM_STATE_DIR/watch1.json")
   if [ "$H" -gt "$ASKED" ] && [ "$ASKED" -lt 3 ]; then
     ASKED=$H
-    con goal --image "$ENGRAM_STATE_DIR/goal.png" > /dev/null
+    con goal --image "$ENGRAM_STATE_DIR/goal.png" >> "$ENGRAM_STATE_DIR/goals_sent.txt"
   fi
   sleep 0.2
 done
@@ -70,6 +70,16 @@ kill $W 2>/dev/null; wait $W 2>/dev/null
 grep -q '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" && pass "goal reached over DDS" ||
   { fail "goal not reached"; grep -E '"event": "(help|goal|mode)' "$ENGRAM_STATE_DIR/watch1.json" | head -20
     grep -c '"event": "command"' "$ENGRAM_STATE_DIR/watch1.json"; grep -v '"health"' "$ENGRAM_STATE_DIR/watch1.json" | tail -12; }
+# The goal reached names the goal it was for: one of the goals this test
+# sent (a console, the web page or the demo's operator tells a late "goal
+# reached" for the goal before from this one's by it).
+REACHED_SEQ=$(grep '"goal_reached"' "$ENGRAM_STATE_DIR/watch1.json" | head -1 | sed -n 's/.*"goal_seq": \([0-9]*\).*/\1/p')
+SENT_SEQS=$(sed -n 's/^goal set: node .*, goal \([0-9]*\)$/\1/p' "$ENGRAM_STATE_DIR/goals_sent.txt")
+if [ -n "$REACHED_SEQ" ] && [ "$REACHED_SEQ" != 0 ] && printf '%s\n' $SENT_SEQS | grep -qx "$REACHED_SEQ"; then
+  pass "the goal reached carries the goal_seq of a goal sent ($REACHED_SEQ)"
+else
+  fail "the goal reached carries goal_seq '$REACHED_SEQ', not one of the goals sent: $(echo $SENT_SEQS)"
+fi
 
 # Override: exactly one command with source operator.
 con mode teleop > /dev/null || fail "mode teleop"

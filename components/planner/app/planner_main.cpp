@@ -86,7 +86,7 @@ class Planner final : public rt::Component {
     if (!out.decided) return CycleResult::Continue;  // waiting for the outcome: an override stays queued
     if (in.has_override) overrides_.taken();
     decision_seq_ = out.decision_seq;
-    out_.publish(out, dc.goal(), now);
+    out_.publish(out, dc.goal(), requests_.goal_seq(), now);
     return CycleResult::Continue;
   }
 

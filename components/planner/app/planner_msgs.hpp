@@ -35,7 +35,7 @@ inline void from_msg(const msg::Percept& p, bool fresh, std::int64_t wall_ns, Pe
   out.match_count = static_cast<std::uint32_t>(std::max<std::size_t>(k, 1));
 }
 
-inline void to_msg(const CycleOutput& out, std::int64_t wall_ns, msg::ActionCommand& c) noexcept {
+inline void to_msg(const CycleOutput& out, std::uint64_t goal_seq, std::int64_t wall_ns, msg::ActionCommand& c) noexcept {
   const Decision& d = out.decision;
   c.decision_seq(out.decision_seq);
   c.action(components::to_msg(d.action));
@@ -49,6 +49,7 @@ inline void to_msg(const CycleOutput& out, std::int64_t wall_ns, msg::ActionComm
   c.plan_length(d.plan_length);
   c.goal_reached(d.goal_reached);
   c.node(out.node);
+  c.goal_seq(goal_seq);
 }
 
 inline void to_msg(const CycleOutput& out, std::uint32_t goal, std::uint64_t help_seq, msg::HelpRequest& h) noexcept {
@@ -250,6 +251,7 @@ class RequestsIn {
     }
     if (goals.read_latest() == rt::ReadStatus::NewData) {
       const msg::GoalNode& g = goals.latest();
+      goal_seq_ = g.goal_seq();
       if (g.valid()) dc.set_goal(g.node());
       else if (g.unknown_place()) dc.set_unknown_goal();  // nothing in memory looks like it: ask
       else dc.clear_goal();
@@ -262,6 +264,10 @@ class RequestsIn {
     return explored;
   }
   std::uint64_t located() const noexcept { return located_.load(std::memory_order_relaxed); }
+  /// Real-time safe (the cycle's thread only). The goal_seq of the last
+  /// memory/goal_node applied: which goal the cycle's decisions serve, so
+  /// that a goal reached is never taken for the next one's (0 before any).
+  std::uint64_t goal_seq() const noexcept { return goal_seq_; }
   Mode mode() const noexcept { return static_cast<Mode>(mode_.load(std::memory_order_relaxed)); }
   std::uint64_t rejected() const noexcept { return modes.rejected() + goals.rejected() + locates.rejected(); }
   void close() { modes.close(), goals.close(), locates.close(); }
@@ -269,6 +275,7 @@ class RequestsIn {
  private:
   std::atomic<std::uint64_t> located_{0};
   std::atomic<int> mode_{0};
+  std::uint64_t goal_seq_ = 0;
 };
 
 /// planner/command, planner/help and planner/plan for each decision.
@@ -282,7 +289,7 @@ class DecisionsOut {
   /// watchdog). Sent on every wake-up, each would bring back an actuator
   /// state, which wakes the planner again: a ping-pong at the speed of the
   /// DDS hops. An operator's stop, a help request or a goal reached always goes out.
-  void publish(const CycleOutput& out, std::uint32_t goal, std::int64_t now_ns) noexcept {
+  void publish(const CycleOutput& out, std::uint32_t goal, std::uint64_t goal_seq, std::int64_t now_ns) noexcept {
     const Decision& d = out.decision;
     const bool stop = d.action == Action::Stop;
     if (stop && last_was_stop_ && d.source != Source::Operator && d.help == HelpReason::None && !d.goal_reached &&
@@ -290,7 +297,7 @@ class DecisionsOut {
       return;
     last_was_stop_ = stop;
     last_ns_ = now_ns;
-    if (msg::ActionCommand* c = commands.begin_publish()) to_msg(out, rt::realtime_ns(), *c), commands.commit_publish();
+    if (msg::ActionCommand* c = commands.begin_publish()) to_msg(out, goal_seq, rt::realtime_ns(), *c), commands.commit_publish();
     if (d.help != HelpReason::None)
       if (msg::HelpRequest* h = helps.begin_publish()) to_msg(out, goal, ++help_seq_, *h), helps.commit_publish();
     if (msg::PlanView* v = plans.begin_publish()) to_msg(out, goal, *v), plans.commit_publish();

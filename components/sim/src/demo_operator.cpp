@@ -132,10 +132,10 @@ bool DemoOperator::current_pose(sim::Pose& out) {
   return true;
 }
 
-void DemoOperator::drain_commands(long& motions, bool& reached) {
+void DemoOperator::drain_commands(long& motions, bool& reached, std::uint64_t goal_seq) {
   while (msg::ActionCommand* c = net_->commands.front()) {
     if (c->action() != msg::ACTION_STOP) ++motions;
-    reached = reached || c->goal_reached();
+    reached = reached || (c->goal_reached() && c->goal_seq() == goal_seq);
     net_->commands.pop();
   }
 }
@@ -186,7 +186,7 @@ std::optional<DemoOperator::GoalAnswer> DemoOperator::show_goal(const sim::Pose&
     net_->goal_nodes.wait(100'000'000);
     while (msg::GoalNode* a = net_->goal_nodes.front()) {
       const bool ours = a->goal_seq() == goal.goal_seq();
-      const GoalAnswer answer{a->valid(), a->unknown_place(), a->node()};
+      const GoalAnswer answer{a->valid(), a->unknown_place(), a->node(), a->goal_seq()};
       net_->goal_nodes.pop();
       if (ours) return answer;
     }
@@ -253,7 +253,7 @@ int DemoOperator::seek_goals() {
     const auto deadline = Clock::now() + std::chrono::duration<double>(cfg_.get_double("goal_timeout_s"));
     while (!g_stop && Clock::now() < deadline && steps < limit) {
       net_->commands.wait(20'000'000);
-      drain_commands(steps, reached_node);
+      drain_commands(steps, reached_node, gn->goal_seq);
       sim::Pose now;
       if (current_pose(now) && now == goal) {
         success = true;

@@ -53,10 +53,13 @@ class DemoOperator {
   struct Net;
   void send_mode(std::uint32_t mode);
   bool current_pose(sim::Pose& out);
-  void drain_commands(long& motions, bool& reached);
+  // Counts the motions; `reached` only by a goal reached for goal `goal_seq`
+  // (a late one for the goal before is not this goal's).
+  void drain_commands(long& motions, bool& reached, std::uint64_t goal_seq = 0);
   struct GoalAnswer {
     bool valid = false, unknown_place = false;
     std::uint32_t node = 0;
+    std::uint64_t goal_seq = 0;
   };
   std::optional<GoalAnswer> show_goal(const sim::Pose& g);
 

@@ -179,7 +179,8 @@ struct WebServer::Impl {
         robot["source"] = components::source_name(c->source());
         if (c->source() == msg::SOURCE_OPERATOR || c->goal_reached()) {
           log.push_front({{"seq", c->decision_seq()}, {"action", planner::to_string(a)}, {"source", components::source_name(c->source())},
-                          {"node", c->node()}, {"goal_reached", c->goal_reached()}, {"t_ms", rt::realtime_ns() / 1'000'000}});
+                          {"node", c->node()}, {"goal_reached", c->goal_reached()}, {"goal_seq", c->goal_seq()},
+                          {"t_ms", rt::realtime_ns() / 1'000'000}});
           if (log.size() > 40) log.pop_back();
         }
         commands.pop();
