@@ -426,7 +426,6 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       }
       if (d.goal_reached) {  // the robot believes it is there and stops
         end = pose == goal ? "reached" : "stopped_elsewhere";
-        if (std::getenv("DIAG_STOP")) fmt::print(stderr, "STOP {} steps {}\n", end, steps);
         break;
       }
       if (d.help != planner::HelpReason::None) {
