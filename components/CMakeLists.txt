@@ -1,5 +1,6 @@
 add_subdirectory(common)
 add_subdirectory(clustering)
+add_subdirectory(map)
 add_subdirectory(planner)
 add_subdirectory(actuator)
 add_subdirectory(camera)

@@ -55,3 +55,4 @@ target_compile_definitions(test_camera PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE
 engram_test(test_memory_sync LABEL core SOURCES unit/test_memory_sync.cpp LIBS engram_planning)
 engram_test(test_memory_service LABEL core SOURCES unit/test_memory_service.cpp unit/alloc_counter.cpp LIBS engram_clustering)
 engram_test(test_override_gate LABEL core SOURCES unit/test_override_gate.cpp LIBS engram_planning)
+engram_test(test_experience_map LABEL core SOURCES unit/test_experience_map.cpp unit/alloc_counter.cpp LIBS engram_map)

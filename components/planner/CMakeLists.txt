@@ -11,4 +11,4 @@ add_library(engram_planning STATIC
   src/planner_config.cpp
   src/policy.cpp)
 target_include_directories(engram_planning PUBLIC include)
-target_link_libraries(engram_planning PUBLIC engram_clustering engram_rt_core PRIVATE engram_warnings)
+target_link_libraries(engram_planning PUBLIC engram_clustering engram_map engram_rt_core PRIVATE engram_warnings)

@@ -1,0 +1,223 @@
+#pragma once
+// ExperienceMap: where the robot is, from what it sees and how it moved
+// (RatSLAM's experience map, Milford and Wyeth 2008; OpenRatSLAM, Ball et
+// al. 2013), with a small bank of pose hypotheses in place of pose cells.
+//
+// An experience ties an appearance (up to kViewNodes memory nodes, the
+// percepts' winners seen there) to a pose estimate (x, y in metres, theta
+// in radians) from path integration. Links carry the action and the
+// motion the body measured (odometry); per (experience, action) the map
+// counts where the action led (like the Markov chain) and keeps the mean
+// measured motion.
+//
+// Where the robot is: a bank of at most `hypotheses` weighted hypotheses,
+// each an experience (or a place not yet mapped, with the pose path
+// integration gives it). Per observe():
+//  1. predict with the finished action's measured motion: a hypothesis
+//     follows the learned links of (experience, action); where there are
+//     none, it goes to the experience path integration lands on (within
+//     match_radius_m and match_angle_deg), else to a new place at that
+//     pose. A share `slip` stays put: the wheels may have measured a motion
+//     the body did not make;
+//  2. correct with the view: an experience weighs view_decay^rank, rank the
+//     place of its best node among the percept's matches (nearest first),
+//     so no constant depends on the features' scale; an unmapped place
+//     weighs new_place; then a share `recovery` of the mass is given to the
+//     experiences the view alone names. A view that names an experience far
+//     from where path integration puts the robot therefore wins only after
+//     a few consistent steps (each multiplies its odds by about
+//     1 / new_place), and one stray view does not;
+//  3. the best hypothesis, when it holds at least `sure` of the mass, is
+//     where the robot is: a new place becomes an experience (learning), a
+//     known one learns the view's node, and the step from the last sure
+//     experience is linked;
+//  4. relax(): loop closures correct the poses, a bounded number of links
+//     per call (the dominant outcome of each (experience, action) pulls the
+//     two poses toward the measured motion).
+//
+// Nothing but percepts (their matches) and measured motion reaches the map.
+// Everything after construction is real-time safe unless its comment says
+// otherwise: fixed arrays, no allocation, no locks, no exceptions. The cost
+// of a call is bounded by the configuration (capacity, hypotheses, matches).
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engram/clustering/clusterer.hpp"
+#include "engram/runtime/result.hpp"
+
+namespace engram::map {
+
+inline constexpr std::uint32_t kNone = clustering::kNoNode;
+inline constexpr std::size_t kViewNodes = 4;   // memory nodes one experience keeps
+inline constexpr std::size_t kLinkSlots = 4;   // outcomes kept per (experience, action)
+inline constexpr std::size_t kMaxHypotheses = 64;
+
+enum class MapKind : std::uint8_t { None, Experience };
+const char* to_string(MapKind k) noexcept;
+
+/// A pose on the floor: metres and radians (counter-clockwise, 0 = +x).
+struct Pose2 {
+  float x = 0, y = 0, theta = 0;
+};
+
+/// The motion the body measured for one finished action: forward distance
+/// (metres) and turn (radians, counter-clockwise), turn first.
+struct Odometry {
+  float forward_m = 0, turn_rad = 0;
+};
+
+/// Real-time safe. `p` moved by `m` (turn, then forward along the new heading).
+Pose2 compose(const Pose2& p, const Odometry& m) noexcept;
+/// Real-time safe. An angle in (-pi, pi].
+float wrap_angle(float a) noexcept;
+
+struct MapConfig {
+  MapKind kind = MapKind::Experience;
+  std::uint32_t capacity = 1024;   // experiences
+  std::uint32_t actions = 3;       // learnable actions (Forward, SpinLeft, SpinRight[, Back])
+  std::uint32_t hypotheses = 32;   // pose hypotheses kept (at most kMaxHypotheses)
+  float match_radius_m = 0.25f;    // path integration lands on an experience this near ...
+  float match_angle_deg = 22.5f;   // ... and facing within this
+  double view_decay = 0.5;         // an experience's view likelihood: view_decay^rank
+  double new_place = 0.25;         // the view likelihood of a place not yet mapped
+  double slip = 0.05;              // share of the mass that stays put after an action
+  double recovery = 0.05;          // share given to what the view alone names
+  double sure = 0.5;               // the best hypothesis must hold more than this of the mass to count as where the robot is
+  std::uint32_t relax_links = 64;  // links relaxed per relax() call
+  float relax_rate = 0.5f;         // share of a link's error corrected per relaxation
+};
+
+struct Experience {
+  Pose2 pose;
+  std::array<std::uint32_t, kViewNodes> nodes{kNone, kNone, kNone, kNone};
+  std::array<std::uint32_t, kViewNodes> node_counts{};
+  std::uint32_t visits = 0;
+};
+
+struct LinkSlot {
+  std::uint32_t to = kNone;
+  std::uint32_t count = 0;
+};
+
+/// One (experience, action): where it led, and the mean measured motion.
+struct LinkRow {
+  std::array<LinkSlot, kLinkSlots> slots{};
+  std::uint32_t total = 0;
+  Odometry motion;  // mean measured motion over `total`
+};
+
+struct PoseHypothesis {
+  std::uint32_t experience = kNone;  // kNone: a place not yet mapped, at `pose`
+  Pose2 pose;
+  double probability = 0;
+};
+
+/// What one observe() concluded.
+struct MapStep {
+  std::uint32_t experience = kNone;  // the best hypothesis's experience (kNone: unmapped or unknown)
+  double probability = 0;            // its mass
+  bool sure = false;                 // probability > sure
+  bool created = false;              // a new experience was made for this view
+  bool linked = false;               // a transition was learned: from --action--> experience
+  std::uint32_t from = kNone;
+  std::uint32_t action = 0;
+};
+
+class ExperienceMap {
+ public:
+  /// Not real-time safe (allocates the fixed arrays).
+  explicit ExperienceMap(const MapConfig& cfg);
+
+  const MapConfig& config() const noexcept { return cfg_; }
+  std::uint32_t capacity() const noexcept { return cfg_.capacity; }
+  std::uint32_t size() const noexcept { return count_; }
+  const Experience& experience(std::uint32_t e) const noexcept { return exps_[e]; }
+  const LinkRow& links(std::uint32_t e, std::uint32_t action) const noexcept { return rows_[row(e, action)]; }
+  std::span<const PoseHypothesis> hypotheses() const noexcept { return {bank_.data(), bank_count_}; }
+  /// Real-time safe. The best hypothesis's experience, kNone when lost or unmapped.
+  std::uint32_t current() const noexcept { return bank_count_ ? bank_[0].experience : kNone; }
+  double current_probability() const noexcept { return bank_count_ ? bank_[0].probability : 0.0; }
+  /// Real-time safe. Where path integration puts the robot (the best hypothesis's pose).
+  Pose2 pose() const noexcept { return bank_count_ ? bank_[0].pose : Pose2{}; }
+  /// Experiences made since construction or the last load, and views that wanted one when the map was full.
+  std::uint64_t created() const noexcept { return created_; }
+  std::uint64_t full_drops() const noexcept { return full_drops_; }
+  std::uint64_t relocalisations() const noexcept { return relocalisations_; }
+
+  /// Real-time safe. One view. `action` is the learnable action (0-based)
+  /// whose outcome this view is, with the motion the body measured; a
+  /// negative action: a view with no action before it (the first one, or
+  /// after relocated()). `learning`: make experiences and links.
+  MapStep observe(int action, const Odometry& motion, std::span<const clustering::Match> matches, bool learning) noexcept;
+
+  /// Real-time safe. Relaxes up to relax_links links (round robin); returns how many.
+  std::uint32_t relax() noexcept;
+
+  /// Real-time safe. The body was carried elsewhere: the bank is emptied and
+  /// the next view alone decides (no experience is made until the robot
+  /// knows again where it is).
+  void relocated() noexcept;
+  /// Real-time safe. A person says the robot is at experience `e`.
+  void locate(std::uint32_t e) noexcept;
+  /// Real-time safe. The memory merged node `removed` into `kept`; `moved` took id `removed`.
+  void apply_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept;
+  /// Real-time safe. The memory's node ids mean nothing any more: every
+  /// experience forgets its appearance (poses and links stay).
+  void forget_views() noexcept;
+  /// Real-time safe. Forget everything.
+  void clear() noexcept;
+
+  /// Real-time safe. The experiences a goal picture names: those holding the
+  /// nearest match's node (or, when no experience holds it, the next
+  /// match's), then those of further matches within goal_ratio x the nearest
+  /// distance; most visited first, up to out.size(). Returns how many.
+  std::size_t goal_experiences(std::span<const clustering::Match> matches, double goal_ratio,
+                               std::span<std::uint32_t> out) const noexcept;
+  /// Real-time safe. The experiences holding memory node `node`, most visited first.
+  std::size_t experiences_of(std::uint32_t node, std::span<std::uint32_t> out) const noexcept;
+
+  /// Not real-time safe. The map as a payload (see save_map).
+  std::vector<char> serialize() const;
+  /// Not real-time safe. Refuses a payload made for another capacity or action count.
+  Status deserialize(const std::vector<char>& payload, const std::string& what);
+
+ private:
+  std::size_t row(std::uint32_t e, std::uint32_t a) const noexcept { return static_cast<std::size_t>(e) * cfg_.actions + a; }
+  void predict(std::uint32_t action, const Odometry& m) noexcept;
+  void correct(std::span<const clustering::Match> matches) noexcept;
+  void seed_from_view(std::span<const clustering::Match> matches) noexcept;
+  std::uint32_t landing(const Pose2& q) const noexcept;  // the experience path integration lands on, or kNone
+  double view_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept;
+  void add(std::uint32_t e, const Pose2& pose, double p) noexcept;  // into next_, merging duplicates
+  void settle() noexcept;  // next_ -> bank_: normalised, sorted, at most `hypotheses`
+  std::uint32_t make_experience(const Pose2& pose, std::uint32_t node) noexcept;
+  void learn_view(std::uint32_t e, std::uint32_t node) noexcept;
+  void link(std::uint32_t from, std::uint32_t action, std::uint32_t to, const Odometry& m) noexcept;
+
+  MapConfig cfg_;
+  float radius2_, angle_rad_;
+  double far_;  // the view likelihood of an experience none of whose nodes the view matches
+  std::vector<Experience> exps_;
+  std::vector<LinkRow> rows_;
+  std::uint32_t count_ = 0;
+  std::array<PoseHypothesis, kMaxHypotheses> bank_{}, next_{};
+  std::size_t bank_count_ = 0, next_count_ = 0;
+  std::uint32_t last_sure_ = kNone;  // the experience of the last sure step, for links
+  bool last_sure_fresh_ = false;     // it was the step right before this one
+  std::uint32_t relax_at_ = 0;       // round-robin cursor over rows
+  std::uint64_t created_ = 0, full_drops_ = 0, relocalisations_ = 0;
+};
+
+/// Not real-time safe. Atomically saves the map (kind "experience-map"),
+/// followed by `extra` (the planner puts its chain over experiences there).
+Status save_map(const std::string& path, const ExperienceMap& m, const std::vector<char>& extra = {});
+/// Not real-time safe. Loads a map saved by save_map; `extra` gets what was
+/// saved after it. A truncated, damaged, foreign or older file is refused
+/// with a message naming it and why, and left untouched; so is a map made
+/// for another capacity or action count. On error `m` is unchanged.
+Status load_map(const std::string& path, ExperienceMap& m, std::vector<char>* extra = nullptr);
+
+}  // namespace engram::map

@@ -1,0 +1,492 @@
+#include "engram/map/experience_map.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "engram/runtime/persist.hpp"
+
+namespace engram::map {
+
+namespace {
+constexpr float kPi = std::numbers::pi_v<float>;
+constexpr double kDrop = 1e-9;  // hypotheses lighter than this are forgotten
+// The map payload's own version (inside the persist container's): 1 is the first.
+constexpr std::uint32_t kMapVersion = 1;
+constexpr const char* kKind = "experience-map";
+}  // namespace
+
+const char* to_string(MapKind k) noexcept { return k == MapKind::Experience ? "experience" : "none"; }
+
+float wrap_angle(float a) noexcept {
+  if (!std::isfinite(a)) return 0.0f;
+  a = std::fmod(a, 2.0f * kPi);
+  if (a > kPi) a -= 2.0f * kPi;
+  if (a <= -kPi) a += 2.0f * kPi;
+  return a;
+}
+
+Pose2 compose(const Pose2& p, const Odometry& m) noexcept {
+  Pose2 q;
+  q.theta = wrap_angle(p.theta + m.turn_rad);
+  q.x = p.x + m.forward_m * std::cos(q.theta);
+  q.y = p.y + m.forward_m * std::sin(q.theta);
+  return q;
+}
+
+ExperienceMap::ExperienceMap(const MapConfig& cfg)
+    : cfg_(cfg),
+      radius2_(cfg.match_radius_m * cfg.match_radius_m),
+      angle_rad_(cfg.match_angle_deg * kPi / 180.0f),
+      far_(std::pow(cfg.view_decay, static_cast<double>(clustering::kMaxMatches))),
+      exps_(cfg.capacity),
+      rows_(static_cast<std::size_t>(cfg.capacity) * cfg.actions) {
+  cfg_.hypotheses = std::clamp<std::uint32_t>(cfg_.hypotheses, 1, kMaxHypotheses);
+}
+
+void ExperienceMap::clear() noexcept {
+  std::fill(exps_.begin(), exps_.end(), Experience{});
+  std::fill(rows_.begin(), rows_.end(), LinkRow{});
+  count_ = 0;
+  bank_count_ = next_count_ = 0;
+  last_sure_ = kNone;
+  last_sure_fresh_ = false;
+  relax_at_ = 0;
+}
+
+void ExperienceMap::relocated() noexcept {
+  bank_count_ = 0;
+  last_sure_ = kNone;
+  last_sure_fresh_ = false;
+}
+
+void ExperienceMap::locate(std::uint32_t e) noexcept {
+  if (e >= count_) return;
+  bank_[0] = PoseHypothesis{e, exps_[e].pose, 1.0};
+  bank_count_ = 1;
+  last_sure_ = e;
+  last_sure_fresh_ = false;  // no action links the step before to this one
+}
+
+void ExperienceMap::apply_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
+  if (kept == removed) return;
+  for (std::uint32_t e = 0; e < count_; ++e) {
+    Experience& x = exps_[e];
+    // removed -> kept (summing with kept where both are held), then moved -> removed.
+    std::size_t at_kept = kViewNodes, at_removed = kViewNodes;
+    for (std::size_t k = 0; k < kViewNodes; ++k) {
+      if (x.nodes[k] == kept) at_kept = k;
+      if (x.nodes[k] == removed) at_removed = k;
+    }
+    if (at_removed < kViewNodes) {
+      if (at_kept < kViewNodes) {
+        x.node_counts[at_kept] += x.node_counts[at_removed];
+        x.nodes[at_removed] = kNone;
+        x.node_counts[at_removed] = 0;
+      } else {
+        x.nodes[at_removed] = kept;
+      }
+    }
+    if (moved != removed && moved != kNone)
+      for (std::size_t k = 0; k < kViewNodes; ++k)
+        if (x.nodes[k] == moved) x.nodes[k] = removed;
+  }
+}
+
+void ExperienceMap::forget_views() noexcept {
+  for (std::uint32_t e = 0; e < count_; ++e) {
+    exps_[e].nodes.fill(kNone);
+    exps_[e].node_counts.fill(0);
+  }
+  bank_count_ = 0;
+  last_sure_fresh_ = false;
+}
+
+double ExperienceMap::view_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept {
+  const Experience& x = exps_[e];
+  for (std::size_t r = 0; r < matches.size(); ++r)
+    for (std::uint32_t n : x.nodes)
+      if (n != kNone && n == matches[r].node) return std::pow(cfg_.view_decay, static_cast<double>(r));
+  return far_;
+}
+
+std::uint32_t ExperienceMap::landing(const Pose2& q) const noexcept {
+  std::uint32_t best = kNone;
+  float best_d = 0;
+  for (std::uint32_t e = 0; e < count_; ++e) {
+    const Pose2& p = exps_[e].pose;
+    const float dx = p.x - q.x, dy = p.y - q.y;
+    const float d2 = dx * dx + dy * dy;
+    if (d2 > radius2_) continue;
+    const float da = std::abs(wrap_angle(p.theta - q.theta));
+    if (da > angle_rad_) continue;
+    // Position and heading weigh alike at the edges of the window.
+    const float d = d2 / std::max(1e-9f, radius2_) + (da * da) / std::max(1e-9f, angle_rad_ * angle_rad_);
+    if (best == kNone || d < best_d) {
+      best = e;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
+void ExperienceMap::add(std::uint32_t e, const Pose2& pose, double p) noexcept {
+  if (!(p > 0)) return;
+  for (std::size_t k = 0; k < next_count_; ++k) {
+    PoseHypothesis& h = next_[k];
+    if (h.experience != e) continue;
+    if (e == kNone) {  // two unmapped places: the same one when path integration puts them together
+      const float dx = h.pose.x - pose.x, dy = h.pose.y - pose.y;
+      if (dx * dx + dy * dy > radius2_ || std::abs(wrap_angle(h.pose.theta - pose.theta)) > angle_rad_) continue;
+    }
+    h.probability += p;
+    return;
+  }
+  if (next_count_ < next_.size()) {
+    next_[next_count_++] = PoseHypothesis{e, pose, p};
+    return;
+  }
+  std::size_t lightest = 0;
+  for (std::size_t k = 1; k < next_count_; ++k)
+    if (next_[k].probability < next_[lightest].probability) lightest = k;
+  if (next_[lightest].probability < p) next_[lightest] = PoseHypothesis{e, pose, p};
+}
+
+void ExperienceMap::settle() noexcept {
+  std::sort(next_.begin(), next_.begin() + static_cast<std::ptrdiff_t>(next_count_),
+            [](const PoseHypothesis& a, const PoseHypothesis& b) { return a.probability > b.probability; });
+  std::size_t n = std::min<std::size_t>(next_count_, cfg_.hypotheses);
+  double sum = 0;
+  for (std::size_t k = 0; k < n; ++k) sum += next_[k].probability;
+  bank_count_ = 0;
+  if (!(sum > 0)) return;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double p = next_[k].probability / sum;
+    if (p < kDrop) break;
+    bank_[bank_count_] = next_[k];
+    bank_[bank_count_++].probability = p;
+  }
+  next_count_ = 0;
+}
+
+void ExperienceMap::predict(std::uint32_t action, const Odometry& m) noexcept {
+  next_count_ = 0;
+  const double stay = std::clamp(cfg_.slip, 0.0, 1.0);
+  for (std::size_t k = 0; k < bank_count_; ++k) {
+    const PoseHypothesis& h = bank_[k];
+    const Pose2 base = h.experience != kNone ? exps_[h.experience].pose : h.pose;
+    add(h.experience, base, h.probability * stay);
+    const double go = h.probability * (1.0 - stay);
+    const LinkRow* r = h.experience != kNone && action < cfg_.actions ? &rows_[row(h.experience, action)] : nullptr;
+    if (r && r->total > 0) {
+      for (const LinkSlot& s : r->slots)
+        if (s.count > 0 && s.to < count_) add(s.to, exps_[s.to].pose, go * s.count / r->total);
+      continue;
+    }
+    const Pose2 q = compose(base, m);
+    const std::uint32_t l = landing(q);
+    add(l, l != kNone ? exps_[l].pose : q, go);
+  }
+  settle();
+}
+
+void ExperienceMap::seed_from_view(std::span<const clustering::Match> matches) noexcept {
+  next_count_ = 0;
+  for (std::uint32_t e = 0; e < count_; ++e) {
+    const double l = view_likelihood(e, matches);
+    if (l > far_) add(e, exps_[e].pose, l * (1.0 + 1e-6 * exps_[e].visits));  // ties: the most visited first
+  }
+  settle();
+}
+
+void ExperienceMap::correct(std::span<const clustering::Match> matches) noexcept {
+  next_count_ = 0;
+  for (std::size_t k = 0; k < bank_count_; ++k) {
+    const PoseHypothesis& h = bank_[k];
+    const double l = h.experience != kNone ? view_likelihood(h.experience, matches) : cfg_.new_place;
+    add(h.experience, h.experience != kNone ? exps_[h.experience].pose : h.pose, h.probability * l);
+  }
+  double sum = 0;
+  for (std::size_t k = 0; k < next_count_; ++k) sum += next_[k].probability;
+  if (!(sum > 0)) {
+    seed_from_view(matches);
+    return;
+  }
+  // What the view alone names, for a share `recovery` of the mass.
+  double named = 0;
+  for (std::uint32_t e = 0; e < count_; ++e) {
+    const double l = view_likelihood(e, matches);
+    if (l > far_) named += l;
+  }
+  const double rec = named > 0 ? std::clamp(cfg_.recovery, 0.0, 1.0) : 0.0;
+  const double keep = (1.0 - rec) / sum;
+  for (std::size_t k = 0; k < next_count_; ++k) next_[k].probability *= keep;
+  if (rec > 0)
+    for (std::uint32_t e = 0; e < count_; ++e) {
+      const double l = view_likelihood(e, matches);
+      if (l > far_) add(e, exps_[e].pose, rec * l / named);
+    }
+  settle();
+}
+
+std::uint32_t ExperienceMap::make_experience(const Pose2& pose, std::uint32_t node) noexcept {
+  if (count_ >= cfg_.capacity) {
+    ++full_drops_;
+    return kNone;
+  }
+  const std::uint32_t e = count_++;
+  exps_[e] = Experience{};
+  exps_[e].pose = pose;
+  exps_[e].nodes[0] = node;
+  exps_[e].node_counts[0] = 1;
+  exps_[e].visits = 1;
+  for (std::uint32_t a = 0; a < cfg_.actions; ++a) rows_[row(e, a)] = LinkRow{};
+  ++created_;
+  return e;
+}
+
+void ExperienceMap::learn_view(std::uint32_t e, std::uint32_t node) noexcept {
+  Experience& x = exps_[e];
+  if (x.visits < UINT32_MAX) ++x.visits;
+  if (node == kNone) return;
+  std::size_t slot = 0;
+  for (std::size_t k = 0; k < kViewNodes; ++k) {
+    if (x.nodes[k] == node) {
+      if (x.node_counts[k] < UINT32_MAX) ++x.node_counts[k];
+      return;
+    }
+    if (x.node_counts[k] < x.node_counts[slot]) slot = k;  // an empty slot has count 0
+  }
+  // A new node for this place: into an empty slot, or over the least seen one.
+  x.nodes[slot] = node;
+  x.node_counts[slot] = 1;
+}
+
+void ExperienceMap::link(std::uint32_t from, std::uint32_t action, std::uint32_t to, const Odometry& m) noexcept {
+  if (from >= count_ || to >= count_ || action >= cfg_.actions) return;
+  LinkRow& r = rows_[row(from, action)];
+  std::size_t slot = kLinkSlots;
+  for (std::size_t k = 0; k < kLinkSlots; ++k)
+    if (r.slots[k].count > 0 && r.slots[k].to == to) slot = k;
+  if (slot == kLinkSlots) {
+    slot = 0;
+    for (std::size_t k = 1; k < kLinkSlots; ++k)
+      if (r.slots[k].count < r.slots[slot].count) slot = k;
+    r.total -= r.slots[slot].count;  // the least seen outcome is forgotten to make room
+    r.slots[slot] = LinkSlot{to, 0};
+  }
+  ++r.slots[slot].count;
+  ++r.total;
+  const float w = 1.0f / static_cast<float>(r.total);
+  r.motion.forward_m += (m.forward_m - r.motion.forward_m) * w;
+  r.motion.turn_rad = wrap_angle(r.motion.turn_rad + wrap_angle(m.turn_rad - r.motion.turn_rad) * w);
+}
+
+MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<const clustering::Match> matches,
+                               bool learning) noexcept {
+  MapStep s;
+  if (matches.empty() || matches[0].node == kNone) return s;  // no view: nothing to localise with
+  const bool moved = action >= 0 && static_cast<std::uint32_t>(action) < cfg_.actions;
+  const Pose2 expected = compose(pose(), motion);
+  const bool had = bank_count_ > 0;
+  if (moved && had) predict(static_cast<std::uint32_t>(action), motion);
+  if (bank_count_ == 0) {
+    seed_from_view(matches);
+    if (bank_count_ == 0 && count_ == 0 && learning) {  // the very first view: the map's origin
+      bank_[0] = PoseHypothesis{kNone, Pose2{}, 1.0};
+      bank_count_ = 1;
+    }
+  } else {
+    correct(matches);
+  }
+  if (bank_count_ == 0) {
+    last_sure_fresh_ = false;
+    return s;
+  }
+  PoseHypothesis& best = bank_[0];
+  s.probability = best.probability;
+  s.sure = best.probability > cfg_.sure;
+  if (s.sure && learning) {
+    if (best.experience == kNone) {
+      best.experience = make_experience(best.pose, matches[0].node);
+      s.created = best.experience != kNone;
+    } else if (view_likelihood(best.experience, matches) > far_) {
+      // A view like this place's: a new node for it is one more view of it
+      // (a place seen from a slightly different spot). A view unlike it
+      // (the robot is elsewhere, and the map does not know it yet) is not learned.
+      learn_view(best.experience, matches[0].node);
+    }
+  }
+  s.experience = best.experience;
+  if (s.sure && best.experience != kNone) {
+    bool jumped = false;
+    if (had && moved) {
+      const Pose2& at = exps_[best.experience].pose;
+      const float dx = at.x - expected.x, dy = at.y - expected.y;
+      jumped = dx * dx + dy * dy > 4.0f * radius2_;
+      if (jumped) ++relocalisations_;  // the view moved it off path integration
+    }
+    // A step that relocalised the robot is not linked: where it came from was wrong.
+    if (learning && moved && !jumped && last_sure_fresh_ && last_sure_ != kNone) {
+      link(last_sure_, static_cast<std::uint32_t>(action), best.experience, motion);
+      s.linked = true;
+      s.from = last_sure_;
+      s.action = static_cast<std::uint32_t>(action);
+    }
+    last_sure_ = best.experience;
+    last_sure_fresh_ = true;
+  } else {
+    last_sure_fresh_ = false;
+  }
+  return s;
+}
+
+std::uint32_t ExperienceMap::relax() noexcept {
+  const std::uint32_t rows = count_ * cfg_.actions;
+  if (rows == 0) return 0;
+  std::uint32_t done = 0;
+  const float k = std::clamp(cfg_.relax_rate, 0.0f, 1.0f) * 0.5f;
+  for (std::uint32_t i = 0; i < cfg_.relax_links && i < rows; ++i) {
+    relax_at_ = relax_at_ + 1 >= rows ? 0 : relax_at_ + 1;
+    const std::uint32_t e = relax_at_ / cfg_.actions;
+    const LinkRow& r = rows_[relax_at_];
+    if (r.total == 0) continue;
+    // The dominant outcome only: a slip's rare outcome would pull the wrong way.
+    const LinkSlot* top = &r.slots[0];
+    for (const LinkSlot& s : r.slots)
+      if (s.count > top->count) top = &s;
+    if (top->to == e || top->to >= count_ || 2 * top->count < r.total) continue;
+    Pose2& a = exps_[e].pose;
+    Pose2& b = exps_[top->to].pose;
+    const Pose2 want = compose(a, r.motion);
+    const float ex = b.x - want.x, ey = b.y - want.y, et = wrap_angle(b.theta - want.theta);
+    b.x -= ex * k;
+    b.y -= ey * k;
+    b.theta = wrap_angle(b.theta - et * k);
+    a.x += ex * k;
+    a.y += ey * k;
+    a.theta = wrap_angle(a.theta + et * k);
+    ++done;
+  }
+  return done;
+}
+
+std::size_t ExperienceMap::experiences_of(std::uint32_t node, std::span<std::uint32_t> out) const noexcept {
+  std::size_t n = 0;
+  if (node == kNone) return 0;
+  for (std::uint32_t e = 0; e < count_; ++e) {
+    bool holds = false;
+    for (std::uint32_t v : exps_[e].nodes) holds = holds || v == node;
+    if (!holds) continue;
+    // Insert, most visited first; drop the least visited when full.
+    std::size_t at = n < out.size() ? n++ : out.size();
+    if (at == out.size()) {
+      if (out.empty() || exps_[out.back()].visits >= exps_[e].visits) continue;
+      at = out.size() - 1;
+    }
+    out[at] = e;
+    for (; at > 0 && exps_[out[at]].visits > exps_[out[at - 1]].visits; --at) std::swap(out[at], out[at - 1]);
+  }
+  return n;
+}
+
+std::size_t ExperienceMap::goal_experiences(std::span<const clustering::Match> matches, double goal_ratio,
+                                            std::span<std::uint32_t> out) const noexcept {
+  std::size_t n = 0;
+  std::size_t first = matches.size();
+  for (std::size_t r = 0; r < matches.size() && n == 0; ++r) {
+    n = experiences_of(matches[r].node, out);
+    first = r;
+  }
+  if (n == 0) return 0;
+  const float limit = matches[first].distance * static_cast<float>(goal_ratio);
+  std::array<std::uint32_t, 16> more{};
+  for (std::size_t r = first + 1; r < matches.size() && n < out.size(); ++r) {
+    if (!(matches[r].distance <= limit)) break;
+    const std::size_t m = experiences_of(matches[r].node, more);
+    for (std::size_t k = 0; k < m && n < out.size(); ++k)
+      if (std::find(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n), more[k]) == out.begin() + static_cast<std::ptrdiff_t>(n))
+        out[n++] = more[k];
+  }
+  return n;
+}
+
+std::vector<char> ExperienceMap::serialize() const {
+  persist::BlobWriter w;
+  w.put(kMapVersion);
+  w.put(cfg_.capacity);
+  w.put(cfg_.actions);
+  w.put(static_cast<std::uint32_t>(kViewNodes));
+  w.put(static_cast<std::uint32_t>(kLinkSlots));
+  w.put_array(exps_.data(), count_);
+  w.put_array(rows_.data(), static_cast<std::size_t>(count_) * cfg_.actions);
+  return w.bytes();
+}
+
+Status ExperienceMap::deserialize(const std::vector<char>& payload, const std::string& what) {
+  persist::BlobReader rd(payload.data(), payload.size(), what);
+  std::uint32_t version = 0, capacity = 0, actions = 0, view_nodes = 0, link_slots = 0;
+  for (std::uint32_t* v : {&version, &capacity, &actions, &view_nodes, &link_slots})
+    if (auto st = rd.get(*v); !st) return st;
+  if (version != kMapVersion)
+    return make_error(fmt::format("{}: map format version {} (this build reads version {})", what, version, kMapVersion));
+  if (capacity != cfg_.capacity || actions != cfg_.actions)
+    return make_error(fmt::format("{}: a map of {} experiences and {} actions, but map.capacity is {} and {} actions are used", what,
+                                  capacity, actions, cfg_.capacity, cfg_.actions));
+  if (view_nodes != kViewNodes || link_slots != kLinkSlots)
+    return make_error(fmt::format("{}: experiences of {} views and {} link slots (this build keeps {} and {})", what, view_nodes,
+                                  link_slots, kViewNodes, kLinkSlots));
+  std::vector<Experience> exps;
+  std::vector<LinkRow> rows;
+  if (auto st = rd.get_array(exps, capacity); !st) return st;
+  if (auto st = rd.get_array(rows, static_cast<std::size_t>(capacity) * actions); !st) return st;
+  if (rows.size() != exps.size() * actions)
+    return make_error(fmt::format("{}: {} link rows for {} experiences", what, rows.size(), exps.size()));
+  const auto n = static_cast<std::uint32_t>(exps.size());
+  for (const Experience& x : exps)
+    if (!std::isfinite(x.pose.x) || !std::isfinite(x.pose.y) || !std::isfinite(x.pose.theta))
+      return make_error(what + ": an experience has a pose that is not a number");
+  for (const LinkRow& r : rows) {
+    std::uint64_t sum = 0;
+    for (const LinkSlot& s : r.slots) {
+      if (s.count > 0 && s.to >= n) return make_error(fmt::format("{}: a link leads to experience {} of {}", what, s.to, n));
+      sum += s.count;
+    }
+    if (sum != r.total) return make_error(what + ": a link row's counts do not add up to its total");
+  }
+  clear();
+  std::copy(exps.begin(), exps.end(), exps_.begin());
+  std::copy(rows.begin(), rows.end(), rows_.begin());
+  count_ = n;
+  return {};
+}
+
+Status save_map(const std::string& path, const ExperienceMap& m, const std::vector<char>& extra) {
+  // The map's part and the extra part, each with its length.
+  const std::vector<char> map_part = m.serialize();
+  persist::BlobWriter w;
+  w.put_array(map_part.data(), map_part.size());
+  w.put_array(extra.data(), extra.size());
+  return persist::save_atomic(path, kKind, w.bytes());
+}
+
+Status load_map(const std::string& path, ExperienceMap& m, std::vector<char>* extra) {
+  auto blob = persist::load_blob(path, kKind);
+  if (!blob) return blob.error();
+  const std::vector<char>& payload = blob.value();
+  persist::BlobReader rd(payload.data(), payload.size(), path);
+  std::vector<char> map_part, rest;
+  if (auto st = rd.get_array(map_part, payload.size()); !st) return st;
+  if (auto st = rd.get_array(rest, payload.size()); !st) return st;
+  if (!rd.at_end()) return make_error(path + ": bytes after the end of the map");
+  // Parsed into a copy first: on any error the caller's map is unchanged.
+  ExperienceMap copy(m.config());
+  if (auto st = copy.deserialize(map_part, path); !st) return st;
+  if (auto st = m.deserialize(map_part, path); !st) return st;
+  if (extra) *extra = std::move(rest);
+  return {};
+}
+
+}  // namespace engram::map
