@@ -315,3 +315,33 @@ TEST(Eval, TheWhiteningGoesOnLearningDuringTheGoalsAsTheClusteringDoes) {
   EXPECT_GT(early->whitened_at, 20u);
   EXPECT_LE(early->whitened_at, 200u);
 }
+
+TEST(Eval, WithExactViewsAndOdometryTheExperienceMapKeepsOneExperiencePerPlace) {
+  // No noise, drift, slip or jitter (the test config's): every view of a
+  // state repeats exactly and the wheels measure exactly what the body did.
+  // The map must then hold each place about once, hardly ever share one
+  // experience between places (at this test's small image a few states show
+  // the same view: place_purity < 1), mostly know where the robot is (after
+  // each goal's teleport it must find out again), and reach the goals.
+  const World w = load("default");
+  EvalConfig c = shipped_memory(4000, 20);
+  c.kinematics.distance_noise = 0;
+  c.kinematics.turn_noise_deg = 0;
+  c.decision.map.kind = map::MapKind::Experience;
+  auto r = run_eval(w, c);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->map_kind, "experience");
+  EXPECT_GT(r->experiences, 100u);
+  EXPECT_LE(r->experiences_per_place, 1.1);
+  EXPECT_LE(r->shared_experiences, 0.05);
+  EXPECT_GE(r->localisation_accuracy, 0.9);
+  EXPECT_EQ(r->map_full, 0u);
+  EXPECT_GE(r->success_rate, 0.7);
+  EXPECT_NE(r->json().find("\"localisation_accuracy\": 0.9"), std::string::npos) << r->json();
+  // Without the map the same run reports no map figures.
+  c.decision.map.kind = map::MapKind::None;
+  auto none = run_eval(w, c);
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->map_kind, "none");
+  EXPECT_TRUE(std::isnan(none->localisation_accuracy));
+}

@@ -104,30 +104,52 @@ void ExperienceMap::forget_views() noexcept {
   last_sure_fresh_ = false;
 }
 
-double ExperienceMap::view_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept {
+bool ExperienceMap::known_node(std::uint32_t node) const noexcept {
+  for (std::uint32_t e = 0; e < count_; ++e)
+    for (std::uint32_t n : exps_[e].nodes)
+      if (n == node) return true;
+  return false;
+}
+
+void ExperienceMap::rank_matches(std::span<const clustering::Match> matches) noexcept {
+  // A match whose node no experience holds (the memory's node for this very
+  // view, just made) says nothing of which experience this is: the ranks
+  // count only the nodes the map knows.
+  rank_count_ = 0;
+  for (const clustering::Match& m : matches)
+    if (m.node != kNone && rank_count_ < ranked_.size() && known_node(m.node)) ranked_[rank_count_++] = m.node;
+}
+
+double ExperienceMap::view_likelihood(std::uint32_t e) const noexcept {
   const Experience& x = exps_[e];
-  for (std::size_t r = 0; r < matches.size(); ++r)
+  for (std::size_t r = 0; r < rank_count_; ++r)
     for (std::uint32_t n : x.nodes)
-      if (n != kNone && n == matches[r].node) return std::pow(cfg_.view_decay, static_cast<double>(r));
+      if (n != kNone && n == ranked_[r]) return std::pow(cfg_.view_decay, static_cast<double>(r));
   return far_;
 }
 
-std::uint32_t ExperienceMap::landing(const Pose2& q) const noexcept {
+std::uint32_t ExperienceMap::landing(const Pose2& q, bool& near) const noexcept {
   std::uint32_t best = kNone;
   float best_d = 0;
   for (std::uint32_t e = 0; e < count_; ++e) {
     const Pose2& p = exps_[e].pose;
     const float dx = p.x - q.x, dy = p.y - q.y;
     const float d2 = dx * dx + dy * dy;
-    if (d2 > radius2_) continue;
+    if (d2 > 2.25f * radius2_) continue;
     const float da = std::abs(wrap_angle(p.theta - q.theta));
-    if (da > angle_rad_) continue;
+    if (da > 1.5f * angle_rad_) continue;
     // Position and heading weigh alike at the edges of the window.
     const float d = d2 / std::max(1e-9f, radius2_) + (da * da) / std::max(1e-9f, angle_rad_ * angle_rad_);
     if (best == kNone || d < best_d) {
       best = e;
       best_d = d;
     }
+  }
+  // Inside the window on both counts: d <= 1 on each term.
+  if (best != kNone) {
+    const Pose2& p = exps_[best].pose;
+    const float dx = p.x - q.x, dy = p.y - q.y;
+    near = dx * dx + dy * dy <= radius2_ && std::abs(wrap_angle(p.theta - q.theta)) <= angle_rad_;
   }
   return best;
 }
@@ -186,16 +208,26 @@ void ExperienceMap::predict(std::uint32_t action, const Odometry& m) noexcept {
       continue;
     }
     const Pose2 q = compose(base, m);
-    const std::uint32_t l = landing(q);
-    add(l, l != kNone ? exps_[l].pose : q, go);
+    bool near = false;
+    const std::uint32_t l = landing(q, near);
+    if (l == kNone) {
+      add(kNone, q, go);
+    } else if (near) {
+      add(l, exps_[l].pose, go);
+    } else {
+      // Within 1.5 times the window (path integration drifts between sure
+      // places): that experience or a new place, as the view will tell.
+      add(l, exps_[l].pose, go * 0.5);
+      add(kNone, q, go * 0.5);
+    }
   }
   settle();
 }
 
-void ExperienceMap::seed_from_view(std::span<const clustering::Match> matches) noexcept {
+void ExperienceMap::seed_from_view(std::span<const clustering::Match>) noexcept {
   next_count_ = 0;
   for (std::uint32_t e = 0; e < count_; ++e) {
-    const double l = view_likelihood(e, matches);
+    const double l = view_likelihood(e);
     if (l > far_) add(e, exps_[e].pose, l * (1.0 + 1e-6 * exps_[e].visits));  // ties: the most visited first
   }
   settle();
@@ -205,7 +237,7 @@ void ExperienceMap::correct(std::span<const clustering::Match> matches) noexcept
   next_count_ = 0;
   for (std::size_t k = 0; k < bank_count_; ++k) {
     const PoseHypothesis& h = bank_[k];
-    const double l = h.experience != kNone ? view_likelihood(h.experience, matches) : cfg_.new_place;
+    const double l = h.experience != kNone ? view_likelihood(h.experience) : cfg_.new_place;
     add(h.experience, h.experience != kNone ? exps_[h.experience].pose : h.pose, h.probability * l);
   }
   double sum = 0;
@@ -217,7 +249,7 @@ void ExperienceMap::correct(std::span<const clustering::Match> matches) noexcept
   // What the view alone names, for a share `recovery` of the mass.
   double named = 0;
   for (std::uint32_t e = 0; e < count_; ++e) {
-    const double l = view_likelihood(e, matches);
+    const double l = view_likelihood(e);
     if (l > far_) named += l;
   }
   const double rec = named > 0 ? std::clamp(cfg_.recovery, 0.0, 1.0) : 0.0;
@@ -225,7 +257,7 @@ void ExperienceMap::correct(std::span<const clustering::Match> matches) noexcept
   for (std::size_t k = 0; k < next_count_; ++k) next_[k].probability *= keep;
   if (rec > 0)
     for (std::uint32_t e = 0; e < count_; ++e) {
-      const double l = view_likelihood(e, matches);
+      const double l = view_likelihood(e);
       if (l > far_) add(e, exps_[e].pose, rec * l / named);
     }
   settle();
@@ -284,6 +316,30 @@ void ExperienceMap::link(std::uint32_t from, std::uint32_t action, std::uint32_t
   r.motion.turn_rad = wrap_angle(r.motion.turn_rad + wrap_angle(m.turn_rad - r.motion.turn_rad) * w);
 }
 
+void ExperienceMap::collapse_unmapped() noexcept {
+  // Every unmapped hypothesis says the same of the view: a place not in the
+  // map. Where they outweigh the mapped ones, they are one new place, at
+  // the heaviest one's pose (path integration's best guess).
+  double unmapped = 0, mapped_best = 0;
+  std::size_t heaviest = bank_count_;
+  for (std::size_t k = 0; k < bank_count_; ++k) {
+    if (bank_[k].experience == kNone) {
+      unmapped += bank_[k].probability;
+      if (heaviest == bank_count_) heaviest = k;
+    } else {
+      mapped_best = std::max(mapped_best, bank_[k].probability);
+    }
+  }
+  if (heaviest == bank_count_ || unmapped <= mapped_best) return;
+  const Pose2 at = bank_[heaviest].pose;
+  std::size_t n = 0;
+  next_[n++] = PoseHypothesis{kNone, at, unmapped};
+  for (std::size_t k = 0; k < bank_count_; ++k)
+    if (bank_[k].experience != kNone) next_[n++] = bank_[k];
+  next_count_ = n;
+  settle();
+}
+
 MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<const clustering::Match> matches,
                                bool learning) noexcept {
   MapStep s;
@@ -291,6 +347,7 @@ MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<con
   const bool moved = action >= 0 && static_cast<std::uint32_t>(action) < cfg_.actions;
   const Pose2 expected = compose(pose(), motion);
   const bool had = bank_count_ > 0;
+  rank_matches(matches);
   if (moved && had) predict(static_cast<std::uint32_t>(action), motion);
   if (bank_count_ == 0) {
     seed_from_view(matches);
@@ -305,14 +362,18 @@ MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<con
     last_sure_fresh_ = false;
     return s;
   }
+  collapse_unmapped();
   PoseHypothesis& best = bank_[0];
   s.probability = best.probability;
   s.sure = best.probability > cfg_.sure;
   if (s.sure && learning) {
     if (best.experience == kNone) {
-      best.experience = make_experience(best.pose, matches[0].node);
+      // A new place is made only when the known places are all but ruled
+      // out: while one of them keeps some of the mass, the next steps may
+      // show that the robot is back where it has been (a loop closing).
+      if (best.probability > cfg_.create_sure) best.experience = make_experience(best.pose, matches[0].node);
       s.created = best.experience != kNone;
-    } else if (view_likelihood(best.experience, matches) > far_) {
+    } else if (view_likelihood(best.experience) > far_) {
       // A view like this place's: a new node for it is one more view of it
       // (a place seen from a slightly different spot). A view unlike it
       // (the robot is elsewhere, and the map does not know it yet) is not learned.
@@ -328,8 +389,11 @@ MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<con
       jumped = dx * dx + dy * dy > 4.0f * radius2_;
       if (jumped) ++relocalisations_;  // the view moved it off path integration
     }
-    // A step that relocalised the robot is not linked: where it came from was wrong.
-    if (learning && moved && !jumped && last_sure_fresh_ && last_sure_ != kNone) {
+    // A step that relocalised the robot is linked too: most often the robot
+    // was where it believed, in a stretch mapped twice, and this link is what
+    // joins that stretch to the first one (a loop closure).
+    (void)jumped;
+    if (learning && moved && last_sure_fresh_ && last_sure_ != kNone) {
       link(last_sure_, static_cast<std::uint32_t>(action), best.experience, motion);
       s.linked = true;
       s.from = last_sure_;

@@ -7,12 +7,31 @@ namespace engram::planner {
 
 using clustering::kNoNode;
 
+namespace {
+// With the experience map the chain's states are experiences.
+DecisionCycleConfig with_map(DecisionCycleConfig c) {
+  if (c.map.kind == map::MapKind::Experience) {
+    c.chain.nodes = c.map.capacity;
+    c.map.actions = c.chain.actions;
+    c.consolidation.history = 0;  // consolidation re-learns a chain over appearance nodes
+  }
+  return c;
+}
+map::MapConfig map_config(const DecisionCycleConfig& c) {
+  map::MapConfig m = c.map;
+  if (m.kind != map::MapKind::Experience) m.capacity = 1;  // unused
+  m.actions = c.chain.actions;
+  return m;
+}
+}  // namespace
+
 DecisionCycle::DecisionCycle(const DecisionCycleConfig& cfg)
-    : cfg_(cfg),
-      chain_(cfg.chain),
-      policy_(cfg.policy, cfg.chain),
-      belief_(cfg.chain.nodes, cfg.belief),
-      history_(cfg.consolidation.history) {}
+    : cfg_(with_map(cfg)),
+      chain_(cfg_.chain),
+      map_(map_config(cfg_)),
+      policy_(cfg_.policy, cfg_.chain),
+      belief_(cfg_.chain.nodes, cfg_.belief),
+      history_(cfg_.consolidation.history) {}
 
 ConsolidationStats DecisionCycle::consolidate() {
   if (cfg_.consolidation.history == 0) return {};
@@ -20,6 +39,10 @@ ConsolidationStats DecisionCycle::consolidate() {
 }
 
 void DecisionCycle::apply_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
+  if (uses_map()) {
+    map_.apply_merge(kept, removed, moved);  // the chain and the goals are over experiences
+    return;
+  }
   chain_.merge(kept, removed, moved);
   belief_.merge(kept, removed, moved);
   if (cfg_.consolidation.history > 0) history_.merge(kept, removed, moved);
@@ -44,7 +67,13 @@ void DecisionCycle::set_goal(std::uint32_t node) noexcept {
 void DecisionCycle::set_goal(std::span<const clustering::Match> matches) noexcept {
   std::array<std::uint32_t, kMaxGoalNodes> nodes{};
   std::size_t n = 0;
-  if (!matches.empty()) {
+  if (uses_map()) {
+    n = map_.goal_experiences(matches, cfg_.goal_ratio, nodes);
+    if (n == 0) {
+      set_unknown_goal();  // no experience shows this view
+      return;
+    }
+  } else if (!matches.empty()) {
     const float limit = matches[0].distance * static_cast<float>(cfg_.goal_ratio);
     for (const clustering::Match& m : matches) {
       if (n == nodes.size() || m.node == kNoNode) break;
@@ -64,6 +93,17 @@ void DecisionCycle::clear_goal() noexcept {
 }
 
 void DecisionCycle::forget_memory() noexcept {
+  if (uses_map()) {
+    // The experiences, their links and the chain over them stay true; only
+    // which memory nodes each place looks like is lost, and is learned again.
+    map_.forget_views();
+    policy_.clear_goal();
+    unknown_goal_ = false;
+    in_flight_ = false;
+    unsure_ = 0;
+    asked_where_ = false;
+    return;
+  }
   chain_.clear();
   history_.clear();
   linked_action_ = History::kBreak;
@@ -83,7 +123,8 @@ void DecisionCycle::set_unknown_goal() noexcept {
 
 void DecisionCycle::locate(std::uint32_t node) noexcept {
   if (node >= chain_.nodes()) return;
-  belief_.reset_to(node);
+  if (uses_map()) map_.locate(node);
+  else belief_.reset_to(node);
   unsure_ = 0;
   asked_where_ = false;
   policy_.restart_budget();
@@ -91,6 +132,7 @@ void DecisionCycle::locate(std::uint32_t node) noexcept {
 
 void DecisionCycle::relocated() noexcept {
   belief_.reset();
+  map_.relocated();
   in_flight_ = false;
   prev_node_ = kNoNode;
   linked_action_ = History::kBreak;
@@ -106,6 +148,39 @@ void DecisionCycle::correct_with(const PerceptInput& p) noexcept {
   corrected_any_ = true;
 }
 
+void DecisionCycle::map_outcome(const PerceptInput& p, const ActuatorInput& act) noexcept {
+  const auto a = static_cast<std::uint32_t>(index_of(in_flight_action_));
+  map::Odometry odo = act.odometry;
+  if (!act.has_odometry) {
+    ++nominal_motions_;
+    odo = map::Odometry{};
+    if (in_flight_action_ == Action::Forward) odo.forward_m = cfg_.nominal_forward_m;
+    else if (in_flight_action_ == Action::Back) odo.forward_m = -cfg_.nominal_forward_m;
+    else if (in_flight_action_ == Action::SpinLeft) odo.turn_rad = cfg_.nominal_turn_rad;
+    else if (in_flight_action_ == Action::SpinRight) odo.turn_rad = -cfg_.nominal_turn_rad;
+  }
+  const std::uint32_t k = std::clamp<std::uint32_t>(p.match_count, 1, kMaxMatches);
+  const map::MapStep s = map_.observe(static_cast<int>(a), odo, std::span<const clustering::Match>(p.matches.data(), k), cfg_.learning);
+  map_frame_ = p.frame_seq;
+  map_fed_ = true;
+  if (s.linked && cfg_.learning) {
+    chain_.record(s.from, s.action, s.experience);
+    ++learned_;
+    if (cfg_.inverse_spins && (in_flight_action_ == Action::SpinLeft || in_flight_action_ == Action::SpinRight)) {
+      const auto back = static_cast<std::uint32_t>(index_of(in_flight_action_ == Action::SpinLeft ? Action::SpinRight : Action::SpinLeft));
+      if (back < chain_.actions()) chain_.record(s.experience, back, s.from);
+    }
+  }
+}
+
+void DecisionCycle::map_view(const PerceptInput& p) noexcept {
+  if (map_fed_ && p.frame_seq == map_frame_) return;  // once per frame
+  const std::uint32_t k = std::clamp<std::uint32_t>(p.match_count, 1, kMaxMatches);
+  (void)map_.observe(-1, map::Odometry{}, std::span<const clustering::Match>(p.matches.data(), k), cfg_.learning);
+  map_frame_ = p.frame_seq;
+  map_fed_ = true;
+}
+
 const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   out_ = CycleOutput{};
   if (!started_) {
@@ -119,7 +194,10 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   // 1. The last action's outcome.
   if (in_flight_) {
     const bool done = in.actuator && in.actuator->command_seq == in_flight_seq_ && in.actuator->done;
-    if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns) {
+    if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns && uses_map()) {
+      if (p->node < clustering::kNoNode) map_outcome(*p, *in.actuator);
+      in_flight_ = false;
+    } else if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns) {
       // The frame was captured after the action finished: a true outcome.
       const auto a = static_cast<std::uint32_t>(index_of(in_flight_action_));
       // Predict with what the chain knew before this outcome, then learn it.
@@ -138,6 +216,7 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
       in_flight_ = false;  // no outcome in time: do not learn it
       linked_action_ = History::kBreak;
       ++unconfirmed_;
+      map_.relocated();  // whether the body moved is unknown: the next view alone decides
       if (cfg_.use_belief) belief_.predict(chain_, static_cast<std::uint32_t>(index_of(in_flight_action_)));
     } else if (!lost) {
       return out_;  // wait for the outcome
@@ -145,11 +224,24 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   }
 
   // 2. The percept corrects the belief, once per frame.
-  const bool have = p && !lost && p->node < chain_.nodes();
-  if (have && cfg_.use_belief) correct_with(*p);
+  const bool have = p && !lost && (uses_map() ? p->node != kNoNode : p->node < chain_.nodes());
+  if (have && uses_map()) map_view(*p);
+  else if (have && cfg_.use_belief) correct_with(*p);
   std::uint32_t node = kNoNode;
   float node_p = 0;
-  if (have) {
+  std::array<Hypothesis, kMaxCandidates> map_hyp{};
+  std::size_t map_hyp_n = 0;
+  if (have && uses_map()) {
+    (void)map_.relax();
+    // The map's hypotheses that are experiences, most probable first.
+    for (const map::PoseHypothesis& h : map_.hypotheses())
+      if (h.experience != map::kNone && map_hyp_n < map_hyp.size())
+        map_hyp[map_hyp_n++] = Hypothesis{h.experience, static_cast<float>(h.probability)};
+    if (map_hyp_n > 0) {
+      node = map_hyp[0].node;
+      node_p = map_hyp[0].probability;
+    }
+  } else if (have) {
     if (cfg_.use_belief && belief_.valid() && belief_.best() < chain_.nodes()) {
       node = belief_.best();
       node_p = static_cast<float>(belief_.best_probability());
@@ -167,10 +259,11 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   pin.override_action = in.override_action;
   pin.new_view = have && (!decided_any_ || p->frame_seq != last_decided_frame_);
   std::array<Hypothesis, kMaxCandidates> hyp{};
-  if (cfg_.use_belief && have && belief_.valid()) pin.hypotheses = std::span<const Hypothesis>(hyp.data(), belief_.top(hyp));
+  if (uses_map()) pin.hypotheses = std::span<const Hypothesis>(map_hyp.data(), map_hyp_n);
+  else if (cfg_.use_belief && have && belief_.valid()) pin.hypotheses = std::span<const Hypothesis>(hyp.data(), belief_.top(hyp));
   bool ask_where = false;
   const bool seeking = policy_.mode() == Mode::Seek && policy_.goal() != kNoNode && !policy_.goal_reached();
-  if (cfg_.use_belief && have && seeking && !in.has_override) {
+  if ((cfg_.use_belief || uses_map()) && have && seeking && !in.has_override) {
     unsure_ = node_p < cfg_.ambiguous_below ? unsure_ + 1 : 0;
     if (!asked_where_ && unsure_ >= cfg_.ambiguous_cycles) ask_where = true;
   }
@@ -184,9 +277,14 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
       d.help = HelpReason::Ambiguous;
       asked_where_ = true;
       ++ambiguous_asked_;
-      std::array<Hypothesis, kMaxCandidates> top{};
-      out_.candidate_count = static_cast<std::uint32_t>(belief_.top(top));
-      out_.candidates = top;
+      if (uses_map()) {
+        out_.candidate_count = static_cast<std::uint32_t>(map_hyp_n);
+        out_.candidates = map_hyp;
+      } else {
+        std::array<Hypothesis, kMaxCandidates> top{};
+        out_.candidate_count = static_cast<std::uint32_t>(belief_.top(top));
+        out_.candidates = top;
+      }
     }
   } else {
     d = policy_.decide(chain_, pin);

@@ -50,6 +50,48 @@ void add_belief_schema(ConfigSchema& s) {
   s.add_double("consolidation.unseen", 0.05, 0.0, 10.0, "pseudo-count of a transition never counted, while consolidating");
 }
 
+void add_map_schema(ConfigSchema& s) {
+  s.add_string("map.kind", "none",
+               "experience: where the robot is comes from its views and its measured motion (an experience map), and the chain, "
+               "the plans and the goals are over experiences (experimental: not yet better than none, see docs/experience-map.md); "
+               "none: the chain over the memory's appearance nodes",
+               {"experience", "none"});
+  s.add_int("map.capacity", 1024, 4, 65'536, "experiences the map keeps at most (the per-cycle cost grows with it)");
+  s.add_int("map.hypotheses", 32, 1, static_cast<std::int64_t>(map::kMaxHypotheses), "pose hypotheses kept");
+  s.add_double("map.match_radius_m", 0.25, 0.001, 100.0,
+               "path integration lands on an experience within this distance (about half a forward step) ...");
+  s.add_double("map.match_angle_deg", 22.5, 0.1, 180.0, "... and within this heading (about half a spin)");
+  s.add_double("map.view_decay", 0.5, 0.01, 0.99, "an experience's view likelihood: this ^ the rank of its best node among the matches");
+  s.add_double("map.new_place", 0.25, 1e-6, 1.0, "the view likelihood of a place not yet mapped");
+  s.add_double("map.slip", 0.05, 0.0, 0.5, "share of the belief that stays put after an action (the wheels moved, the body did not)");
+  s.add_double("map.recovery", 0.05, 0.0, 1.0, "share of the belief given each cycle to the experiences the view alone names");
+  s.add_double("map.sure", 0.5, 0.0, 0.999, "the best hypothesis above this share is where the robot is (experiences and links are learned)");
+  s.add_double("map.create_sure", 0.5, 0.0, 0.999, "a place not yet mapped above this share becomes an experience");
+  s.add_int("map.relax_links", 64, 0, 1'000'000, "links relaxed per decision cycle (loop closures correct the poses)");
+  s.add_double("map.relax_rate", 0.5, 0.0, 1.0, "share of a link's pose error corrected per relaxation");
+  s.add_double("map.nominal_forward_m", 0.5, 0.0, 100.0, "the forward distance assumed when the actuator reports no odometry");
+  s.add_double("map.nominal_turn_deg", 45.0, 0.0, 180.0, "the spin assumed when the actuator reports no odometry");
+}
+
+void map_config_into(const Config& c, DecisionCycleConfig& d) {
+  map::MapConfig& m = d.map;
+  m.kind = c.get_string("map.kind") == "experience" ? map::MapKind::Experience : map::MapKind::None;
+  m.capacity = static_cast<std::uint32_t>(c.get_int("map.capacity"));
+  m.hypotheses = static_cast<std::uint32_t>(c.get_int("map.hypotheses"));
+  m.match_radius_m = static_cast<float>(c.get_double("map.match_radius_m"));
+  m.match_angle_deg = static_cast<float>(c.get_double("map.match_angle_deg"));
+  m.view_decay = c.get_double("map.view_decay");
+  m.new_place = c.get_double("map.new_place");
+  m.slip = c.get_double("map.slip");
+  m.recovery = c.get_double("map.recovery");
+  m.sure = c.get_double("map.sure");
+  m.create_sure = c.get_double("map.create_sure");
+  m.relax_links = static_cast<std::uint32_t>(c.get_int("map.relax_links"));
+  m.relax_rate = static_cast<float>(c.get_double("map.relax_rate"));
+  d.nominal_forward_m = static_cast<float>(c.get_double("map.nominal_forward_m"));
+  d.nominal_turn_rad = static_cast<float>(c.get_double("map.nominal_turn_deg") * 3.14159265358979323846 / 180.0);
+}
+
 void belief_config_into(const Config& c, DecisionCycleConfig& d) {
   d.use_belief = c.get_bool("belief.enabled");
   d.belief.sharpness = c.get_double("belief.sharpness");

@@ -224,6 +224,12 @@ Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcep
     lost_reported_ = false;
     return d;
   }
+  if (!in.perception_lost && in.node == clustering::kNoNode && mode_ == Mode::Explore) {
+    // Exploring from a view no state stands for yet: any step shows more.
+    d.action = action_of(static_cast<int>(rng_() % std::max<std::uint32_t>(1, cfg_.actions)));
+    d.source = Source::Explore;
+    return d;
+  }
   if (in.perception_lost || in.node == clustering::kNoNode) {
     d.source = Source::Stop;
     if (in.perception_lost && !lost_reported_ && mode_ != Mode::Idle) {

@@ -54,6 +54,7 @@ ConfigSchema eval_schema() {
   sim::add_sim_schema(s);
   planner::add_policy_schema(s);
   planner::add_belief_schema(s);
+  planner::add_map_schema(s);
   return s;
 }
 
@@ -128,6 +129,7 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.true_goal = c.get_bool("diagnose.true_goal");
   e.trace_goals = static_cast<std::uint32_t>(c.get_int("trace_goals"));
   planner::belief_config_into(c, e.decision);
+  planner::map_config_into(c, e.decision);
   e.clusterer.seed = e.seed;
   e.render.seed = e.seed;
   e.kinematics.seed = e.seed;

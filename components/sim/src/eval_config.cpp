@@ -17,6 +17,8 @@ void add_sim_schema(ConfigSchema& s) {
   s.add_double("kinematics.slip", 0.05, 0.0, 1.0, "probability an action slips (nothing or overshoot)");
   s.add_double("kinematics.position_jitter", 0.1, 0.0, 0.4, "std-dev of the rest position off the cell centre (fraction of a cell)");
   s.add_double("kinematics.heading_jitter_deg", 3.0, 0.0, 15.0, "std-dev of the rest heading off the nominal one (degrees)");
+  s.add_double("odometry.distance_noise", 0.02, 0.0, 1.0, "wheel odometry: std-dev of a forward's measured distance, as a fraction of it");
+  s.add_double("odometry.turn_noise_deg", 1.0, 0.0, 45.0, "wheel odometry: std-dev of a spin's measured turn (degrees)");
 }
 
 namespace {
@@ -41,6 +43,8 @@ KinematicsConfig kinematics_config_from(const Config& c) {
   k.slip = ideal(c) ? 0.0 : c.get_double("kinematics.slip");
   k.position_jitter = ideal(c) ? 0.0 : c.get_double("kinematics.position_jitter");
   k.heading_jitter_deg = ideal(c) ? 0.0 : c.get_double("kinematics.heading_jitter_deg");
+  k.distance_noise = ideal(c) ? 0.0 : c.get_double("odometry.distance_noise");
+  k.turn_noise_deg = ideal(c) ? 0.0 : c.get_double("odometry.turn_noise_deg");
   return k;
 }
 

@@ -146,16 +146,20 @@ std::string EvalResult::json() const {
       "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}, "
       "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"success_recognised\": {}, "
       "\"success_unrecognised\": {}, \"unrecognised_goals\": {{\"no_node\": {}, \"never_seen\": {}}}, "
-      "\"relabelled\": {}, \"whitened_at\": {}}}",
+      "\"relabelled\": {}, \"whitened_at\": {}, \"map\": \"{}\", \"experiences\": {}, \"localisation_accuracy\": {}, "
+      "\"experiences_per_place\": {}, \"shared_experiences\": {}, \"relocalisations\": {}, \"map_full\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(place_purity),
       num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(success_recognised),
-      num(success_unrecognised), unrecognised_no_node, unrecognised_never_seen, num(relabelled), whitened_at);
+      num(success_unrecognised), unrecognised_no_node, unrecognised_never_seen, num(relabelled), whitened_at, map_kind, experiences,
+      num(localisation_accuracy), num(experiences_per_place), num(shared_experiences), relocalisations, map_full);
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
   planner::DecisionCycleConfig dc = cfg.decision;
+  // A perfect memory's nodes are the true states: a map would add nothing.
+  if (cfg.oracle_memory || cfg.labelled_memory) dc.map.kind = map::MapKind::None;
   dc.chain = planner::ChainConfig{nodes, actions, cfg.max_successors};
   dc.policy = cfg.policy;
   dc.policy.actions = actions;
@@ -165,7 +169,9 @@ static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::
 
 Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Progress& progress) {
   if (cfg.kinematics.headings != 4 && cfg.kinematics.headings != 8) return make_error("headings must be 4 or 8", 2);
-  Kinematics kin(world, cfg.kinematics);
+  KinematicsConfig kcfg = cfg.kinematics;
+  kcfg.cell_m = world.cell_size;  // the wheels measure metres
+  Kinematics kin(world, kcfg);
   if (!kin.valid(world.start)) return make_error(fmt::format("the world's start heading {} is not one of {} headings", world.start.heading, cfg.kinematics.headings), 2);
   if ((cfg.true_chain || cfg.true_goal) && (!cfg.labelled_memory || cfg.oracle_memory))
     return make_error("diagnose.true_chain and diagnose.true_goal need labelled_memory=true (and no oracle_memory)", 2);
@@ -228,6 +234,20 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   planner::ActuatorInput act;
   auto major_of = [&](std::uint32_t n) { return by_state ? static_cast<int>(n) : tally.state_of(n); };
   planner::PerceptInput last_percept;
+  const bool map_on = cycle.uses_map();
+  std::vector<std::map<int, std::uint32_t>> exp_views(map_on ? cycle.experience_map().capacity() : 0);
+  // The true state an experience stands for: most of its sure views' (-1: none).
+  auto exp_major = [&](std::uint32_t e) {
+    if (e >= exp_views.size()) return -1;
+    int best_s = -1;
+    std::uint32_t best_c = 0;
+    for (const auto& [st, c] : exp_views[e])
+      if (c > best_c) {
+        best_c = c;
+        best_s = st;
+      }
+    return best_s;
+  };
   // What the next view is to the whitening, as engram-clustering tells it
   // from the actuator's state: the outcome of the action just applied (its
   // turn), the first view after the body was carried elsewhere (turn 0: no
@@ -249,12 +269,22 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     in.has_override = has_override;
     in.override_action = override_action;
     const planner::CycleOutput& out = cycle.step(in);
+    // The evaluator's own record of which true state each experience's sure
+    // views came from; the map never sees it.
+    if (map_on && out.decided && out.node < exp_views.size() &&
+        cycle.experience_map().current_probability() > cycle.experience_map().config().sure)
+      ++exp_views[out.node][optimal.state_index(pose)];
     now += kCycleNs;
     return out;
   };
   auto act_on = [&](Pose& pose, const planner::CycleOutput& out) {
-    pose = kin.step(pose, out.decision.action).pose;
+    const Pose from = pose;
+    const StepResult moved = kin.step(pose, out.decision.action);
+    pose = moved.pose;
     act = planner::ActuatorInput{out.decision_seq, true, now - kCycleNs / 2};
+    // What the wheels measured: all the map is told of the motion.
+    act.has_odometry = true;
+    act.odometry = kin.odometry(from, out.decision.action, moved);
     next_turn = out.decision.action == Action::SpinLeft ? 1 : out.decision.action == Action::SpinRight ? -1 : 0;
   };
 
@@ -352,6 +382,22 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     return memory->classify(see.x.data()).node;
   };
 
+  // The oracle's answer with the map: the experience standing for the true
+  // state that most views were placed on.
+  auto true_experience = [&](const Pose& p) {
+    const int st = optimal.state_index(p);
+    std::uint32_t best_e = kNoNode, best_c = 0;
+    for (std::uint32_t e = 0; e < exp_views.size(); ++e) {
+      if (exp_major(e) != st) continue;
+      const std::uint32_t c = exp_views[e].at(st);
+      if (c > best_c) {
+        best_c = c;
+        best_e = e;
+      }
+    }
+    return best_e;
+  };
+
   // ---- goal episodes ----
   std::uniform_int_distribution<std::size_t> pick(0, reachable.size() - 1);
   std::vector<double> ratios;
@@ -401,10 +447,10 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       ++loop_steps;
       if (ov) ++r.overrides;
       if (!out.decided) continue;
-      if (out.node == goal_node) reached_node = true;
+      if (map_on ? cycle.policy().is_goal(out.node) : out.node == goal_node) reached_node = true;
       ++decisions;
       percepts_right += labelled_as(last_percept.node, pose);
-      beliefs_right += labelled_as(out.node, pose);
+      beliefs_right += map_on ? exp_major(out.node) == optimal.state_index(pose) : labelled_as(out.node, pose);
       const planner::Decision& d = out.decision;
       if (g < cfg.trace_goals)
         fmt::print(stderr, "g{} c{} true {:3d} d2goal {:2d} | percept {:4d} (maj {:3d}) belief {:4d} (maj {:3d}) p {:.2f} | act {} opt {} plen {} help {}\n", g, c,
@@ -434,7 +480,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
           end = "asked_for_help";
           break;
         }
-        if (d.help == planner::HelpReason::Ambiguous) cycle.locate(true_node(pose));
+        if (d.help == planner::HelpReason::Ambiguous) cycle.locate(map_on ? true_experience(pose) : true_node(pose));
         else override_next = true;
         continue;
       }
@@ -483,6 +529,31 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   r.total_steps = cfg.train_steps + loop_steps;
   r.steps_per_second = static_cast<double>(loop_steps) / std::max(1e-9, goal_secs);
   r.nodes_used = by_state ? states : memory->node_count();
+  if (map_on) {
+    const map::ExperienceMap& em = cycle.experience_map();
+    r.map_kind = "experience";
+    r.experiences = em.size();
+    r.relocalisations = em.relocalisations();
+    r.map_full = em.full_drops();
+    if (decisions) r.localisation_accuracy = static_cast<double>(beliefs_right) / static_cast<double>(decisions);
+    std::map<int, std::uint32_t> per_state;
+    std::uint32_t shared = 0, counted = 0;
+    for (std::uint32_t e = 0; e < em.size(); ++e) {
+      if (exp_views[e].empty()) continue;
+      ++counted;
+      ++per_state[exp_major(e)];
+      std::uint32_t total = 0, big = 0;
+      for (const auto& [st, c] : exp_views[e]) total += c;
+      for (const auto& [st, c] : exp_views[e]) big += 5 * c >= total;
+      shared += big >= 2;
+    }
+    if (!per_state.empty()) {
+      double sum = 0;
+      for (const auto& [st, n] : per_state) sum += n;
+      r.experiences_per_place = sum / static_cast<double>(per_state.size());
+    }
+    if (counted) r.shared_experiences = static_cast<double>(shared) / counted;
+  }
   return r;
 }
 

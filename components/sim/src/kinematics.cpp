@@ -1,6 +1,8 @@
 #include "engram/sim/kinematics.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 namespace engram::sim {
 
@@ -9,7 +11,35 @@ constexpr int kDir8[8][2] = {{1, 0}, {1, -1}, {0, -1}, {-1, -1}, {-1, 0}, {-1, 1
 constexpr int kDir4[4][2] = {{1, 0}, {0, -1}, {-1, 0}, {0, 1}};
 }  // namespace
 
-Kinematics::Kinematics(const World& world, const KinematicsConfig& cfg) : world_(&world), cfg_(cfg), rng_(cfg.seed) {}
+Kinematics::Kinematics(const World& world, const KinematicsConfig& cfg)
+    : world_(&world), cfg_(cfg), rng_(cfg.seed), wheel_rng_(cfg.seed * 0x9E3779B97F4A7C15ull + 11) {}
+
+map::Odometry Kinematics::odometry(const Pose& from, planner::Action a, const StepResult& r) noexcept {
+  map::Odometry m;
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double step_rad = 2.0 * std::numbers::pi / cfg_.headings;
+  switch (a) {
+    case planner::Action::SpinLeft:
+    case planner::Action::SpinRight: {
+      const double turn = a == planner::Action::SpinLeft ? step_rad : -step_rad;
+      m.turn_rad = static_cast<float>(turn + cfg_.turn_noise_deg * std::numbers::pi / 180.0 * n(wheel_rng_));
+      break;
+    }
+    case planner::Action::Forward:
+    case planner::Action::Back: {
+      if (r.bumped && !r.slipped) break;  // the wheels stall against the wall
+      int dx, dy;
+      direction(from.heading, dx, dy);
+      const double len = cfg_.cell_m * ((dx != 0 && dy != 0) ? std::numbers::sqrt2 : 1.0);
+      const double d = len * (1.0 + cfg_.distance_noise * n(wheel_rng_));
+      m.forward_m = static_cast<float>(a == planner::Action::Back ? -d : d);
+      break;
+    }
+    case planner::Action::Stop:
+      break;
+  }
+  return m;
+}
 
 void Kinematics::direction(int heading, int& dx, int& dy) const noexcept {
   if (cfg_.headings == 4) {

@@ -20,8 +20,10 @@
 //     pose. A share `slip` stays put: the wheels may have measured a motion
 //     the body did not make;
 //  2. correct with the view: an experience weighs view_decay^rank, rank the
-//     place of its best node among the percept's matches (nearest first),
-//     so no constant depends on the features' scale; an unmapped place
+//     place of its best node among the percept's matches (nearest first)
+//     whose nodes the map knows (the memory's node made from this very view
+//     says nothing of which experience it is), so no constant depends on
+//     the features' scale; an unmapped place
 //     weighs new_place; then a share `recovery` of the mass is given to the
 //     experiences the view alone names. A view that names an experience far
 //     from where path integration puts the robot therefore wins only after
@@ -75,7 +77,7 @@ Pose2 compose(const Pose2& p, const Odometry& m) noexcept;
 float wrap_angle(float a) noexcept;
 
 struct MapConfig {
-  MapKind kind = MapKind::Experience;
+  MapKind kind = MapKind::None;    // the schema (map.kind) defaults to experience
   std::uint32_t capacity = 1024;   // experiences
   std::uint32_t actions = 3;       // learnable actions (Forward, SpinLeft, SpinRight[, Back])
   std::uint32_t hypotheses = 32;   // pose hypotheses kept (at most kMaxHypotheses)
@@ -86,6 +88,7 @@ struct MapConfig {
   double slip = 0.05;              // share of the mass that stays put after an action
   double recovery = 0.05;          // share given to what the view alone names
   double sure = 0.5;               // the best hypothesis must hold more than this of the mass to count as where the robot is
+  double create_sure = 0.5;        // ... and a new place above this share (and above `sure`) becomes an experience
   std::uint32_t relax_links = 64;  // links relaxed per relax() call
   float relax_rate = 0.5f;         // share of a link's error corrected per relaxation
 };
@@ -189,10 +192,15 @@ class ExperienceMap {
   void predict(std::uint32_t action, const Odometry& m) noexcept;
   void correct(std::span<const clustering::Match> matches) noexcept;
   void seed_from_view(std::span<const clustering::Match> matches) noexcept;
-  std::uint32_t landing(const Pose2& q) const noexcept;  // the experience path integration lands on, or kNone
-  double view_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept;
+  // The experience nearest where path integration lands within 1.5 times the
+  // window (near: within the window itself), or kNone.
+  std::uint32_t landing(const Pose2& q, bool& near) const noexcept;
+  bool known_node(std::uint32_t node) const noexcept;
+  void rank_matches(std::span<const clustering::Match> matches) noexcept;
+  double view_likelihood(std::uint32_t e) const noexcept;  // against the ranked matches
   void add(std::uint32_t e, const Pose2& pose, double p) noexcept;  // into next_, merging duplicates
-  void settle() noexcept;  // next_ -> bank_: normalised, sorted, at most `hypotheses`
+  void settle() noexcept;
+  void collapse_unmapped() noexcept;  // next_ -> bank_: normalised, sorted, at most `hypotheses`
   std::uint32_t make_experience(const Pose2& pose, std::uint32_t node) noexcept;
   void learn_view(std::uint32_t e, std::uint32_t node) noexcept;
   void link(std::uint32_t from, std::uint32_t action, std::uint32_t to, const Odometry& m) noexcept;
@@ -205,6 +213,8 @@ class ExperienceMap {
   std::uint32_t count_ = 0;
   std::array<PoseHypothesis, kMaxHypotheses> bank_{}, next_{};
   std::size_t bank_count_ = 0, next_count_ = 0;
+  std::array<std::uint32_t, clustering::kMaxMatches> ranked_{};  // this view's matches the map knows, nearest first
+  std::size_t rank_count_ = 0;
   std::uint32_t last_sure_ = kNone;  // the experience of the last sure step, for links
   bool last_sure_fresh_ = false;     // it was the step right before this one
   std::uint32_t relax_at_ = 0;       // round-robin cursor over rows

@@ -19,12 +19,22 @@
 // Merges from the memory (apply_merge) keep the chain, the belief, the ring
 // and every node id held here in step with the memory's ids.
 //
+// With map.kind = experience (engram_map's ExperienceMap) the states are
+// experiences instead of appearance nodes: each outcome's view and the
+// motion the body measured (ActuatorInput::odometry) go to the map, which
+// says where the robot is; the chain counts the map's links between
+// experiences, the policy plans over them from the map's hypotheses, a goal
+// picture names the experiences whose views it matches, and locate() takes
+// an experience. The belief over nodes is not used. The memory's merges
+// reach the map's views only.
+//
 // Threading: one thread (the planner loop, or the evaluator). Everything but
 // the constructor and consolidate() is real-time safe: no allocation, no
 // locks, no exceptions.
 #include <array>
 #include <cstdint>
 
+#include "engram/map/experience_map.hpp"
 #include "engram/planner/belief.hpp"
 #include "engram/planner/consolidation.hpp"
 #include "engram/planner/markov_chain.hpp"
@@ -51,6 +61,12 @@ struct DecisionCycleConfig {
   bool inverse_spins = true;
   bool learning = true;
   double goal_ratio = 1.0;  // goal nodes: matches within this x the nearest distance (1 = the nearest only)
+  /// kind = none: the chain over appearance nodes (as before the map). The
+  /// chain's node count is then the memory's; with experience, the map's capacity.
+  map::MapConfig map{};
+  /// The motion assumed for an action whose actuator reports no odometry
+  /// (a driver that cannot measure it): metres forward, radians turned.
+  float nominal_forward_m = 0.5f, nominal_turn_rad = 0.7853982f;
 };
 
 struct PerceptInput {
@@ -68,6 +84,10 @@ struct ActuatorInput {
   std::uint64_t command_seq = 0;
   bool done = false;
   std::int64_t done_stamp_ns = 0;
+  /// The motion the body measured for the finished action (wheel odometry);
+  /// has_odometry false: the driver measures nothing (the nominal motion is assumed).
+  bool has_odometry = false;
+  map::Odometry odometry{};
 };
 
 struct CycleInput {
@@ -139,17 +159,28 @@ class DecisionCycle {
   MarkovChain& chain() noexcept { return chain_; }
   const Belief& belief() const noexcept { return belief_; }
   const Policy& policy() const noexcept { return policy_; }
+  bool uses_map() const noexcept { return cfg_.map.kind == map::MapKind::Experience; }
+  const map::ExperienceMap& experience_map() const noexcept { return map_; }
+  map::ExperienceMap& experience_map() noexcept { return map_; }
+  /// Outcomes whose actuator reported no odometry (the nominal motion was assumed).
+  std::uint64_t nominal_motions() const noexcept { return nominal_motions_; }
   std::uint64_t learned() const noexcept { return learned_; }
   std::uint64_t unconfirmed() const noexcept { return unconfirmed_; }
   std::uint64_t ambiguous_asked() const noexcept { return ambiguous_asked_; }
 
  private:
   void correct_with(const PerceptInput& p) noexcept;
+  void map_outcome(const PerceptInput& p, const ActuatorInput& act) noexcept;
+  void map_view(const PerceptInput& p) noexcept;
 
   DecisionCycleConfig cfg_;
   std::uint64_t last_decided_frame_ = 0;  // the frame the last decision saw
   bool decided_any_ = false;
   MarkovChain chain_;
+  map::ExperienceMap map_;
+  std::uint64_t map_frame_ = 0;  // the last frame the map saw
+  bool map_fed_ = false;
+  std::uint64_t nominal_motions_ = 0;
   Policy policy_;
   Belief belief_;
   History history_;

@@ -13,5 +13,8 @@ PolicyConfig policy_config_from(const Config& c);
 /// belief.* keys (the decision cycle's belief and ambiguity rule).
 void add_belief_schema(ConfigSchema& s);
 void belief_config_into(const Config& c, DecisionCycleConfig& d);
+/// map.* keys (the experience map).
+void add_map_schema(ConfigSchema& s);
+void map_config_into(const Config& c, DecisionCycleConfig& d);
 
 }  // namespace engram::planner

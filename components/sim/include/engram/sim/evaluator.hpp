@@ -100,6 +100,20 @@ struct EvalResult {
   /// Consolidation after training: expected transitions the smoother moved
   /// off the percepts' winners (0 with consolidation.history = 0).
   double relabelled = 0;
+  /// The experience map (map.kind = experience; NaN or 0 without it). Each
+  /// experience stands for the true state most of the sure views the map
+  /// placed on it came from (the simulator's labels, counted here and never
+  /// shown to the map). localisation_accuracy: the share of seek decisions
+  /// whose current experience stands for the true state;
+  /// experiences_per_place: experiences per state that has any;
+  /// shared_experiences: the share of experiences whose views came from two
+  /// or more states, each at least a fifth of them.
+  std::string map_kind = "none";
+  std::uint32_t experiences = 0;
+  double localisation_accuracy = std::numeric_limits<double>::quiet_NaN();
+  double experiences_per_place = std::numeric_limits<double>::quiet_NaN();
+  double shared_experiences = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t relocalisations = 0, map_full = 0;
   double train_steps_per_second = 0, steps_per_second = 0;
   std::uint64_t total_steps = 0;
   /// One JSON object (NaN as null).

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <random>
 
+#include "engram/map/experience_map.hpp"
 #include "engram/planner/action.hpp"
 #include "engram/sim/world.hpp"
 
@@ -24,6 +25,13 @@ struct KinematicsConfig {
   double position_jitter = 0.0;    // std-dev of the rest position, fraction of a cell
   double heading_jitter_deg = 0.0; // std-dev of the rest heading, degrees
   std::uint64_t seed = 1;
+  /// Wheel odometry (what the body reports it moved): the commanded motion
+  /// with noise, a std-dev of distance_noise x the distance and
+  /// turn_noise_deg per turn. On a slip the wheels report the commanded
+  /// motion the body did not make; on a bump they stall (no distance).
+  double cell_m = 0.5;             // metres per cell (the world's cell_size)
+  double distance_noise = 0.02;
+  double turn_noise_deg = 1.0;
 };
 
 struct StepResult {
@@ -40,6 +48,9 @@ class Kinematics {
   StepResult apply(const Pose& p, planner::Action a) const noexcept;
   /// The effect with slip and jitter drawn from the seeded generator. Real-time safe.
   StepResult step(const Pose& p, planner::Action a) noexcept;
+  /// What the wheels measured for an action step() carried out (see
+  /// KinematicsConfig). From its own seeded generator. Real-time safe.
+  map::Odometry odometry(const Pose& from, planner::Action a, const StepResult& r) noexcept;
   /// The same cell and heading with a freshly drawn rest offset (a teleport
   /// to a pose also lands a little off). Real-time safe.
   Pose jitter(Pose p) noexcept;
@@ -56,6 +67,7 @@ class Kinematics {
   const World* world_;
   KinematicsConfig cfg_;
   std::mt19937_64 rng_;
+  std::mt19937_64 wheel_rng_;
 };
 
 }  // namespace engram::sim
