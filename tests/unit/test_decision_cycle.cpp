@@ -367,3 +367,108 @@ TEST(DecisionCycle, HogFeaturesAndWardLearningAllocateNothing) {
   EXPECT_EQ(engram::test::allocations() - before, 0) << "allocations in 200 HOG + learn steps";
   EXPECT_EQ(memory.node_count(), 32u);
 }
+
+// Two rooms that look exactly alike (A: cells 0-1, B: cells 5-6), joined by
+// a corridor (cells 2-4) whose views differ, 1 m a cell, four headings.
+// Only the views (memory node ids) and the measured motion reach the cycle.
+namespace {
+struct TwoRooms {
+  int x = 0, h = 0;  // heading 0 east, 1 north, 2 west, 3 south
+  static std::uint32_t node_of(int x, int h) {
+    const int local = x < 2 ? x : x - 5;
+    return x >= 2 && x <= 4 ? static_cast<std::uint32_t>(200 + x * 4 + h) : static_cast<std::uint32_t>(100 + local * 4 + h);
+  }
+  std::uint32_t node() const { return node_of(x, h); }
+  map::Odometry act(Action a) {
+    map::Odometry m;
+    if (a == Action::SpinLeft) {
+      h = (h + 1) % 4;
+      m.turn_rad = 1.5707964f;
+    } else if (a == Action::SpinRight) {
+      h = (h + 3) % 4;
+      m.turn_rad = -1.5707964f;
+    } else if (a == Action::Forward) {
+      const int nx = x + (h == 0 ? 1 : h == 2 ? -1 : 0);
+      if ((h == 0 || h == 2) && nx >= 0 && nx <= 6) {
+        x = nx;
+        m.forward_m = 1.0f;
+      }  // otherwise a wall: the wheels stall
+    }
+    return m;
+  }
+};
+
+// Steps the cycle against the two rooms until `until` or `max_cycles`; returns the cycles used.
+template <class Until>
+int drive(DecisionCycle& dc, TwoRooms& w, std::int64_t& t, std::uint64_t& frame, ActuatorInput& act, int max_cycles, Until until) {
+  for (int c = 0; c < max_cycles; ++c) {
+    const PerceptInput p = percept(++frame, t - 50, {{w.node(), 1.0f}});
+    const CycleOutput& out = dc.step(input(t, &p, &act));
+    t += 1000;
+    if (until(out)) return c;
+    if (out.decided && out.decision.action != Action::Stop) {
+      act = ActuatorInput{out.decision_seq, true, t - 500};
+      act.has_odometry = true;
+      act.odometry = w.act(out.decision.action);
+    }
+  }
+  return max_cycles;
+}
+}  // namespace
+
+// DISABLED: fails today, and is the specification of issue 29's next step.
+// Entering room B, each step is a new place (view likelihood map.new_place,
+// 0.25) while room A's mapped track matches every view (1) from the
+// recovery share, so A overtakes path integration in two or three steps:
+// B's places are closed onto A's (25 experiences instead of 28, copies 1.6
+// to 2 m apart instead of 5). Path integration must weigh more against a
+// far look-alike (docs/experience-map.md, "Next steps").
+TEST(DecisionCycle, DISABLED_TheMapKeepsTwoLookAlikeRoomsApartAndReachesEitherFromTheOther) {
+  DecisionCycleConfig cfg;
+  cfg.chain = ChainConfig{64, 3, 16};
+  cfg.map.kind = map::MapKind::Experience;
+  cfg.map.capacity = 128;
+  cfg.map.match_radius_m = 0.5f;
+  cfg.map.match_angle_deg = 45.0f;
+  cfg.policy.explore = ExploreRule::Frontier;
+  DecisionCycle dc(cfg);
+  ASSERT_TRUE(dc.uses_map());
+  TwoRooms w;
+  std::int64_t t = 1000;
+  std::uint64_t frame = 0;
+  ActuatorInput act;
+  dc.set_mode(Mode::Explore, true);
+  drive(dc, w, t, frame, act, 600, [](const CycleOutput&) { return false; });
+  const map::ExperienceMap& m = dc.experience_map();
+  // Every view of a room is held by two experiences, one per room, 5 m apart.
+  for (int h = 0; h < 4; ++h) {
+    std::uint32_t both[4];
+    ASSERT_EQ(m.experiences_of(TwoRooms::node_of(0, h), both), 2u) << "heading " << h;
+    const float dx = m.experience(both[0]).pose.x - m.experience(both[1]).pose.x;
+    const float dy = m.experience(both[0]).pose.y - m.experience(both[1]).pose.y;
+    EXPECT_NEAR(std::sqrt(dx * dx + dy * dy), 5.0f, 0.1f) << "heading " << h;
+  }
+  EXPECT_EQ(m.size(), 7u * 4u) << "one experience per place";
+  // Goals in either room, from the other: the goal is the experience (the
+  // picture alone names both rooms; asking which is issue 30's).
+  auto experience_at = [&](int x, int h) {
+    std::uint32_t both[4];
+    const std::size_t n = m.experiences_of(TwoRooms::node_of(x, h), both);
+    for (std::size_t k = 0; k < n; ++k)
+      if (std::abs(m.experience(both[k]).pose.x - m.experience(dc.experience_map().current()).pose.x +
+                   static_cast<float>(w.x - x)) < 0.5f)
+        return both[k];
+    return map::kNone;
+  };
+  dc.set_mode(Mode::Seek, false);
+  for (const auto& [gx, gh] : {std::pair{6, 0}, std::pair{0, 2}, std::pair{5, 1}}) {
+    const std::uint32_t goal = experience_at(gx, gh);
+    ASSERT_NE(goal, map::kNone);
+    dc.set_goal(goal);
+    bool reached = false;
+    drive(dc, w, t, frame, act, 200, [&](const CycleOutput& out) { return reached = out.decision.goal_reached; });
+    EXPECT_TRUE(reached) << "goal " << gx << "," << gh;
+    EXPECT_EQ(w.x, gx);
+    EXPECT_EQ(w.h, gh);
+  }
+}
