@@ -97,10 +97,15 @@ TEST(ExperienceMap, ACorridorMappedBothWaysKeepsOneExperiencePerPlace) {
   EXPECT_EQ(m.current(), experience_of_view(m, 0));
 }
 
-TEST(ExperienceMap, AfterASlipConsistentViewsRelocaliseTheRobot) {
-  ExperienceMap m(MapConfig{});
+// The corridor of 10 mapped both ways, and the robot walked on to place 3.
+void at_place_3(ExperienceMap& m) {
   map_corridor(m, 10);
   for (std::uint32_t i = 1; i <= 3; ++i) m.observe(kForward, kStep, view(i), true);
+}
+
+TEST(ExperienceMap, AfterASlipConsistentViewsRelocaliseTheRobot) {
+  ExperienceMap m(MapConfig{});
+  at_place_3(m);
   ASSERT_EQ(m.current(), experience_of_view(m, 3));
   // The body overshoots: it is at place 5, the wheels measured one step.
   const auto slipped = m.observe(kForward, kStep, view(5), true);
@@ -115,8 +120,7 @@ TEST(ExperienceMap, AfterASlipConsistentViewsRelocaliseTheRobot) {
 
 TEST(ExperienceMap, OneStrayViewDoesNotRelocaliseTheRobot) {
   ExperienceMap m(MapConfig{});
-  map_corridor(m, 10);
-  for (std::uint32_t i = 1; i <= 3; ++i) m.observe(kForward, kStep, view(i), true);
+  at_place_3(m);
   // At place 4, a view that names place 8 (a reflection, a person passing).
   m.observe(kForward, kStep, view(8), true);
   EXPECT_EQ(m.current(), experience_of_view(m, 4));
@@ -127,8 +131,7 @@ TEST(ExperienceMap, OneStrayViewDoesNotRelocaliseTheRobot) {
 
 TEST(ExperienceMap, AWheelSlipThatMovedNothingStaysPut) {
   ExperienceMap m(MapConfig{});
-  map_corridor(m, 10);
-  for (std::uint32_t i = 1; i <= 3; ++i) m.observe(kForward, kStep, view(i), true);
+  at_place_3(m);
   // The wheels measured a step; the body did not move (the same view again).
   m.observe(kForward, kStep, view(3), true);
   EXPECT_EQ(m.current(), experience_of_view(m, 3));
@@ -164,6 +167,24 @@ TEST(ExperienceMap, FollowsTheMemorysMerges) {
   EXPECT_EQ(m.experiences_of(9, out), 0u);
   ASSERT_EQ(m.experiences_of(5, out), 1u);
   EXPECT_EQ(out[0], 2u);
+}
+
+TEST(ExperienceMap, PlacesWhoseViewsWereForgottenLearnThemAgain) {
+  ExperienceMap m(MapConfig{});
+  at_place_3(m);
+  const std::uint32_t here = m.current();
+  const std::uint32_t size = m.size();
+  // The memory's ids changed: the views are gone, poses and links stay.
+  m.forget_views();
+  std::uint32_t out[4];
+  EXPECT_EQ(m.experiences_of(3, out), 0u);
+  // Located, the robot walks on along its links and the places learn the new views.
+  m.locate(here);
+  m.observe(kForward, kStep, view(304), true);
+  m.observe(kForward, kStep, view(305), true);
+  EXPECT_EQ(m.size(), size) << "no place was made anew";
+  ASSERT_EQ(m.experiences_of(305, out), 1u);
+  EXPECT_EQ(out[0], m.current());
 }
 
 TEST(ExperienceMap, AFullMapMakesNoMoreExperiencesAndSaysSo) {

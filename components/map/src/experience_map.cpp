@@ -41,9 +41,11 @@ ExperienceMap::ExperienceMap(const MapConfig& cfg)
       radius2_(cfg.match_radius_m * cfg.match_radius_m),
       angle_rad_(cfg.match_angle_deg * kPi / 180.0f),
       far_(std::pow(cfg.view_decay, static_cast<double>(clustering::kMaxMatches))),
+      likelihood_(cfg.capacity, 0.0),
       exps_(cfg.capacity),
       rows_(static_cast<std::size_t>(cfg.capacity) * cfg.actions) {
   cfg_.hypotheses = std::clamp<std::uint32_t>(cfg_.hypotheses, 1, kMaxHypotheses);
+  for (std::size_t r = 0; r < decay_pow_.size(); ++r) decay_pow_[r] = std::pow(cfg_.view_decay, static_cast<double>(r));
 }
 
 void ExperienceMap::clear() noexcept {
@@ -104,28 +106,27 @@ void ExperienceMap::forget_views() noexcept {
   last_sure_fresh_ = false;
 }
 
-bool ExperienceMap::known_node(std::uint32_t node) const noexcept {
-  for (std::uint32_t e = 0; e < count_; ++e)
-    for (std::uint32_t n : exps_[e].nodes)
-      if (n == node) return true;
-  return false;
-}
-
 void ExperienceMap::rank_matches(std::span<const clustering::Match> matches) noexcept {
   // A match whose node no experience holds (the memory's node for this very
   // view, just made) says nothing of which experience this is: the ranks
-  // count only the nodes the map knows.
+  // count only the nodes the map knows. Each experience's likelihood is
+  // then view_decay^(the rank of its best node), far_ for none.
+  const std::size_t n = std::min(matches.size(), clustering::kMaxMatches);
+  std::array<bool, clustering::kMaxMatches> known{};
+  for (std::uint32_t e = 0; e < count_; ++e)
+    for (std::uint32_t v : exps_[e].nodes)
+      if (v != kNone)
+        for (std::size_t k = 0; k < n; ++k) known[k] = known[k] || matches[k].node == v;
   rank_count_ = 0;
-  for (const clustering::Match& m : matches)
-    if (m.node != kNone && rank_count_ < ranked_.size() && known_node(m.node)) ranked_[rank_count_++] = m.node;
-}
-
-double ExperienceMap::view_likelihood(std::uint32_t e) const noexcept {
-  const Experience& x = exps_[e];
-  for (std::size_t r = 0; r < rank_count_; ++r)
-    for (std::uint32_t n : x.nodes)
-      if (n != kNone && n == ranked_[r]) return std::pow(cfg_.view_decay, static_cast<double>(r));
-  return far_;
+  for (std::size_t k = 0; k < n; ++k)
+    if (known[k]) ranked_[rank_count_++] = matches[k].node;
+  for (std::uint32_t e = 0; e < count_; ++e) {
+    std::size_t best = clustering::kMaxMatches;
+    for (std::size_t r = 0; r < rank_count_ && best == clustering::kMaxMatches; ++r)
+      for (std::uint32_t v : exps_[e].nodes)
+        if (v == ranked_[r]) best = r;
+    likelihood_[e] = decay_pow_[best];
+  }
 }
 
 std::uint32_t ExperienceMap::landing(const Pose2& q, bool& near) const noexcept {
@@ -224,32 +225,32 @@ void ExperienceMap::predict(std::uint32_t action, const Odometry& m) noexcept {
   settle();
 }
 
-void ExperienceMap::seed_from_view(std::span<const clustering::Match>) noexcept {
+void ExperienceMap::seed_from_view() noexcept {
   next_count_ = 0;
   for (std::uint32_t e = 0; e < count_; ++e) {
-    const double l = view_likelihood(e);
+    const double l = likelihood_[e];
     if (l > far_) add(e, exps_[e].pose, l * (1.0 + 1e-6 * exps_[e].visits));  // ties: the most visited first
   }
   settle();
 }
 
-void ExperienceMap::correct(std::span<const clustering::Match> matches) noexcept {
+void ExperienceMap::correct() noexcept {
   next_count_ = 0;
   for (std::size_t k = 0; k < bank_count_; ++k) {
     const PoseHypothesis& h = bank_[k];
-    const double l = h.experience != kNone ? view_likelihood(h.experience) : cfg_.new_place;
+    const double l = h.experience != kNone ? likelihood_[h.experience] : cfg_.new_place;
     add(h.experience, h.experience != kNone ? exps_[h.experience].pose : h.pose, h.probability * l);
   }
   double sum = 0;
   for (std::size_t k = 0; k < next_count_; ++k) sum += next_[k].probability;
   if (!(sum > 0)) {
-    seed_from_view(matches);
+    seed_from_view();
     return;
   }
   // What the view alone names, for a share `recovery` of the mass.
   double named = 0;
   for (std::uint32_t e = 0; e < count_; ++e) {
-    const double l = view_likelihood(e);
+    const double l = likelihood_[e];
     if (l > far_) named += l;
   }
   const double rec = named > 0 ? std::clamp(cfg_.recovery, 0.0, 1.0) : 0.0;
@@ -257,7 +258,7 @@ void ExperienceMap::correct(std::span<const clustering::Match> matches) noexcept
   for (std::size_t k = 0; k < next_count_; ++k) next_[k].probability *= keep;
   if (rec > 0)
     for (std::uint32_t e = 0; e < count_; ++e) {
-      const double l = view_likelihood(e);
+      const double l = likelihood_[e];
       if (l > far_) add(e, exps_[e].pose, rec * l / named);
     }
   settle();
@@ -350,13 +351,13 @@ MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<con
   rank_matches(matches);
   if (moved && had) predict(static_cast<std::uint32_t>(action), motion);
   if (bank_count_ == 0) {
-    seed_from_view(matches);
+    seed_from_view();
     if (bank_count_ == 0 && count_ == 0 && learning) {  // the very first view: the map's origin
       bank_[0] = PoseHypothesis{kNone, Pose2{}, 1.0};
       bank_count_ = 1;
     }
   } else {
-    correct(matches);
+    correct();
   }
   if (bank_count_ == 0) {
     last_sure_fresh_ = false;
@@ -373,10 +374,11 @@ MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<con
       // show that the robot is back where it has been (a loop closing).
       if (best.probability > cfg_.create_sure) best.experience = make_experience(best.pose, matches[0].node);
       s.created = best.experience != kNone;
-    } else if (view_likelihood(best.experience) > far_) {
+    } else if (likelihood_[best.experience] > far_ || exps_[best.experience].nodes == Experience{}.nodes) {
       // A view like this place's: a new node for it is one more view of it
       // (a place seen from a slightly different spot). A view unlike it
-      // (the robot is elsewhere, and the map does not know it yet) is not learned.
+      // (the robot is elsewhere, and the map does not know it yet) is not
+      // learned, unless the place has no view at all (forget_views()).
       learn_view(best.experience, matches[0].node);
     }
   }
@@ -545,9 +547,7 @@ Status load_map(const std::string& path, ExperienceMap& m, std::vector<char>* ex
   if (auto st = rd.get_array(map_part, payload.size()); !st) return st;
   if (auto st = rd.get_array(rest, payload.size()); !st) return st;
   if (!rd.at_end()) return make_error(path + ": bytes after the end of the map");
-  // Parsed into a copy first: on any error the caller's map is unchanged.
-  ExperienceMap copy(m.config());
-  if (auto st = copy.deserialize(map_part, path); !st) return st;
+  // deserialize() checks everything before it changes the map: on error `m` is unchanged.
   if (auto st = m.deserialize(map_part, path); !st) return st;
   if (extra) *extra = std::move(rest);
   return {};

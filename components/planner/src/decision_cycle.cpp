@@ -148,6 +148,15 @@ void DecisionCycle::correct_with(const PerceptInput& p) noexcept {
   corrected_any_ = true;
 }
 
+void DecisionCycle::learn_outcome(std::uint32_t from, std::uint32_t to) noexcept {
+  chain_.record(from, static_cast<std::uint32_t>(index_of(in_flight_action_)), to);
+  ++learned_;
+  if (cfg_.inverse_spins && (in_flight_action_ == Action::SpinLeft || in_flight_action_ == Action::SpinRight)) {
+    const auto back = static_cast<std::uint32_t>(index_of(in_flight_action_ == Action::SpinLeft ? Action::SpinRight : Action::SpinLeft));
+    if (back < chain_.actions()) chain_.record(to, back, from);
+  }
+}
+
 void DecisionCycle::map_outcome(const PerceptInput& p, const ActuatorInput& act) noexcept {
   const auto a = static_cast<std::uint32_t>(index_of(in_flight_action_));
   map::Odometry odo = act.odometry;
@@ -163,14 +172,7 @@ void DecisionCycle::map_outcome(const PerceptInput& p, const ActuatorInput& act)
   const map::MapStep s = map_.observe(static_cast<int>(a), odo, std::span<const clustering::Match>(p.matches.data(), k), cfg_.learning);
   map_frame_ = p.frame_seq;
   map_fed_ = true;
-  if (s.linked && cfg_.learning) {
-    chain_.record(s.from, s.action, s.experience);
-    ++learned_;
-    if (cfg_.inverse_spins && (in_flight_action_ == Action::SpinLeft || in_flight_action_ == Action::SpinRight)) {
-      const auto back = static_cast<std::uint32_t>(index_of(in_flight_action_ == Action::SpinLeft ? Action::SpinRight : Action::SpinLeft));
-      if (back < chain_.actions()) chain_.record(s.experience, back, s.from);
-    }
-  }
+  if (s.linked && cfg_.learning) learn_outcome(s.from, s.experience);
 }
 
 void DecisionCycle::map_view(const PerceptInput& p) noexcept {
@@ -203,12 +205,7 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
       // Predict with what the chain knew before this outcome, then learn it.
       if (cfg_.use_belief) belief_.predict(chain_, a);
       if (cfg_.learning && prev_node_ != kNoNode && p->node < chain_.nodes()) {
-        chain_.record(prev_node_, a, p->node);
-        ++learned_;
-        if (cfg_.inverse_spins && (in_flight_action_ == Action::SpinLeft || in_flight_action_ == Action::SpinRight)) {
-          const auto back = static_cast<std::uint32_t>(index_of(in_flight_action_ == Action::SpinLeft ? Action::SpinRight : Action::SpinLeft));
-          if (back < chain_.actions()) chain_.record(p->node, back, prev_node_);
-        }
+        learn_outcome(prev_node_, p->node);
         linked_action_ = static_cast<std::uint8_t>(a);
       }
       in_flight_ = false;

@@ -235,19 +235,11 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   auto major_of = [&](std::uint32_t n) { return by_state ? static_cast<int>(n) : tally.state_of(n); };
   planner::PerceptInput last_percept;
   const bool map_on = cycle.uses_map();
-  std::vector<std::map<int, std::uint32_t>> exp_views(map_on ? cycle.experience_map().capacity() : 0);
-  // The true state an experience stands for: most of its sure views' (-1: none).
-  auto exp_major = [&](std::uint32_t e) {
-    if (e >= exp_views.size()) return -1;
-    int best_s = -1;
-    std::uint32_t best_c = 0;
-    for (const auto& [st, c] : exp_views[e])
-      if (c > best_c) {
-        best_c = c;
-        best_s = st;
-      }
-    return best_s;
-  };
+  // The true states each experience's sure views came from (the map never sees it).
+  NodeTally exp_tally;
+  exp_tally.seen.resize(map_on ? cycle.experience_map().capacity() : 0);
+  auto exp_major = [&](std::uint32_t e) { return exp_tally.state_of(e); };
+
   // What the next view is to the whitening, as engram-clustering tells it
   // from the actuator's state: the outcome of the action just applied (its
   // turn), the first view after the body was carried elsewhere (turn 0: no
@@ -271,9 +263,9 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     const planner::CycleOutput& out = cycle.step(in);
     // The evaluator's own record of which true state each experience's sure
     // views came from; the map never sees it.
-    if (map_on && out.decided && out.node < exp_views.size() &&
+    if (map_on && out.decided &&
         cycle.experience_map().current_probability() > cycle.experience_map().config().sure)
-      ++exp_views[out.node][optimal.state_index(pose)];
+      exp_tally.learned(out.node, optimal.state_index(pose));
     now += kCycleNs;
     return out;
   };
@@ -387,9 +379,9 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   auto true_experience = [&](const Pose& p) {
     const int st = optimal.state_index(p);
     std::uint32_t best_e = kNoNode, best_c = 0;
-    for (std::uint32_t e = 0; e < exp_views.size(); ++e) {
+    for (std::uint32_t e = 0; e < exp_tally.seen.size(); ++e) {
       if (exp_major(e) != st) continue;
-      const std::uint32_t c = exp_views[e].at(st);
+      const std::uint32_t c = exp_tally.seen[e].at(st);
       if (c > best_c) {
         best_c = c;
         best_e = e;
@@ -539,12 +531,13 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     std::map<int, std::uint32_t> per_state;
     std::uint32_t shared = 0, counted = 0;
     for (std::uint32_t e = 0; e < em.size(); ++e) {
-      if (exp_views[e].empty()) continue;
+      const std::map<int, std::uint32_t>& views = exp_tally.seen[e];
+      if (views.empty()) continue;
       ++counted;
       ++per_state[exp_major(e)];
       std::uint32_t total = 0, big = 0;
-      for (const auto& [st, c] : exp_views[e]) total += c;
-      for (const auto& [st, c] : exp_views[e]) big += 5 * c >= total;
+      for (const auto& [st, c] : views) total += c;
+      for (const auto& [st, c] : views) big += 5 * c >= total;
       shared += big >= 2;
     }
     if (!per_state.empty()) {

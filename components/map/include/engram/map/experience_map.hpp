@@ -190,14 +190,13 @@ class ExperienceMap {
  private:
   std::size_t row(std::uint32_t e, std::uint32_t a) const noexcept { return static_cast<std::size_t>(e) * cfg_.actions + a; }
   void predict(std::uint32_t action, const Odometry& m) noexcept;
-  void correct(std::span<const clustering::Match> matches) noexcept;
-  void seed_from_view(std::span<const clustering::Match> matches) noexcept;
+  void correct() noexcept;         // with the likelihoods rank_matches() left
+  void seed_from_view() noexcept;  // the same, from the view alone
   // The experience nearest where path integration lands within 1.5 times the
   // window (near: within the window itself), or kNone.
   std::uint32_t landing(const Pose2& q, bool& near) const noexcept;
-  bool known_node(std::uint32_t node) const noexcept;
+  // The view's ranks, and each experience's likelihood against them (likelihood_).
   void rank_matches(std::span<const clustering::Match> matches) noexcept;
-  double view_likelihood(std::uint32_t e) const noexcept;  // against the ranked matches
   void add(std::uint32_t e, const Pose2& pose, double p) noexcept;  // into next_, merging duplicates
   void settle() noexcept;
   void collapse_unmapped() noexcept;  // next_ -> bank_: normalised, sorted, at most `hypotheses`
@@ -208,6 +207,8 @@ class ExperienceMap {
   MapConfig cfg_;
   float radius2_, angle_rad_;
   double far_;  // the view likelihood of an experience none of whose nodes the view matches
+  std::vector<double> likelihood_;  // per experience, for the view being observed
+  std::array<double, clustering::kMaxMatches + 1> decay_pow_{};  // view_decay^rank; the last is far_
   std::vector<Experience> exps_;
   std::vector<LinkRow> rows_;
   std::uint32_t count_ = 0;

@@ -170,6 +170,9 @@ class DecisionCycle {
 
  private:
   void correct_with(const PerceptInput& p) noexcept;
+  // The chain learns from -(the action in flight)-> to, and with
+  // inverse_spins the opposite spin's way back.
+  void learn_outcome(std::uint32_t from, std::uint32_t to) noexcept;
   void map_outcome(const PerceptInput& p, const ActuatorInput& act) noexcept;
   void map_view(const PerceptInput& p) noexcept;
 
