@@ -83,7 +83,7 @@ if(NOT ENGRAM_RUNTIME_ONLY AND NOT ENGRAM_FUZZ)
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/engram/config)
   install(PROGRAMS deploy/make-certs.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/engram)
-  install(FILES README.md docs/memory-experiments.md docs/experience-map.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+  install(FILES README.md docs/web-console.png DESTINATION ${CMAKE_INSTALL_DOCDIR})  # the user's guide; the notebooks stay in the source tree
   # cpack -G DEB (in the build folder): a Debian package whose dependencies
   # dpkg-shlibdeps reads off the binaries.
   set(CPACK_PACKAGE_NAME engram)
