@@ -50,7 +50,7 @@ void features_of(const std::vector<std::uint8_t>& bytes, std::uint32_t w, std::u
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
-  const std::uint8_t sel = data[0] % 9;
+  const std::uint8_t sel = data[0] % 10;
   const std::uint8_t* d = data + 1;
   const std::size_t n = size - 1;
   switch (sel) {
@@ -96,9 +96,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (deserialize<msg::ActionCommand>(d, n, c)) (void)components::command_ok(c);
       break;
     }
-    default: {
+    case 8: {
       msg::Locate l;
       if (deserialize<msg::Locate>(d, n, l)) (void)components::locate_ok(l, kNodes);
+      break;
+    }
+    default: {
+      msg::ActuatorState s;
+      if (deserialize<msg::ActuatorState>(d, n, s)) (void)components::actuator_state_ok(s);
       break;
     }
   }

@@ -115,6 +115,13 @@ int main(int argc, char** argv) {
   msg::Locate l;
   l.node(4);
   sample<msg::LocatePubSubType>(smp, "locate", 8, l);
+  msg::ActuatorState as;
+  as.command_seq(12);
+  as.done(true);
+  as.has_odometry(true);
+  as.odom_forward_m(0.5f);
+  as.odom_turn_rad(0.0f);
+  sample<msg::ActuatorStatePubSubType>(smp, "actuator_state", 9, as);
   fmt::print("fuzz_seeds: wrote seeds to {} and {}\n", mem.string(), smp.string());
   return 0;
 }

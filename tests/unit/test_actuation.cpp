@@ -43,12 +43,18 @@ class FakeDriver final : public ActuatorDriver {
   }
   void stop() noexcept override { ++stops; }
   const char* fault() const noexcept override { return "motor overcurrent"; }
+  bool odometry(MeasuredMotion& out) const noexcept override {
+    out = measured;
+    return measures;
+  }
 
   static constexpr int kMax = 64;
   Action written[kMax]{};
   int writes = 0, reads = 0, stops = 0;
   int moving_reads = 0, left = 0;
   bool accept = true, fault_next = false;
+  bool measures = false;
+  MeasuredMotion measured{};
 };
 
 Command cmd(std::uint64_t seq, Action a, std::uint8_t writer = 1) {
@@ -124,6 +130,25 @@ TEST(Actuation, DoneIsWhatTheDriverReportsAndTheLoopIsAskedToLookAgain) {
   EXPECT_EQ(o.states[0].stamp_ns, t);  // when the body said so
   EXPECT_EQ(o.poll_again_ns, 0);
   EXPECT_EQ(c.step(t + kMs, t + kMs).state_count, 0u);  // once
+}
+
+TEST(Actuation, ADoneStateCarriesTheMotionTheDriverMeasured) {
+  FakeDriver d;
+  ActuationController c(config(), d);
+  c.start(0);
+  c.offer(cmd(1, Action::Forward));
+  const StepOut& none = c.step(kMs, kMs);
+  ASSERT_EQ(none.state_count, 1u);
+  EXPECT_FALSE(none.states[0].has_odometry) << "a driver that measures nothing reports no odometry";
+  d.measures = true;
+  d.measured = MeasuredMotion{0.49f, 0.02f};
+  c.offer(cmd(2, Action::Forward));
+  const StepOut& o = c.step(2 * kMs, 2 * kMs);
+  ASSERT_EQ(o.state_count, 1u);
+  EXPECT_TRUE(o.states[0].done);
+  EXPECT_TRUE(o.states[0].has_odometry);
+  EXPECT_FLOAT_EQ(o.states[0].odometry.forward_m, 0.49f);
+  EXPECT_FLOAT_EQ(o.states[0].odometry.turn_rad, 0.02f);
 }
 
 TEST(Actuation, AFaultOrARefusalStopsTheBodyAndEndsTheAction) {
@@ -309,6 +334,11 @@ TEST(ActuatorDrivers, TheSimDriverMovesTheBodyAndReportsItsPose) {
   EXPECT_EQ(poses.last.actions, 1u);
   EXPECT_NE(poses.last.heading, start.heading);
   EXPECT_EQ(poses.last.x, start.x);
+  // The wheels measured the spin: a quarter or an eighth of a turn to the left.
+  MeasuredMotion m;
+  ASSERT_TRUE(drv.odometry(m));
+  EXPECT_FLOAT_EQ(m.forward_m, 0.0f);
+  EXPECT_GT(m.turn_rad, 0.7f);
   const Config missing = driver_config({"actuator.world=/nonexistent/world.yaml"});
   auto bad = make_driver(builtin_drivers(), "sim", DriverContext{missing, poses});
   ASSERT_FALSE(bad.ok());

@@ -99,6 +99,24 @@ TEST(Messages, EnumsAndNodeIdsOutOfRangeAreRefused) {
 
 // Found by reading for the fuzz targets: a 20000 x 1 photo shrank to 640 x 0
 // and OpenCV's resize threw, ending engram-console with an uncaught exception.
+TEST(Messages, MeasuredMotionMustBeFiniteAndWithinReason) {
+  msg::ActuatorState s;
+  EXPECT_TRUE(components::actuator_state_ok(s));  // no odometry
+  s.has_odometry(true);
+  s.odom_forward_m(0.5f);
+  s.odom_turn_rad(-0.78f);
+  EXPECT_TRUE(components::actuator_state_ok(s));
+  s.odom_forward_m(std::numeric_limits<float>::quiet_NaN());
+  EXPECT_FALSE(components::actuator_state_ok(s));
+  s.odom_forward_m(1e6f);
+  EXPECT_FALSE(components::actuator_state_ok(s));
+  s.odom_forward_m(0.5f);
+  s.odom_turn_rad(std::numeric_limits<float>::infinity());
+  EXPECT_FALSE(components::actuator_state_ok(s));
+  s.odom_turn_rad(7.0f);
+  EXPECT_FALSE(components::actuator_state_ok(s));
+}
+
 TEST(GoalImage, AVeryThinPhotoKeepsOnePixelAndBytesThatAreNoImageAreRefused) {
   cv::Mat wide(1, 20000, CV_8UC3, cv::Scalar(10, 20, 30));
   std::vector<std::uint8_t> png;

@@ -38,6 +38,9 @@ inline void to_msg(const StateOut& o, msg::ActuatorState& s) noexcept {
   s.applied_ns(o.applied_ns);
   s.watchdog_stop(o.watchdog_stop);
   s.rejected(o.rejected);
+  s.has_odometry(o.has_odometry);
+  s.odom_forward_m(o.has_odometry ? o.odometry.forward_m : 0.0f);
+  s.odom_turn_rad(o.has_odometry ? o.odometry.turn_rad : 0.0f);
 }
 
 /// The body's pose, out on sim/pose.

@@ -85,6 +85,10 @@ const StepOut& ActuationController::step(std::int64_t now_ns, std::int64_t wall_
       case DriveState::Done:
         pending_ = false;
         emit(running_, true, false, false, wall_ns);
+        if (out_.state_count > 0) {
+          StateOut& s = out_.states[out_.state_count - 1];
+          s.has_odometry = driver_.odometry(s.odometry);
+        }
         break;
       case DriveState::Fault:
         pending_ = false;

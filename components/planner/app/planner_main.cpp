@@ -42,7 +42,7 @@ class Planner final : public rt::Component {
         (st = memory_->infos.open(participant(), t::kMemoryInfo, Delivery::Latest)) &&
         (st = overrides_.reader.open(participant(), t::kOverride.name, rt::QosPreset::Commands, Delivery::Queue, 16, components::override_ok)) &&
         (st = requests_.modes.open(participant(), t::kMode, Delivery::Latest, 1, components::mode_ok)) &&
-        (st = states_.open(participant(), t::kActuatorState, Delivery::Latest)) &&
+        (st = states_.open(participant(), t::kActuatorState, Delivery::Latest, 16, components::actuator_state_ok)) &&
         (st = out_.commands.open(participant(), t::kCommand, 8)) && (st = out_.helps.open(participant(), t::kHelp, 8, [](msg::HelpRequest& h) { components::reserve(h); })) &&
         (st = out_.plans.open(participant(), t::kPlan, 2, [](msg::PlanView& v) { components::reserve(v); }))) {
       // loop.release: data decides as soon as a percept, the actuator's "done"
@@ -75,6 +75,8 @@ class Planner final : public rt::Component {
     if (states_.read_latest() != rt::ReadStatus::NoData) {
       const msg::ActuatorState& s = states_.latest();
       actuator_ = planner::ActuatorInput{s.command_seq(), s.done(), s.done_stamp_ns()};
+      actuator_.has_odometry = s.has_odometry();
+      actuator_.odometry = map::Odometry{s.odom_forward_m(), s.odom_turn_rad()};
       in.actuator = &actuator_;
     }
     in.has_override = overrides_.next(rt::realtime_ns(), in.override_action);

@@ -19,7 +19,11 @@ class SimActuator final : public actuator::ActuatorDriver {
   bool write(planner::Action a, std::int64_t now_ns) noexcept override {
     action_.start(a, now_ns);
     if (a == planner::Action::Stop) return true;  // a grid body is at rest between actions
-    pose_ = kin_.step(pose_, a).pose;
+    const Pose from = pose_;
+    const StepResult r = kin_.step(pose_, a);
+    pose_ = r.pose;
+    const map::Odometry m = kin_.odometry(from, a, r);  // what the wheels measured
+    measured_ = actuator::MeasuredMotion{m.forward_m, m.turn_rad};
     ++actions_;
     report();
     return true;
@@ -29,6 +33,10 @@ class SimActuator final : public actuator::ActuatorDriver {
     return action_.state(now_ns);
   }
   void stop() noexcept override { action_.stop(); }
+  bool odometry(actuator::MeasuredMotion& out) const noexcept override {
+    out = measured_;
+    return true;
+  }
 
  private:
   void report() noexcept {
@@ -48,6 +56,7 @@ class SimActuator final : public actuator::ActuatorDriver {
   actuator::TimedAction action_;
   actuator::BodySink& body_;
   std::uint64_t actions_ = 0, reads_ = 0;
+  actuator::MeasuredMotion measured_{};
 };
 
 }  // namespace
@@ -57,6 +66,7 @@ Result<std::unique_ptr<actuator::ActuatorDriver>> make_sim_actuator(const actuat
   if (!w) return w.error();
   auto kc = kinematics_config_from(ctx.cfg);
   kc.seed = static_cast<std::uint64_t>(ctx.cfg.get_int("actuator.seed"));
+  kc.cell_m = w.value().cell_size;
   const auto action_ns = static_cast<std::int64_t>(ctx.cfg.get_double("actuator.action_s") * 1e9);
   return std::unique_ptr<actuator::ActuatorDriver>(std::make_unique<SimActuator>(std::move(w).value(), kc, action_ns, ctx.body));
 }

@@ -49,6 +49,8 @@ struct StateOut {
   std::int64_t applied_ns = 0;  // wall clock, when the command was applied
   std::int64_t stamp_ns = 0;    // wall clock, when this state arose
   std::uint64_t rejected = 0;
+  bool has_odometry = false;  // a done state: the motion the driver measured
+  MeasuredMotion odometry{};
 };
 
 struct StepOut {

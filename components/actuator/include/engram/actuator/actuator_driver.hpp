@@ -39,6 +39,12 @@ class BodySink {
   virtual void pose(const BodyPose& p) noexcept = 0;
 };
 
+/// The motion the body measured for its last finished action (wheel
+/// odometry): metres forward, radians turned counter-clockwise, turn first.
+struct MeasuredMotion {
+  float forward_m = 0, turn_rad = 0;
+};
+
 class ActuatorDriver {
  public:
   virtual ~ActuatorDriver() = default;
@@ -51,6 +57,12 @@ class ActuatorDriver {
   virtual DriveState read(std::int64_t now_ns) noexcept = 0;
   /// Real-time safe. Stop moving now.
   virtual void stop() noexcept = 0;
+  /// Real-time safe. What the body measured for the action read() last
+  /// reported Done; false for a driver that measures nothing (the default).
+  virtual bool odometry(MeasuredMotion& out) const noexcept {
+    (void)out;
+    return false;
+  }
   /// Real-time safe. The last fault, for the health report (static text or
   /// a buffer the driver owns).
   virtual const char* fault() const noexcept { return ""; }

@@ -124,6 +124,13 @@ inline bool mode_ok(const msg::ModeRequest& r) noexcept {
   return from_msg(r.mode(), m);
 }
 inline bool locate_ok(const msg::Locate& l, std::uint32_t nodes) noexcept { return l.node() < nodes; }
+/// A body's measured motion within reason: finite, at most 100 m and one
+/// full turn per action.
+inline bool actuator_state_ok(const msg::ActuatorState& s) noexcept {
+  if (!s.has_odometry()) return true;
+  const float d = s.odom_forward_m(), t = s.odom_turn_rad();
+  return std::isfinite(d) && std::isfinite(t) && std::abs(d) <= 100.0f && std::abs(t) <= 6.2831855f;
+}
 inline bool command_ok(const msg::ActionCommand& c) noexcept {
   planner::Action a;
   return from_msg(c.action(), a);
