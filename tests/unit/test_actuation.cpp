@@ -198,6 +198,62 @@ TEST(Actuation, TheWatchdogStopsTheBodyOncePerSilence) {
   EXPECT_EQ(d.stops, 2);
 }
 
+TEST(Actuation, ABoundedActionRunsToItsEndWhileThePlannerWaitsAndTheWatchdogCountsFromThen) {
+  FakeDriver d;
+  ActuationConfig cfg = config();
+  cfg.max_action_ns = 5000 * kMs;
+  ActuationController c(cfg, d);
+  c.start(0);
+  d.moving_reads = 3;  // Moving at 0, 1000 and 1900 ms, done at 2000 ms
+  c.offer(cmd(1, Action::Forward));
+  EXPECT_EQ(c.step(0, 0).state_count, 0u);
+  EXPECT_EQ(c.step(1000 * kMs, 0).state_count, 0u);  // twice the watchdog's time, still driving
+  EXPECT_EQ(c.step(1900 * kMs, 0).state_count, 0u);
+  const StepOut& done = c.step(2000 * kMs, 0);
+  ASSERT_EQ(done.state_count, 1u);
+  EXPECT_TRUE(done.states[0].done);
+  EXPECT_FALSE(done.states[0].watchdog_stop);
+  EXPECT_EQ(d.stops, 0);
+  EXPECT_EQ(c.watchdog_stops(), 0u);
+  // From the end of the action, the planner has the watchdog's time for its next command.
+  EXPECT_EQ(c.step(2400 * kMs, 0).state_count, 0u);
+  const StepOut& silent = c.step(2501 * kMs, 0);
+  ASSERT_EQ(silent.state_count, 1u);
+  EXPECT_TRUE(silent.states[0].watchdog_stop);
+  EXPECT_EQ(d.stops, 1);
+}
+
+TEST(Actuation, AnActionThatRunsPastItsLimitIsStoppedAsAFault) {
+  FakeDriver d;
+  ActuationConfig cfg = config();
+  cfg.max_action_ns = 3000 * kMs;
+  ActuationController c(cfg, d);
+  c.start(0);
+  d.moving_reads = 1000;  // a base that never arrives
+  c.offer(cmd(1, Action::Forward));
+  for (std::int64_t t = 0; t <= 3000; t += 100) EXPECT_EQ(c.step(t * kMs, 0).state_count, 0u) << t;
+  const StepOut& o = c.step(3100 * kMs, 0);
+  ASSERT_EQ(o.state_count, 1u);
+  EXPECT_TRUE(o.states[0].fault);
+  EXPECT_TRUE(o.states[0].done);
+  EXPECT_EQ(d.stops, 1);
+  EXPECT_EQ(c.overruns(), 1u);
+  EXPECT_EQ(c.faults(), 1u);
+  EXPECT_EQ(c.watchdog_stops(), 0u);
+}
+
+TEST(Actuation, WithoutALimitTheWatchdogStopsAnActionThatOutlastsIt) {
+  FakeDriver d;
+  ActuationController c(config(), d);  // max_action_ns 0: as before
+  c.start(0);
+  d.moving_reads = 1000;
+  c.offer(cmd(1, Action::Forward));
+  c.step(0, 0);
+  const StepOut& o = c.step(501 * kMs, 0);
+  ASSERT_EQ(o.state_count, 1u);
+  EXPECT_TRUE(o.states[0].watchdog_stop);
+}
+
 TEST(Actuation, FrameToWheelLatencyOncePerFrameAndPerHop) {
   FakeDriver d;
   ActuationController c(config(), d);

@@ -39,6 +39,7 @@ class Actuator final : public rt::Component {
     driver_ = std::move(d).value();
     actuator::ActuationConfig ac;
     ac.watchdog_ns = static_cast<std::int64_t>(cfg.get_double("actuator.watchdog_s") * 1e9);
+    ac.max_action_ns = static_cast<std::int64_t>(cfg.get_double("actuator.max_action_s") * 1e9);
     control_ = std::make_unique<actuator::ActuationController>(ac, *driver_);
     return {};
   }
@@ -90,7 +91,9 @@ class Actuator final : public rt::Component {
     h.status(fmt::format("{} commands applied ({} planner/command writers), {} watchdog stops{}{}", control_->applied(),
                          commands_.matched(), control_->watchdog_stops(),
                          control_->stopped_by_watchdog() ? ", stopped by watchdog" : "",
-                         faults ? fmt::format(", {} driver faults (last: {})", faults, driver_->fault()) : ""));
+                         faults ? fmt::format(", {} driver faults (last: {}; {} actions ran past actuator.max_action_s)", faults,
+                                              control_->overruns() ? "an action ran too long" : driver_->fault(), control_->overruns())
+                                : ""));
   }
 
  private:
@@ -121,6 +124,9 @@ int main(int argc, char** argv) {
   schema.add_string("actuator.driver", "sim", help, names);
   schema.add_string("actuator.world", rt::data_file("config/worlds/default.yaml"), "sim driver: world file");
   schema.add_double("actuator.watchdog_s", 0.5, 0.01, 60.0, "stop when no valid command arrived for this long");
+  schema.add_double("actuator.max_action_s", 10.0, 0.0, 600.0,
+                    "an action the body is still carrying out may run this long while the planner waits for it (then it is stopped, as a fault); "
+                    "0: it must end within actuator.watchdog_s");
   schema.add_double("actuator.action_s", 0.0, 0.0, 60.0, "time an action takes before it is reported done");
   schema.add_int("actuator.seed", 1, 0, 2'000'000'000, "sim driver: seed of the slip");
   sim::add_sim_schema(schema);

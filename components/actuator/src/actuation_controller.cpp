@@ -1,5 +1,7 @@
 #include "engram/actuator/actuation_controller.hpp"
 
+#include <algorithm>
+
 #include "engram/planner/policy.hpp"
 
 namespace engram::actuator {
@@ -56,6 +58,7 @@ const StepOut& ActuationController::step(std::int64_t now_ns, std::int64_t wall_
     tripped_.store(false, std::memory_order_relaxed);
     applied_wall_ns_ = wall_ns;
     running_ = newest_;
+    running_since_ns_ = now_ns;
     out_.applied = true;
     if (driver_.write(running_.action, now_ns)) {
       pending_ = true;
@@ -84,6 +87,7 @@ const StepOut& ActuationController::step(std::int64_t now_ns, std::int64_t wall_
       case DriveState::Idle:
       case DriveState::Done:
         pending_ = false;
+        if (cfg_.max_action_ns > 0) last_valid_ns_ = std::max(last_valid_ns_, now_ns);  // the planner's turn again
         emit(running_, true, false, false, wall_ns);
         if (out_.state_count > 0) {
           StateOut& s = out_.states[out_.state_count - 1];
@@ -97,11 +101,22 @@ const StepOut& ActuationController::step(std::int64_t now_ns, std::int64_t wall_
         emit(running_, true, false, true, wall_ns);
         break;
       case DriveState::Moving:
+        if (cfg_.max_action_ns > 0 && now_ns - running_since_ns_ > cfg_.max_action_ns) {
+          pending_ = false;  // the body never said it was done: stop it
+          driver_.stop();
+          faults_.fetch_add(1, std::memory_order_relaxed);
+          overruns_.fetch_add(1, std::memory_order_relaxed);
+          emit(running_, true, false, true, wall_ns);
+          last_valid_ns_ = std::max(last_valid_ns_, now_ns);
+          break;
+        }
         out_.poll_again_ns = now_ns + cfg_.poll_ns;
         break;
     }
   }
-  if (!tripped_.load(std::memory_order_relaxed) && now_ns - last_valid_ns_ > cfg_.watchdog_ns) {
+  // A bounded action still running is the planner waiting for its outcome, not silence.
+  const bool waiting = pending_ && cfg_.max_action_ns > 0;
+  if (!waiting && !tripped_.load(std::memory_order_relaxed) && now_ns - last_valid_ns_ > cfg_.watchdog_ns) {
     tripped_.store(true, std::memory_order_relaxed);
     driver_.stop();
     pending_ = false;

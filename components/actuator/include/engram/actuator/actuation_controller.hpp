@@ -8,7 +8,11 @@
 //  - The driver reports when the action is done (or faulted); the
 //    controller then emits a "done" state for the planner.
 //  - The watchdog stops the body when no valid command arrived within
-//    `watchdog_ns`, and emits a state saying so, once per silence.
+//    `watchdog_ns`, and emits a state saying so, once per silence. An
+//    action the driver is still carrying out (a real base driving its 0.5 m)
+//    may run up to `max_action_ns` while the planner waits for its outcome;
+//    the watchdog then counts from when it ended. One that runs longer is
+//    stopped, as a fault.
 //  - Frame-to-wheel latency, total and per hop, from the command's stamps.
 // All but the constructor is real-time safe: fixed arrays, no allocation.
 #include <array>
@@ -65,6 +69,10 @@ struct ActuationConfig {
   /// While an action runs, how often the driver is polled for "done"
   /// between periods (the loop's data release).
   std::int64_t poll_ns = 1'000'000;
+  /// How long one action may run (the driver reporting Moving) before the
+  /// watchdog may stop it; 0: the watchdog alone (an action must end
+  /// within watchdog_ns of its command).
+  std::int64_t max_action_ns = 0;
 };
 
 class ActuationController {
@@ -89,6 +97,8 @@ class ActuationController {
   std::uint64_t rejected() const noexcept { return rejected_.load(std::memory_order_relaxed); }
   std::uint64_t watchdog_stops() const noexcept { return watchdog_stops_.load(std::memory_order_relaxed); }
   std::uint64_t faults() const noexcept { return faults_.load(std::memory_order_relaxed); }
+  /// Actions stopped because they ran longer than max_action_ns (counted in faults() too).
+  std::uint64_t overruns() const noexcept { return overruns_.load(std::memory_order_relaxed); }
   bool stopped_by_watchdog() const noexcept { return tripped_.load(std::memory_order_relaxed); }
   const rt::LatencyHistogram& e2e() const noexcept { return e2e_; }
   const std::array<rt::LatencyHistogram, kHops>& hops() const noexcept { return hops_; }
@@ -104,7 +114,7 @@ class ActuationController {
   bool have_newest_ = false;
   Command running_{};
   bool pending_ = false;
-  std::int64_t applied_wall_ns_ = 0, last_valid_ns_ = 0;
+  std::int64_t applied_wall_ns_ = 0, last_valid_ns_ = 0, running_since_ns_ = 0;
   std::uint64_t last_seq_ = 0;  // of the last applied command, whoever wrote it
   std::uint64_t last_e2e_frame_ = 0;
   // The last seq of each writer seen recently; the least recently used
@@ -119,7 +129,7 @@ class ActuationController {
   rt::LatencyHistogram e2e_;
   std::array<rt::LatencyHistogram, kHops> hops_;
   std::atomic<bool> tripped_{false};  // written by the cycle, read by the health thread
-  std::atomic<std::uint64_t> applied_{0}, rejected_{0}, watchdog_stops_{0}, faults_{0};
+  std::atomic<std::uint64_t> applied_{0}, rejected_{0}, watchdog_stops_{0}, faults_{0}, overruns_{0};
 };
 
 }  // namespace engram::actuator
