@@ -9,6 +9,7 @@ engram_test(test_planner LABEL core SOURCES unit/test_planner.cpp LIBS engram_pl
 engram_test(test_policy LABEL core SOURCES unit/test_policy.cpp LIBS engram_planning)
 engram_test(test_memory_files LABEL core SOURCES unit/test_memory_files.cpp LIBS engram_planning)
 engram_test(test_ros2_bridge LABEL core SOURCES unit/test_ros2_bridge.cpp LIBS engram_ros2)
+engram_test(test_odometry_drive LABEL core SOURCES unit/test_odometry_drive.cpp unit/alloc_counter.cpp LIBS engram_ros2)
 engram_test(test_sim LABEL sim SOURCES unit/test_sim.cpp LIBS engram_sim)
 engram_test(test_eval LABEL sim SOURCES unit/test_eval.cpp LIBS engram_sim TIMEOUT 300)
 engram_test(test_components LABEL components SOURCES integration/test_components.cpp LIBS engram_runtime TIMEOUT 120)

@@ -1,5 +1,5 @@
 # engram-ros2-bridge: cmd_vel out, sensor_msgs/Image in, over plain DDS.
-add_library(engram_ros2 STATIC src/bridge.cpp)
+add_library(engram_ros2 STATIC src/bridge.cpp src/odometry_drive.cpp)
 target_include_directories(engram_ros2 PUBLIC include)
 target_link_libraries(engram_ros2 PUBLIC engram_msgs engram_planning PRIVATE engram_warnings)
 add_executable(engram-ros2-bridge app/ros2_bridge_main.cpp)
