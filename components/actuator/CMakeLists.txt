@@ -9,6 +9,6 @@ target_link_libraries(engram_actuation PUBLIC engram_planning engram_rt_core fmt
 
 # The registry of drivers engram-actuator offers (the sim one lives in the
 # simulator library, as an adapter).
-add_library(engram_actuator_drivers STATIC app/drivers.cpp)
+add_library(engram_actuator_drivers STATIC app/drivers.cpp app/ros2_driver.cpp)
 target_include_directories(engram_actuator_drivers PUBLIC app)
-target_link_libraries(engram_actuator_drivers PUBLIC engram_actuation engram_sim PRIVATE engram_warnings)
+target_link_libraries(engram_actuator_drivers PUBLIC engram_actuation engram_sim PRIVATE engram_ros2_glue engram_warnings)

@@ -7,7 +7,11 @@
 #     actions, and a final zero when the bridge shuts down;
 #  2. sensor_msgs/msg/Image frames published by Cyclone on
 #     rt/camera/image_raw reach engram-clustering as camera/frame and come out
-#     as percepts; damaged images are dropped and counted.
+#     as percepts; damaged images are dropped and counted;
+#  3. engram-actuator with actuator.driver=ros2 drives a Cyclone base that
+#     integrates cmd_vel and publishes nav_msgs/msg/Odometry: each forward
+#     and back moves the base 0.5 m +- 5%, each spin turns it 45 deg +- 5%
+#     (closed on odometry, not on time), and the base is left at rest.
 # Usage: test_ros2.sh BIN_DIR SOURCE_DIR
 set -uo pipefail
 BIN=$1 SRC=$2
@@ -85,4 +89,36 @@ refused=$(grep -h 'twists,' "$T/bridge2.log" | tail -1 | sed -n 's/.* \([0-9]*\)
 grep -q "dropped .* images from rt/camera/image_raw" "$T/bridge2.log" && pass "a warning names the topic and the reason: $(grep -m1 'dropped' "$T/bridge2.log")" ||
   fail "no warning for the damaged images"
 kill -0 $CL 2> /dev/null && pass "clustering still running" || fail "clustering died"
+
+echo "== 3. actuator.driver=ros2: each action closed on the base's odometry (Cyclone base)"
+"$BIN/cyclone_odom_base" "$D" 22 50 > "$T/base.log" 2> "$T/base.err" &
+BASE=$!; PIDS+=($BASE)
+"$BIN/engram-actuator" --set actuator.driver=ros2 --set actuator.watchdog_s=3 --set ros2.forward_mps=0.5 --set ros2.back_mps=0.5 \
+  --set ros2.spin_radps=1.57 --set rt.fifo_priority=0 > "$T/act.log" 2>&1 &
+ACT=$!; PIDS+=($ACT)
+sleep 2
+"$BIN/engram-test-intruder" --commands forward,spin_left,spin_left,forward,spin_right,back --gap 2.5 > "$T/sent3.txt" 2> "$T/sent3.err" ||
+  fail "the scripted planner: $(cat "$T/sent3.err")"
+sleep 2.5
+kill -TERM $ACT; wait $ACT; ACT_RC=$?
+wait $BASE
+echo "   $(cat "$T/base.err")"
+[ $ACT_RC = 0 ] && pass "the actuator stops cleanly on SIGTERM" || { fail "the actuator exited $ACT_RC"; tail -5 "$T/act.log"; }
+# Each action's motion: between consecutive rests (the base starts at 0 0 0).
+moves=$(awk 'BEGIN {x = 0; y = 0; a = 0; pi = atan2(0, -1)}
+  /^rest/ {d = sqrt(($3 - x)^2 + ($4 - y)^2); t = $5 - a; while (t > pi) t -= 2 * pi; while (t <= -pi) t += 2 * pi;
+           printf "%.4f,%.2f ", d, t * 180 / pi; x = $3; y = $4; a = $5}' "$T/base.log")
+echo "   per action (metres,degrees): $moves"
+set -- $moves
+[ $# = 6 ] && pass "six actions, six rests" || fail "$# rests for six actions: $(cat "$T/base.log")"
+i=0
+for want in "forward" "spin_left" "spin_left" "forward" "spin_right" "back"; do
+  i=$((i + 1)); m=${!i:-0,0}; d=${m%,*}; t=${m#*,}
+  case $want in
+    forward | back) ok=$(awk -v d="$d" -v t="$t" 'BEGIN {print (d >= 0.475 && d <= 0.525 && t > -2.25 && t < 2.25) ? 1 : 0}') ;;
+    spin_left) ok=$(awk -v d="$d" -v t="$t" 'BEGIN {print (t >= 42.75 && t <= 47.25 && d < 0.01) ? 1 : 0}') ;;
+    spin_right) ok=$(awk -v d="$d" -v t="$t" 'BEGIN {print (t <= -42.75 && t >= -47.25 && d < 0.01) ? 1 : 0}') ;;
+  esac
+  [ "$ok" = 1 ] && pass "$want moved the base $d m, turned it $t deg" || fail "$want moved the base $d m, turned it $t deg"
+done
 [ $FAILS = 0 ]

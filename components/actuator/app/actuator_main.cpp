@@ -2,7 +2,8 @@
 // actuator::ActuationController (the seq filter per writer, the watchdog,
 // "done" from the driver, frame-to-wheel latency) and a driver chosen by
 // name from the registry (app/drivers.cpp): sim (moves the simulated body,
-// publishes sim/pose) or log (prints).
+// publishes sim/pose), log (prints) or ros2 (a ROS 2 base, each action
+// closed on its odometry).
 #include <fmt/core.h>
 
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "actuator_msgs.hpp"
 #include "drivers.hpp"
+#include "ros2_driver.hpp"
 #include "engram/actuator/actuation_controller.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/runtime/component.hpp"
@@ -130,6 +132,7 @@ int main(int argc, char** argv) {
   schema.add_double("actuator.action_s", 0.0, 0.0, 60.0, "time an action takes before it is reported done");
   schema.add_int("actuator.seed", 1, 0, 2'000'000'000, "sim driver: seed of the slip");
   sim::add_sim_schema(schema);
+  actuator::add_ros2_driver_schema(schema);
   Actuator c;
   return rt::run_component(c, schema, argc, argv, "actuator: the control loop");
 }

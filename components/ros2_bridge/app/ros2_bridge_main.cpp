@@ -30,9 +30,7 @@ class Bridge final : public rt::Component {
   Status on_configure(const Config& cfg) override {
     mapper_ = std::make_unique<ros2::TwistMapper>(ros2::velocity_table_from(cfg), static_cast<std::int64_t>(cfg.get_double("ros2.watchdog_s") * 1e9));
     twist_.period_ns = static_cast<std::int64_t>(1e9 / cfg.get_double("ros2.rate_hz"));
-    long domain = cfg.get_int("ros2.domain");
-    if (domain < 0) domain = cfg.get_int("dds.domain");
-    auto p = rt::Participant::create(cfg.get_string("ros2.profile_file"), "engram_ros2", "engram-ros2-bridge", static_cast<int>(domain));
+    auto p = ros2::ros2_participant(cfg, "engram-ros2-bridge");
     if (!p) return p.error();
     ros_ = std::move(p).value();
     const std::string cmd_topic = "rt/" + cfg.get_string("ros2.cmd_vel_topic");

@@ -1,5 +1,5 @@
 #pragma once
-// engram-ros2-bridge's glue: the ROS 2 types as topics, the configuration,
+// The ROS 2 side's glue (engram-ros2-bridge and the actuator's ros2 driver): the ROS 2 types as topics, the configuration,
 // the velocity sent to the base and the images brought in. Real-time safe
 // unless marked: samples are reserved ahead.
 #include <fmt/core.h>
@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engram/ros2/bridge.hpp"
+#include "engram/ros2/odometry_drive.hpp"
 #include "engram/ros2/msg/ros2.h"
 #include "engram/ros2/msg/ros2PubSubTypes.h"
 #include "engram/runtime/cli.hpp"
@@ -21,6 +22,10 @@ struct TopicTraits<geometry_msgs::msg::Twist> {
   using PubSubType = SafePubSubType<geometry_msgs::msg::TwistPubSubType>;
 };
 template <>
+struct TopicTraits<nav_msgs::msg::Odometry> {
+  using PubSubType = SafePubSubType<nav_msgs::msg::OdometryPubSubType>;
+};
+template <>
 struct TopicTraits<sensor_msgs::msg::Image> {
   using PubSubType = SafePubSubType<sensor_msgs::msg::ImagePubSubType>;
 };
@@ -28,8 +33,9 @@ struct TopicTraits<sensor_msgs::msg::Image> {
 
 namespace engram::ros2 {
 
-/// Not real-time safe. The ros2.* keys.
-inline void add_bridge_schema(ConfigSchema& schema) {
+/// Not real-time safe. The ros2.* keys of the link to a ROS 2 base, shared
+/// by engram-ros2-bridge and the actuator's ros2 driver.
+inline void add_link_schema(ConfigSchema& schema) {
   // ROS_DOMAIN_ID when it is a domain id; otherwise -1 (dds.domain).
   const char* env = std::getenv("ROS_DOMAIN_ID");
   const long ros_domain = env ? parse_integer(env, 0, 232).value_or(-1) : -1;
@@ -37,15 +43,53 @@ inline void add_bridge_schema(ConfigSchema& schema) {
   schema.add_string("ros2.profile_file", rt::data_file("config/dds/ros2.xml"),
                     "Fast DDS profile of the ROS 2 side (profile engram_ros2: UDP only)");
   schema.add_string("ros2.cmd_vel_topic", "cmd_vel", "ROS 2 topic of the velocity commands (published as rt/NAME)");
-  schema.add_string("ros2.image_topic", "", "ROS 2 image topic to bring in as camera/frame (rt/NAME; empty = none)");
   schema.add_double("ros2.rate_hz", 20.0, 1.0, 1000.0, "how often cmd_vel is sent");
-  schema.add_double("ros2.watchdog_s", 0.5, 0.01, 60.0, "zero velocity when no planner/command came for this long");
   schema.add_double("ros2.forward_mps", 0.25, 0.0, 10.0, "forward: linear.x in m/s");
-  schema.add_double("ros2.forward_s", 2.0, 0.0, 60.0, "forward: how long");
   schema.add_double("ros2.back_mps", 0.25, 0.0, 10.0, "back: -linear.x in m/s");
-  schema.add_double("ros2.back_s", 2.0, 0.0, 60.0, "back: how long");
   schema.add_double("ros2.spin_radps", 0.785, 0.0, 20.0, "spin: angular.z in rad/s (+ left)");
+}
+
+/// Not real-time safe. The ros2.* keys of engram-ros2-bridge (timed actions, images).
+inline void add_bridge_schema(ConfigSchema& schema) {
+  add_link_schema(schema);
+  schema.add_string("ros2.image_topic", "", "ROS 2 image topic to bring in as camera/frame (rt/NAME; empty = none)");
+  schema.add_double("ros2.watchdog_s", 0.5, 0.01, 60.0, "zero velocity when no planner/command came for this long");
+  schema.add_double("ros2.forward_s", 2.0, 0.0, 60.0, "forward: how long (open loop: use actuator.driver=ros2 to drive on odometry)");
+  schema.add_double("ros2.back_s", 2.0, 0.0, 60.0, "back: how long");
   schema.add_double("ros2.spin_s", 1.0, 0.0, 60.0, "spin: how long");
+}
+
+/// Not real-time safe. The ros2.* keys of the actuator's ros2 driver (actions closed on odometry).
+inline void add_drive_schema(ConfigSchema& schema) {
+  add_link_schema(schema);
+  schema.add_string("ros2.odom_topic", "odom", "ROS 2 topic of the base's nav_msgs/Odometry (rt/NAME)");
+  schema.add_double("ros2.forward_m", 0.5, 0.01, 10.0, "one forward (or back) action: this many metres, as the odometry measures");
+  schema.add_double("ros2.spin_deg", 45.0, 1.0, 180.0, "one spin: this many degrees, as the odometry measures");
+  schema.add_double("ros2.slow_s", 0.5, 0.0, 10.0, "slow down over the last this-many seconds of an action's motion");
+  schema.add_double("ros2.min_speed_share", 0.2, 0.01, 1.0, "... to no less than this share of the speed");
+  schema.add_double("ros2.stall_s", 1.5, 0.1, 60.0, "no progress for this long: the action is done, stalled (a wall)");
+  schema.add_double("ros2.odom_timeout_s", 0.5, 0.05, 10.0, "no odometry for this long while moving: stop, a fault");
+}
+
+inline DriveConfig drive_config_from(const Config& cfg) {
+  DriveConfig d;
+  d.forward_m = cfg.get_double("ros2.forward_m");
+  d.spin_rad = cfg.get_double("ros2.spin_deg") * 3.14159265358979323846 / 180.0;
+  d.forward_mps = cfg.get_double("ros2.forward_mps");
+  d.back_mps = cfg.get_double("ros2.back_mps");
+  d.spin_radps = cfg.get_double("ros2.spin_radps");
+  d.slow_s = cfg.get_double("ros2.slow_s");
+  d.min_speed_share = cfg.get_double("ros2.min_speed_share");
+  d.stall_s = cfg.get_double("ros2.stall_s");
+  d.odom_timeout_s = cfg.get_double("ros2.odom_timeout_s");
+  return d;
+}
+
+/// Not real-time safe. The ROS 2 side's participant on ros2.domain (dds.domain when -1).
+inline Result<rt::Participant> ros2_participant(const Config& cfg, const char* name) {
+  long domain = cfg.get_int("ros2.domain");
+  if (domain < 0) domain = cfg.get_int("dds.domain");
+  return rt::Participant::create(cfg.get_string("ros2.profile_file"), "engram_ros2", name, static_cast<int>(domain));
 }
 
 inline VelocityTable velocity_table_from(const Config& cfg) {
