@@ -96,12 +96,18 @@ BASE=$!; PIDS+=($BASE)
 "$BIN/engram-actuator" --set actuator.driver=ros2 --set actuator.watchdog_s=3 --set ros2.forward_mps=0.5 --set ros2.back_mps=0.5 \
   --set ros2.spin_radps=1.57 --set rt.fifo_priority=0 > "$T/act.log" 2>&1 &
 ACT=$!; PIDS+=($ACT)
+# The bridge beside it, images only: a second cmd_vel writer would spoil the motion.
+"$BIN/engram-ros2-bridge" --set ros2.image_topic=camera/image_raw --set ros2.timed_cmd_vel=false --set rt.fifo_priority=0 > "$T/bridge3.log" 2>&1 &
+BR3=$!; PIDS+=($BR3)
 sleep 2
 "$BIN/engram-test-intruder" --commands forward,spin_left,spin_left,forward,spin_right,back --gap 2.5 > "$T/sent3.txt" 2> "$T/sent3.err" ||
   fail "the scripted planner: $(cat "$T/sent3.err")"
 sleep 2.5
 kill -TERM $ACT; wait $ACT; ACT_RC=$?
+kill -TERM $BR3; wait $BR3
 wait $BASE
+grep -q "engram-ros2-bridge: 0 twists" "$T/bridge3.log" && pass "the images-only bridge sent no cmd_vel" ||
+  fail "the images-only bridge: $(tail -2 "$T/bridge3.log")"
 echo "   $(cat "$T/base.err")"
 [ $ACT_RC = 0 ] && pass "the actuator stops cleanly on SIGTERM" || { fail "the actuator exited $ACT_RC"; tail -5 "$T/act.log"; }
 # Each action's motion: between consecutive rests (the base starts at 0 0 0).

@@ -33,13 +33,16 @@ class Bridge final : public rt::Component {
     auto p = ros2::ros2_participant(cfg, "engram-ros2-bridge");
     if (!p) return p.error();
     ros_ = std::move(p).value();
+    timed_ = cfg.get_bool("ros2.timed_cmd_vel");
     const std::string cmd_topic = "rt/" + cfg.get_string("ros2.cmd_vel_topic");
     Status st;
-    if (!((st = twist_.writer.open(ros_, cmd_topic, rt::QosPreset::Commands, 4)) &&
-          (st = commands_.open(participant(), rt::topics::kCommand, rt::Delivery::Queue, 64, components::command_ok)) &&
-          (st = states_.open(participant(), rt::topics::kActuatorState.name, rt::QosPreset::Status, rt::Delivery::Queue, 64))))
-      return st;
-    commands_.release_loop(loop());
+    if (timed_) {
+      if (!((st = twist_.writer.open(ros_, cmd_topic, rt::QosPreset::Commands, 4)) &&
+            (st = commands_.open(participant(), rt::topics::kCommand, rt::Delivery::Queue, 64, components::command_ok)) &&
+            (st = states_.open(participant(), rt::topics::kActuatorState.name, rt::QosPreset::Status, rt::Delivery::Queue, 64))))
+        return st;
+      commands_.release_loop(loop());
+    }
     if (const std::string image = cfg.get_string("ros2.image_topic"); !image.empty()) {
       images_.topic = "rt/" + image;
       auto reserve = [](sensor_msgs::msg::Image& m) { m.data().reserve(msg::MAX_FRAME_BYTES); };
@@ -48,13 +51,14 @@ class Bridge final : public rt::Component {
         return st;
       images_.reader.release_loop(loop());
     }
-    topics_ = fmt::format("{} out{}", cmd_topic, images_.topic.empty() ? "" : ", " + images_.topic + " in");  // before any thread reads it
+    topics_ = fmt::format("{}{}", timed_ ? cmd_topic + " out" : "no cmd_vel", images_.topic.empty() ? "" : ", " + images_.topic + " in");
+    if (!timed_ && images_.topic.empty()) return make_error("ros2.timed_cmd_vel is false and ros2.image_topic is empty: the bridge has nothing to do", 2);  // before any thread reads it
     return {};
   }
 
   CycleResult on_cycle(const rt::CycleInfo&) override {
     const std::int64_t now = rt::monotonic_ns();
-    while (msg::ActionCommand* c = commands_.front()) {
+    while (msg::ActionCommand* c = timed_ ? commands_.front() : nullptr) {
       if (c->decision_seq() > last_seq_ || commands_.front_origin() != last_origin_) {
         last_seq_ = c->decision_seq();
         last_origin_ = commands_.front_origin();
@@ -65,16 +69,18 @@ class Bridge final : public rt::Component {
       }
       commands_.pop();
     }
-    while (msg::ActuatorState* s = states_.front()) {
+    while (msg::ActuatorState* s = timed_ ? states_.front() : nullptr) {
       if (s->watchdog_stop()) mapper_->stop();  // the actuator stopped the robot: so does the base
       states_.pop();
     }
-    twist_.update(mapper_->at(now), now);
+    if (timed_) twist_.update(mapper_->at(now), now);
     images_.step();
     return CycleResult::Continue;
   }
 
-  void on_deactivate() override { twist_.zero(); }
+  void on_deactivate() override {
+    if (timed_) twist_.zero();
+  }
 
   void on_cleanup() override {
     fmt::print("engram-ros2-bridge: {} twists, {} commands, {} images in, {} refused\n", twist_.sent(), commands_taken_.load(),
@@ -97,6 +103,7 @@ class Bridge final : public rt::Component {
   rt::Reader<msg::ActionCommand> commands_;
   rt::Reader<msg::ActuatorState> states_;
   std::string topics_;
+  bool timed_ = true;
   std::uint64_t last_seq_ = 0;
   rt::Origin last_origin_{};
   std::atomic<std::uint64_t> commands_taken_{0};

@@ -53,6 +53,9 @@ inline void add_link_schema(ConfigSchema& schema) {
 inline void add_bridge_schema(ConfigSchema& schema) {
   add_link_schema(schema);
   schema.add_string("ros2.image_topic", "", "ROS 2 image topic to bring in as camera/frame (rt/NAME; empty = none)");
+  schema.add_bool("ros2.timed_cmd_vel", true,
+                  "send planner/command as cmd_vel, each action a velocity for a time (false: images only, "
+                  "when engram-actuator's ros2 driver drives the base on odometry)");
   schema.add_double("ros2.watchdog_s", 0.5, 0.01, 60.0, "zero velocity when no planner/command came for this long");
   schema.add_double("ros2.forward_s", 2.0, 0.0, 60.0, "forward: how long (open loop: use actuator.driver=ros2 to drive on odometry)");
   schema.add_double("ros2.back_s", 2.0, 0.0, 60.0, "back: how long");
