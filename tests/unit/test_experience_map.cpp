@@ -118,6 +118,23 @@ TEST(ExperienceMap, AfterASlipConsistentViewsRelocaliseTheRobot) {
   EXPECT_GE(m.relocalisations(), 1u);
 }
 
+TEST(ExperienceMap, WithOvershootModelledABodyThatWentTwiceAsFarIsFollowedAtOnce) {
+  MapConfig cfg;
+  cfg.overshoot = 0.025;
+  ExperienceMap m(cfg);
+  at_place_3(m);
+  // The body slid on to place 5; the wheels measured one step.
+  m.observe(kForward, kStep, view(5), true);
+  EXPECT_EQ(m.current(), experience_of_view(m, 5));
+  m.observe(kForward, kStep, view(6), true);
+  EXPECT_EQ(m.current(), experience_of_view(m, 6));
+  // Without it (the default), the same view alone does not move the robot.
+  ExperienceMap plain(MapConfig{});
+  at_place_3(plain);
+  plain.observe(kForward, kStep, view(5), true);
+  EXPECT_NE(plain.current(), experience_of_view(plain, 5));
+}
+
 TEST(ExperienceMap, OneStrayViewDoesNotRelocaliseTheRobot) {
   ExperienceMap m(MapConfig{});
   at_place_3(m);

@@ -194,32 +194,55 @@ void ExperienceMap::settle() noexcept {
   next_count_ = 0;
 }
 
+void ExperienceMap::go(std::uint32_t e, const Pose2& pose, std::uint32_t action, const Odometry& m, double mass,
+                       std::span<Target> out, std::size_t& n) const noexcept {
+  // Where one action leads from (e, pose): the learned links of (e, action)
+  // or, where there are none, the experience path integration lands on, or
+  // a new place at that pose.
+  auto put = [&](std::uint32_t to, const Pose2& at, double p) {
+    if (n < out.size() && p > 0) out[n++] = Target{to, at, p};
+  };
+  const LinkRow* r = e != kNone && action < cfg_.actions ? &rows_[row(e, action)] : nullptr;
+  if (r && r->total > 0) {
+    for (const LinkSlot& s : r->slots)
+      if (s.count > 0 && s.to < count_) put(s.to, exps_[s.to].pose, mass * s.count / r->total);
+    return;
+  }
+  const Pose2 q = compose(e != kNone ? exps_[e].pose : pose, m);
+  bool near = false;
+  const std::uint32_t l = landing(q, near);
+  if (l == kNone) {
+    put(kNone, q, mass);
+  } else if (near) {
+    put(l, exps_[l].pose, mass);
+  } else {
+    // Within 1.5 times the window (path integration drifts between sure
+    // places): that experience or a new place, as the view will tell.
+    put(l, exps_[l].pose, mass * 0.5);
+    put(kNone, q, mass * 0.5);
+  }
+}
+
 void ExperienceMap::predict(std::uint32_t action, const Odometry& m) noexcept {
   next_count_ = 0;
+  // The body's motion against the wheels': none (a share `slip`: the wheels
+  // turned, the body did not), twice it (a share `overshoot`: it slid on),
+  // or the measured one.
   const double stay = std::clamp(cfg_.slip, 0.0, 1.0);
+  const double twice = std::clamp(cfg_.overshoot, 0.0, 1.0 - stay);
+  std::array<Target, kMaxTargets> first{}, second{};
   for (std::size_t k = 0; k < bank_count_; ++k) {
     const PoseHypothesis& h = bank_[k];
-    const Pose2 base = h.experience != kNone ? exps_[h.experience].pose : h.pose;
-    add(h.experience, base, h.probability * stay);
-    const double go = h.probability * (1.0 - stay);
-    const LinkRow* r = h.experience != kNone && action < cfg_.actions ? &rows_[row(h.experience, action)] : nullptr;
-    if (r && r->total > 0) {
-      for (const LinkSlot& s : r->slots)
-        if (s.count > 0 && s.to < count_) add(s.to, exps_[s.to].pose, go * s.count / r->total);
-      continue;
-    }
-    const Pose2 q = compose(base, m);
-    bool near = false;
-    const std::uint32_t l = landing(q, near);
-    if (l == kNone) {
-      add(kNone, q, go);
-    } else if (near) {
-      add(l, exps_[l].pose, go);
-    } else {
-      // Within 1.5 times the window (path integration drifts between sure
-      // places): that experience or a new place, as the view will tell.
-      add(l, exps_[l].pose, go * 0.5);
-      add(kNone, q, go * 0.5);
+    add(h.experience, h.experience != kNone ? exps_[h.experience].pose : h.pose, h.probability * stay);
+    std::size_t n1 = 0;
+    go(h.experience, h.pose, action, m, 1.0, first, n1);
+    for (std::size_t i = 0; i < n1; ++i)
+      add(first[i].experience, first[i].pose, h.probability * (1.0 - stay - twice) * first[i].probability);
+    if (!(twice > 0)) continue;
+    for (std::size_t i = 0; i < n1; ++i) {
+      std::size_t n2 = 0;
+      go(first[i].experience, first[i].pose, action, m, h.probability * twice * first[i].probability, second, n2);
+      for (std::size_t j = 0; j < n2; ++j) add(second[j].experience, second[j].pose, second[j].probability);
     }
   }
   settle();

@@ -64,6 +64,7 @@ void add_map_schema(ConfigSchema& s) {
   s.add_double("map.view_decay", 0.5, 0.01, 0.99, "an experience's view likelihood: this ^ the rank of its best node among the matches");
   s.add_double("map.new_place", 0.25, 1e-6, 1.0, "the view likelihood of a place not yet mapped");
   s.add_double("map.slip", 0.05, 0.0, 0.5, "share of the belief that stays put after an action (the wheels moved, the body did not)");
+  s.add_double("map.overshoot", 0.0, 0.0, 0.5, "share of the belief that moves twice the measured motion (the body slid on; see docs/experience-map.md)");
   s.add_double("map.recovery", 0.05, 0.0, 1.0, "share of the belief given each cycle to the experiences the view alone names");
   s.add_double("map.sure", 0.5, 0.0, 0.999, "the best hypothesis above this share is where the robot is (experiences and links are learned)");
   s.add_double("map.create_sure", 0.5, 0.0, 0.999, "a place not yet mapped above this share becomes an experience");
@@ -83,6 +84,7 @@ void map_config_into(const Config& c, DecisionCycleConfig& d) {
   m.view_decay = c.get_double("map.view_decay");
   m.new_place = c.get_double("map.new_place");
   m.slip = c.get_double("map.slip");
+  m.overshoot = c.get_double("map.overshoot");
   m.recovery = c.get_double("map.recovery");
   m.sure = c.get_double("map.sure");
   m.create_sure = c.get_double("map.create_sure");

@@ -390,6 +390,8 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     return best_e;
   };
 
+  // The true state a chain node stands for most: an experience's (map) or a memory node's.
+  auto state_of_node = [&](std::uint32_t n) { return map_on ? exp_major(n) : major_of(n); };
   // ---- goal episodes ----
   std::uniform_int_distribution<std::size_t> pick(0, reachable.size() - 1);
   std::vector<double> ratios;
@@ -447,7 +449,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       if (g < cfg.trace_goals)
         fmt::print(stderr, "g{} c{} true {:3d} d2goal {:2d} | percept {:4d} (maj {:3d}) belief {:4d} (maj {:3d}) p {:.2f} | act {} opt {} plen {} help {}\n", g, c,
                    optimal.state_index(pose), optimal.distance(pose), last_percept.node, major_of(last_percept.node), out.node,
-                   major_of(out.node), out.node_probability, planner::to_string(d.action), planner::to_string(optimal.best_action(pose)),
+                   state_of_node(out.node), out.node_probability, planner::to_string(d.action), planner::to_string(optimal.best_action(pose)),
                    d.plan_length, planner::to_string(d.help));
       if (g < cfg.trace_goals && out.node < cycle.chain().nodes()) {
         // The belief's node: each action's Q and its learned outcomes
@@ -458,7 +460,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
         for (std::uint32_t a = 0; a < ch.actions(); ++a) {
           fmt::print(stderr, "    {:<10} q {:6.1f} :", planner::to_string(planner::action_of(static_cast<int>(a))), vp.q(ch, out.node, a));
           for (const planner::Successor& s2 : ch.successors(out.node, a))
-            fmt::print(stderr, "  {} (maj {}) x{} V {:.1f};", s2.node, major_of(s2.node), s2.count, vp.value(s2.node));
+            fmt::print(stderr, "  {} (maj {}) x{} V {:.1f};", s2.node, state_of_node(s2.node), s2.count, vp.value(s2.node));
           fmt::print(stderr, "\n");
         }
       }

@@ -18,7 +18,8 @@
 //     none, it goes to the experience path integration lands on (within
 //     match_radius_m and match_angle_deg), else to a new place at that
 //     pose. A share `slip` stays put: the wheels may have measured a motion
-//     the body did not make;
+//     the body did not make; a share `overshoot` goes on as far again (the
+//     body slid on);
 //  2. correct with the view: an experience weighs view_decay^rank, rank the
 //     place of its best node among the percept's matches (nearest first)
 //     whose nodes the map knows (the memory's node made from this very view
@@ -86,6 +87,7 @@ struct MapConfig {
   double view_decay = 0.5;         // an experience's view likelihood: view_decay^rank
   double new_place = 0.25;         // the view likelihood of a place not yet mapped
   double slip = 0.05;              // share of the mass that stays put after an action
+  double overshoot = 0.0;          // share of the mass that moves twice the measured motion
   double recovery = 0.05;          // share given to what the view alone names
   double sure = 0.5;               // the best hypothesis must hold more than this of the mass to count as where the robot is
   double create_sure = 0.5;        // ... and a new place above this share (and above `sure`) becomes an experience
@@ -190,6 +192,15 @@ class ExperienceMap {
  private:
   std::size_t row(std::uint32_t e, std::uint32_t a) const noexcept { return static_cast<std::size_t>(e) * cfg_.actions + a; }
   void predict(std::uint32_t action, const Odometry& m) noexcept;
+  struct Target {
+    std::uint32_t experience = kNone;
+    Pose2 pose;
+    double probability = 0;
+  };
+  static constexpr std::size_t kMaxTargets = kLinkSlots + 2;
+  // Where one action leads from (e, pose), with `mass` shared out, into out[n..].
+  void go(std::uint32_t e, const Pose2& pose, std::uint32_t action, const Odometry& m, double mass, std::span<Target> out,
+          std::size_t& n) const noexcept;
   void correct() noexcept;         // with the likelihoods rank_matches() left
   void seed_from_view() noexcept;  // the same, from the view alone
   // The experience nearest where path integration lands within 1.5 times the
