@@ -43,7 +43,10 @@ ExperienceMap::ExperienceMap(const MapConfig& cfg)
       far_(std::pow(cfg.view_decay, static_cast<double>(clustering::kMaxMatches))),
       likelihood_(cfg.capacity, 0.0),
       exps_(cfg.capacity),
-      rows_(static_cast<std::size_t>(cfg.capacity) * cfg.actions) {
+      rows_(static_cast<std::size_t>(cfg.capacity) * cfg.actions),
+      in_(cfg.capacity),
+      in_next_(cfg.capacity, 0),
+      local_of_(cfg.capacity, kNone) {
   cfg_.hypotheses = std::clamp<std::uint32_t>(cfg_.hypotheses, 1, kMaxHypotheses);
   for (std::size_t r = 0; r < decay_pow_.size(); ++r) decay_pow_[r] = std::pow(cfg_.view_decay, static_cast<double>(r));
 }
@@ -51,6 +54,10 @@ ExperienceMap::ExperienceMap(const MapConfig& cfg)
 void ExperienceMap::clear() noexcept {
   std::fill(exps_.begin(), exps_.end(), Experience{});
   std::fill(rows_.begin(), rows_.end(), LinkRow{});
+  std::fill(in_.begin(), in_.end(), std::array<InLink, kInLinks>{});
+  std::fill(in_next_.begin(), in_next_.end(), std::uint8_t{0});
+  for (std::size_t k = 0; k < local_count_; ++k) local_of_[local_exp_[k]] = kNone;
+  local_count_ = 0;
   count_ = 0;
   bank_count_ = next_count_ = 0;
   last_sure_ = kNone;
@@ -120,6 +127,7 @@ void ExperienceMap::rank_matches(std::span<const clustering::Match> matches) noe
   rank_count_ = 0;
   for (std::size_t k = 0; k < n; ++k)
     if (known[k]) ranked_[rank_count_++] = matches[k].node;
+  winner_ = n > 0 && known[0] ? matches[0].node : kNone;
   for (std::uint32_t e = 0; e < count_; ++e) {
     std::size_t best = clustering::kMaxMatches;
     for (std::size_t r = 0; r < rank_count_ && best == clustering::kMaxMatches; ++r)
@@ -195,7 +203,7 @@ void ExperienceMap::settle() noexcept {
 }
 
 void ExperienceMap::go(std::uint32_t e, const Pose2& pose, std::uint32_t action, const Odometry& m, double mass,
-                       std::span<Target> out, std::size_t& n) const noexcept {
+                       std::span<Target> out, std::size_t& n) noexcept {
   // Where one action leads from (e, pose): the learned links of (e, action)
   // or, where there are none, the experience path integration lands on, or
   // a new place at that pose.
@@ -206,6 +214,10 @@ void ExperienceMap::go(std::uint32_t e, const Pose2& pose, std::uint32_t action,
   if (r && r->total > 0) {
     for (const LinkSlot& s : r->slots)
       if (s.count > 0 && s.to < count_) put(s.to, exps_[s.to].pose, mass * s.count / r->total);
+    return;
+  }
+  if (cfg_.view_led) {
+    go_view_led(e, pose, action, m, mass, out, n);
     return;
   }
   const Pose2 q = compose(e != kNone ? exps_[e].pose : pose, m);
@@ -221,6 +233,122 @@ void ExperienceMap::go(std::uint32_t e, const Pose2& pose, std::uint32_t action,
     put(l, exps_[l].pose, mass * 0.5);
     put(kNone, q, mass * 0.5);
   }
+}
+
+bool ExperienceMap::within(const Pose2& p, const Pose2& q, float scale, float& d) const noexcept {
+  const float dx = p.x - q.x, dy = p.y - q.y;
+  const float d2 = dx * dx + dy * dy;
+  const float da = std::abs(wrap_angle(p.theta - q.theta));
+  if (d2 > scale * scale * radius2_ || da > scale * angle_rad_) return false;
+  d = d2 / std::max(1e-9f, radius2_) + (da * da) / std::max(1e-9f, angle_rad_ * angle_rad_);
+  return true;
+}
+
+std::uint32_t ExperienceMap::dominant(const LinkRow& r) const noexcept {
+  if (r.total == 0) return kNone;
+  const LinkSlot* top = &r.slots[0];
+  for (const LinkSlot& s : r.slots)
+    if (s.count > top->count) top = &s;
+  return top->count > 0 && top->to < count_ ? top->to : kNone;
+}
+
+void ExperienceMap::rebuild_inlinks() noexcept {
+  std::fill(in_.begin(), in_.end(), std::array<InLink, kInLinks>{});
+  std::fill(in_next_.begin(), in_next_.end(), std::uint8_t{0});
+  for (std::uint32_t e = 0; e < count_; ++e)
+    for (std::uint32_t a = 0; a < cfg_.actions; ++a)
+      for (const LinkSlot& s : rows_[row(e, a)].slots)
+        if (s.count > 0 && s.to < count_ && s.to != e) {
+          std::uint8_t& at = in_next_[s.to];
+          in_[s.to][at] = InLink{e, a};
+          at = static_cast<std::uint8_t>((at + 1) % kInLinks);
+        }
+}
+
+void ExperienceMap::local_frame(std::uint32_t from) noexcept {
+  for (std::size_t k = 0; k < local_count_; ++k) local_of_[local_exp_[k]] = kNone;
+  local_count_ = 0;
+  if (from >= count_) return;
+  // Breadth first over the dominant links, forwards (compose the link's
+  // mean motion) and backwards (undo it): the fewest links, the least
+  // drift, give each experience its pose in from's frame.
+  std::size_t n = 0;
+  local_exp_[n] = from;
+  local_pose_[n] = Pose2{};
+  local_hop_[n] = 0;
+  local_of_[from] = 0;
+  ++n;
+  for (std::size_t at = 0; at < n; ++at) {
+    const std::uint32_t x = local_exp_[at];
+    const Pose2 px = local_pose_[at];
+    if (local_hop_[at] >= cfg_.local_hops) continue;
+    auto reach = [&](std::uint32_t y, const Pose2& py) {
+      if (y >= count_ || local_of_[y] != kNone || n >= kLocalMax) return;
+      local_of_[y] = static_cast<std::uint32_t>(n);
+      local_exp_[n] = y;
+      local_pose_[n] = py;
+      local_hop_[n] = static_cast<std::uint8_t>(local_hop_[at] + 1);
+      ++n;
+    };
+    for (std::uint32_t a = 0; a < cfg_.actions; ++a) {
+      const LinkRow& r = rows_[row(x, a)];
+      const std::uint32_t y = dominant(r);
+      if (y != kNone) reach(y, compose(px, r.motion));
+    }
+    for (const InLink& in : in_[x]) {
+      if (in.from == kNone || in.from >= count_) continue;
+      const LinkRow& r = rows_[row(in.from, in.action)];
+      if (dominant(r) != x) continue;
+      Pose2 py;  // undo the motion: back along the heading, then the turn
+      py.x = px.x - r.motion.forward_m * std::cos(px.theta);
+      py.y = px.y - r.motion.forward_m * std::sin(px.theta);
+      py.theta = wrap_angle(px.theta - r.motion.turn_rad);
+      reach(in.from, py);
+    }
+  }
+  local_count_ = n;
+}
+
+void ExperienceMap::go_view_led(std::uint32_t e, const Pose2& pose, std::uint32_t action, const Odometry& m, double mass,
+                                std::span<Target> out, std::size_t& n) noexcept {
+  (void)action;
+  // No link leads on from here. Where the motion lands in the local frame
+  // (a place reached again along a new way), else what the view names
+  // (the memory's winner is a node of the right place on most revisits),
+  // unless the local frame puts that place elsewhere (a look-alike nearby),
+  // and a new place: each an equal proposal, which the view then weighs.
+  const Pose2 q_global = compose(e != kNone ? exps_[e].pose : pose, m);
+  const Pose2 q = compose(Pose2{}, m);
+  std::array<std::uint32_t, kProposals + 1> props{};
+  std::size_t np = 0;
+  if (e != kNone) {
+    local_frame(e);
+    std::size_t best = local_count_;
+    float best_d = 0;
+    for (std::size_t k = 1; k < local_count_; ++k) {
+      float d = 0;
+      if (within(local_pose_[k], q, 1.0f, d) && (best == local_count_ || d < best_d)) best = k, best_d = d;
+    }
+    if (best < local_count_) {
+      if (n < out.size()) out[n++] = Target{local_exp_[best], exps_[local_exp_[best]].pose, mass};
+      return;
+    }
+  }
+  // Only the memory's own winner counts as "seen before": among the nodes
+  // the map knows one always ranks first, whether the view is new or not.
+  if (winner_ != kNone)
+    for (std::uint32_t x = 0; x < count_ && np < kProposals; ++x) {
+      bool holds = false;
+      for (std::uint32_t v : exps_[x].nodes) holds = holds || v == winner_;
+      if (!holds || x == e) continue;
+      if (std::find(props.begin(), props.begin() + static_cast<std::ptrdiff_t>(np), x) != props.begin() + static_cast<std::ptrdiff_t>(np)) continue;
+      // Placed by the local frame, and not where the motion lands: a look-alike.
+      if (e != kNone && local_of_[x] != kNone) continue;
+      props[np++] = x;
+    }
+  const double share = mass / static_cast<double>(np + 1);
+  for (std::size_t k = 0; k < np && n < out.size(); ++k) out[n++] = Target{props[k], exps_[props[k]].pose, share};
+  if (n < out.size()) out[n++] = Target{kNone, q_global, share};
 }
 
 void ExperienceMap::predict(std::uint32_t action, const Odometry& m) noexcept {
@@ -299,6 +427,8 @@ std::uint32_t ExperienceMap::make_experience(const Pose2& pose, std::uint32_t no
   exps_[e].node_counts[0] = 1;
   exps_[e].visits = 1;
   for (std::uint32_t a = 0; a < cfg_.actions; ++a) rows_[row(e, a)] = LinkRow{};
+  in_[e] = {};
+  in_next_[e] = 0;
   ++created_;
   return e;
 }
@@ -332,6 +462,11 @@ void ExperienceMap::link(std::uint32_t from, std::uint32_t action, std::uint32_t
       if (r.slots[k].count < r.slots[slot].count) slot = k;
     r.total -= r.slots[slot].count;  // the least seen outcome is forgotten to make room
     r.slots[slot] = LinkSlot{to, 0};
+    if (to != from) {
+      std::uint8_t& at = in_next_[to];
+      in_[to][at] = InLink{from, action};
+      at = static_cast<std::uint8_t>((at + 1) % kInLinks);
+    }
   }
   ++r.slots[slot].count;
   ++r.total;
@@ -549,6 +684,7 @@ Status ExperienceMap::deserialize(const std::vector<char>& payload, const std::s
   std::copy(exps.begin(), exps.end(), exps_.begin());
   std::copy(rows.begin(), rows.end(), rows_.begin());
   count_ = n;
+  rebuild_inlinks();
   return {};
 }
 

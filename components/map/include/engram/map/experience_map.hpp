@@ -57,6 +57,9 @@ inline constexpr std::uint32_t kNone = clustering::kNoNode;
 inline constexpr std::size_t kViewNodes = 4;   // memory nodes one experience keeps
 inline constexpr std::size_t kLinkSlots = 4;   // outcomes kept per (experience, action)
 inline constexpr std::size_t kMaxHypotheses = 64;
+inline constexpr std::size_t kInLinks = 8;     // links into one experience kept for the local frame
+inline constexpr std::size_t kLocalMax = 96;   // experiences the local frame reaches at most
+inline constexpr std::size_t kProposals = 4;   // experiences the view proposes where no link leads
 
 enum class MapKind : std::uint8_t { None, Experience };
 const char* to_string(MapKind k) noexcept;
@@ -92,6 +95,8 @@ struct MapConfig {
   double sure = 0.5;               // the best hypothesis must hold more than this of the mass to count as where the robot is
   double create_sure = 0.5;        // ... and a new place above this share (and above `sure`) becomes an experience
   std::uint32_t relax_links = 64;  // links relaxed per relax() call
+  bool view_led = false;           // where no link leads: the places the view names (and a new place), not the global poses
+  std::uint32_t local_hops = 12;   // view_led: the local frame reaches this many links (either way)
   float relax_rate = 0.5f;         // share of a link's error corrected per relaxation
 };
 
@@ -197,15 +202,25 @@ class ExperienceMap {
     Pose2 pose;
     double probability = 0;
   };
-  static constexpr std::size_t kMaxTargets = kLinkSlots + 2;
+  static constexpr std::size_t kMaxTargets = kLinkSlots + kProposals + 2;
   // Where one action leads from (e, pose), with `mass` shared out, into out[n..].
   void go(std::uint32_t e, const Pose2& pose, std::uint32_t action, const Odometry& m, double mass, std::span<Target> out,
-          std::size_t& n) const noexcept;
+          std::size_t& n) noexcept;
   void correct() noexcept;         // with the likelihoods rank_matches() left
   void seed_from_view() noexcept;  // the same, from the view alone
   // The experience nearest where path integration lands within 1.5 times the
   // window (near: within the window itself), or kNone.
   std::uint32_t landing(const Pose2& q, bool& near) const noexcept;
+  // view_led: the experiences within local_hops links of `from` (either
+  // way), their poses composed from the links' measured motions in
+  // `from`'s frame (local_of_, local_pose_ until the next call): a loop
+  // closure that does not depend on global poses bent elsewhere.
+  void local_frame(std::uint32_t from) noexcept;
+  std::uint32_t dominant(const LinkRow& r) const noexcept;
+  bool within(const Pose2& p, const Pose2& q, float scale, float& d) const noexcept;
+  void rebuild_inlinks() noexcept;
+  void go_view_led(std::uint32_t e, const Pose2& pose, std::uint32_t action, const Odometry& m, double mass,
+                   std::span<Target> out, std::size_t& n) noexcept;
   // The view's ranks, and each experience's likelihood against them (likelihood_).
   void rank_matches(std::span<const clustering::Match> matches) noexcept;
   void add(std::uint32_t e, const Pose2& pose, double p) noexcept;  // into next_, merging duplicates
@@ -222,11 +237,22 @@ class ExperienceMap {
   std::array<double, clustering::kMaxMatches + 1> decay_pow_{};  // view_decay^rank; the last is far_
   std::vector<Experience> exps_;
   std::vector<LinkRow> rows_;
+  struct InLink {
+    std::uint32_t from = kNone, action = 0;
+  };
+  std::vector<std::array<InLink, kInLinks>> in_;  // per experience: rows that led to it
+  std::vector<std::uint8_t> in_next_;             // round-robin slot to overwrite
+  std::vector<std::uint32_t> local_of_;           // experience -> index in local_exp_, or kNone
+  std::array<std::uint32_t, kLocalMax> local_exp_{};
+  std::array<Pose2, kLocalMax> local_pose_{};
+  std::array<std::uint8_t, kLocalMax> local_hop_{};
+  std::size_t local_count_ = 0;
   std::uint32_t count_ = 0;
   std::array<PoseHypothesis, kMaxHypotheses> bank_{}, next_{};
   std::size_t bank_count_ = 0, next_count_ = 0;
   std::array<std::uint32_t, clustering::kMaxMatches> ranked_{};  // this view's matches the map knows, nearest first
   std::size_t rank_count_ = 0;
+  std::uint32_t winner_ = kNone;  // this view's winner, when an experience holds it
   std::uint32_t last_sure_ = kNone;  // the experience of the last sure step, for links
   bool last_sure_fresh_ = false;     // it was the step right before this one
   std::uint32_t relax_at_ = 0;       // round-robin cursor over rows
