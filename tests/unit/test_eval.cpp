@@ -328,6 +328,10 @@ TEST(Eval, WithExactViewsAndOdometryTheExperienceMapKeepsOneExperiencePerPlace) 
   c.kinematics.distance_noise = 0;
   c.kinematics.turn_noise_deg = 0;
   c.decision.map.kind = map::MapKind::Experience;
+  // The global poses alone: with exact wheels they hold, and this test's
+  // small image shows several states exactly alike, which the view-led
+  // proposals would join (docs/experience-map.md).
+  c.decision.map.view_led = false;
   auto r = run_eval(w, c);
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_EQ(r->map_kind, "experience");

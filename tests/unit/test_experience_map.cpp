@@ -135,6 +135,40 @@ TEST(ExperienceMap, WithOvershootModelledABodyThatWentTwiceAsFarIsFollowedAtOnce
   EXPECT_NE(plain.current(), experience_of_view(plain, 5));
 }
 
+// A loop of 4 x 2 places (views: 10.. along the first side, 20.. the
+// second, and so on), its second half walked with wheels that measure half
+// as much again as the body moves: path integration comes back to the
+// start about 2 m off. Returns the experience of the first view.
+std::uint32_t loop_with_drift(ExperienceMap& m) {
+  m.observe(-1, {}, view(10), true);
+  const std::uint32_t start = m.current();
+  const Odometry drift{1.5f, 0.0f};
+  const int sides[4] = {4, 2, 4, 2};
+  for (int side = 0; side < 4; ++side) {
+    const std::uint32_t base = 10 * static_cast<std::uint32_t>(side + 1);
+    for (int i = 1; i <= sides[side]; ++i)
+      m.observe(kForward, side < 2 ? kStep : drift, view(base + static_cast<std::uint32_t>(i)), true);
+    m.observe(kLeft, kTurnLeft, view(side == 3 ? 10 : base + 10), true);
+  }
+  return start;
+}
+
+TEST(ExperienceMap, APlaceReachedAgainAlongANewWayIsFoundByItsViewWhenPathIntegrationDrifted) {
+  ExperienceMap m(MapConfig{});  // view_led, the default
+  const std::uint32_t start = loop_with_drift(m);
+  EXPECT_EQ(m.current(), start) << "the view of the start named it";
+  EXPECT_EQ(experience_of_view(m, 10), start);
+  std::uint32_t out[4];
+  EXPECT_EQ(m.experiences_of(10, out), 1u) << "the start was mapped twice";
+  // With only the global poses (view_led off), the drifted pose lands on
+  // nothing and the start is made again.
+  MapConfig poses_only;
+  poses_only.view_led = false;
+  ExperienceMap p(poses_only);
+  loop_with_drift(p);
+  EXPECT_EQ(p.experiences_of(10, out), 2u);
+}
+
 TEST(ExperienceMap, OneStrayViewDoesNotRelocaliseTheRobot) {
   ExperienceMap m(MapConfig{});
   at_place_3(m);

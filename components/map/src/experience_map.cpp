@@ -316,7 +316,8 @@ void ExperienceMap::go_view_led(std::uint32_t e, const Pose2& pose, std::uint32_
   // (a place reached again along a new way), else what the view names
   // (the memory's winner is a node of the right place on most revisits),
   // unless the local frame puts that place elsewhere (a look-alike nearby),
-  // and a new place: each an equal proposal, which the view then weighs.
+  // where the global poses land, and a new place: each an equal proposal,
+  // which the view then weighs.
   const Pose2 q_global = compose(e != kNone ? exps_[e].pose : pose, m);
   const Pose2 q = compose(Pose2{}, m);
   std::array<std::uint32_t, kProposals + 1> props{};
@@ -346,9 +347,26 @@ void ExperienceMap::go_view_led(std::uint32_t e, const Pose2& pose, std::uint32_
       if (e != kNone && local_of_[x] != kNone) continue;
       props[np++] = x;
     }
-  const double share = mass / static_cast<double>(np + 1);
-  for (std::size_t k = 0; k < np && n < out.size(); ++k) out[n++] = Target{props[k], exps_[props[k]].pose, share};
-  if (n < out.size()) out[n++] = Target{kNone, q_global, share};
+  // And where the global poses land, as without view_led (with good
+  // odometry and a map whose poses hold, that is the place). Within the
+  // window it takes `landing_share` of the mass; the view's proposals, a
+  // new place (and a landing within only 1.5 times the window) share the
+  // rest equally, for the view to weigh.
+  bool near = false;
+  std::uint32_t l = landing(q_global, near);
+  if (l == e) l = kNone;
+  for (std::size_t k = 0; k < np; ++k)
+    if (props[k] == l) props[k] = props[--np];
+  const bool held = l != kNone && near;
+  const double lw = held ? std::clamp(cfg_.landing_share, 0.0, 1.0) : 0.0;
+  const std::size_t shares = np + 1 + (l != kNone && !near ? 1 : 0);
+  const double share = mass * (1.0 - lw) / static_cast<double>(shares);
+  auto put = [&](std::uint32_t to, const Pose2& at, double p) {
+    if (n < out.size() && p > 0) out[n++] = Target{to, at, p};
+  };
+  if (l != kNone) put(l, exps_[l].pose, held ? mass * lw : share);
+  for (std::size_t k = 0; k < np; ++k) put(props[k], exps_[props[k]].pose, share);
+  put(kNone, q_global, share);
 }
 
 void ExperienceMap::predict(std::uint32_t action, const Odometry& m) noexcept {

@@ -69,7 +69,8 @@ void add_map_schema(ConfigSchema& s) {
   s.add_double("map.sure", 0.5, 0.0, 0.999, "the best hypothesis above this share is where the robot is (experiences and links are learned)");
   s.add_double("map.create_sure", 0.5, 0.0, 0.999, "a place not yet mapped above this share becomes an experience");
   s.add_int("map.relax_links", 64, 0, 1'000'000, "links relaxed per decision cycle (loop closures correct the poses)");
-  s.add_bool("map.view_led", false, "where no link leads, the places the view names (and a new place), placed in the links' local frame, not by the global poses");
+  s.add_bool("map.view_led", true, "where no link leads, the places the view names (and a new place), placed in the links' local frame, not by the global poses");
+  s.add_double("map.landing_share", 0.5, 0.0, 1.0, "map.view_led: the share of the belief the experience the global poses land on takes (the view's places and a new place share the rest)");
   s.add_int("map.local_hops", 12, 1, 64, "map.view_led: the local frame reaches this many links");
   s.add_double("map.relax_rate", 0.5, 0.0, 1.0, "share of a link's pose error corrected per relaxation");
   s.add_double("map.nominal_forward_m", 0.5, 0.0, 100.0, "the forward distance assumed when the actuator reports no odometry");
@@ -93,6 +94,7 @@ void map_config_into(const Config& c, DecisionCycleConfig& d) {
   m.relax_links = static_cast<std::uint32_t>(c.get_int("map.relax_links"));
   m.relax_rate = static_cast<float>(c.get_double("map.relax_rate"));
   m.view_led = c.get_bool("map.view_led");
+  m.landing_share = c.get_double("map.landing_share");
   m.local_hops = static_cast<std::uint32_t>(c.get_int("map.local_hops"));
   d.nominal_forward_m = static_cast<float>(c.get_double("map.nominal_forward_m"));
   d.nominal_turn_rad = static_cast<float>(c.get_double("map.nominal_turn_deg") * 3.14159265358979323846 / 180.0);

@@ -95,8 +95,9 @@ struct MapConfig {
   double sure = 0.5;               // the best hypothesis must hold more than this of the mass to count as where the robot is
   double create_sure = 0.5;        // ... and a new place above this share (and above `sure`) becomes an experience
   std::uint32_t relax_links = 64;  // links relaxed per relax() call
-  bool view_led = false;           // where no link leads: the places the view names (and a new place), not the global poses
+  bool view_led = true;            // where no link leads: the places the view names (and a new place), not the global poses
   std::uint32_t local_hops = 12;   // view_led: the local frame reaches this many links (either way)
+  double landing_share = 0.5;      // view_led: the share of the mass the experience the global poses land on takes
   float relax_rate = 0.5f;         // share of a link's error corrected per relaxation
 };
 
