@@ -125,7 +125,7 @@ EXEC=exec robot "$BIN"/engram-launch deploy/robot.yaml \
   --set actuator:actuator.driver=sim --set "actuator:actuator.world=$WORLD" --set "actuator:sim.profile=$PROFILE" \
   --set actuator:loop.period_us=4000 --set clustering:loop.period_us=4000 --set clustering:memory.save_period_s=5 \
   --set planner:loop.period_us=10000 --set planner:planner.perception_timeout_s=1.0 \
-  --set "*:rt.fifo_priority=${ENGRAM_FIFO:-0}" > "$ROBOT_LOG" 2>&1 &
+  --set "*:rt.fifo_priority=${ENGRAM_FIFO:-70}" > "$ROBOT_LOG" 2>&1 &
 ROBOT_PID=$!
 say "== robot: deploy/robot.yaml launched (log $ROBOT_LOG)"
 

@@ -16,7 +16,7 @@ if [ "$(id -u)" != 0 ]; then echo "SKIP: needs root for network namespaces"; exi
 command -v ip > /dev/null || { echo "SKIP: iproute2 is not installed"; exit 77; }
 R=$(mktemp /tmp/engram-two-hosts-report.XXXXXX)
 trap 'rm -f "$R"' EXIT
-ENGRAM_DOMAIN=231 ENGRAM_BIN_DIR=$BIN "$SRC/deploy/two-hosts.sh" --goals 4 --train-steps 3000 --overrides 5 \
+ENGRAM_DOMAIN=231 ENGRAM_FIFO=${ENGRAM_FIFO:-0} ENGRAM_BIN_DIR=$BIN "$SRC/deploy/two-hosts.sh" --goals 4 --train-steps 3000 --overrides 5 \
   --cut-link --profile ideal --report "$R"
 RC=$?
 cat "$R" 2> /dev/null; echo
