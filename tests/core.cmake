@@ -12,6 +12,8 @@ engram_test(test_ros2_bridge LABEL core SOURCES unit/test_ros2_bridge.cpp LIBS e
 engram_test(test_odometry_drive LABEL core SOURCES unit/test_odometry_drive.cpp unit/alloc_counter.cpp LIBS engram_ros2)
 engram_test(test_sim LABEL sim SOURCES unit/test_sim.cpp LIBS engram_sim)
 engram_test(test_eval LABEL sim SOURCES unit/test_eval.cpp LIBS engram_sim TIMEOUT 300)
+engram_test(test_planner_file LABEL core SOURCES unit/test_planner_file.cpp LIBS engram_components engram_planning)
+target_include_directories(test_planner_file PRIVATE ${CMAKE_SOURCE_DIR}/components/planner/app)
 engram_test(test_components LABEL components SOURCES integration/test_components.cpp LIBS engram_runtime TIMEOUT 120)
 target_compile_definitions(test_components PRIVATE ENGRAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(test_components engram-camera engram-clustering engram-planner engram-actuator engram-console engram-eval)

@@ -321,45 +321,74 @@ class DecisionsOut {
 };
 
 /// The chain file: loaded at start with the memory identity it follows,
-/// saved on a period (saver thread, from a copy the cycle makes) and at shutdown.
+/// saved on a period (saver thread, from a copy the cycle makes) and at
+/// shutdown. With map.kind=experience it is a map file: the experience map,
+/// with the chain over its experiences (and the memory identity) after it.
+/// A file of the other kind is refused, naming what it holds: never misread.
 class ChainFile {
  public:
   struct Snapshot {
     MarkovChain chain;
     MemoryIdentity followed;
+    map::ExperienceMap map;  // capacity 1 when map.kind=none
   };
   /// Not real-time safe. An unreadable file is refused (the caller exits).
   Status start(std::string file, DecisionCycle& dc, MemorySync& sync) {
     file_ = std::move(file);
+    uses_map_ = dc.uses_map();
     if (file_.empty()) return {};
     if (std::filesystem::exists(file_)) {
       MemoryIdentity id;
-      if (auto st = load_chain(file_, dc.chain(), &id); !st)
-        return make_error(st.error().message + " (move it away to start with an empty chain)", 1);
+      if (auto st = load(dc, id); !st)
+        return make_error(fmt::format("{} ({}; move it away to start afresh)", st.error().message,
+                                      uses_map_ ? "map.kind=experience reads a map file" : "map.kind=none reads a chain file"), 1);
       sync.resume(id);
-      fmt::print("engram-planner: loaded a chain of {} transitions from {}{}\n", dc.chain().transitions(), file_,
+      fmt::print("engram-planner: loaded a {} of {} transitions{} from {}{}\n", uses_map_ ? "map" : "chain", dc.chain().transitions(),
+                 uses_map_ ? fmt::format(" over {} experiences", dc.experience_map().size()) : "", file_,
                  id.known ? "" : " (saved by an older engram, without the memory version it follows: taken as the memory's)");
       std::fflush(stdout);
     }
-    saver_ = std::make_unique<rt::SnapshotSaver<Snapshot>>(Snapshot{MarkovChain(dc.chain().config()), {}},
-        [f = file_](const Snapshot& s) { return save_chain(f, s.chain, &s.followed); });
+    saver_ = std::make_unique<rt::SnapshotSaver<Snapshot>>(
+        Snapshot{MarkovChain(dc.chain().config()), {}, dc.experience_map()},
+        [f = file_, m = uses_map_](const Snapshot& s) { return m ? save_map(f, s.map, s.chain.serialize(&s.followed)) : save_chain(f, s.chain, &s.followed); });
     return {};
   }
-  /// Real-time safe: copies the chain; skipped while the last copy is being written.
+  /// Real-time safe: copies the chain (and the map); skipped while the last copy is being written.
   void offer(const DecisionCycle& dc, const MemorySync& sync) noexcept {
-    if (saver_) saver_->try_fill([&](Snapshot& s) { s.chain = dc.chain(), s.followed = sync.followed(); });
+    if (saver_)
+      saver_->try_fill([&](Snapshot& s) {
+        s.chain = dc.chain(), s.followed = sync.followed();
+        if (uses_map_) s.map = dc.experience_map();
+      });
   }
   /// Not real-time safe. The last save, at shutdown.
   void stop_and_save(const DecisionCycle& dc, const MemorySync& sync) {
     if (!saver_) return;
     saver_->stop();
     const MemoryIdentity id = sync.followed();
-    if (auto st = save_chain(file_, dc.chain(), &id); !st) fmt::print(stderr, "engram-planner: could not save the chain: {}\n", st.error().message);
+    const Status st = uses_map_ ? save_map(file_, dc.experience_map(), dc.chain().serialize(&id)) : save_chain(file_, dc.chain(), &id);
+    if (!st) fmt::print(stderr, "engram-planner: could not save the {}: {}\n", uses_map_ ? "map" : "chain", st.error().message);
+    else if (uses_map_) fmt::print("engram-planner: saved {} experiences and {} transitions to {}\n", dc.experience_map().size(), dc.chain().transitions(), file_);
     else fmt::print("engram-planner: saved {} transitions to {}\n", dc.chain().transitions(), file_);
   }
 
  private:
+  Status load(DecisionCycle& dc, MemoryIdentity& id) {
+    if (!uses_map_) return load_chain(file_, dc.chain(), &id);
+    // Both parts are checked before either is used: a map whose chain is
+    // damaged changes nothing.
+    map::ExperienceMap m(dc.experience_map().config());
+    std::vector<char> extra;
+    if (auto st = map::load_map(file_, m, &extra); !st) return st;
+    MarkovChain c(dc.chain().config());
+    if (auto st = c.deserialize(extra, file_, &id); !st) return st;
+    dc.experience_map() = m;
+    dc.chain() = c;
+    return {};
+  }
+
   std::string file_;
+  bool uses_map_ = false;
   std::unique_ptr<rt::SnapshotSaver<Snapshot>> saver_;
 };
 
@@ -367,7 +396,7 @@ class ChainFile {
 inline void add_planner_schema(ConfigSchema& schema) {
   clustering::add_capacity_schema(schema);
   schema.add_int("planner.actions", 3, 1, 4, "learnable actions: 3 (forward, spin_left, spin_right) or 4 (+ back)");
-  schema.add_string("planner.chain_file", "", "chain file to load at start and save to (empty = none)");
+  schema.add_string("planner.chain_file", "", "chain file (with map.kind=experience: map file) to load at start and save to (empty = none)");
   schema.add_double("planner.save_period_s", 30.0, 0.5, 86400.0, "how often the chain is saved");
   schema.add_string("planner.mode", "idle", "mode at start", {"idle", "explore", "seek", "teleop"});
   schema.add_bool("planner.learn", true, "learn transitions (hri/mode can change it)");
@@ -376,6 +405,7 @@ inline void add_planner_schema(ConfigSchema& schema) {
   schema.add_double("planner.action_timeout_s", 2.0, 0.05, 3600.0, "no outcome for an action for this long: give up on it");
   add_policy_schema(schema);
   add_belief_schema(schema);
+  add_map_schema(schema);
 }
 
 /// Not real-time safe. The decision cycle as configured.
@@ -391,6 +421,7 @@ inline DecisionCycleConfig decision_config_from(const Config& cfg) {
   dc.learning = cfg.get_bool("planner.learn");
   dc.perception_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.perception_timeout_s") * 1e9);
   dc.action_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.action_timeout_s") * 1e9);
+  map_config_into(cfg, dc);
   return dc;
 }
 
