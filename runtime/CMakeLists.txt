@@ -8,6 +8,7 @@ add_library(engram_rt_core STATIC
   src/periodic_loop.cpp
   src/persist.cpp
   src/rt_setup.cpp
+  src/service_notify.cpp
   src/paths.cpp)
 target_include_directories(engram_rt_core PUBLIC include ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(engram_rt_core PUBLIC fmt::fmt yaml-cpp Threads::Threads PRIVATE ZLIB::ZLIB engram_warnings)

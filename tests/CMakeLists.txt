@@ -36,11 +36,14 @@ engram_test(test_launch LABEL runtime SOURCES integration/test_launch.cpp LIBS e
 target_compile_definitions(test_launch PRIVATE ENGRAM_LAUNCH_BIN="$<TARGET_FILE:engram-launch>")
 target_compile_definitions(test_config_binary PRIVATE ENGRAM_TEST_COMPONENT_BIN="$<TARGET_FILE:engram-test-component>")
 add_dependencies(test_launch engram-launch)
+engram_test(test_service_notify LABEL runtime_dds SOURCES integration/test_service_notify.cpp LIBS engram_runtime)
+target_compile_definitions(test_service_notify PRIVATE ENGRAM_TEST_COMPONENT_BIN="$<TARGET_FILE:engram-test-component>")
 
 # A minimal component used by the config and launch tests: exercises run_component.
 add_executable(engram-test-component integration/test_component_main.cpp)
 target_link_libraries(engram-test-component PRIVATE engram_runtime engram_warnings)
 add_dependencies(test_config_binary engram-test-component)
+add_dependencies(test_service_notify engram-test-component)
 
 if(NOT ENGRAM_RUNTIME_ONLY)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core.cmake)

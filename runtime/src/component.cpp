@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "engram/runtime/rt_setup.hpp"
+#include "engram/runtime/service_notify.hpp"
 #include "engram/version.hpp"
 
 namespace engram::rt {
@@ -118,15 +119,32 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
       code = fail(as.error(), "activate");
     } else {
       c.state_.store(LifecycleState::Active);
+      // The service manager (systemd, or engram-launch): ready now; the
+      // watchdog is petted from the health thread while the loop cycles on time.
+      ServiceNotifier service;
+      service.notify(fmt::format("READY=1\nSTATUS={} active, period {} us", bin, lc.period_ns / 1000));
       // Health thread: once per health.period_s, from the loop's counters.
       std::atomic<bool> health_run{true};
       Wakeup health_wake;
       const auto health_period = static_cast<std::int64_t>(cfg.get_double("health.period_s") * 1e9);
+      const std::int64_t pet_every = service.pet_interval_ns();
       std::thread health_thread([&] {
         use_normal_scheduler();
         msg::Health h;
         h.name(c.name());
+        LoopPet pet;
+        std::int64_t next_health = 0;
         while (health_run.load()) {
+          const std::int64_t now = monotonic_ns();
+          if (pet_every > 0) {
+            const LoopStats& ls = c.loop_->stats();
+            if (pet.earned(ls.cycles.load(), ls.deadline_misses.load())) service.notify("WATCHDOG=1");
+          }
+          if (now < next_health) {
+            health_wake.wait_for(std::min(pet_every, next_health - now));
+            continue;
+          }
+          next_health = now + health_period;
           const LoopStats& s = c.loop_->stats();
           const auto wake = s.wake_latency.percentiles();
           const auto exec = s.exec_time.percentiles();
@@ -144,7 +162,7 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
           h.wake_max_us(wake.max_us);
           c.fill_health(h);
           health.write(h);
-          health_wake.wait_for(health_period);
+          health_wake.wait_for(pet_every > 0 ? std::min(pet_every, health_period) : health_period);
         }
       });
 
@@ -157,6 +175,7 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
       } else if (exit == LoopExit::BodyStopped && !c.stop_.load()) {
         code = 1;  // the component gave up; it printed why
       }
+      service.notify("STOPPING=1");
       c.on_deactivate();
       health_run.store(false);
       health_wake.post();
