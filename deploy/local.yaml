@@ -7,6 +7,9 @@
 # given to the clustering and the planner alike (the planner refuses a memory of another size).
 name: local
 bin_dir: ../build/bin
+# A component that stops petting its watchdog this long (hung, stopped,
+# starved) is killed and restarted by its restart policy, as systemd's WatchdogSec.
+watchdog_s: 10
 components:
   - name: actuator
     binary: engram-actuator

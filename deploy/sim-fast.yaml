@@ -10,6 +10,9 @@
 name: sim-fast
 bin_dir: ../build/bin
 backoff_initial_s: 0.2
+# A component that stops petting its watchdog this long (hung, stopped,
+# starved) is killed and restarted by its restart policy, as systemd's WatchdogSec.
+watchdog_s: 10
 components:
   - name: actuator
     binary: engram-actuator

@@ -33,7 +33,8 @@ engram_test(test_config LABEL runtime SOURCES unit/test_config.cpp LIBS engram_r
 engram_test(test_config_binary LABEL runtime_dds SOURCES unit/test_config_binary.cpp LIBS engram_runtime)
 engram_test(test_dds ONE_AT_A_TIME LABEL runtime_dds SOURCES integration/test_dds.cpp LIBS engram_runtime)
 engram_test(test_launch LABEL runtime SOURCES integration/test_launch.cpp LIBS engram_runtime)
-target_compile_definitions(test_launch PRIVATE ENGRAM_LAUNCH_BIN="$<TARGET_FILE:engram-launch>")
+target_compile_definitions(test_launch PRIVATE ENGRAM_LAUNCH_BIN="$<TARGET_FILE:engram-launch>"
+                                               ENGRAM_TEST_COMPONENT_BIN="$<TARGET_FILE:engram-test-component>")
 target_compile_definitions(test_config_binary PRIVATE ENGRAM_TEST_COMPONENT_BIN="$<TARGET_FILE:engram-test-component>")
 add_dependencies(test_launch engram-launch)
 engram_test(test_service_notify LABEL runtime_dds SOURCES integration/test_service_notify.cpp LIBS engram_runtime)
@@ -44,6 +45,7 @@ add_executable(engram-test-component integration/test_component_main.cpp)
 target_link_libraries(engram-test-component PRIVATE engram_runtime engram_warnings)
 add_dependencies(test_config_binary engram-test-component)
 add_dependencies(test_service_notify engram-test-component)
+add_dependencies(test_launch engram-test-component)
 
 if(NOT ENGRAM_RUNTIME_ONLY)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core.cmake)

@@ -5,12 +5,15 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cstddef>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -123,6 +126,11 @@ struct Child {
   double next_start = 0;  // monotonic seconds; >0 means a restart is scheduled
   bool done = false;      // ended for good
   int last_status = 0;
+  int notify_fd = -1;     // the child's NOTIFY_SOCKET, when it has a watchdog
+  std::string notify_name;
+  bool ready = false;
+  double last_pet = 0;    // monotonic seconds
+  bool watchdog_killed = false;
 };
 
 double now_s() { return static_cast<double>(rt::monotonic_ns()) / 1e9; }
@@ -132,6 +140,8 @@ std::string describe_status(int status) {
   if (WIFSIGNALED(status)) return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
   return "ended";
 }
+
+void open_notify(Child& c);
 
 bool start_child(Child& c) {
   const ComponentSpec& s = *c.spec;
@@ -159,6 +169,7 @@ bool start_child(Child& c) {
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
 
+  if (s.watchdog_s > 0 && c.notify_fd < 0) open_notify(c);
   const pid_t pid = fork();
   if (pid < 0) {
     fmt::print(stderr, "[launch] cannot start {}: fork: {}\n", s.name, std::strerror(errno));
@@ -178,6 +189,11 @@ bool start_child(Child& c) {
     // Ctrl-C in a terminal goes to the launcher, which forwards it in order.
     setpgid(0, 0);
     for (const auto& [k, v] : s.env) setenv(k.c_str(), v.c_str(), 1);
+    if (!c.notify_name.empty()) {
+      setenv("NOTIFY_SOCKET", c.notify_name.c_str(), 1);
+      setenv("WATCHDOG_USEC", std::to_string(static_cast<long long>(s.watchdog_s * 1e6)).c_str(), 1);
+      unsetenv("WATCHDOG_PID");
+    }
     execv(argv[0], argv.data());
     dprintf(STDERR_FILENO, "exec %s: %s\n", argv[0], std::strerror(errno));
     _exit(127);
@@ -187,9 +203,50 @@ bool start_child(Child& c) {
   c.pid = pid;
   c.out_fd = fds[0];
   c.next_start = 0;
+  c.ready = false;
+  c.watchdog_killed = false;
+  c.last_pet = now_s();
   fmt::print("[launch] started {} pid {}\n", s.name, pid);
   std::fflush(stdout);
   return true;
+}
+
+void open_notify(Child& c) {
+  // An abstract datagram socket per child, named after the launcher and the child.
+  const std::string name = fmt::format("engram-launch-{}-{}", ::getpid(), c.spec->name);
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (fd < 0) return;
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  if (name.size() + 1 >= sizeof(a.sun_path)) {
+    ::close(fd);
+    return;
+  }
+  std::memcpy(a.sun_path + 1, name.data(), name.size());
+  const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size());
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), len) != 0) {
+    fmt::print(stderr, "[launch] warning: no watchdog for {}: bind: {}\n", c.spec->name, std::strerror(errno));
+    ::close(fd);
+    return;
+  }
+  c.notify_fd = fd;
+  c.notify_name = "@" + name;
+}
+
+// READY=1 and WATCHDOG=1 from the child.
+void read_notify(Child& c) {
+  if (c.notify_fd < 0) return;
+  char buf[1024];
+  ssize_t n;
+  while ((n = ::recv(c.notify_fd, buf, sizeof buf, 0)) > 0) {
+    if (c.pid < 0) continue;  // a message from a child that has ended
+    const std::string msg(buf, static_cast<std::size_t>(n));
+    if (msg.find("READY=1") != std::string::npos && !c.ready) {
+      c.ready = true;
+      fmt::print("[launch] {} ready (watchdog {:.1f} s)\n", c.spec->name, c.spec->watchdog_s);
+    }
+    if (msg.find("WATCHDOG=1") != std::string::npos || msg.find("READY=1") != std::string::npos) c.last_pet = now_s();
+  }
 }
 
 void drain(Child& c, bool final) {
@@ -277,7 +334,7 @@ Result<LaunchSpec> parse_launch_text(const std::string& text, const std::string&
   }
   if (!root.IsMap()) return make_error(fmt::format("launch file {}: expected a mapping at the top", path), 2);
   if (auto st = check_keys(root, {"name", "bin_dir", "shm_clean", "stop_timeout_s", "backoff_initial_s",
-                                  "backoff_max_s", "components"}, "the top level", path); !st)
+                                  "backoff_max_s", "watchdog_s", "components"}, "the top level", path); !st)
     return st.error();
   std::error_code abs_ec;
   const fs::path base = fs::absolute(path, abs_ec).parent_path();
@@ -292,6 +349,7 @@ Result<LaunchSpec> parse_launch_text(const std::string& text, const std::string&
     if (root["stop_timeout_s"]) spec.stop_timeout_s = root["stop_timeout_s"].as<double>();
     if (root["backoff_initial_s"]) spec.backoff_initial_s = root["backoff_initial_s"].as<double>();
     if (root["backoff_max_s"]) spec.backoff_max_s = root["backoff_max_s"].as<double>();
+    if (root["watchdog_s"]) spec.watchdog_s = root["watchdog_s"].as<double>();
   } catch (const YAML::Exception& e) {
     return make_error(fmt::format("launch file {}: {} (line {})", path, e.msg, e.mark.line + 1), 2);
   }
@@ -305,7 +363,7 @@ Result<LaunchSpec> parse_launch_text(const std::string& text, const std::string&
     const std::string where = fmt::format("components[{}]", i);
     if (!n.IsMap()) return make_error(fmt::format("launch file {}: {} must be a mapping", path, where), 2);
     if (auto st = check_keys(n, {"name", "binary", "args", "config", "set", "env", "restart", "required",
-                                 "max_restarts"}, where, path); !st)
+                                 "max_restarts", "watchdog_s"}, where, path); !st)
       return st.error();
     ComponentSpec c;
     try {
@@ -320,6 +378,7 @@ Result<LaunchSpec> parse_launch_text(const std::string& text, const std::string&
       if (n["env"]) c.env = n["env"].as<std::map<std::string, std::string>>();
       if (n["required"]) c.required = n["required"].as<bool>();
       if (n["max_restarts"]) c.max_restarts = n["max_restarts"].as<int>();
+      c.watchdog_s = n["watchdog_s"] ? n["watchdog_s"].as<double>() : spec.watchdog_s;
       const std::string r = n["restart"] ? n["restart"].as<std::string>() : "never";
       if (r == "never") c.restart = RestartPolicy::Never;
       else if (r == "on-failure") c.restart = RestartPolicy::OnFailure;
@@ -327,6 +386,9 @@ Result<LaunchSpec> parse_launch_text(const std::string& text, const std::string&
       else return make_error(fmt::format("launch file {}: {}.restart: expected never, on-failure or always, got '{}'", path, where, r), 2);
     } catch (const YAML::Exception& e) {
       return make_error(fmt::format("launch file {}: {}: {} (line {})", path, where, e.msg, e.mark.line + 1), 2);
+    }
+    if (!(c.watchdog_s >= 0 && c.watchdog_s <= 3600)) {
+      return make_error(fmt::format("launch file {}: {}.watchdog_s: expected seconds in [0, 3600], got {}", path, where, c.watchdog_s), 2);
     }
     if (!names.insert(c.name).second) {
       return make_error(fmt::format("launch file {}: component name '{}' appears twice", path, c.name), 2);
@@ -404,9 +466,12 @@ int run_launch(const LaunchSpec& spec) {
   for (;;) {
     std::vector<pollfd> pfds;
     pfds.push_back({g_signal_pipe[0], POLLIN, 0});
-    for (auto& c : children)
+    for (auto& c : children) {
       if (c.out_fd >= 0) pfds.push_back({c.out_fd, POLLIN, 0});
+      if (c.notify_fd >= 0) pfds.push_back({c.notify_fd, POLLIN, 0});
+    }
     poll(pfds.data(), pfds.size(), 100);
+    for (auto& c : children) read_notify(c);
 
     char sigs[32];
     ssize_t n;
@@ -436,6 +501,16 @@ int run_launch(const LaunchSpec& spec) {
     const double t = now_s();
     if (!stopping) {
       for (auto& c : children) {
+        // The watchdog: a ready child that stopped petting is hung (or
+        // stopped, or starved). SIGKILL: a stopped process takes no other.
+        if (c.pid > 0 && c.ready && !c.watchdog_killed && c.spec->watchdog_s > 0 && t - c.last_pet > c.spec->watchdog_s) {
+          fmt::print(stderr, "[launch] {} missed its watchdog: no pet for {:.1f} s (hung or stopped); SIGKILL\n", c.spec->name,
+                     t - c.last_pet);
+          kill(c.pid, SIGKILL);
+          c.watchdog_killed = true;
+        }
+      }
+      for (auto& c : children) {
         if (c.pid < 0 && !c.done && c.next_start > 0 && t >= c.next_start) {
           if (!start_child(c)) schedule_or_finish(c);
         }
@@ -456,7 +531,10 @@ int run_launch(const LaunchSpec& spec) {
     });
     if (!any_alive) break;
   }
-  for (auto& c : children) drain(c, true);
+  for (auto& c : children) {
+    drain(c, true);
+    if (c.notify_fd >= 0) ::close(c.notify_fd);
+  }
   if (!stopping) {
     // Everything ended by itself: fail if any required component failed.
     for (auto& c : children) {

@@ -21,6 +21,11 @@ struct ComponentSpec {
   RestartPolicy restart = RestartPolicy::Never;
   bool required = true;
   int max_restarts = 5;
+  // As systemd's WatchdogSec: the child gets NOTIFY_SOCKET and
+  // WATCHDOG_USEC; once it says READY=1, a gap of this long between its
+  // WATCHDOG=1 pets (a hang, a SIGSTOP, a starved loop) gets it SIGKILL,
+  // and its restart policy applies. 0: no watchdog.
+  double watchdog_s = 0;
 };
 
 struct LaunchSpec {
@@ -29,6 +34,7 @@ struct LaunchSpec {
   double stop_timeout_s = 5.0;
   double backoff_initial_s = 0.5;
   double backoff_max_s = 8.0;
+  double watchdog_s = 0;  // the default of each component's watchdog_s
   std::vector<ComponentSpec> components;
 };
 

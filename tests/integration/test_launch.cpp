@@ -136,3 +136,36 @@ TEST(Launch, AKeyThatIsAListExitsTwoWithAMessage) {
   EXPECT_EQ(l.wait_exit(), 2);
   EXPECT_NE(l.out.find("expected plain keys and values"), std::string::npos) << l.out;
 }
+
+TEST(Launch, AComponentThatStopsPettingItsWatchdogIsKilledAndRestarted) {
+  // A real component (it pets while its loop runs); SIGSTOP is a hang as
+  // seen from outside: no pets, and no exit either.
+  const auto file = write_launch("watchdog.yaml",
+                                 "name: wd\nshm_clean: false\nbackoff_initial_s: 0.1\nwatchdog_s: 1.0\n"
+                                 "components:\n"
+                                 "  - name: comp\n    binary: " ENGRAM_TEST_COMPONENT_BIN "\n"
+                                 "    set: ['rt.fifo_priority=0']\n    env: {ENGRAM_DOMAIN: '208'}\n    restart: on-failure\n");
+  Launch l;
+  l.start(file);
+  const std::string p1 = l.wait_for(R"(started comp pid (\d+))");
+  ASSERT_FALSE(p1.empty()) << l.out;
+  ASSERT_FALSE(l.wait_for(R"(comp ready \(watchdog 1\.0 s\))").empty()) << l.out;
+  // Petting: still there after three watchdog periods.
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  l.pump();
+  EXPECT_EQ(l.out.find("missed its watchdog"), std::string::npos) << l.out;
+  EXPECT_TRUE(alive(std::stoi(p1)));
+
+  kill(std::stoi(p1), SIGSTOP);
+  EXPECT_FALSE(l.wait_for(R"(comp missed its watchdog)", 10).empty()) << l.out;
+  EXPECT_FALSE(l.wait_for(R"(restarting comp)").empty()) << l.out;
+  std::smatch m;
+  ASSERT_FALSE(l.wait_for(R"(started comp pid \d+[\s\S]*started comp pid (\d+))").empty()) << l.out;
+  std::regex_search(l.out, m, std::regex(R"(started comp pid \d+[\s\S]*started comp pid (\d+))"));
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_FALSE(l.wait_for(R"(comp ready[\s\S]*comp ready)").empty()) << l.out;
+
+  kill(l.pid, SIGTERM);
+  EXPECT_EQ(l.wait_exit(), 0) << l.out;
+  EXPECT_FALSE(alive(std::stoi(m[1].str())));
+}
