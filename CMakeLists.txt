@@ -84,6 +84,18 @@ if(NOT ENGRAM_RUNTIME_ONLY AND NOT ENGRAM_FUZZ)
   install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/engram/config)
   install(PROGRAMS deploy/make-certs.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/engram)
   install(FILES README.md docs/web-console.png DESTINATION ${CMAKE_INSTALL_DOCDIR})  # the user's guide; the notebooks stay in the source tree
+  # systemd units (engram-robot.target, engram-operator.target, a service per
+  # component), made at install time so that they name the installed paths.
+  install(FILES deploy/systemd/engram-robot.target deploy/systemd/engram-operator.target DESTINATION lib/systemd/system)
+  install(FILES deploy/systemd/engram.env.example DESTINATION ${CMAKE_INSTALL_DATADIR}/engram)
+  install(CODE "
+    set(ENGRAM_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
+    set(ENGRAM_DATADIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/engram\")
+    foreach(u camera clustering planner actuator web)
+      configure_file(\"${CMAKE_SOURCE_DIR}/deploy/systemd/engram-\${u}.service.in\"
+                     \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/lib/systemd/system/engram-\${u}.service\" @ONLY)
+      message(STATUS \"Installing: \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/lib/systemd/system/engram-\${u}.service\")
+    endforeach()")
   # cpack -G DEB (in the build folder): a Debian package whose dependencies
   # dpkg-shlibdeps reads off the binaries.
   set(CPACK_PACKAGE_NAME engram)

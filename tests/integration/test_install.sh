@@ -16,6 +16,21 @@ done
 for f in config/dds/local.xml config/dds/lan.xml config/worlds/default.yaml config/planner.yaml make-certs.sh; do
   [ -e "$P/share/engram/$f" ] || { echo "FAIL: share/engram/$f not installed"; FAILS=1; }
 done
+U=$P/lib/systemd/system
+for u in engram-robot.target engram-operator.target engram-camera.service engram-clustering.service engram-planner.service \
+         engram-actuator.service engram-web.service; do
+  [ -f "$U/$u" ] || { echo "FAIL: $u not installed"; FAILS=1; }
+done
+grep -q "^ExecStart=$P/bin/engram-planner --config $P/share/engram/config/planner.yaml" "$U/engram-planner.service" &&
+  echo "PASS: the installed units name the installed binaries and configs" || { echo "FAIL: engram-planner.service: $(grep ExecStart "$U/engram-planner.service")"; FAILS=1; }
+if command -v systemd-analyze > /dev/null; then
+  # Any complaint fails: an unknown key is only a warning to systemd.
+  v=$(systemd-analyze verify "$U"/engram-*.service "$U"/engram-*.target 2>&1); rc=$?
+  [ $rc = 0 ] && [ -z "$v" ] && echo "PASS: systemd-analyze verify passes on the installed units" ||
+    { echo "FAIL: systemd-analyze verify (exit $rc): $v"; FAILS=1; }
+else
+  echo "NOTE: systemd-analyze not installed: the units were not verified"
+fi
 export ENGRAM_CONFIG_DIR=$P/share/engram
 "$P/bin/engram-eval" --help | grep "default: $P/share/engram/config/worlds/default.yaml" > /dev/null &&
   echo "PASS: the installed engram-eval's default world is the installed one" || { echo "FAIL: default world not under $P"; FAILS=1; }
