@@ -33,5 +33,5 @@ components:
     binary: engram-planner
     config: ../config/planner.yaml
     set: ["memory.nodes=${ENGRAM_MEMORY_NODES:-1024}", "planner.chain_file=${ENGRAM_STATE_DIR:-/var/lib/engram}/chain.mem",
-          "planner.action_timeout_s=${ENGRAM_ACTION_TIMEOUT_S:-10}", "rt.fifo_priority=${ENGRAM_FIFO:-70}"]
+          "rt.fifo_priority=${ENGRAM_FIFO:-70}"]
     restart: on-failure

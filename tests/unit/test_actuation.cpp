@@ -254,6 +254,28 @@ TEST(Actuation, WithoutALimitTheWatchdogStopsAnActionThatOutlastsIt) {
   EXPECT_TRUE(o.states[0].watchdog_stop);
 }
 
+TEST(Actuation, WhileAnActionRunsAStateSaysSoAtItsPeriod) {
+  FakeDriver d;
+  ActuationConfig cfg = config();
+  cfg.max_action_ns = 5000 * kMs;
+  cfg.progress_ns = 500 * kMs;
+  ActuationController c(cfg, d);
+  c.start(0);
+  d.moving_reads = 1000;
+  c.offer(cmd(4, Action::Forward));
+  int progress = 0;
+  for (std::int64_t t = 0; t <= 2000; t += 100) {
+    const StepOut& o = c.step(t * kMs, 0);
+    for (std::uint32_t k = 0; k < o.state_count; ++k) {
+      EXPECT_FALSE(o.states[k].done);
+      EXPECT_FALSE(o.states[k].watchdog_stop);
+      EXPECT_EQ(o.states[k].command_seq, 4u);
+      ++progress;
+    }
+  }
+  EXPECT_EQ(progress, 4);  // at 500, 1000, 1500 and 2000 ms
+}
+
 TEST(Actuation, FrameToWheelLatencyOncePerFrameAndPerHop) {
   FakeDriver d;
   ActuationController c(config(), d);

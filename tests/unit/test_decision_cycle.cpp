@@ -127,6 +127,41 @@ TEST(DecisionCycle, LearnsOnlyFromAFrameCapturedAfterTheActionWasDone) {
   EXPECT_EQ(dc.chain().count(0, a, 1), 1u);
 }
 
+TEST(DecisionCycle, WhileTheBodySaysItIsStillAtAnActionThePlannerWaitsPastItsTimeout) {
+  DecisionCycleConfig c = line_config();
+  c.use_belief = false;
+  c.action_timeout_ns = 1'000'000'000;
+  c.perception_timeout_ns = 60'000'000'000;
+  DecisionCycle dc(c);
+  dc.set_mode(Mode::Explore, true);
+  const PerceptInput p0 = percept(1, 100, {{0, 0.0f}});
+  const CycleOutput& o1 = dc.step(input(1000, &p0));
+  ASSERT_TRUE(o1.decided);
+  const std::uint64_t seq = o1.decision_seq;
+  // A real base: 3 s for the action, a "still at it" state every 0.5 s.
+  std::uint64_t frame = 2;
+  for (std::int64_t t = 500'000'000; t < 3'000'000'000; t += 100'000'000) {
+    ActuatorInput moving{seq, false, t};
+    moving.moving = t % 500'000'000 == 0;
+    const PerceptInput p = percept(frame++, t, {{0, 0.0f}});
+    EXPECT_FALSE(dc.step(input(t, &p, &moving)).decided) << "gave up on the action at " << t / 1'000'000 << " ms";
+  }
+  EXPECT_EQ(dc.unconfirmed(), 0u);
+  const ActuatorInput done{seq, true, 3'000'000'000};
+  const PerceptInput after = percept(frame++, 3'100'000'000, {{1, 0.0f}});
+  EXPECT_TRUE(dc.step(input(3'200'000'000, &after, &done)).decided);
+  EXPECT_EQ(dc.learned(), 1u);
+  // Without those states the same wait ends at the timeout.
+  DecisionCycle plain(c);
+  plain.set_mode(Mode::Explore, true);
+  const CycleOutput& q1 = plain.step(input(1000, &p0));
+  ASSERT_TRUE(q1.decided);
+  const ActuatorInput silent{q1.decision_seq, false, 0};
+  const PerceptInput p = percept(50, 1'500'000'000, {{0, 0.0f}});
+  EXPECT_TRUE(plain.step(input(1'500'000'000, &p, &silent)).decided);
+  EXPECT_EQ(plain.unconfirmed(), 1u);
+}
+
 // A spin in place is undone by the opposite spin: its outcome teaches the
 // way back too. A move forward teaches only itself (a blocked one leaves
 // the body where it was, so "back" would be a guess).

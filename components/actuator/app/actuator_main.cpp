@@ -42,6 +42,7 @@ class Actuator final : public rt::Component {
     actuator::ActuationConfig ac;
     ac.watchdog_ns = static_cast<std::int64_t>(cfg.get_double("actuator.watchdog_s") * 1e9);
     ac.max_action_ns = static_cast<std::int64_t>(cfg.get_double("actuator.max_action_s") * 1e9);
+    ac.progress_ns = static_cast<std::int64_t>(cfg.get_double("actuator.progress_s") * 1e9);
     control_ = std::make_unique<actuator::ActuationController>(ac, *driver_);
     return {};
   }
@@ -129,6 +130,8 @@ int main(int argc, char** argv) {
   schema.add_double("actuator.max_action_s", 10.0, 0.0, 600.0,
                     "an action the body is still carrying out may run this long while the planner waits for it (then it is stopped, as a fault); "
                     "0: it must end within actuator.watchdog_s");
+  schema.add_double("actuator.progress_s", 0.5, 0.0, 60.0,
+                    "while an action runs, a state saying so this often (the planner waits for it instead of timing out; 0: none)");
   schema.add_double("actuator.action_s", 0.0, 0.0, 60.0, "time an action takes before it is reported done");
   schema.add_int("actuator.seed", 1, 0, 2'000'000'000, "sim driver: seed of the slip");
   sim::add_sim_schema(schema);

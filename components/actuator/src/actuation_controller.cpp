@@ -59,6 +59,7 @@ const StepOut& ActuationController::step(std::int64_t now_ns, std::int64_t wall_
     applied_wall_ns_ = wall_ns;
     running_ = newest_;
     running_since_ns_ = now_ns;
+    last_progress_ns_ = now_ns;
     out_.applied = true;
     if (driver_.write(running_.action, now_ns)) {
       pending_ = true;
@@ -109,6 +110,10 @@ const StepOut& ActuationController::step(std::int64_t now_ns, std::int64_t wall_
           emit(running_, true, false, true, wall_ns);
           last_valid_ns_ = std::max(last_valid_ns_, now_ns);
           break;
+        }
+        if (cfg_.progress_ns > 0 && now_ns - last_progress_ns_ >= cfg_.progress_ns) {
+          last_progress_ns_ = now_ns;
+          emit(running_, false, false, false, wall_ns);  // still at it
         }
         out_.poll_again_ns = now_ns + cfg_.poll_ns;
         break;

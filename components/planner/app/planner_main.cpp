@@ -72,9 +72,10 @@ class Planner final : public rt::Component {
       in.percept = &percept_;
       in.percept_fresh = ps == rt::ReadStatus::NewData;
     }
-    if (states_.read_latest() != rt::ReadStatus::NoData) {
+    if (const rt::ReadStatus as = states_.read_latest(); as != rt::ReadStatus::NoData) {
       const msg::ActuatorState& s = states_.latest();
       actuator_ = planner::ActuatorInput{s.command_seq(), s.done(), s.done_stamp_ns()};
+      actuator_.moving = as == rt::ReadStatus::NewData && !s.done() && !s.watchdog_stop();
       actuator_.has_odometry = s.has_odometry();
       actuator_.odometry = map::Odometry{s.odom_forward_m(), s.odom_turn_rad()};
       in.actuator = &actuator_;

@@ -194,6 +194,8 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   const bool lost = in.now_ns - last_percept_ns_ > cfg_.perception_timeout_ns;
 
   // 1. The last action's outcome.
+  if (in_flight_ && in.actuator && in.actuator->moving && !in.actuator->done && in.actuator->command_seq == in_flight_seq_)
+    in_flight_since_ = in.now_ns;  // the body is still at it: wait on
   if (in_flight_) {
     const bool done = in.actuator && in.actuator->command_seq == in_flight_seq_ && in.actuator->done;
     if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns && uses_map()) {

@@ -12,7 +12,8 @@
 //    action the driver is still carrying out (a real base driving its 0.5 m)
 //    may run up to `max_action_ns` while the planner waits for its outcome;
 //    the watchdog then counts from when it ended. One that runs longer is
-//    stopped, as a fault.
+//    stopped, as a fault. Meanwhile a state with done false goes out every
+//    `progress_ns`: the planner then knows the body is still at it.
 //  - Frame-to-wheel latency, total and per hop, from the command's stamps.
 // All but the constructor is real-time safe: fixed arrays, no allocation.
 #include <array>
@@ -73,6 +74,9 @@ struct ActuationConfig {
   /// watchdog may stop it; 0: the watchdog alone (an action must end
   /// within watchdog_ns of its command).
   std::int64_t max_action_ns = 0;
+  /// While an action runs, a state saying so (done false) this often, so
+  /// that the planner waiting for its outcome knows the body is at it; 0: none.
+  std::int64_t progress_ns = 0;
 };
 
 class ActuationController {
@@ -114,7 +118,7 @@ class ActuationController {
   bool have_newest_ = false;
   Command running_{};
   bool pending_ = false;
-  std::int64_t applied_wall_ns_ = 0, last_valid_ns_ = 0, running_since_ns_ = 0;
+  std::int64_t applied_wall_ns_ = 0, last_valid_ns_ = 0, running_since_ns_ = 0, last_progress_ns_ = 0;
   std::uint64_t last_seq_ = 0;  // of the last applied command, whoever wrote it
   std::uint64_t last_e2e_frame_ = 0;
   // The last seq of each writer seen recently; the least recently used

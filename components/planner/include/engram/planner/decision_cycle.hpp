@@ -88,6 +88,9 @@ struct ActuatorInput {
   /// has_odometry false: the driver measures nothing (the nominal motion is assumed).
   bool has_odometry = false;
   map::Odometry odometry{};
+  /// A fresh state saying the body is still carrying out command_seq (done
+  /// false): the wait for its outcome starts again (a real base's 0.5 m takes seconds).
+  bool moving = false;
 };
 
 struct CycleInput {
