@@ -34,6 +34,15 @@ dds::DataWriterQos writer_qos(QosPreset p) {
       q.history().depth = 256;
       q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
       break;
+    case QosPreset::Journal:
+      q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = kJournalDepth;
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      // The default limits (400 samples per instance) are below this depth.
+      q.resource_limits().max_samples = kJournalDepth;
+      q.resource_limits().max_samples_per_instance = kJournalDepth;
+      break;
     case QosPreset::Latched:
       q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
       q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
@@ -58,6 +67,10 @@ dds::DataReaderQos reader_qos(QosPreset p) {
   q.reliability().kind = w.reliability().kind;
   q.history() = w.history();
   q.durability().kind = w.durability().kind;
+  if (q.history().depth > q.resource_limits().max_samples_per_instance) {
+    q.resource_limits().max_samples = q.history().depth;
+    q.resource_limits().max_samples_per_instance = q.history().depth;
+  }
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   q.data_sharing().off();
   return q;

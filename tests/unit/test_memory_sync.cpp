@@ -109,10 +109,14 @@ TEST(MemorySync, ARestartedPlannerGoesOnIfNoMergeCameWhileItWasAway) {
   EXPECT_EQ(same.merge(7, 3, 13, 0), V::Apply);
   EXPECT_EQ(same.forgotten(), 0u);
 
-  MemorySync missed(64);  // merges 3 and 4 went out while the planner was down
+  MemorySync missed(64);  // merges 3 and 4 went out while the planner was down, and the journal never replays them
   missed.resume(saved);
   ASSERT_TRUE(missed.info(7, 64, 10, 14, 4, 64, false, v));
-  EXPECT_EQ(v, V::Forget);
+  EXPECT_EQ(v, V::Apply) << "waits for memory/merge's journal first";
+  EXPECT_TRUE(missed.replaying());
+  EXPECT_EQ(missed.tick(1'000'000'000), V::Apply);
+  EXPECT_EQ(missed.tick(2'500'000'000), V::Apply);
+  EXPECT_EQ(missed.tick(3'100'000'000), V::Forget) << "2 s without the replay";
   EXPECT_EQ(missed.last_reason(), MemorySync::Reason::MissedWhileAway);
   EXPECT_EQ(missed.gap_expected(), 3u);
   EXPECT_EQ(missed.gap_got(), 4u);
@@ -129,6 +133,34 @@ TEST(MemorySync, ARestartedPlannerGoesOnIfNoMergeCameWhileItWasAway) {
   ASSERT_TRUE(caught_up.info(7, 64, 10, 13, 3, 64, true, v));
   EXPECT_EQ(caught_up.merge(7, 3, 13, 0), V::Apply);
   EXPECT_EQ(caught_up.forgotten(), 0u);
+}
+
+TEST(MemorySync, ARestartedPlannerTakesTheMergesItMissedFromTheJournalAndSkipsThoseItHad) {
+  MemorySync before(64);
+  V v;
+  ASSERT_TRUE(before.info(7, 64, 10, 10, 0, 64, false, v));
+  for (std::uint64_t s = 1; s <= 5; ++s) ASSERT_EQ(before.merge(7, s, 10 + s, 0), V::Apply);
+  const MemoryIdentity saved = before.followed();  // after merge 5
+
+  MemorySync after(64);
+  after.resume(saved);
+  // memory/info first: merges up to 8 were made while the planner was away.
+  ASSERT_TRUE(after.info(7, 64, 10, 18, 8, 64, false, v));
+  EXPECT_EQ(v, V::Apply);
+  EXPECT_TRUE(after.replaying());
+  // The journal replays the last merges, 2 to 8: those it had are skipped,
+  // the missed ones applied in order, and nothing is forgotten.
+  for (std::uint64_t s = 2; s <= 5; ++s) EXPECT_EQ(after.merge(7, s, 10 + s, 0), V::Skip) << s;
+  EXPECT_FALSE(after.caught_up(7, 8));
+  for (std::uint64_t s = 6; s <= 8; ++s) EXPECT_EQ(after.merge(7, s, 10 + s, 0), V::Apply) << s;
+  EXPECT_FALSE(after.replaying());
+  EXPECT_EQ(after.tick(10'000'000'000), V::Apply);
+  EXPECT_EQ(after.forgotten(), 0u);
+  EXPECT_TRUE(after.caught_up(7, 8));
+  EXPECT_EQ(after.merge(7, 9, 19, 0), V::Apply);
+  // A merge lost for good is still a gap.
+  EXPECT_EQ(after.merge(7, 11, 21, 0), V::Forget);
+  EXPECT_EQ(after.last_reason(), MemorySync::Reason::Gap);
 }
 
 TEST(MemorySync, ARestartedPlannerChecksARestartedClusteringByItsVersion) {

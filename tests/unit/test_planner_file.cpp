@@ -151,3 +151,24 @@ TEST_F(PlannerFile, AMapWhoseChainPartIsDamagedChangesNothing) {
   EXPECT_EQ(fresh.experience_map().size(), 0u);
   EXPECT_EQ(fresh.chain().transitions(), 0u);
 }
+
+TEST_F(PlannerFile, TheOperatorsLastModeIsKeptBesideTheChainFileAndADamagedOneIsIgnored) {
+  const std::string chain = path("chain.mem");
+  planner::ModeFile out;
+  planner::Mode m = planner::Mode::Idle;
+  bool learning = true;
+  EXPECT_FALSE(out.load(chain, m, learning)) << "nothing saved yet";
+  out.set_path(chain);
+  out.save_if_changed(planner::Mode::Explore, false);
+  planner::ModeFile in;
+  ASSERT_TRUE(in.load(chain, m, learning));
+  EXPECT_EQ(m, planner::Mode::Explore);
+  EXPECT_FALSE(learning);
+  // A damaged file: the planner starts in planner.mode, and the file stays.
+  std::ofstream(chain + ".mode", std::ios::binary | std::ios::trunc) << "garbage";
+  planner::ModeFile bad;
+  m = planner::Mode::Seek;
+  EXPECT_FALSE(bad.load(chain, m, learning));
+  EXPECT_EQ(m, planner::Mode::Seek);
+  EXPECT_EQ(bytes_of(chain + ".mode"), "garbage");
+}

@@ -30,7 +30,16 @@ class Planner final : public rt::Component {
     const std::uint32_t n = dc.chain.nodes;
     memory_ = std::make_unique<planner::MemoryIn>(n);
     if (auto st = chain_file_.start(cfg.get_string("planner.chain_file"), *cycle_, memory_->sync()); !st) return st;
-    cycle_->set_mode(planner::start_mode_from(cfg), dc.learning);
+    planner::Mode mode = planner::start_mode_from(cfg);
+    bool learning = dc.learning;
+    if (mode_file_.load(cfg.get_string("planner.chain_file"), mode, learning)) {
+      static const char* names[] = {"idle", "explore", "seek", "teleop"};
+      fmt::print("engram-planner: back in mode {} (learning {}), the operator's last\n", names[static_cast<int>(mode) & 3], learning ? "on" : "off");
+      std::fflush(stdout);
+    }
+    mode_file_.set_path(cfg.get_string("planner.chain_file"));
+    cycle_->set_mode(mode, learning);
+    requests_.note(*cycle_);
     save_every_ = static_cast<std::uint64_t>(cfg.get_double("planner.save_period_s") * 1e6 / static_cast<double>(cfg.get_int("loop.period_us")));
     using rt::Delivery;
     namespace t = rt::topics;
@@ -38,7 +47,7 @@ class Planner final : public rt::Component {
     if ((st = percepts_.reader.open(participant(), t::kPercept, Delivery::Latest, 1, [n](const msg::Percept& p) { return components::percept_ok(p, n); }, [](msg::Percept& p) { components::reserve(p); })) &&
         (st = requests_.locates.open(participant(), t::kLocate, Delivery::Latest, 1, [n](const msg::Locate& l) { return components::locate_ok(l, n); })) &&
         (st = requests_.goals.open(participant(), t::kGoalNode, Delivery::Latest, 1, [n](const msg::GoalNode& g) { return components::goal_node_ok(g, n); })) &&
-        (st = memory_->merges.open(participant(), t::kMerge, Delivery::Queue, 256, [n](const msg::NodeMerge& m) { return components::merge_ok(m, n); })) &&
+        (st = memory_->merges.open(participant(), t::kMerge, Delivery::Queue, rt::kJournalDepth, [n](const msg::NodeMerge& m) { return components::merge_ok(m, n); })) &&
         (st = memory_->infos.open(participant(), t::kMemoryInfo, Delivery::Latest)) &&
         (st = overrides_.reader.open(participant(), t::kOverride.name, rt::QosPreset::Commands, Delivery::Queue, 16, components::override_ok)) &&
         (st = requests_.modes.open(participant(), t::kMode, Delivery::Latest, 1, components::mode_ok)) &&
@@ -112,6 +121,7 @@ class Planner final : public rt::Component {
     // Superseded overrides count as queue drops: dropped by design, for the newest.
     h.queue_drops(memory_->merges.drops() + overrides_.reader.drops() + out_.drops() + overrides_.superseded());
     memory_->report();
+    mode_file_.save_if_changed(requests_.mode(), requests_.learning());
     static const char* modes[] = {"idle", "explore", "seek", "teleop"};
     const std::uint64_t forgot = memory_->forgotten();
     // Health's status holds 96 characters: what tells a broken link comes first.
@@ -126,6 +136,7 @@ class Planner final : public rt::Component {
   std::unique_ptr<planner::DecisionCycle> cycle_;
   std::unique_ptr<planner::MemoryIn> memory_;
   planner::ChainFile chain_file_;
+  planner::ModeFile mode_file_;
   planner::OverridesIn overrides_;
   std::uint64_t decision_seq_ = 0, save_every_ = 0;
   planner::PerceptInput percept_;

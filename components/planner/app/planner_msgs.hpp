@@ -17,6 +17,7 @@
 #include "engram/planner/override_gate.hpp"
 #include "engram/planner/planner_config.hpp"
 #include "engram/runtime/dds.hpp"
+#include "engram/runtime/persist.hpp"
 #include "engram/runtime/snapshot_saver.hpp"
 
 namespace engram::planner {
@@ -137,7 +138,8 @@ class MemoryIn {
   MemorySync& sync() noexcept { return sync_; }
   /// Real-time safe. False when the memory cannot be followed at all (its capacity differs).
   bool follow(DecisionCycle& dc, std::int64_t now_ns) noexcept {
-    MemorySync::Verdict v = MemorySync::Verdict::Apply;
+    MemorySync::Verdict v = sync_.tick(now_ns);
+    if (v == MemorySync::Verdict::Forget) dc.forget_memory();
     if (infos.read_latest() == rt::ReadStatus::NewData) {
       const msg::MemoryInfo& i = infos.latest();
       if (!sync_.info(i.instance(), i.capacity(), i.loaded_version(), i.memory_version(), i.merge_seq(), i.node_count(),
@@ -148,6 +150,11 @@ class MemoryIn {
     while (msg::NodeMerge* m = merges.front()) {
       v = sync_.merge(m->instance(), m->merge_seq(), m->memory_version(), now_ns);
       if (v == MemorySync::Verdict::Wait) break;  // for its process's memory/info
+      if (v == MemorySync::Verdict::Skip) {  // replayed by the journal, applied before the restart
+        merges.pop();
+        skipped_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
       if (v == MemorySync::Verdict::Forget) dc.forget_memory();
       dc.apply_merge(m->kept(), m->removed(), m->moved());
       merges.pop();
@@ -161,6 +168,7 @@ class MemoryIn {
     return true;
   }
   std::uint64_t applied() const noexcept { return applied_.load(std::memory_order_relaxed); }
+  std::uint64_t skipped() const noexcept { return skipped_.load(std::memory_order_relaxed); }
   std::uint64_t forgotten() const noexcept { return forgotten_.load(std::memory_order_relaxed); }
   /// Not real-time safe (health thread). Says why, once per resync.
   void report() {
@@ -179,7 +187,7 @@ class MemoryIn {
 
  private:
   MemorySync sync_;
-  std::atomic<std::uint64_t> applied_{0}, forgotten_{0}, expected_{0}, got_{0};
+  std::atomic<std::uint64_t> applied_{0}, skipped_{0}, forgotten_{0}, expected_{0}, got_{0};
   std::atomic<int> reason_{0};
   std::uint64_t reported_ = 0;
 };
@@ -261,7 +269,14 @@ class RequestsIn {
       located_.fetch_add(1, std::memory_order_relaxed);
     }
     mode_.store(static_cast<int>(dc.mode()), std::memory_order_relaxed);
+    learning_.store(dc.learning(), std::memory_order_relaxed);
     return explored;
+  }
+  bool learning() const noexcept { return learning_.load(std::memory_order_relaxed); }
+  /// Real-time safe. The mode as it is now (at start, before any request).
+  void note(const DecisionCycle& dc) noexcept {
+    mode_.store(static_cast<int>(dc.mode()), std::memory_order_relaxed);
+    learning_.store(dc.learning(), std::memory_order_relaxed);
   }
   std::uint64_t located() const noexcept { return located_.load(std::memory_order_relaxed); }
   /// Real-time safe (the cycle's thread only). The goal_seq of the last
@@ -275,6 +290,7 @@ class RequestsIn {
  private:
   std::atomic<std::uint64_t> located_{0};
   std::atomic<int> mode_{0};
+  std::atomic<bool> learning_{true};
   std::uint64_t goal_seq_ = 0;
 };
 
@@ -392,13 +408,64 @@ class ChainFile {
   std::unique_ptr<rt::SnapshotSaver<Snapshot>> saver_;
 };
 
+/// The operator's last mode, kept beside the chain file (<chain_file>.mode):
+/// a restarted planner comes back in it. hri/mode is latched, but its sample
+/// goes with the writer, and `engram-console mode explore` exits at once.
+class ModeFile {
+ public:
+  /// Not real-time safe. The saved mode, when there is one. A damaged file
+  /// is reported and left alone (the planner starts in planner.mode).
+  bool load(const std::string& chain_file, Mode& m, bool& learning) {
+    if (chain_file.empty()) return false;
+    path_ = chain_file + ".mode";
+    if (!std::filesystem::exists(path_)) return false;
+    auto blob = persist::load_blob(path_, "planner-mode");
+    std::uint8_t mode = 0, learn = 1;
+    if (blob) {
+      persist::BlobReader rd(blob.value().data(), blob.value().size(), path_);
+      if (rd.get(mode) && rd.get(learn) && rd.at_end() && mode <= static_cast<std::uint8_t>(Mode::Teleop)) {
+        m = static_cast<Mode>(mode);
+        learning = learn != 0;
+        saved_ = static_cast<int>(mode) * 2 + (learning ? 1 : 0);
+        return true;
+      }
+    }
+    fmt::print(stderr, "engram-planner: warning: {} is not a saved mode ({}); starting in planner.mode\n", path_,
+               blob ? "impossible values" : blob.error().message);
+    return false;
+  }
+  /// Not real-time safe (health thread). Saves the mode when it changed.
+  void save_if_changed(Mode m, bool learning) {
+    const int now = static_cast<int>(m) * 2 + (learning ? 1 : 0);
+    if (path_.empty() || now == saved_) return;
+    persist::BlobWriter w;
+    w.put(static_cast<std::uint8_t>(m));
+    w.put(static_cast<std::uint8_t>(learning ? 1 : 0));
+    if (auto st = persist::save_atomic(path_, "planner-mode", w.bytes()); !st) {
+      if (!warned_) fmt::print(stderr, "engram-planner: could not save the mode: {}\n", st.error().message);
+      warned_ = true;
+      return;
+    }
+    saved_ = now;
+  }
+  void set_path(const std::string& chain_file) {
+    if (!chain_file.empty()) path_ = chain_file + ".mode";
+  }
+
+ private:
+  std::string path_;
+  int saved_ = -1;
+  bool warned_ = false;
+};
+
 /// Not real-time safe. engram-planner's configuration keys.
 inline void add_planner_schema(ConfigSchema& schema) {
   clustering::add_capacity_schema(schema);
   schema.add_int("planner.actions", 3, 1, 4, "learnable actions: 3 (forward, spin_left, spin_right) or 4 (+ back)");
   schema.add_string("planner.chain_file", "", "chain file (with map.kind=experience: map file) to load at start and save to (empty = none)");
   schema.add_double("planner.save_period_s", 30.0, 0.5, 86400.0, "how often the chain is saved");
-  schema.add_string("planner.mode", "idle", "mode at start", {"idle", "explore", "seek", "teleop"});
+  schema.add_string("planner.mode", "idle", "mode at start, unless one was saved beside the chain file (the operator's last)",
+                    {"idle", "explore", "seek", "teleop"});
   schema.add_bool("planner.learn", true, "learn transitions (hri/mode can change it)");
   schema.add_int("planner.seed", 1, 0, 2'000'000'000, "seed of the exploration");
   schema.add_double("planner.perception_timeout_s", 2.0, 0.05, 3600.0, "no percept for this long: stop and ask for help");

@@ -48,9 +48,16 @@ bool MemorySync::info(std::uint64_t instance, std::uint32_t capacity, std::uint6
     const std::uint64_t applied = expected_ ? expected_ - 1 : 0;
     const bool missed = expected_ ? merge_seq > applied : seen_full_;
     if (!merges_queued && missed) {
-      reason_ = Reason::MissedWhileAway;
       gap_expected_ = applied + 1;
       got_ = merge_seq;
+      if (expected_ != 0) {
+        // The journal replays them: wait for it (tick() forgets if it does not come).
+        replay_wait_ = true;
+        replay_since_ = -1;
+        replay_upto_ = merge_seq;
+        return true;
+      }
+      reason_ = Reason::MissedWhileAway;
       ++forgotten_;
       expected_ = 0;
       version_ = memory_version;
@@ -85,6 +92,9 @@ MemorySync::Verdict MemorySync::merge(std::uint64_t instance, std::uint64_t seq,
   }
   waiting_since_ = -1;
   resumed_ = false;  // the seq check below tells whether merges were missed
+  if (v == Verdict::Apply && expected_ != 0 && seq < expected_) return Verdict::Skip;  // the journal's replay of one applied already
+  if (replay_wait_ && (seq >= replay_upto_ || seq != expected_)) replay_wait_ = false;  // caught up (or a gap, below)
+  if (replay_wait_) replay_since_ = now_ns;  // the replay is coming: wait on
   if (expected_ != 0 && seq != expected_ && v == Verdict::Apply) {
     reason_ = Reason::Gap;
     gap_expected_ = expected_;
@@ -96,6 +106,19 @@ MemorySync::Verdict MemorySync::merge(std::uint64_t instance, std::uint64_t seq,
   version_ = version;
   merged_ = true;  // a memory that merged was full
   return v;
+}
+
+MemorySync::Verdict MemorySync::tick(std::int64_t now_ns) noexcept {
+  if (!replay_wait_) return Verdict::Apply;
+  if (replay_since_ < 0) replay_since_ = now_ns;
+  if (now_ns - replay_since_ < wait_ns_) return Verdict::Apply;
+  // Away longer than the journal holds: the merges it missed are gone.
+  replay_wait_ = false;
+  reason_ = Reason::MissedWhileAway;
+  ++forgotten_;
+  expected_ = 0;
+  merged_ = true;
+  return Verdict::Forget;
 }
 
 }  // namespace engram::planner

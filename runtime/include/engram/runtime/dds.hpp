@@ -54,12 +54,17 @@ namespace engram::rt {
 namespace dds = eprosima::fastdds::dds;
 
 /// QoS presets for the kinds of topic.
+/// How many samples a Journal topic keeps for late joiners.
+inline constexpr int kJournalDepth = 4096;
+
 enum class QosPreset : std::uint8_t {
   Frames,    // best effort, keep last 1: a late frame is worth nothing
   Commands,  // reliable, keep last 8, volatile
   Events,    // reliable, keep last 256: merges and help requests, none lost
   Latched,   // reliable, transient local, keep last 1: goals, mode; late joiners get the last
   Status,    // best effort, keep last 1: health, views, plans
+  Journal,   // reliable, transient local, keep last kJournalDepth: a late joiner
+             // (a restarted planner) gets the recent history, in order (merges)
   Operator,  // as Commands, but a sample the writer could not deliver within 0.5 s
              // is dropped (lifespan): an override queued during a cut link
              // is not applied late when the link returns

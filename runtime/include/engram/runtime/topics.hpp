@@ -14,7 +14,7 @@ inline constexpr Topic<msg::Frame> kFrame{"camera/frame", QosPreset::Frames};
 inline constexpr Topic<msg::SimPose> kSimPose{"sim/pose", QosPreset::Status};
 inline constexpr Topic<msg::Percept> kPercept{"memory/percept", QosPreset::Commands};
 inline constexpr Topic<msg::GoalNode> kGoalNode{"memory/goal_node", QosPreset::Latched};
-inline constexpr Topic<msg::NodeMerge> kMerge{"memory/merge", QosPreset::Events};
+inline constexpr Topic<msg::NodeMerge> kMerge{"memory/merge", QosPreset::Journal};  // a restarted planner gets the merges it missed
 inline constexpr Topic<msg::MemoryInfo> kMemoryInfo{"memory/info", QosPreset::Latched};
 inline constexpr Topic<msg::MemoryView> kMemoryView{"memory/view", QosPreset::Status};
 inline constexpr Topic<msg::ActionCommand> kCommand{"planner/command", QosPreset::Commands};

@@ -13,9 +13,12 @@
 // (BSOC; the maps never do): a memory that restarted from a newer version
 // than the one followed, while not full, only grew, and its ids still hold.
 // A planner restarted with a chain file resumes from the identity saved in
-// it (followed() at save): against the same clustering process it checks
-// that no merge came while it was away; against a restarted one, the rule
-// above.
+// it (followed() at save): against the same clustering process, the merges
+// made while it was away come from memory/merge's journal (transient local,
+// the last kMergeJournal merges), are applied in order and those it had
+// applied already skipped; only when they do not come within `wait_ns` (it
+// was away longer than the journal holds) is the chain forgotten. Against a
+// restarted clustering, the rule above.
 // Real-time safe throughout: plain fields, no allocation.
 #include <cstdint>
 
@@ -29,6 +32,7 @@ class MemorySync {
     Apply,   // apply this merge
     Wait,    // keep it queued: its process's memory/info has not come yet
     Forget,  // the ids no longer match: forget the chain, then apply it
+    Skip,    // applied already (memory/merge's journal replays the recent merges to a late joiner): drop it
   };
   enum class Reason : std::uint8_t { None, Gap, Restarted, CapacityDiffers, MissedWhileAway };
 
@@ -64,6 +68,12 @@ class MemorySync {
   void resume(const MemoryIdentity& id) noexcept;
   /// The next queued merge, at monotonic time `now_ns`.
   Verdict merge(std::uint64_t instance, std::uint64_t seq, std::uint64_t version, std::int64_t now_ns) noexcept;
+  /// Each cycle: a restarted planner waits up to `wait_ns` for memory/merge's
+  /// journal to replay the merges made while it was away; Forget when they
+  /// do not come (it was away longer than the journal holds).
+  Verdict tick(std::int64_t now_ns) noexcept;
+  /// Waiting for that replay.
+  bool replaying() const noexcept { return replay_wait_; }
 
   Reason last_reason() const noexcept { return reason_; }
   std::uint64_t forgotten() const noexcept { return forgotten_; }
@@ -75,6 +85,9 @@ class MemorySync {
  private:
   Verdict switch_to(std::uint64_t instance, std::uint64_t loaded_version, bool full) noexcept;
   bool resumed_ = false;  // the next info checks what came while the planner was away
+  bool replay_wait_ = false;  // ... and merges were made meanwhile: waiting for the journal's replay
+  std::int64_t replay_since_ = -1;
+  std::uint64_t replay_upto_ = 0;
   bool seen_full_ = false;  // the newest memory/info's memory is full
   bool merged_ = false;     // the memory followed has merged (so it is full)
   std::uint32_t capacity_;
