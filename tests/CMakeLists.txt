@@ -48,9 +48,7 @@ add_dependencies(test_service_notify engram-test-component)
 add_dependencies(test_launch engram-test-component)
 
 if(NOT ENGRAM_RUNTIME_ONLY)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core.cmake)
-    include(core.cmake)
-  endif()
+  include(core.cmake)  # not optional: its tests must never vanish silently
   add_subdirectory(bench)
   add_subdirectory(ros2)
   # Someone on the robot's network (with or without an identity), for the

@@ -1,6 +1,6 @@
 #pragma once
 // Every topic of the system, declared once: its name, its sample type and
-// the QoS preset its writers use (DESIGN.md's topic table). Open a writer or
+// the QoS preset its writers use (the README's picture of the processes and topics). Open a writer or
 // reader with one of these (Writer<T>::open(p, topics::kFrame, ...)); a
 // topic of another type does not compile. A reader that wants less than the
 // writer offers (best effort of a reliable topic, say) names the preset

@@ -42,13 +42,26 @@ inline msg::CommandSource to_msg(planner::Source s) noexcept {
   }
   return msg::SOURCE_STOP;
 }
+// Every reason by name, no default: a reason added to the planner and not
+// here is a compile error (-Wswitch), not a request mislabelled on the wire.
 inline msg::HelpReason to_msg(planner::HelpReason r) noexcept {
   switch (r) {
     case planner::HelpReason::NoPath: return msg::HELP_NO_PATH;
     case planner::HelpReason::OverEstimate: return msg::HELP_OVER_ESTIMATE;
     case planner::HelpReason::Ambiguous: return msg::HELP_AMBIGUOUS;
-    default: return msg::HELP_PERCEPTION_LOST;
+    case planner::HelpReason::PerceptionLost: return msg::HELP_PERCEPTION_LOST;
+    case planner::HelpReason::None: break;  // never published: a request goes out only with a reason
   }
+  return msg::HELP_PERCEPTION_LOST;
+}
+inline bool from_msg(msg::HelpReason r, planner::HelpReason& out) noexcept {
+  switch (r) {
+    case msg::HELP_NO_PATH: out = planner::HelpReason::NoPath; return true;
+    case msg::HELP_OVER_ESTIMATE: out = planner::HelpReason::OverEstimate; return true;
+    case msg::HELP_PERCEPTION_LOST: out = planner::HelpReason::PerceptionLost; return true;
+    case msg::HELP_AMBIGUOUS: out = planner::HelpReason::Ambiguous; return true;
+  }
+  return false;
 }
 inline bool from_msg(msg::Mode m, planner::Mode& out) noexcept {
   switch (m) {
@@ -68,14 +81,10 @@ inline const char* source_name(msg::CommandSource s) noexcept {
   }
   return "?";
 }
+// The names are the planner's (planner::to_string): one table.
 inline const char* help_name(msg::HelpReason r) noexcept {
-  switch (r) {
-    case msg::HELP_NO_PATH: return "no_path";
-    case msg::HELP_OVER_ESTIMATE: return "over_estimate";
-    case msg::HELP_PERCEPTION_LOST: return "perception_lost";
-    case msg::HELP_AMBIGUOUS: return "ambiguous";
-  }
-  return "?";
+  planner::HelpReason h = planner::HelpReason::None;
+  return from_msg(r, h) ? planner::to_string(h) : "?";
 }
 inline std::size_t bytes_per_pixel(msg::Encoding e) noexcept {
   switch (e) {
