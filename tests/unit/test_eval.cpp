@@ -83,12 +83,24 @@ TEST(Eval, SeededRunIsDeterministicAndJsonHasEveryField) {
     for (const char* field : {"success_rate", "goal_node_rate", "steps_ratio_mean", "steps_ratio_median",
                               "help_requests", "overrides", "quantization_error", "topographic_error",
                               "train_steps_per_second", "steps_per_second", "goal_recognition", "percept_accuracy",
-                              "belief_accuracy", "success_recognised", "success_unrecognised", "unrecognised_goals"}) {
+                              "belief_accuracy", "success_recognised", "success_unrecognised", "unrecognised_goals",
+                              "coverage"}) {
       EXPECT_NE(j.find(std::string("\"") + field + "\""), std::string::npos) << field;
     }
     EXPECT_GT(a->total_steps, 0u);
     EXPECT_TRUE(std::isfinite(a->steps_per_second) && a->steps_per_second > 0) << a->steps_per_second;
+    EXPECT_GT(a->coverage, 0.0);
+    EXPECT_LE(a->coverage, 1.0);
+    EXPECT_EQ(a->coverage, b->coverage);
   }
+  // Coverage is the share of states visited: a run that trains for a
+  // single step has seen a handful of the default world's 400-odd states.
+  EvalConfig one = small(clustering::ClustererKind::Bsoc);
+  one.train_steps = 1;
+  auto brief = run_eval(w, one);
+  ASSERT_TRUE(brief);
+  EXPECT_LT(brief->coverage, 0.02);
+  EXPECT_GT(brief->coverage, 0.0);
 }
 
 // The loss figures: with exact repeats on the default world every node

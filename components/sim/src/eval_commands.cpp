@@ -159,6 +159,7 @@ void print_table(const sim::EvalResult& r) {
   fmt::print(stderr, "  episodes ended       {}\n", ends);
   fmt::print(stderr, "  quantization error   {:.4f}   topographic error {:.4f}\n", r.quantization_error,
              r.topographic_error);
+  fmt::print(stderr, "  coverage             {:.1f} % of the reachable states visited while training\n", 100 * r.coverage);
   fmt::print(stderr, "  place purity         {:.3f}   ({:.2f} nodes per place)\n", r.place_purity, r.nodes_per_place);
   if (r.whitened_at > 0) fmt::print(stderr, "  features whitened    at step {}{}\n", r.whitened_at, r.whitened_at > r.train_steps ? " (during the goals)" : "");
   fmt::print(stderr, "  goal recognised      {:.3f}   percept right {:.3f}, belief right {:.3f} (seek decisions)\n",

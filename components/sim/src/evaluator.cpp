@@ -143,14 +143,14 @@ std::string EvalResult::json() const {
       "\"goals\": {}, \"seed\": {}, \"operator\": \"{}\", \"success_rate\": {}, \"goal_node_rate\": {}, "
       "\"steps_ratio_mean\": {}, \"steps_ratio_median\": {}, \"help_requests\": {}, \"episode_ends\": {}, \"overrides\": {}, "
       "\"quantization_error\": {}, \"topographic_error\": {}, \"train_steps_per_second\": {}, "
-      "\"steps_per_second\": {}, \"total_steps\": {}, \"place_purity\": {}, \"nodes_per_place\": {}, "
+      "\"steps_per_second\": {}, \"total_steps\": {}, \"coverage\": {}, \"place_purity\": {}, \"nodes_per_place\": {}, "
       "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"success_recognised\": {}, "
       "\"success_unrecognised\": {}, \"unrecognised_goals\": {{\"no_node\": {}, \"never_seen\": {}}}, "
       "\"relabelled\": {}, \"whitened_at\": {}, \"map\": \"{}\", \"experiences\": {}, \"localisation_accuracy\": {}, "
       "\"experiences_per_place\": {}, \"shared_experiences\": {}, \"relocalisations\": {}, \"map_full\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
-      num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(place_purity),
+      num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(coverage), num(place_purity),
       num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(success_recognised),
       num(success_unrecognised), unrecognised_no_node, unrecognised_never_seen, num(relabelled), whitened_at, map_kind, experiences,
       num(localisation_accuracy), num(experiences_per_place), num(shared_experiences), relocalisations, map_full);
@@ -286,7 +286,9 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   planner::MarkovChain truth(cfg.true_chain ? cycle.chain().config() : planner::ChainConfig{1, 1, 1});
   cycle.set_mode(planner::Mode::Explore, true);
   const auto t_train = std::chrono::steady_clock::now();
+  std::vector<char> visited(states, 0);
   for (std::uint32_t s = 0; s < cfg.train_steps; ++s) {
+    if (const int st = optimal.state_index(pose); st >= 0) visited[static_cast<std::size_t>(st)] = 1;
     const planner::CycleOutput& out = cycle_once(pose, true, false, Action::Stop);
     if (out.decided && out.decision.action != Action::Stop) {
       const int from = cfg.true_chain ? optimal.state_index(pose) : 0;
@@ -306,6 +308,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
         cycle.chain().set_row(i, a, row);
       }
   }
+  if (const int st = optimal.state_index(pose); st >= 0) visited[static_cast<std::size_t>(st)] = 1;
   r.train_steps_per_second = cfg.train_steps / std::max(1e-9, seconds_since(t_train));
   // The night after the day's exploration: the chain re-learned from it
   // (with consolidation.history > 0; engram-planner does the same when
@@ -320,6 +323,12 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   // Map quality on the views of every reachable pose (up to 2000, seeded sample).
   std::mt19937_64 rng(cfg.seed * 7919 + 17);
   const std::vector<Pose> reachable = optimal.reachable_from(world.start);
+  if (!reachable.empty()) {
+    std::size_t seen = 0;
+    for (const Pose& p : reachable)
+      if (const int st = optimal.state_index(p); st >= 0) seen += visited[static_cast<std::size_t>(st)] != 0;
+    r.coverage = static_cast<double>(seen) / static_cast<double>(reachable.size());
+  }
   if (!by_state) {
     std::vector<Pose> sample = reachable;
     std::shuffle(sample.begin(), sample.end(), rng);

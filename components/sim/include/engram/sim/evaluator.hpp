@@ -78,6 +78,9 @@ struct EvalResult {
   /// the oracle memory).
   double place_purity = std::numeric_limits<double>::quiet_NaN();
   double nodes_per_place = std::numeric_limits<double>::quiet_NaN();
+  /// The share of the states reachable from the start that the robot was in
+  /// at least once while training (how much of the world exploring covered).
+  double coverage = std::numeric_limits<double>::quiet_NaN();
   /// Where the losses come from (NaN for the oracle memory). Each node
   /// stands for the true state most of the views it learned came from
   /// (merges followed); then: the fraction of goal images whose node stands
