@@ -59,3 +59,8 @@ engram_test(test_memory_sync LABEL core SOURCES unit/test_memory_sync.cpp LIBS e
 engram_test(test_memory_service LABEL core SOURCES unit/test_memory_service.cpp unit/alloc_counter.cpp LIBS engram_clustering)
 engram_test(test_override_gate LABEL core SOURCES unit/test_override_gate.cpp LIBS engram_planning)
 engram_test(test_experience_map LABEL core SOURCES unit/test_experience_map.cpp unit/alloc_counter.cpp LIBS engram_map)
+
+# A short chaos run: faults at random (kill -9, SIGSTOP, a hang past the
+# watchdog, malformed samples) while the demo operator explores and gives goals.
+add_test(NAME chaos_short COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_chaos.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(chaos_short PROPERTIES LABELS "components;chaos" TIMEOUT 300 RUN_SERIAL TRUE)
