@@ -138,6 +138,11 @@ TEST(Launch, AKeyThatIsAListExitsTwoWithAMessage) {
 }
 
 TEST(Launch, AComponentThatStopsPettingItsWatchdogIsKilledAndRestarted) {
+#if defined(__SANITIZE_THREAD__)
+  // The child is a real component with a Fast DDS participant, and Fast DDS
+  // is not built with TSan: its reports would end the child (halt_on_error).
+  GTEST_SKIP() << "needs a component with DDS, which the TSan build cannot run";
+#endif
   // A real component (it pets while its loop runs); SIGSTOP is a hang as
   // seen from outside: no pets, and no exit either.
   const auto file = write_launch("watchdog.yaml",
