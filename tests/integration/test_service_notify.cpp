@@ -89,10 +89,13 @@ TEST(ServiceNotify, AComponentIsReadyPetsItsWatchdogWhileItsLoopRunsAndSaysWhenI
     _exit(127);
   }
   ASSERT_GT(pid, 0);
-  const auto first = l.collect(3.0);
+  // READY=1 first (however long the start takes: sanitizer builds are slow).
+  std::vector<std::string> first;
+  for (int i = 0; i < 100 && first.empty(); ++i) first = l.collect(0.1);
   ASSERT_FALSE(first.empty()) << "nothing from the component";
   EXPECT_EQ(first.front().rfind("READY=1", 0), 0u) << first.front();
-  EXPECT_GE(count_of(first, "WATCHDOG=1"), 8) << "pets every 0.2 s";
+  const auto pets = l.collect(2.0);
+  EXPECT_GE(count_of(pets, "WATCHDOG=1"), 6) << "pets every 0.2 s";
 
   kill(pid, SIGSTOP);
   (void)l.collect(0.1);  // one in flight
