@@ -59,6 +59,13 @@ Status save_atomic(const std::string& path, const std::string& kind, const std::
   std::memcpy(p, &crc, 4);
 
   const std::filesystem::path target(path);
+  // A state folder that is not there yet (ENGRAM_STATE_DIR on a fresh
+  // machine) is made: a save must not fail for want of it.
+  if (target.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(target.parent_path(), ec);
+    if (ec) return make_error(fmt::format("cannot create the folder {} for {}: {}", target.parent_path().string(), path, ec.message()));
+  }
   const std::string tmp = path + ".tmp." + std::to_string(getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return make_error(fmt::format("cannot create {}: {}", tmp, std::strerror(errno)));

@@ -151,6 +151,16 @@ TEST(MemoryFiles, EachDamageIsRefusedWithItsMessageAndFileUntouched) {
   EXPECT_EQ(read_all(path), good);
 }
 
+TEST(MemoryFiles, ASaveIntoAFolderNotMadeYetMakesIt) {
+  auto a = trained(ClustererKind::Touzet, 6, 16);
+  const auto dir = tmp("not-made-yet");
+  fs::remove_all(dir);
+  const auto path = dir + "/state/clustering.mem";
+  ASSERT_TRUE(save_clusterer(path, *a));
+  EXPECT_TRUE(fs::exists(path));
+  fs::remove_all(dir);
+}
+
 TEST(MemoryFiles, OriginalSurvivesAFailedSave) {
   auto a = trained(ClustererKind::Touzet, 6, 16);
   const auto path = tmp("survive.mem");
