@@ -164,13 +164,14 @@ TEST(Launch, AComponentThatStopsPettingItsWatchdogIsKilledAndRestarted) {
   kill(std::stoi(p1), SIGSTOP);
   EXPECT_FALSE(l.wait_for(R"(comp missed its watchdog)", 10).empty()) << l.out;
   EXPECT_FALSE(l.wait_for(R"(restarting comp)").empty()) << l.out;
-  std::smatch m;
-  ASSERT_FALSE(l.wait_for(R"(started comp pid \d+[\s\S]*started comp pid (\d+))").empty()) << l.out;
-  std::regex_search(l.out, m, std::regex(R"(started comp pid \d+[\s\S]*started comp pid (\d+))"));
-  ASSERT_EQ(m.size(), 2u);
+  // wait_for returns the capture: the second start's pid, copied before
+  // l.out grows again.
+  const std::string p2 = l.wait_for(R"(started comp pid \d+[\s\S]*started comp pid (\d+))");
+  ASSERT_FALSE(p2.empty()) << l.out;
+  EXPECT_NE(p2, p1);
   EXPECT_FALSE(l.wait_for(R"(comp ready[\s\S]*comp ready)").empty()) << l.out;
 
   kill(l.pid, SIGTERM);
   EXPECT_EQ(l.wait_exit(), 0) << l.out;
-  EXPECT_FALSE(alive(std::stoi(m[1].str())));
+  EXPECT_FALSE(alive(std::stoi(p2)));
 }
