@@ -328,6 +328,28 @@ TEST(Eval, TheWhiteningGoesOnLearningDuringTheGoalsAsTheClusteringDoes) {
   EXPECT_LE(early->whitened_at, 200u);
 }
 
+// The evaluator's wiring: the map is told the motion the wheels measured,
+// never the simulator's true pose. The same run with wheels that measure
+// badly (a turn off by 15 degrees on average, distances by 30%) must map
+// worse; were the true pose leaking to the map, it would not care.
+TEST(Eval, TheMapKnowsOnlyWhatTheWheelsMeasured) {
+  const World w = load("default");
+  EvalConfig c = shipped_memory(3000, 5);
+  c.decision.map.kind = map::MapKind::Experience;
+  c.decision.map.view_led = false;  // the poses alone: what path integration says is all they have
+  c.kinematics.distance_noise = 0;
+  c.kinematics.turn_noise_deg = 0;
+  auto exact = run_eval(w, c);
+  ASSERT_TRUE(exact) << exact.error().message;
+  c.kinematics.distance_noise = 0.3;
+  c.kinematics.turn_noise_deg = 15;
+  auto bad = run_eval(w, c);
+  ASSERT_TRUE(bad) << bad.error().message;
+  EXPECT_GT(bad->experiences_per_place, exact->experiences_per_place + 0.2)
+      << "exact wheels " << exact->experiences_per_place << ", bad wheels " << bad->experiences_per_place;
+  EXPECT_LT(bad->localisation_accuracy, exact->localisation_accuracy);
+}
+
 TEST(Eval, WithExactViewsAndOdometryTheExperienceMapKeepsOneExperiencePerPlace) {
   // No noise, drift, slip or jitter (the test config's): every view of a
   // state repeats exactly and the wheels measure exactly what the body did.
