@@ -7,8 +7,6 @@
 // 45 degrees), not after a time; its done state carries that motion.
 #include "ros2_driver.hpp"
 
-#include <atomic>
-
 #include "ros2_msgs.hpp"
 
 namespace engram::actuator {
@@ -52,7 +50,6 @@ class Ros2Driver final : public ActuatorDriver {
       case ros2::DrivePhase::Moving: return DriveState::Moving;
       case ros2::DrivePhase::Done:
         measured_ = drive_.has_odometry();
-        if (drive_.stalled()) stalls_.fetch_add(1, std::memory_order_relaxed);
         return DriveState::Done;
       case ros2::DrivePhase::Fault: return DriveState::Fault;
       case ros2::DrivePhase::Idle: break;
@@ -109,7 +106,6 @@ class Ros2Driver final : public ActuatorDriver {
   bool measured_ = false;
   bool warned_ = false;
   std::int64_t opened_ns_ = rt::monotonic_ns();
-  std::atomic<std::uint64_t> stalls_{0};
 };
 
 }  // namespace

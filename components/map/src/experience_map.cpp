@@ -141,25 +141,15 @@ std::uint32_t ExperienceMap::landing(const Pose2& q, bool& near) const noexcept 
   std::uint32_t best = kNone;
   float best_d = 0;
   for (std::uint32_t e = 0; e < count_; ++e) {
-    const Pose2& p = exps_[e].pose;
-    const float dx = p.x - q.x, dy = p.y - q.y;
-    const float d2 = dx * dx + dy * dy;
-    if (d2 > 2.25f * radius2_) continue;
-    const float da = std::abs(wrap_angle(p.theta - q.theta));
-    if (da > 1.5f * angle_rad_) continue;
-    // Position and heading weigh alike at the edges of the window.
-    const float d = d2 / std::max(1e-9f, radius2_) + (da * da) / std::max(1e-9f, angle_rad_ * angle_rad_);
-    if (best == kNone || d < best_d) {
+    float d = 0;  // position and heading weigh alike at the edges of the window
+    if (within(exps_[e].pose, q, 1.5f, d) && (best == kNone || d < best_d)) {
       best = e;
       best_d = d;
     }
   }
-  // Inside the window on both counts: d <= 1 on each term.
-  if (best != kNone) {
-    const Pose2& p = exps_[best].pose;
-    const float dx = p.x - q.x, dy = p.y - q.y;
-    near = dx * dx + dy * dy <= radius2_ && std::abs(wrap_angle(p.theta - q.theta)) <= angle_rad_;
-  }
+  // Inside the window itself on both counts.
+  float d = 0;
+  if (best != kNone) near = within(exps_[best].pose, q, 1.0f, d);
   return best;
 }
 
