@@ -1,7 +1,5 @@
 #include "engram/runtime/service_notify.hpp"
 
-#include <sys/socket.h>
-#include <sys/un.h>
 #include <unistd.h>
 
 #include <cstddef>
@@ -10,8 +8,7 @@
 
 namespace engram::rt {
 
-namespace {
-bool address_of(const std::string& path, sockaddr_un& a, socklen_t& len) {
+bool notify_address(const std::string& path, sockaddr_un& a, socklen_t& len) noexcept {
   if (path.empty() || path.size() >= sizeof(a.sun_path)) return false;
   std::memset(&a, 0, sizeof a);
   a.sun_family = AF_UNIX;
@@ -21,14 +18,11 @@ bool address_of(const std::string& path, sockaddr_un& a, socklen_t& len) {
   len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + path.size());
   return true;
 }
-}  // namespace
 
 ServiceNotifier::ServiceNotifier() {
   const char* sock = std::getenv("NOTIFY_SOCKET");
   if (!sock || !*sock) return;
-  sockaddr_un a;
-  socklen_t len = 0;
-  if (!address_of(sock, a, len)) return;
+  if (!notify_address(sock, addr_, addr_len_)) return;
   path_ = sock;
   fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd_ < 0) return;
@@ -46,10 +40,8 @@ ServiceNotifier::~ServiceNotifier() {
 
 bool ServiceNotifier::notify(const std::string& text) noexcept {
   if (fd_ < 0) return false;
-  sockaddr_un a;
-  socklen_t len = 0;
-  if (!address_of(path_, a, len)) return false;
-  return ::sendto(fd_, text.data(), text.size(), MSG_DONTWAIT | MSG_NOSIGNAL, reinterpret_cast<const sockaddr*>(&a), len) ==
+  return ::sendto(fd_, text.data(), text.size(), MSG_DONTWAIT | MSG_NOSIGNAL, reinterpret_cast<const sockaddr*>(&addr_),
+                  addr_len_) ==
          static_cast<ssize_t>(text.size());
 }
 

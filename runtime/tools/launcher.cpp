@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "engram/runtime/clock.hpp"
+#include "engram/runtime/service_notify.hpp"
 
 namespace fs = std::filesystem;
 
@@ -213,24 +214,19 @@ bool start_child(Child& c) {
 
 void open_notify(Child& c) {
   // An abstract datagram socket per child, named after the launcher and the child.
-  const std::string name = fmt::format("engram-launch-{}-{}", ::getpid(), c.spec->name);
+  const std::string name = fmt::format("@engram-launch-{}-{}", ::getpid(), c.spec->name);
+  sockaddr_un a{};
+  socklen_t len = 0;
+  if (!rt::notify_address(name, a, len)) return;
   const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (fd < 0) return;
-  sockaddr_un a{};
-  a.sun_family = AF_UNIX;
-  if (name.size() + 1 >= sizeof(a.sun_path)) {
-    ::close(fd);
-    return;
-  }
-  std::memcpy(a.sun_path + 1, name.data(), name.size());
-  const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size());
   if (::bind(fd, reinterpret_cast<sockaddr*>(&a), len) != 0) {
     fmt::print(stderr, "[launch] warning: no watchdog for {}: bind: {}\n", c.spec->name, std::strerror(errno));
     ::close(fd);
     return;
   }
   c.notify_fd = fd;
-  c.notify_name = "@" + name;
+  c.notify_name = name;
 }
 
 // READY=1 and WATCHDOG=1 from the child.

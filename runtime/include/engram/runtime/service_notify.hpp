@@ -10,10 +10,17 @@
 //    restarts it; a loop that merely misses a deadline does not;
 //  - STOPPING=1 on the way out.
 // Nothing here is real-time safe: it runs on the health thread.
+#include <sys/socket.h>
+#include <sys/un.h>
+
 #include <cstdint>
 #include <string>
 
 namespace engram::rt {
+
+/// Not real-time safe. The socket address NOTIFY_SOCKET names: an absolute
+/// path, or "@name" in the abstract namespace. False for anything else.
+bool notify_address(const std::string& name, sockaddr_un& out, socklen_t& len) noexcept;
 
 class ServiceNotifier {
  public:
@@ -35,6 +42,8 @@ class ServiceNotifier {
  private:
   int fd_ = -1;
   std::string path_;
+  sockaddr_un addr_{};  // resolved once from NOTIFY_SOCKET
+  socklen_t addr_len_ = 0;
   std::int64_t watchdog_ns_ = 0;
 };
 
