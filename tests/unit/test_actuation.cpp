@@ -72,6 +72,15 @@ ActuationConfig config() {
   return c;
 }
 
+// The same, with actions that may run up to max_ms while the planner waits
+// (and a "still at it" state every progress_ms).
+ActuationConfig bounded(std::int64_t max_ms, std::int64_t progress_ms = 0) {
+  ActuationConfig c = config();
+  c.max_action_ns = max_ms * kMs;
+  c.progress_ns = progress_ms * kMs;
+  return c;
+}
+
 }  // namespace
 
 TEST(Actuation, TheNewestValidCommandOfACycleIsAppliedAndStaleOnesAreRejected) {
@@ -200,9 +209,7 @@ TEST(Actuation, TheWatchdogStopsTheBodyOncePerSilence) {
 
 TEST(Actuation, ABoundedActionRunsToItsEndWhileThePlannerWaitsAndTheWatchdogCountsFromThen) {
   FakeDriver d;
-  ActuationConfig cfg = config();
-  cfg.max_action_ns = 5000 * kMs;
-  ActuationController c(cfg, d);
+  ActuationController c(bounded(5000), d);
   c.start(0);
   d.moving_reads = 3;  // Moving at 0, 1000 and 1900 ms, done at 2000 ms
   c.offer(cmd(1, Action::Forward));
@@ -225,9 +232,7 @@ TEST(Actuation, ABoundedActionRunsToItsEndWhileThePlannerWaitsAndTheWatchdogCoun
 
 TEST(Actuation, AnActionThatRunsPastItsLimitIsStoppedAsAFault) {
   FakeDriver d;
-  ActuationConfig cfg = config();
-  cfg.max_action_ns = 3000 * kMs;
-  ActuationController c(cfg, d);
+  ActuationController c(bounded(3000), d);
   c.start(0);
   d.moving_reads = 1000;  // a base that never arrives
   c.offer(cmd(1, Action::Forward));
@@ -256,10 +261,7 @@ TEST(Actuation, WithoutALimitTheWatchdogStopsAnActionThatOutlastsIt) {
 
 TEST(Actuation, WhileAnActionRunsAStateSaysSoAtItsPeriod) {
   FakeDriver d;
-  ActuationConfig cfg = config();
-  cfg.max_action_ns = 5000 * kMs;
-  cfg.progress_ns = 500 * kMs;
-  ActuationController c(cfg, d);
+  ActuationController c(bounded(5000, 500), d);
   c.start(0);
   d.moving_reads = 1000;
   c.offer(cmd(4, Action::Forward));

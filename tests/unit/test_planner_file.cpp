@@ -53,6 +53,16 @@ void explore(planner::DecisionCycle& dc, std::uint32_t n) {
   }
 }
 
+// A planner of `kind` with file `f`: starts it, explores, saves at the stop.
+void explore_and_save(map::MapKind kind, const std::string& f) {
+  planner::DecisionCycle dc(config(kind));
+  planner::MemorySync sync(64);
+  planner::ChainFile file;
+  ASSERT_TRUE(file.start(f, dc, sync));
+  explore(dc, 6);
+  file.stop_and_save(dc, sync);
+}
+
 std::string bytes_of(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(f), {}};
@@ -98,22 +108,8 @@ TEST_F(PlannerFile, ARestartedPlannerGoesOnFromItsMapAndItsChain) {
 
 TEST_F(PlannerFile, AChainFileIsRefusedByAMapPlannerAndAMapFileByAChainPlanner) {
   const std::string chain = path("chain.mem"), mapf = path("map.mem");
-  {
-    planner::DecisionCycle dc(config(map::MapKind::None));
-    planner::MemorySync sync(64);
-    planner::ChainFile file;
-    ASSERT_TRUE(file.start(chain, dc, sync));
-    explore(dc, 6);
-    file.stop_and_save(dc, sync);
-  }
-  {
-    planner::DecisionCycle dc(config(map::MapKind::Experience));
-    planner::MemorySync sync(64);
-    planner::ChainFile file;
-    ASSERT_TRUE(file.start(mapf, dc, sync));
-    explore(dc, 6);
-    file.stop_and_save(dc, sync);
-  }
+  explore_and_save(map::MapKind::None, chain);
+  explore_and_save(map::MapKind::Experience, mapf);
   const std::string chain_bytes = bytes_of(chain), map_bytes = bytes_of(mapf);
   {
     planner::DecisionCycle dc(config(map::MapKind::Experience));
