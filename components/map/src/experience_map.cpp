@@ -46,7 +46,8 @@ ExperienceMap::ExperienceMap(const MapConfig& cfg)
       rows_(static_cast<std::size_t>(cfg.capacity) * cfg.actions),
       in_(cfg.capacity),
       in_next_(cfg.capacity, 0),
-      local_of_(cfg.capacity, kNone) {
+      local_of_(cfg.capacity, kNone),
+      holders_(cfg.capacity, kNone) {
   cfg_.hypotheses = std::clamp<std::uint32_t>(cfg_.hypotheses, 1, kMaxHypotheses);
   for (std::size_t r = 0; r < decay_pow_.size(); ++r) decay_pow_[r] = std::pow(cfg_.view_decay, static_cast<double>(r));
 }
@@ -128,12 +129,17 @@ void ExperienceMap::rank_matches(std::span<const clustering::Match> matches) noe
   for (std::size_t k = 0; k < n; ++k)
     if (known[k]) ranked_[rank_count_++] = matches[k].node;
   winner_ = n > 0 && known[0] ? matches[0].node : kNone;
+  holder_count_ = 0;
   for (std::uint32_t e = 0; e < count_; ++e) {
     std::size_t best = clustering::kMaxMatches;
     for (std::size_t r = 0; r < rank_count_ && best == clustering::kMaxMatches; ++r)
       for (std::uint32_t v : exps_[e].nodes)
         if (v == ranked_[r]) best = r;
     likelihood_[e] = decay_pow_[best];
+    // The experiences holding the memory's winner, in id order: view_led's
+    // proposals, the same for every hypothesis of this view.
+    if (winner_ != kNone && std::find(exps_[e].nodes.begin(), exps_[e].nodes.end(), winner_) != exps_[e].nodes.end())
+      holders_[holder_count_++] = e;
   }
 }
 
@@ -207,7 +213,7 @@ void ExperienceMap::go(std::uint32_t e, const Pose2& pose, std::uint32_t action,
     return;
   }
   if (cfg_.view_led) {
-    go_view_led(e, pose, action, m, mass, out, n);
+    go_view_led(e, pose, m, mass, out, n);
     return;
   }
   const Pose2 q = compose(e != kNone ? exps_[e].pose : pose, m);
@@ -248,11 +254,13 @@ void ExperienceMap::rebuild_inlinks() noexcept {
   for (std::uint32_t e = 0; e < count_; ++e)
     for (std::uint32_t a = 0; a < cfg_.actions; ++a)
       for (const LinkSlot& s : rows_[row(e, a)].slots)
-        if (s.count > 0 && s.to < count_ && s.to != e) {
-          std::uint8_t& at = in_next_[s.to];
-          in_[s.to][at] = InLink{e, a};
-          at = static_cast<std::uint8_t>((at + 1) % kInLinks);
-        }
+        if (s.count > 0 && s.to < count_ && s.to != e) add_inlink(s.to, e, a);
+}
+
+void ExperienceMap::add_inlink(std::uint32_t to, std::uint32_t from, std::uint32_t action) noexcept {
+  std::uint8_t& at = in_next_[to];  // round robin over the slots: the oldest is overwritten
+  in_[to][at] = InLink{from, action};
+  at = static_cast<std::uint8_t>((at + 1) % kInLinks);
 }
 
 void ExperienceMap::local_frame(std::uint32_t from) noexcept {
@@ -299,9 +307,8 @@ void ExperienceMap::local_frame(std::uint32_t from) noexcept {
   local_count_ = n;
 }
 
-void ExperienceMap::go_view_led(std::uint32_t e, const Pose2& pose, std::uint32_t action, const Odometry& m, double mass,
-                                std::span<Target> out, std::size_t& n) noexcept {
-  (void)action;
+void ExperienceMap::go_view_led(std::uint32_t e, const Pose2& pose, const Odometry& m, double mass, std::span<Target> out,
+                                std::size_t& n) noexcept {
   // No link leads on from here. Where the motion lands in the local frame
   // (a place reached again along a new way), else what the view names
   // (the memory's winner is a node of the right place on most revisits),
@@ -327,16 +334,12 @@ void ExperienceMap::go_view_led(std::uint32_t e, const Pose2& pose, std::uint32_
   }
   // Only the memory's own winner counts as "seen before": among the nodes
   // the map knows one always ranks first, whether the view is new or not.
-  if (winner_ != kNone)
-    for (std::uint32_t x = 0; x < count_ && np < kProposals; ++x) {
-      bool holds = false;
-      for (std::uint32_t v : exps_[x].nodes) holds = holds || v == winner_;
-      if (!holds || x == e) continue;
-      if (std::find(props.begin(), props.begin() + static_cast<std::ptrdiff_t>(np), x) != props.begin() + static_cast<std::ptrdiff_t>(np)) continue;
-      // Placed by the local frame, and not where the motion lands: a look-alike.
-      if (e != kNone && local_of_[x] != kNone) continue;
-      props[np++] = x;
-    }
+  for (std::size_t h = 0; h < holder_count_ && np < kProposals; ++h) {
+    const std::uint32_t x = holders_[h];
+    // Placed by the local frame, and not where the motion lands: a look-alike.
+    if (x == e || (e != kNone && local_of_[x] != kNone)) continue;
+    props[np++] = x;
+  }
   // And where the global poses land, as without view_led (with good
   // odometry and a map whose poses hold, that is the place). Within the
   // window it takes `landing_share` of the mass; the view's proposals, a
@@ -470,11 +473,7 @@ void ExperienceMap::link(std::uint32_t from, std::uint32_t action, std::uint32_t
       if (r.slots[k].count < r.slots[slot].count) slot = k;
     r.total -= r.slots[slot].count;  // the least seen outcome is forgotten to make room
     r.slots[slot] = LinkSlot{to, 0};
-    if (to != from) {
-      std::uint8_t& at = in_next_[to];
-      in_[to][at] = InLink{from, action};
-      at = static_cast<std::uint8_t>((at + 1) % kInLinks);
-    }
+    if (to != from) add_inlink(to, from, action);
   }
   ++r.slots[slot].count;
   ++r.total;

@@ -220,8 +220,9 @@ class ExperienceMap {
   std::uint32_t dominant(const LinkRow& r) const noexcept;
   bool within(const Pose2& p, const Pose2& q, float scale, float& d) const noexcept;
   void rebuild_inlinks() noexcept;
-  void go_view_led(std::uint32_t e, const Pose2& pose, std::uint32_t action, const Odometry& m, double mass,
-                   std::span<Target> out, std::size_t& n) noexcept;
+  void go_view_led(std::uint32_t e, const Pose2& pose, const Odometry& m, double mass, std::span<Target> out,
+                   std::size_t& n) noexcept;
+  void add_inlink(std::uint32_t to, std::uint32_t from, std::uint32_t action) noexcept;
   // The view's ranks, and each experience's likelihood against them (likelihood_).
   void rank_matches(std::span<const clustering::Match> matches) noexcept;
   void add(std::uint32_t e, const Pose2& pose, double p) noexcept;  // into next_, merging duplicates
@@ -254,6 +255,8 @@ class ExperienceMap {
   std::array<std::uint32_t, clustering::kMaxMatches> ranked_{};  // this view's matches the map knows, nearest first
   std::size_t rank_count_ = 0;
   std::uint32_t winner_ = kNone;  // this view's winner, when an experience holds it
+  std::vector<std::uint32_t> holders_;  // the experiences holding it, in id order (rank_matches)
+  std::size_t holder_count_ = 0;
   std::uint32_t last_sure_ = kNone;  // the experience of the last sure step, for links
   bool last_sure_fresh_ = false;     // it was the step right before this one
   std::uint32_t relax_at_ = 0;       // round-robin cursor over rows
