@@ -11,6 +11,7 @@ endif()
 
 option(ENGRAM_WERROR "Treat warnings as errors" OFF)
 option(ENGRAM_RUNTIME_ONLY "Build only the runtime and its tests (sanitizer builds)" OFF)
+option(ENGRAM_SIM_DRIVERS "The sim camera source and sim actuator driver in engram-camera and engram-actuator (off: a robot build, no simulator in them)" ON)
 option(ENGRAM_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; everything with ASan+UBSan)" OFF)
 set(ENGRAM_SANITIZE "" CACHE STRING "Sanitizer build: '' | address (ASan+UBSan) | thread (TSan)")
 
@@ -83,7 +84,7 @@ if(NOT ENGRAM_RUNTIME_ONLY AND NOT ENGRAM_FUZZ)
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/engram/config)
   install(PROGRAMS deploy/make-certs.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/engram)
-  install(FILES README.md docs/web-console.png DESTINATION ${CMAKE_INSTALL_DOCDIR})  # the user's guide; the notebooks stay in the source tree
+  install(FILES README.md docs/config.md docs/web-console.png DESTINATION ${CMAKE_INSTALL_DOCDIR})  # the user's guide; the notebooks stay in the source tree
   # systemd units (engram-robot.target, engram-operator.target, a service per
   # component), made at install time so that they name the installed paths.
   install(FILES deploy/systemd/engram-robot.target deploy/systemd/engram-operator.target DESTINATION lib/systemd/system)
@@ -141,7 +142,8 @@ function(engram_links_of target out)
   endwhile()
   set(${out} ${seen} PARENT_SCOPE)
 endfunction()
-foreach(lib engram_rt_core engram_clustering engram_map engram_planning engram_actuation engram_camera engram_sim)
+foreach(lib engram_rt_core engram_clustering engram_map engram_planning engram_actuation engram_camera engram_sim engram_eval
+    engram_camera_sim engram_actuator_sim)
   engram_links_of(${lib} deps)
   foreach(forbidden engram_runtime engram_msgs fastrtps fastcdr)
     if(forbidden IN_LIST deps)

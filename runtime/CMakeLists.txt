@@ -5,6 +5,7 @@
 add_library(engram_rt_core STATIC
   src/cli.cpp
   src/config.cpp
+  src/dds_env.cpp
   src/periodic_loop.cpp
   src/persist.cpp
   src/rt_setup.cpp

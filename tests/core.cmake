@@ -11,7 +11,7 @@ engram_test(test_memory_files LABEL core SOURCES unit/test_memory_files.cpp LIBS
 engram_test(test_ros2_bridge LABEL core SOURCES unit/test_ros2_bridge.cpp LIBS engram_ros2)
 engram_test(test_odometry_drive LABEL core SOURCES unit/test_odometry_drive.cpp unit/alloc_counter.cpp LIBS engram_ros2)
 engram_test(test_sim LABEL sim SOURCES unit/test_sim.cpp LIBS engram_sim)
-engram_test(test_eval LABEL sim SOURCES unit/test_eval.cpp LIBS engram_sim TIMEOUT 300)
+engram_test(test_eval LABEL sim SOURCES unit/test_eval.cpp LIBS engram_eval TIMEOUT 300)
 engram_test(test_planner_file LABEL core SOURCES unit/test_planner_file.cpp LIBS engram_components engram_planning)
 target_include_directories(test_planner_file PRIVATE ${CMAKE_SOURCE_DIR}/components/planner/app)
 engram_test(test_components LABEL components SOURCES integration/test_components.cpp LIBS engram_runtime TIMEOUT 120)
@@ -21,7 +21,7 @@ add_test(NAME pipeline_five_processes
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_pipeline.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(pipeline_five_processes PROPERTIES LABELS "components;integration" TIMEOUT 120 RUN_SERIAL TRUE)
 engram_test(test_decision_cycle LABEL core SOURCES unit/test_decision_cycle.cpp unit/alloc_counter.cpp LIBS engram_planning)
-engram_test(test_actuation LABEL core SOURCES unit/test_actuation.cpp unit/alloc_counter.cpp LIBS engram_actuator_drivers)
+engram_test(test_actuation LABEL core SOURCES unit/test_actuation.cpp unit/alloc_counter.cpp LIBS engram_actuator_drivers engram_actuator_sim)
 engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS engram_planning engram_components)
 add_test(NAME faults_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
@@ -49,11 +49,30 @@ add_test(NAME web_browser
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/web/test_web.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(web_browser PROPERTIES LABELS "components;web" TIMEOUT 180 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
+# The robot's binaries carry no evaluator or demo operator (nor, with
+# ENGRAM_SIM_DRIVERS off, any simulator).
+add_test(NAME robot_binaries COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_robot_binaries.sh
+         ${CMAKE_BINARY_DIR}/bin $<IF:$<BOOL:${ENGRAM_SIM_DRIVERS}>,ON,OFF>)
+set_tests_properties(robot_binaries PROPERTIES LABELS "install" TIMEOUT 60)
+
+# docs/config.md is generated from the programs' --help-keys; the test
+# fails when it is out of date (the reference is of the default build).
+set(engram_programs engram-camera engram-clustering engram-planner engram-actuator engram-web engram-ros2-bridge
+    engram-eval engram-demo-operator)
+add_custom_target(config_reference
+  COMMAND bash ${CMAKE_SOURCE_DIR}/deploy/config-reference.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}/docs/config.md
+  DEPENDS ${engram_programs} COMMENT "Writing docs/config.md from the programs' --help-keys" VERBATIM)
+if(ENGRAM_SIM_DRIVERS)
+  add_test(NAME config_reference COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_config_reference.sh
+           ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+  set_tests_properties(config_reference PROPERTIES LABELS "install" TIMEOUT 60)
+endif()
+
 # cmake --install: installed binaries find their files under PREFIX/share/engram.
 add_test(NAME install_tree COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_tree PROPERTIES LABELS "install" TIMEOUT 120)
 target_compile_definitions(test_actuation PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-engram_test(test_camera LABEL sim SOURCES unit/test_camera.cpp unit/alloc_counter.cpp LIBS engram_camera_sources)
+engram_test(test_camera LABEL sim SOURCES unit/test_camera.cpp unit/alloc_counter.cpp LIBS engram_camera_sources engram_camera_sim)
 target_compile_definitions(test_camera PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 engram_test(test_memory_sync LABEL core SOURCES unit/test_memory_sync.cpp LIBS engram_planning)
 engram_test(test_memory_service LABEL core SOURCES unit/test_memory_service.cpp unit/alloc_counter.cpp LIBS engram_clustering)

@@ -189,8 +189,8 @@ double num_arg(const Opts& o, const char* name, double def) {
   return parse_number(o.kv.at(name), -1e300, 1e300).value_or(def);
 }
 
-// Every numeric option and ENGRAM_DOMAIN, checked before joining the network:
-// a bad one is a usage error naming it (exit 2), not an abort or domain 0.
+// Every numeric option, checked before joining the network: a bad one is a
+// usage error naming it (exit 2), not an abort (ENGRAM_DOMAIN: rt::read_dds_env).
 std::optional<std::string> check_numbers(const Opts& o) {
   struct Rule {
     const char* name;
@@ -207,11 +207,6 @@ std::optional<std::string> check_numbers(const Opts& o) {
     if (!v || (std::string(r.name) == "domain" && *v != std::floor(*v)))
       return fmt::format("--{} needs {}, got '{}'", r.name, r.what, o.kv.at(r.name));
   }
-  if (!o.kv.count("domain"))
-    if (const char* d = std::getenv("ENGRAM_DOMAIN")) {
-      const auto v = parse_number(d, 0.0, 232.0);
-      if (!v || *v != std::floor(*v)) return fmt::format("ENGRAM_DOMAIN needs a DDS domain id from 0 to 232, got '{}'", d);
-    }
   return std::nullopt;
 }
 

@@ -15,6 +15,7 @@
 
 #include "console_commands.hpp"
 #include "engram/runtime/cli.hpp"
+#include "engram/runtime/dds_env.hpp"
 #include "engram/components/goal_image.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/runtime/paths.hpp"
@@ -50,13 +51,11 @@ int main(int argc, char** argv) {
                                             "security-dir", "identity", "wait", "rate"};
   for (const auto& [k, v] : o.kv)
     if (!known.count(k)) return usage_error("unknown option --" + k);
-  const std::string profile = o.kv.count("profile") ? o.kv.at("profile")
-                              : std::getenv("ENGRAM_DDS_PROFILE") ? std::getenv("ENGRAM_DDS_PROFILE")
-                                                                  : rt::data_file("config/dds/local.xml");
   if (const auto bad = check_numbers(o)) return usage_error(*bad);
-  int domain = 0;
-  if (o.kv.count("domain")) domain = static_cast<int>(num_arg(o, "domain", 0));
-  else if (const char* d = std::getenv("ENGRAM_DOMAIN")) domain = static_cast<int>(parse_number(d, 0, 232).value_or(0));
+  const auto env = rt::read_dds_env();
+  if (!env) return usage_error(env.error().message);
+  const std::string profile = o.kv.count("profile") ? o.kv.at("profile") : env.value().profile_file;
+  const int domain = o.kv.count("domain") ? static_cast<int>(num_arg(o, "domain", 0)) : env.value().domain;
   if (o.cmd != "goal" && o.cmd != "override" && o.cmd != "drive" && o.cmd != "mode" && o.cmd != "watch" &&
       o.cmd != "status" && o.cmd != "locate")
     return usage_error("unknown command '" + o.cmd + "'");
@@ -79,7 +78,7 @@ int main(int argc, char** argv) {
   }
   int rc = 1;
   {
-    rt::SecurityConfig sec = rt::security_from_env("console");
+    rt::SecurityConfig sec = rt::security_from_env(env.value(), "console");
     if (o.kv.count("security-dir")) sec.dir = o.kv.at("security-dir");
     if (o.kv.count("identity")) sec.identity = o.kv.at("identity");
     // The short-lived tools' profile (UDP only; config/dds/local.xml says

@@ -23,6 +23,8 @@ Result<CliArgs> parse_cli(int argc, char** argv) {
     };
     if (arg == "--help" || arg == "-h") {
       a.help = true;
+    } else if (arg == "--help-keys") {
+      a.help_keys = true;
     } else if (arg == "--version") {
       a.version = true;
     } else if (arg == "--config") {
@@ -55,9 +57,16 @@ Config load_config_or_exit(const ConfigSchema& schema, int argc, char** argv, co
     fmt::print("{} {}\n", name, kVersion);
     std::exit(0);
   }
+  if (args->help_keys) {
+    fmt::print("{}", schema.reference(kSourceDir));
+    std::exit(0);
+  }
   if (args->help) {
-    fmt::print("{} - {}\n\nUsage: {} [--config FILE] [--set key=value]... [--help] [--version]\n\nConfig keys:\n{}",
-               name, summary, name, schema.describe());
+    // The keys of the kinds the config chooses (the defaults' when it does not load).
+    auto given = load_config(schema, args->config_file, args->sets);
+    const ConfigSchema shown = given ? resolve_kinds(schema, given.value()) : schema.chosen({});
+    fmt::print("{} - {}\n\nUsage: {} [--config FILE] [--set key=value]... [--help] [--help-keys] [--version]\n\nConfig keys:\n{}",
+               name, summary, name, shown.describe());
     std::exit(0);
   }
   auto cfg = load_config(schema, args->config_file, args->sets);

@@ -6,6 +6,9 @@
 #include <csignal>
 #include <thread>
 
+#include <cerrno>  // program_invocation_short_name
+
+#include "engram/runtime/dds_env.hpp"
 #include "engram/runtime/rt_setup.hpp"
 #include "engram/runtime/service_notify.hpp"
 #include "engram/version.hpp"
@@ -19,11 +22,6 @@ std::atomic<Component*> g_component{nullptr};
 extern "C" void on_stop_signal(int) {
   g_stop.store(true);
   if (Component* c = g_component.load()) c->request_stop();
-}
-
-std::string default_profile_file() {
-  if (const char* env = std::getenv("ENGRAM_DDS_PROFILE")) return env;
-  return rt::data_file("config/dds/local.xml");
 }
 
 }  // namespace
@@ -56,14 +54,9 @@ ConfigSchema Component::base_schema(std::int64_t default_period_us) {
   s.add_int("rt.fifo_priority", 0, 0, 99, "SCHED_FIFO priority of the loop thread (0 = normal scheduler)");
   s.add_int_list("rt.cpus", "", 0, 1023, "CPUs to pin the loop thread to (comma list; empty = any)");
   s.add_bool("rt.lock_memory", false, "mlockall the process");
-  s.add_string("dds.profile_file", default_profile_file(), "Fast DDS XML profile file (env ENGRAM_DDS_PROFILE)");
+  add_dds_keys(s, dds_env_or_exit(program_invocation_short_name), "",
+               "DDS Security: identity file stem in that folder (empty = the component's name)");
   s.add_string("dds.profile", "engram_local", "participant profile name in that file");
-  const char* env_domain = std::getenv("ENGRAM_DOMAIN");
-  s.add_int("dds.domain", env_domain ? std::atoi(env_domain) : 0, 0, 232, "DDS domain id (env ENGRAM_DOMAIN)");
-  const char* env_sec = std::getenv("ENGRAM_SECURITY_DIR");
-  s.add_string("dds.security_dir", env_sec ? env_sec : "",
-               "DDS Security: folder from deploy/make-certs.sh (empty = off; env ENGRAM_SECURITY_DIR)");
-  s.add_string("dds.identity", "", "DDS Security: identity file stem in that folder (empty = the component's name)");
   s.add_double("health.period_s", 1.0, 0.05, 60.0, "how often health/<name> is published");
   return s;
 }

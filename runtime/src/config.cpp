@@ -138,6 +138,8 @@ bool is_section(const ConfigSchema& schema, const std::string& key) {
 }
 
 Status unknown_key(const ConfigSchema& schema, const std::string& key, const std::string& where) {
+  if (auto why = schema.left_out(key); !why.empty())
+    return make_error(fmt::format("config error in {}: key '{}' {}", where, key, why), 2);
   const auto dot = key.rfind('.');
   const std::string parent = dot == std::string::npos ? "" : key.substr(0, dot);
   return make_error(fmt::format("config error in {}: unknown key '{}' (known keys{}: {})", where, key,
@@ -213,7 +215,85 @@ std::string ConfigSchema::describe() const {
     s += fmt::format("  {:<28} {} (default: {}){}{}\n", f.key, expected(f),
                      f.default_value.empty() ? "\"\"" : f.default_value, f.help.empty() ? "" : "\n      ", f.help);
   }
+  std::map<std::string, std::string> by_kind;  // "selector=kind" -> its keys
+  for (const auto& [key, kind] : left_out_) by_kind[kind] += (by_kind[kind].empty() ? "" : ", ") + key;
+  for (const auto& [kind, keys] : by_kind) s += fmt::format("\nWith {} (not chosen), also: {}\n", kind, keys);
   return s;
+}
+
+std::string ConfigSchema::reference(const std::string& strip) const {
+  auto cell = [&](std::string t) {
+    if (!strip.empty())
+      for (std::size_t at; (at = t.find(strip + "/")) != std::string::npos;) t.erase(at, strip.size() + 1);
+    for (std::size_t at = 0; (at = t.find('|', at)) != std::string::npos; at += 2) t.replace(at, 1, "\\|");
+    return t;
+  };
+  std::string s = "| key | type | default | applies with | meaning |\n|---|---|---|---|---|\n";
+  auto rows = [&](const std::vector<ConfigField>& fields, const std::string& with) {
+    for (const auto& f : fields)
+      s += fmt::format("| `{}` | {} | `{}` | {} | {} |\n", f.key, cell(expected(f)), cell(f.default_value),
+                       with.empty() ? "any" : "`" + with + "`", cell(f.help));
+  };
+  rows(fields_, "");
+  for (const auto& k : kinds_) {
+    ConfigSchema theirs;
+    k.add(theirs);
+    rows(theirs.fields_, k.selector + "=" + k.kind);
+  }
+  return s;
+}
+
+ConfigSchema& ConfigSchema::add_keys_for(std::string selector, std::string kind, std::function<void(ConfigSchema&)> add) {
+  kinds_.push_back({std::move(selector), std::move(kind), std::move(add)});
+  return *this;
+}
+
+ConfigSchema ConfigSchema::every_key() const {
+  ConfigSchema all;
+  all.fields_ = fields_;
+  for (const auto& k : kinds_) k.add(all);
+  return all;
+}
+
+namespace {
+// KIND of a selector's value KIND or KIND:ARG.
+std::string kind_of(const std::string& value) { return value.substr(0, value.find(':')); }
+}  // namespace
+
+ConfigSchema ConfigSchema::chosen(const std::map<std::string, std::string>& values) const {
+  ConfigSchema out;
+  out.fields_ = fields_;
+  auto value_of = [&](const std::string& selector) {
+    if (auto it = values.find(selector); it != values.end()) return it->second;
+    const ConfigField* f = find(selector);
+    return f ? f->default_value : std::string{};
+  };
+  std::vector<const KindKeys*> not_chosen;
+  for (const auto& k : kinds_) {
+    const std::string v = value_of(k.selector);
+    out.chosen_values_[k.selector] = v;
+    if (kind_of(v) == k.kind) k.add(out);
+    else not_chosen.push_back(&k);
+  }
+  for (const auto* k : not_chosen) {
+    ConfigSchema theirs;
+    k->add(theirs);
+    for (const auto& f : theirs.fields_)
+      if (!out.find(f.key)) out.left_out_.emplace(f.key, k->selector + "=" + k->kind);
+  }
+  return out;
+}
+
+std::string ConfigSchema::left_out(const std::string& key) const {
+  auto explain = [&](const std::string& kind) {
+    const std::string selector = kind.substr(0, kind.find('='));
+    const auto v = chosen_values_.find(selector);
+    return fmt::format("applies only with {} ({} is '{}')", kind, selector, v == chosen_values_.end() ? "" : v->second);
+  };
+  if (auto it = left_out_.find(key); it != left_out_.end()) return explain(it->second);
+  for (const auto& [k, kind] : left_out_)  // a section of them: "render:" in a YAML file
+    if (k.rfind(key + ".", 0) == 0) return explain(kind);
+  return {};
 }
 
 const std::string& Config::raw(const std::string& key) const {
@@ -240,6 +320,13 @@ std::string Config::dump() const {
 
 Result<Config> load_config_text(const ConfigSchema& schema, const std::string& yaml, const std::string& name,
                                 const std::vector<std::string>& sets) {
+  if (schema.has_kinds()) {
+    // Which kinds are chosen is read with every key offered; then the
+    // config is read again with only the chosen kinds' keys.
+    auto first = load_config_text(schema.every_key(), yaml, name, sets);
+    if (!first) return first;
+    return load_config_text(resolve_kinds(schema, first.value()), yaml, name, sets);
+  }
   Config cfg;
   cfg.source_ = name;
   for (const auto& f : schema.fields()) cfg.values_[f.key] = f.default_value;
@@ -277,6 +364,13 @@ Result<Config> load_config_text(const ConfigSchema& schema, const std::string& y
     cfg.values_[key] = norm;
   }
   return cfg;
+}
+
+ConfigSchema resolve_kinds(const ConfigSchema& schema, const Config& cfg) {
+  std::map<std::string, std::string> values;
+  for (const auto& f : schema.fields())
+    if (f.type == ValueType::String) values[f.key] = cfg.get_string(f.key);
+  return schema.chosen(values);
 }
 
 Result<Config> load_config(const ConfigSchema& schema, const std::string& file, const std::vector<std::string>& sets) {

@@ -1,4 +1,5 @@
 #include "engram/runtime/security.hpp"
+#include "engram/runtime/dds_env.hpp"
 
 #include <fmt/core.h>
 #include <openssl/bio.h>
@@ -208,12 +209,8 @@ std::vector<std::pair<std::string, std::string>> security_properties(const Secur
   };
 }
 
-SecurityConfig security_from_env(const std::string& default_identity) {
-  SecurityConfig s;
-  if (const char* d = std::getenv("ENGRAM_SECURITY_DIR")) s.dir = d;
-  const char* id = std::getenv("ENGRAM_IDENTITY");
-  s.identity = id && *id ? id : default_identity;
-  return s;
+SecurityConfig security_from_env(const DdsEnv& env, const std::string& default_identity) {
+  return SecurityConfig{env.security_dir, env.identity.empty() ? default_identity : env.identity};
 }
 
 }  // namespace engram::rt

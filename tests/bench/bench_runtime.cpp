@@ -11,6 +11,7 @@
 
 #include "bench_common.hpp"
 #include "engram/runtime/dds.hpp"
+#include "engram/runtime/dds_env.hpp"
 #include "engram/runtime/periodic_loop.hpp"
 #include "engram/runtime/spsc_queue.hpp"
 #include "engram/version.hpp"
@@ -21,10 +22,7 @@ namespace {
 namespace dds = eprosima::fastdds::dds;
 using msg::Frame;
 
-std::string profile_file() {
-  if (const char* e = std::getenv("ENGRAM_DDS_PROFILE")) return e;
-  return std::string(kSourceDir) + "/config/dds/local.xml";
-}
+std::string profile_file() { return rt::dds_env_or_exit("engram-bench").profile_file; }
 
 // ---- raw Fast DDS: plain DataWriter/DataReader with the command preset's QoS ----
 class RawEnd : public dds::DataReaderListener {

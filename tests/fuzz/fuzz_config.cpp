@@ -12,7 +12,7 @@
 #include "engram/planner/planner_config.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/config.hpp"
-#include "engram/sim/eval_config.hpp"
+#include "engram/sim/sim_config.hpp"
 
 using namespace engram;
 

@@ -122,7 +122,25 @@ TEST(Console, BadNumbersExitTwoNamingTheOption) {
   }
   r = run("ENGRAM_DOMAIN=7x " + kBin + "/engram-console status");
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("ENGRAM_DOMAIN needs"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ENGRAM_DOMAIN must be a DDS domain id from 0 to 232, got '7x'"), std::string::npos) << r.out;
+}
+
+// The DDS environment is read in one place (rt::read_dds_env) with one
+// rule: every program refuses a bad ENGRAM_DOMAIN or an empty
+// ENGRAM_DDS_PROFILE with exit 2 and the same message, before DDS starts.
+TEST(Programs, EveryProgramRefusesABadDdsEnvironmentTheSameWay) {
+  for (const std::string p : {"camera", "clustering", "planner", "actuator", "web", "demo-operator", "ros2-bridge", "record --out /dev/null",
+                              "console status"}) {
+    for (const std::string d : {"x", "300", "1.5", "-1"}) {
+      auto r = run("ENGRAM_DOMAIN=" + d + " " + kBin + "/engram-" + p);
+      EXPECT_EQ(r.code, 2) << p << " " << d << ": " << r.out;
+      EXPECT_NE(r.out.find("ENGRAM_DOMAIN must be a DDS domain id from 0 to 232, got '" + d + "'"), std::string::npos)
+          << p << ": " << r.out;
+    }
+    auto r = run("ENGRAM_DDS_PROFILE= " + kBin + "/engram-" + p);
+    EXPECT_EQ(r.code, 2) << p << ": " << r.out;
+    EXPECT_NE(r.out.find("ENGRAM_DDS_PROFILE is set but empty"), std::string::npos) << p << ": " << r.out;
+  }
 }
 
 // locate: a node that is not a number is refused before joining the

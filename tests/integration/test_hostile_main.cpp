@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "engram/runtime/dds.hpp"
+#include "engram/runtime/dds_env.hpp"
 #include "engram/version.hpp"
 #include "engram/runtime/topics.hpp"
 #include "../support/raw_type.hpp"
@@ -59,8 +60,7 @@ struct RawWriter {
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 3.0;
-  const char* d = std::getenv("ENGRAM_DOMAIN");
-  const int domain = d ? std::atoi(d) : 0;
+  const int domain = rt::dds_env_or_exit("engram-test-hostile").domain;
   const std::string profile = std::string(kSourceDir) + "/config/dds/local.xml";
   auto typed = rt::Participant::create(profile, "engram_local", "hostile-typed", domain);
   auto raw = rt::Participant::create(profile, "engram_local", "hostile-raw", domain);

@@ -27,6 +27,7 @@
 
 #include "engram/components/messages.hpp"
 #include "engram/runtime/dds.hpp"
+#include "engram/runtime/dds_env.hpp"
 #include "engram/runtime/msgs.hpp"
 #include "engram/runtime/cli.hpp"
 #include "engram/version.hpp"
@@ -53,14 +54,11 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const char* prof = std::getenv("ENGRAM_DDS_PROFILE");
-  const std::string profile = prof ? prof : std::string(kSourceDir) + "/config/dds/local.xml";
-  const char* d = std::getenv("ENGRAM_DOMAIN");
-  const int domain = d ? static_cast<int>(parse_integer(d, 0, 232).value_or(0)) : 0;
+  const rt::DdsEnv env = rt::dds_env_or_exit("engram-test-intruder");
   int rc = 0;
   {
-    auto p = rt::Participant::create(profile, "engram_local", observe ? "observer" : "intruder", domain,
-                                     rt::security_from_env(observe ? "observer" : "intruder"));
+    auto p = rt::Participant::create(env.profile_file, "engram_local", observe ? "observer" : "intruder", env.domain,
+                                     rt::security_from_env(env, observe ? "observer" : "intruder"));
     if (!p) {
       fmt::print(stderr, "engram-test-intruder: {}\n", p.error().message);
       return 1;

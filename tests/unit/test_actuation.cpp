@@ -10,8 +10,8 @@
 
 #include "alloc_counter.hpp"
 #include "drivers.hpp"
-#include "engram/sim/eval_config.hpp"
-#include "engram/sim/sim_actuator.hpp"
+#include "engram/sim/sim_config.hpp"
+#include "engram/actuator/sim_driver.hpp"
 
 using namespace engram;
 using namespace engram::actuator;

@@ -15,7 +15,7 @@
 
 #include "alloc_counter.hpp"
 #include "engram/runtime/clock.hpp"
-#include "engram/sim/eval_config.hpp"
+#include "engram/sim/sim_config.hpp"
 #include "sources.hpp"
 
 using namespace engram;

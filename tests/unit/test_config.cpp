@@ -91,3 +91,55 @@ TEST(Config, AKeyOrListItemThatIsNotAPlainValueIsAnErrorNotAThrow) {
   ASSERT_FALSE(l);
   EXPECT_NE(l.error().message.find("expected plain keys and values"), std::string::npos);
 }
+
+namespace {
+// A selector with two kinds, each with keys of its own (as camera.source and
+// actuator.driver have).
+ConfigSchema kinded() {
+  ConfigSchema s;
+  s.add_string("camera.source", "sim:world.yaml", "KIND:ARG");
+  s.add_keys_for("camera.source", "sim", [](ConfigSchema& k) { k.add_double("render.noise", 4.0, 0.0, 100.0, "noise"); });
+  s.add_keys_for("camera.source", "v4l2", [](ConfigSchema& k) { k.add_double("camera.retry_s", 10.0, 0.0, 60.0, "retry"); });
+  return s;
+}
+}  // namespace
+
+TEST(Config, AKindsKeysApplyOnlyWhenThatKindIsChosen) {
+  auto sim = load_config_text(kinded(), "render:\n  noise: 2\n", "c.yaml", {});
+  ASSERT_TRUE(sim) << sim.error().message;
+  EXPECT_DOUBLE_EQ(sim.value().get_double("render.noise"), 2.0);
+  EXPECT_THROW((void)sim.value().get_double("camera.retry_s"), std::logic_error);  // not offered with sim
+
+  auto v4l2 = load_config_text(kinded(), "", "c.yaml", {"camera.source=v4l2:/dev/video0", "camera.retry_s=5"});
+  ASSERT_TRUE(v4l2) << v4l2.error().message;
+  EXPECT_DOUBLE_EQ(v4l2.value().get_double("camera.retry_s"), 5.0);
+}
+
+TEST(Config, AKeyOfAKindNotChosenIsRefusedNamingTheKind) {
+  for (const std::string yaml : {"render:\n  noise: 2\n", "render.noise: 2\n"}) {
+    auto c = load_config_text(kinded(), yaml, "c.yaml", {"camera.source=v4l2:/dev/video0"});
+    ASSERT_FALSE(c) << yaml;
+    EXPECT_EQ(c.error().code, 2);
+    EXPECT_NE(c.error().message.find("applies only with camera.source=sim (camera.source is 'v4l2:/dev/video0')"),
+              std::string::npos) << c.error().message;
+  }
+  auto s = load_config_text(kinded(), "", "c.yaml", {"render.noise=2", "camera.source=pattern"});
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("--set: key 'render.noise' applies only with camera.source=sim"), std::string::npos)
+      << s.error().message;
+  // A key of no kind at all is still an unknown key.
+  auto u = load_config_text(kinded(), "", "c.yaml", {"render.nose=2"});
+  ASSERT_FALSE(u);
+  EXPECT_NE(u.error().message.find("unknown key 'render.nose'"), std::string::npos) << u.error().message;
+}
+
+TEST(Config, HelpShowsTheChosenKindsKeysAndNamesTheOthers) {
+  const auto shown = kinded().chosen({{"camera.source", "v4l2:/dev/video1"}}).describe();
+  EXPECT_NE(shown.find("camera.retry_s"), std::string::npos);
+  EXPECT_EQ(shown.find("render.noise   "), std::string::npos);
+  EXPECT_NE(shown.find("With camera.source=sim (not chosen), also: render.noise"), std::string::npos) << shown;
+  const auto ref = kinded().reference();
+  EXPECT_NE(ref.find("| `render.noise` | a number in [0, 100] | `4` | `camera.source=sim` | noise |"), std::string::npos) << ref;
+  EXPECT_NE(ref.find("| `camera.retry_s` |"), std::string::npos);
+  EXPECT_NE(ref.find("| `camera.source` | a string | `sim:world.yaml` | any |"), std::string::npos) << ref;
+}

@@ -5,9 +5,11 @@
 #include <cmath>
 
 #include "engram/runtime/config.hpp"
-#include "engram/sim/eval_config.hpp"
-#include "engram/sim/evaluator.hpp"
-#include "engram/sim/node_tally.hpp"
+#include "engram/eval/evaluator.hpp"
+#include "engram/planner/planner_config.hpp"
+#include "engram/sim/sim_config.hpp"
+#include "engram/eval/evaluator.hpp"
+#include "engram/eval/node_tally.hpp"
 #include "engram/version.hpp"
 
 using namespace engram;

@@ -99,6 +99,28 @@ TEST(Messages, EnumsAndNodeIdsOutOfRangeAreRefused) {
 
 // Found by reading for the fuzz targets: a 20000 x 1 photo shrank to 640 x 0
 // and OpenCV's resize threw, ending engram-console with an uncaught exception.
+// Every help reason goes on the wire and back as itself, with the name the
+// planner gives it; a value no reason has is refused.
+TEST(Messages, EveryHelpReasonRoundTripsWithItsOneName) {
+  int reasons = 0;
+#define ENGRAM_CHECK_REASON(name, wire, idl)                                        \
+  {                                                                                 \
+    ++reasons;                                                                      \
+    planner::HelpReason back = planner::HelpReason::None;                           \
+    EXPECT_EQ(components::to_msg(planner::HelpReason::name), msg::idl);             \
+    ASSERT_TRUE(components::from_msg(msg::idl, back));                              \
+    EXPECT_EQ(back, planner::HelpReason::name);                                     \
+    EXPECT_STREQ(components::help_name(msg::idl), wire);                            \
+    EXPECT_STREQ(planner::to_string(planner::HelpReason::name), wire);              \
+  }
+  ENGRAM_HELP_REASONS(ENGRAM_CHECK_REASON)
+#undef ENGRAM_CHECK_REASON
+  EXPECT_EQ(reasons, 4);
+  planner::HelpReason out = planner::HelpReason::None;
+  EXPECT_FALSE(components::from_msg(static_cast<msg::HelpReason>(reasons), out));
+  EXPECT_STREQ(components::help_name(static_cast<msg::HelpReason>(reasons)), "?");
+}
+
 TEST(Messages, MeasuredMotionMustBeFiniteAndWithinReason) {
   msg::ActuatorState s;
   EXPECT_TRUE(components::actuator_state_ok(s));  // no odometry

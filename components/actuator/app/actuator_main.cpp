@@ -11,13 +11,11 @@
 
 #include "actuator_msgs.hpp"
 #include "drivers.hpp"
-#include "ros2_driver.hpp"
 #include "engram/actuator/actuation_controller.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/paths.hpp"
 #include "engram/runtime/topics.hpp"
-#include "engram/sim/eval_config.hpp"
 
 using namespace engram;
 using engram::rt::CycleResult;
@@ -118,14 +116,11 @@ class Actuator final : public rt::Component {
 
 int main(int argc, char** argv) {
   auto schema = rt::Component::base_schema(10'000);
-  std::vector<std::string> names;
-  std::string help;
-  for (const auto& d : actuator::builtin_drivers()) {
-    names.emplace_back(d.name);
-    help += fmt::format("{}{} ({})", help.empty() ? "" : ", ", d.name, d.help);
-  }
-  schema.add_string("actuator.driver", "sim", help, names);
-  schema.add_string("actuator.world", rt::data_file("config/worlds/default.yaml"), "sim driver: world file");
+#if ENGRAM_SIM_DRIVERS
+  actuator::add_driver_keys(schema, actuator::builtin_drivers(), "sim");
+#else
+  actuator::add_driver_keys(schema, actuator::builtin_drivers(), "log");
+#endif
   schema.add_double("actuator.watchdog_s", 0.5, 0.01, 60.0, "stop when no valid command arrived for this long");
   schema.add_double("actuator.max_action_s", 10.0, 0.0, 600.0,
                     "an action the body is still carrying out may run this long while the planner waits for it (then it is stopped, as a fault); "
@@ -133,9 +128,6 @@ int main(int argc, char** argv) {
   schema.add_double("actuator.progress_s", 0.5, 0.0, 60.0,
                     "while an action runs, a state saying so this often (the planner waits for it instead of timing out; 0: none)");
   schema.add_double("actuator.action_s", 0.0, 0.0, 60.0, "time an action takes before it is reported done");
-  schema.add_int("actuator.seed", 1, 0, 2'000'000'000, "sim driver: seed of the slip");
-  sim::add_sim_schema(schema);
-  actuator::add_ros2_driver_schema(schema);
   Actuator c;
   return rt::run_component(c, schema, argc, argv, "actuator: the control loop");
 }

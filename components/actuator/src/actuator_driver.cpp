@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <array>
+#include <vector>
 
 #include "engram/runtime/spsc_queue.hpp"
 
@@ -21,6 +22,18 @@ Result<std::unique_ptr<ActuatorDriver>> make_driver(std::span<const DriverEntry>
     names += names.empty() ? d.name : fmt::format(", {}", d.name);
   }
   return make_error(fmt::format("actuator.driver '{}': no such driver (there are: {})", name, names), 2);
+}
+
+void add_driver_keys(ConfigSchema& schema, std::span<const DriverEntry> drivers, const std::string& def) {
+  std::vector<std::string> names;
+  std::string help;
+  for (const DriverEntry& d : drivers) {
+    names.emplace_back(d.name);
+    help += fmt::format("{}{} ({})", help.empty() ? "" : ", ", d.name, d.help);
+  }
+  schema.add_string("actuator.driver", def, help, names);
+  for (const DriverEntry& d : drivers)
+    if (d.add_keys) schema.add_keys_for("actuator.driver", d.name, d.add_keys);
 }
 
 namespace {

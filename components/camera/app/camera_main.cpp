@@ -15,7 +15,6 @@
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/paths.hpp"
 #include "engram/runtime/topics.hpp"
-#include "engram/sim/eval_config.hpp"
 #include "camera_msgs.hpp"
 #include "sources.hpp"
 
@@ -121,14 +120,16 @@ class Camera final : public rt::Component {
 
 int main(int argc, char** argv) {
   auto schema = rt::Component::base_schema(50'000);
-  std::string usage;
-  for (const auto& s : camera::builtin_sources()) usage += fmt::format("{}{}", usage.empty() ? "" : " | ", s.usage);
-  schema.add_string("camera.source", "sim:" + rt::data_file("config/worlds/default.yaml"), usage);
+#if ENGRAM_SIM_DRIVERS
+  const std::string def = "sim:" + rt::data_file("config/worlds/default.yaml");
+#else
+  const std::string def = "v4l2:/dev/video0";
+#endif
+  camera::add_source_keys(schema, camera::builtin_sources(), def);
   schema.add_int("camera.width", 160, 8, 640, "frame width");
   schema.add_int("camera.height", 120, 6, 480, "frame height");
   schema.add_bool("camera.loop", true, "file source: start again at the end");
   schema.add_double("camera.retry_s", 10.0, 0.0, 3600.0, "v4l2: how long to retry a missing device at start");
-  sim::add_sim_schema(schema);
   Camera c;
   return rt::run_component(c, schema, argc, argv, "camera: publishes camera/frame");
 }

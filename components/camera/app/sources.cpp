@@ -2,19 +2,21 @@
 // factory, and one line here.
 #include "sources.hpp"
 
-#include <array>
-
-#include "engram/sim/sim_camera.hpp"
+#if ENGRAM_SIM_DRIVERS
+#include "engram/camera/sim_source.hpp"
+#endif
 
 namespace engram::camera {
 
 std::span<const SourceEntry> builtin_sources() {
-  static const std::array<SourceEntry, 4> kSources{{
+  static const SourceEntry kSources[] = {
       {"v4l2", "v4l2:/dev/videoN", &make_v4l2_source},
       {"file", "file:PATH (a video or a folder of images)", &make_file_source},
-      {"sim", "sim:WORLD", &sim::make_sim_camera, true},
+#if ENGRAM_SIM_DRIVERS
+      {"sim", "sim:WORLD", &make_sim_source, true, &add_sim_source_keys},
+#endif
       {"pattern", "pattern", &make_pattern_source},
-  }};
+  };
   return kSources;
 }
 

@@ -28,4 +28,12 @@ bool source_needs_pose(std::span<const SourceEntry> sources, const std::string& 
   return false;
 }
 
+void add_source_keys(ConfigSchema& schema, std::span<const SourceEntry> sources, const std::string& def) {
+  std::string usage;
+  for (const SourceEntry& s : sources) usage += fmt::format("{}{}", usage.empty() ? "" : " | ", s.usage);
+  schema.add_string("camera.source", def, usage);
+  for (const SourceEntry& s : sources)
+    if (s.add_keys) schema.add_keys_for("camera.source", s.kind, s.add_keys);
+}
+
 }  // namespace engram::camera

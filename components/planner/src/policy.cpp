@@ -23,13 +23,13 @@ const char* to_string(Source s) noexcept {
   return "?";
 }
 const char* to_string(HelpReason r) noexcept {
+#define ENGRAM_HELP_NAME(name, wire, idl) \
+  case HelpReason::name: return wire;
   switch (r) {
     case HelpReason::None: return "none";
-    case HelpReason::NoPath: return "no_path";
-    case HelpReason::OverEstimate: return "over_estimate";
-    case HelpReason::PerceptionLost: return "perception_lost";
-    case HelpReason::Ambiguous: return "ambiguous";
+    ENGRAM_HELP_REASONS(ENGRAM_HELP_NAME)
   }
+#undef ENGRAM_HELP_NAME
   return "?";
 }
 

@@ -17,6 +17,7 @@
 #include <cstdlib>
 
 #include "engram/runtime/cli.hpp"
+#include "engram/runtime/dds_env.hpp"
 #include "engram/runtime/paths.hpp"
 #include "engram/version.hpp"
 #include "record_session.hpp"
@@ -85,15 +86,6 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const char* prof = std::getenv("ENGRAM_DDS_PROFILE");
-  int domain = 0;
-  if (const char* dom = std::getenv("ENGRAM_DOMAIN")) {
-    const auto d = parse_integer(dom, 0, 232);
-    if (!d) {
-      fmt::print(stderr, "engram-record: ENGRAM_DOMAIN must be a domain id from 0 to 232, got '{}'\n", dom);
-      return 2;
-    }
-    domain = static_cast<int>(*d);
-  }
-  return record::record_topics(chosen, out, seconds, prof ? prof : rt::data_file("config/dds/local.xml"), domain, g_stop);
+  const rt::DdsEnv env = rt::dds_env_or_exit("engram-record");
+  return record::record_topics(chosen, out, seconds, env, g_stop);
 }

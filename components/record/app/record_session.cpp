@@ -129,8 +129,8 @@ class Recorder final : public fdds::DataReaderListener {
 
 }  // namespace
 
-int record_topics(const std::vector<TopicSpec>& chosen, const std::string& out, double seconds, const std::string& profile,
-                  int domain, std::atomic<bool>& stop) {
+int record_topics(const std::vector<TopicSpec>& chosen, const std::string& out, double seconds, const rt::DdsEnv& env,
+                  std::atomic<bool>& stop) {
   record::McapWriter writer;
   if (auto st = writer.open(out, fmt::format("engram-record {}", kVersion)); !st) {
     fmt::print(stderr, "engram-record: {}\n", st.error().message);
@@ -141,8 +141,8 @@ int record_topics(const std::vector<TopicSpec>& chosen, const std::string& out, 
   int rc = 0;
   const auto t0 = std::chrono::steady_clock::now();
   {
-    auto p = rt::Participant::create(profile, "engram_local", "engram-record",
-                                     domain, rt::security_from_env("observer"));
+    auto p = rt::Participant::create(env.profile_file, "engram_local", "engram-record", env.domain,
+                                     rt::security_from_env(env, "observer"));
     if (!p) {
       fmt::print(stderr, "engram-record: {}\n", p.error().message);
       return 1;

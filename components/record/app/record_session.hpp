@@ -8,6 +8,8 @@
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
+#include "engram/runtime/dds_env.hpp"
+
 namespace engram::record {
 
 /// A topic engram-record knows: its type support and its MCAP schema.
@@ -23,7 +25,7 @@ std::vector<TopicSpec> known_topics(const std::string& ros_image);
 
 /// Records `topics` to the MCAP file `out` until `stop` is set or `seconds`
 /// pass (0: until stopped), then prints what it wrote. The exit code.
-int record_topics(const std::vector<TopicSpec>& topics, const std::string& out, double seconds, const std::string& profile,
-                  int domain, std::atomic<bool>& stop);
+int record_topics(const std::vector<TopicSpec>& topics, const std::string& out, double seconds, const rt::DdsEnv& env,
+                  std::atomic<bool>& stop);
 
 }  // namespace engram::record

@@ -11,6 +11,7 @@
 #include "engram/runtime/cli.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/config.hpp"
+#include "engram/runtime/dds_env.hpp"
 #include "engram/version.hpp"
 #include "engram/web/web_server.hpp"
 
@@ -26,13 +27,7 @@ int main(int argc, char** argv) {
   schema.add_string("web.tls_key", "", "HTTPS: private key (PEM)");
   schema.add_int("web.threads", 64, 4, 1024, "HTTP worker threads (each live page's event stream holds one)");
   schema.add_string("web.url_file", "", "also write the URL (with the token) to this file");
-  const char* prof = std::getenv("ENGRAM_DDS_PROFILE");
-  schema.add_string("dds.profile_file", prof ? prof : rt::data_file("config/dds/local.xml"), "Fast DDS XML profile (env ENGRAM_DDS_PROFILE)");
-  const char* dom = std::getenv("ENGRAM_DOMAIN");
-  schema.add_int("dds.domain", dom ? std::atoi(dom) : 0, 0, 232, "DDS domain (env ENGRAM_DOMAIN)");
-  const char* sec = std::getenv("ENGRAM_SECURITY_DIR");
-  schema.add_string("dds.security_dir", sec ? sec : "", "DDS Security folder (env ENGRAM_SECURITY_DIR; empty = off)");
-  schema.add_string("dds.identity", "console", "DDS Security identity (an operator's: console)");
+  rt::add_dds_keys(schema, rt::dds_env_or_exit("engram-web"), "console", "DDS Security identity (an operator's: console)");
   Config cfg = load_config_or_exit(schema, argc, argv, "engram-web", "the operator's console in a browser");
   const auto& stop = rt::install_stop_signals();
   int rc = 0;

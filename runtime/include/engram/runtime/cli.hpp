@@ -16,14 +16,16 @@ struct CliArgs {
   std::vector<std::string> sets;
   std::vector<std::string> positional;
   bool help = false;
+  bool help_keys = false;  // --help-keys: every key as a Markdown table
   bool version = false;
 };
 
 /// Errors have code 2.
 Result<CliArgs> parse_cli(int argc, char** argv);
 
-/// Parses the command line and the config for a binary. On --help/--version
-/// prints and exits 0; on a bad command line or config prints the message
+/// Parses the command line and the config for a binary. On --help (the keys
+/// that apply with the config given), --help-keys (every key, as a Markdown
+/// table) or --version prints and exits 0; on a bad command line or config prints the message
 /// and exits 2.
 Config load_config_or_exit(const ConfigSchema& schema, int argc, char** argv, const char* name,
                            const char* summary, CliArgs* args_out = nullptr);

@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "engram/runtime/dds_env.hpp"
 #include "engram/runtime/result.hpp"
 
 namespace engram::rt {
@@ -46,8 +47,9 @@ Status check_security(const SecurityConfig& cfg);
 /// turn the built-in plugins on for these files.
 std::vector<std::pair<std::string, std::string>> security_properties(const SecurityFiles& f);
 
-/// Not real-time safe. From ENGRAM_SECURITY_DIR and ENGRAM_IDENTITY (the
-/// latter defaulting to `default_identity`), for tools without a config.
-SecurityConfig security_from_env(const std::string& default_identity);
+/// Not real-time safe. From ENGRAM_SECURITY_DIR and ENGRAM_IDENTITY as
+/// read_dds_env read them (the identity defaulting to `default_identity`),
+/// for tools without a config.
+SecurityConfig security_from_env(const DdsEnv& env, const std::string& default_identity);
 
 }  // namespace engram::rt

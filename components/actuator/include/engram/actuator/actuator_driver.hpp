@@ -112,7 +112,12 @@ struct DriverEntry {
   const char* name;
   const char* help;
   DriverFactory make;
+  void (*add_keys)(ConfigSchema&) = nullptr;  // the keys only this driver reads (offered when it is chosen)
 };
+
+/// Not real-time safe. Declares actuator.driver (default `def`, one of
+/// `drivers`) and each driver's own keys, for that driver.
+void add_driver_keys(ConfigSchema& schema, std::span<const DriverEntry> drivers, const std::string& def);
 
 /// Not real-time safe. The driver `name` from `drivers`, opened; an error
 /// naming the choices when there is no such driver.

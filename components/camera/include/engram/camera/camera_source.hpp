@@ -89,7 +89,12 @@ struct SourceEntry {
   const char* usage;  // e.g. "v4l2:/dev/videoN"
   SourceFactory make;
   bool needs_pose = false;  // renders from the body's pose (give it a PoseFeed)
+  void (*add_keys)(ConfigSchema&) = nullptr;  // the keys only this source reads (offered when it is chosen)
 };
+
+/// Not real-time safe. Declares camera.source (default `def`, the usage of
+/// each source as its help) and each source's own keys, for that source.
+void add_source_keys(ConfigSchema& schema, std::span<const SourceEntry> sources, const std::string& def);
 
 /// Not real-time safe. Whether the source camera.source names wants a PoseFeed.
 bool source_needs_pose(std::span<const SourceEntry> sources, const std::string& spec);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "engram/planner/help_reason.hpp"
 #include "engram/planner/policy.hpp"
 #include "engram/runtime/msgs.hpp"
 
@@ -42,27 +43,30 @@ inline msg::CommandSource to_msg(planner::Source s) noexcept {
   }
   return msg::SOURCE_STOP;
 }
-// Every reason by name, no default: a reason added to the planner and not
-// here is a compile error (-Wswitch), not a request mislabelled on the wire.
+// Both ways from the one table of reasons (engram/planner/help_reason.hpp):
+// a reason without its IDL enumerator does not compile.
+#define ENGRAM_HELP_TO_MSG(name, wire, idl) \
+  case planner::HelpReason::name: return msg::idl;
+#define ENGRAM_HELP_FROM_MSG(name, wire, idl) \
+  case msg::idl: out = planner::HelpReason::name; return true;
+/// Real-time safe. Only a request with a reason is published (None never is;
+/// it maps to the first reason only so that the function is total).
 inline msg::HelpReason to_msg(planner::HelpReason r) noexcept {
   switch (r) {
-    case planner::HelpReason::NoPath: return msg::HELP_NO_PATH;
-    case planner::HelpReason::OverEstimate: return msg::HELP_OVER_ESTIMATE;
-    case planner::HelpReason::Ambiguous: return msg::HELP_AMBIGUOUS;
-    case planner::HelpReason::PerceptionLost: return msg::HELP_PERCEPTION_LOST;
-    case planner::HelpReason::None: break;  // never published: a request goes out only with a reason
+    ENGRAM_HELP_REASONS(ENGRAM_HELP_TO_MSG)
+    case planner::HelpReason::None: break;
   }
-  return msg::HELP_PERCEPTION_LOST;
+  return msg::HelpReason{};
 }
+/// Real-time safe. False for a value no reason has (a bad sample).
 inline bool from_msg(msg::HelpReason r, planner::HelpReason& out) noexcept {
   switch (r) {
-    case msg::HELP_NO_PATH: out = planner::HelpReason::NoPath; return true;
-    case msg::HELP_OVER_ESTIMATE: out = planner::HelpReason::OverEstimate; return true;
-    case msg::HELP_PERCEPTION_LOST: out = planner::HelpReason::PerceptionLost; return true;
-    case msg::HELP_AMBIGUOUS: out = planner::HelpReason::Ambiguous; return true;
+    ENGRAM_HELP_REASONS(ENGRAM_HELP_FROM_MSG)
   }
   return false;
 }
+#undef ENGRAM_HELP_TO_MSG
+#undef ENGRAM_HELP_FROM_MSG
 inline bool from_msg(msg::Mode m, planner::Mode& out) noexcept {
   switch (m) {
     case msg::MODE_IDLE: out = planner::Mode::Idle; return true;

@@ -26,6 +26,7 @@
 
 #include "engram/planner/action.hpp"
 #include "engram/planner/belief.hpp"
+#include "engram/planner/help_reason.hpp"
 #include "engram/planner/markov_chain.hpp"
 #include "engram/planner/planner.hpp"
 
@@ -33,7 +34,6 @@ namespace engram::planner {
 
 enum class Mode : std::uint8_t { Idle, Explore, Seek, Teleop };
 enum class Source : std::uint8_t { Autonomous, Operator, Explore, Stop };
-enum class HelpReason : std::uint8_t { None, NoPath, OverEstimate, PerceptionLost, Ambiguous };
 // frontier: an untried action here, else the first step of the fewest-hops
 // way to the nearest node with an untried action (frontier-based
 // exploration, Yamauchi 1997, on the chain instead of a grid); novelty when
@@ -45,7 +45,6 @@ enum class PlanRule : std::uint8_t { Value, Path };
 
 const char* to_string(Mode m) noexcept;
 const char* to_string(Source s) noexcept;
-const char* to_string(HelpReason r) noexcept;
 
 struct PolicyConfig {
   std::uint32_t actions = 3;  // learnable actions used (Forward, SpinLeft, SpinRight[, Back])

@@ -1,4 +1,4 @@
-#include "engram/sim/sim_camera.hpp"
+#include "engram/camera/sim_source.hpp"
 
 #include <fmt/core.h>
 
@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "engram/runtime/clock.hpp"
-#include "engram/sim/eval_config.hpp"
+#include "engram/sim/sim_config.hpp"
 #include "engram/sim/renderer.hpp"
 #include "engram/sim/world.hpp"
 
@@ -49,15 +49,22 @@ class SimCamera final : public camera::CameraSource {
 
 }  // namespace
 
-Result<std::unique_ptr<camera::CameraSource>> make_sim_camera(const camera::SourceContext& ctx) {
+}  // namespace engram::sim
+
+namespace engram::camera {
+
+void add_sim_source_keys(ConfigSchema& s) { sim::add_sim_schema(s); }
+
+Result<std::unique_ptr<CameraSource>> make_sim_source(const SourceContext& ctx) {
+  using namespace sim;
   auto w = load_world(ctx.arg);
   if (!w) return w.error();
   RenderConfig rc = render_config_from(ctx.cfg);
   rc.width = ctx.settings.width;
   rc.height = ctx.settings.height;
   const int headings = static_cast<int>(ctx.cfg.get_int("kinematics.headings"));
-  return std::unique_ptr<camera::CameraSource>(std::make_unique<SimCamera>(
+  return std::unique_ptr<CameraSource>(std::make_unique<SimCamera>(
       std::move(w).value(), headings, rc, ctx.poses, std::filesystem::path(ctx.arg).filename().string()));
 }
 
-}  // namespace engram::sim
+}  // namespace engram::camera

@@ -1,5 +1,5 @@
-#include "engram/sim/evaluator.hpp"
-#include "engram/sim/node_tally.hpp"
+#include "engram/eval/evaluator.hpp"
+#include "engram/eval/node_tally.hpp"
 
 #include <fmt/core.h>
 

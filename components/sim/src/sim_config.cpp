@@ -1,4 +1,4 @@
-#include "engram/sim/eval_config.hpp"
+#include "engram/sim/sim_config.hpp"
 
 namespace engram::sim {
 

@@ -1,6 +1,7 @@
-#include "engram/sim/sim_actuator.hpp"
+#include "engram/actuator/sim_driver.hpp"
 
-#include "engram/sim/eval_config.hpp"
+#include "engram/runtime/paths.hpp"
+#include "engram/sim/sim_config.hpp"
 #include "engram/sim/kinematics.hpp"
 #include "engram/sim/world.hpp"
 
@@ -61,14 +62,25 @@ class SimActuator final : public actuator::ActuatorDriver {
 
 }  // namespace
 
-Result<std::unique_ptr<actuator::ActuatorDriver>> make_sim_actuator(const actuator::DriverContext& ctx) {
+}  // namespace engram::sim
+
+namespace engram::actuator {
+
+void add_sim_driver_keys(ConfigSchema& s) {
+  s.add_string("actuator.world", rt::data_file("config/worlds/default.yaml"), "sim driver: world file");
+  s.add_int("actuator.seed", 1, 0, 2'000'000'000, "sim driver: seed of the slip");
+  sim::add_sim_schema(s);
+}
+
+Result<std::unique_ptr<ActuatorDriver>> make_sim_driver(const DriverContext& ctx) {
+  using namespace sim;
   auto w = load_world(ctx.cfg.get_string("actuator.world"));
   if (!w) return w.error();
   auto kc = kinematics_config_from(ctx.cfg);
   kc.seed = static_cast<std::uint64_t>(ctx.cfg.get_int("actuator.seed"));
   kc.cell_m = w.value().cell_size;
   const auto action_ns = static_cast<std::int64_t>(ctx.cfg.get_double("actuator.action_s") * 1e9);
-  return std::unique_ptr<actuator::ActuatorDriver>(std::make_unique<SimActuator>(std::move(w).value(), kc, action_ns, ctx.body));
+  return std::unique_ptr<ActuatorDriver>(std::make_unique<SimActuator>(std::move(w).value(), kc, action_ns, ctx.body));
 }
 
-}  // namespace engram::sim
+}  // namespace engram::actuator

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "engram/runtime/dds.hpp"
-#include "engram/sim/eval_config.hpp"
+#include "engram/sim/sim_config.hpp"
 #include "engram/sim/optimal_paths.hpp"
 
 namespace engram::demo {

@@ -10,6 +10,7 @@
 
 #include "engram/components/messages.hpp"
 #include "engram/runtime/cli.hpp"
+#include "engram/runtime/dds_env.hpp"
 #include "engram/runtime/paths.hpp"
 #include "engram/runtime/topics.hpp"
 
@@ -24,11 +25,6 @@ double mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
   return v.empty() ? 0 : s / static_cast<double>(v.size());
-}
-// An integer from the environment, or `def` when unset or not a number in range.
-long env_int(const char* name, long def, long lo, long hi) {
-  const char* v = std::getenv(name);
-  return v && *v ? parse_integer(v, lo, hi).value_or(def) : def;
 }
 }  // namespace
 
@@ -54,12 +50,8 @@ ConfigSchema demo_schema() {
   schema.add_double("goal_timeout_s", 60.0, 1.0, 3600.0, "a goal fails after this long");
   schema.add_string("report", "", "write the summary as JSON to this file");
   schema.add_string("unreachable", "", "x,y,heading: show one goal from this closed-off pose and expect a help request");
-  schema.add_string("dds.security_dir", std::getenv("ENGRAM_SECURITY_DIR") ? std::getenv("ENGRAM_SECURITY_DIR") : "",
-                    "DDS Security folder from deploy/make-certs.sh (empty = off; env ENGRAM_SECURITY_DIR)");
-  schema.add_string("dds.identity", "console", "DDS Security identity (an operator's: console)");
-  schema.add_int("dds.domain", env_int("ENGRAM_DOMAIN", 0, 0, 232), 0, 232, "DDS domain (env ENGRAM_DOMAIN)");
-  schema.add_string("dds.profile_file", std::getenv("ENGRAM_DDS_PROFILE") ? std::getenv("ENGRAM_DDS_PROFILE") : rt::data_file("config/dds/local.xml"),
-                    "Fast DDS XML profile (env ENGRAM_DDS_PROFILE)");
+  rt::add_dds_keys(schema, rt::dds_env_or_exit("engram-demo-operator"), "console",
+                   "DDS Security identity (an operator's: console)");
   sim::add_sim_schema(schema);
   return schema;
 }
