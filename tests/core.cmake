@@ -22,6 +22,8 @@ add_test(NAME pipeline_five_processes
 set_tests_properties(pipeline_five_processes PROPERTIES LABELS "components;integration" TIMEOUT 120 RUN_SERIAL TRUE)
 engram_test(test_decision_cycle LABEL core SOURCES unit/test_decision_cycle.cpp unit/alloc_counter.cpp LIBS engram_planning)
 engram_test(test_actuation LABEL core SOURCES unit/test_actuation.cpp unit/alloc_counter.cpp LIBS engram_actuator_drivers engram_actuator_sim)
+engram_test(test_extensions LABEL components SOURCES unit/test_extensions.cpp
+            LIBS engram_clustering engram_camera_sources engram_actuator_drivers engram_components)
 engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS engram_planning engram_components)
 add_test(NAME faults_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})

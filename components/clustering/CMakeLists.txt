@@ -2,6 +2,7 @@
 add_library(engram_clustering STATIC
   src/bsoc.cpp
   src/clusterer.cpp
+  src/clusterers.cpp
   src/features.cpp
   src/kohonen_som.cpp
   src/memory.cpp

@@ -1,4 +1,5 @@
 #include "engram/clustering/clusterer.hpp"
+#include "engram/clustering/clusterer_registry.hpp"
 
 #include <fmt/core.h>
 
@@ -7,20 +8,14 @@
 namespace engram::clustering {
 
 const char* to_string(ClustererKind k) noexcept {
-  switch (k) {
-    case ClustererKind::Touzet: return "touzet";
-    case ClustererKind::Kohonen: return "kohonen";
-    case ClustererKind::Bsoc: return "bsoc";
-  }
-  return "?";
+  const ClustererEntry* e = find_clusterer(builtin_clusterers(), k);
+  return e ? e->name : "?";
 }
 
 bool parse_clusterer_kind(const std::string& s, ClustererKind& out) noexcept {
-  if (s == "touzet") out = ClustererKind::Touzet;
-  else if (s == "kohonen") out = ClustererKind::Kohonen;
-  else if (s == "bsoc") out = ClustererKind::Bsoc;
-  else return false;
-  return true;
+  const ClustererEntry* e = find_clusterer(builtin_clusterers(), s);
+  if (e) out = e->id;
+  return e != nullptr;
 }
 
 Clusterer::Clusterer(ClustererKind kind, int dims, std::uint32_t capacity, std::uint32_t extra_rows)
@@ -201,7 +196,8 @@ Status Clusterer::deserialize(const std::vector<char>& payload, const std::strin
                                   what, tag, feature_tag_));
   }
   if (kind != static_cast<std::uint8_t>(kind_)) {
-    const char* file_kind = kind <= 2 ? to_string(static_cast<ClustererKind>(kind)) : "unknown";
+    const ClustererEntry* e = find_clusterer(builtin_clusterers(), static_cast<ClustererKind>(kind));
+    const std::string file_kind = e ? e->name : fmt::format("unknown (id {})", kind);
     return make_error(fmt::format("{}: holds a {} memory, this clusterer is {}", what, file_kind, to_string(kind_)));
   }
   if (dims != dims_) return make_error(fmt::format("{}: feature dimensions {} in the file, {} configured", what, dims, dims_));

@@ -22,31 +22,23 @@ Grid grid_for(std::uint32_t nodes, int grid_width) {
   return g;
 }
 
-namespace {
-Result<std::unique_ptr<Clusterer>> make_untagged(const ClustererConfig& cfg, int dims) {
-  if (cfg.nodes < 1) return make_error("memory.nodes must be at least 1", 2);
-  if (dims < 1) return make_error("feature dimensions must be at least 1", 2);
-  if (cfg.kind == ClustererKind::Bsoc) {
-    if (cfg.nodes > Bsoc::kMaxNodes) {
-      return make_error(fmt::format("memory.nodes: BSOC holds at most {} nodes, got {}", Bsoc::kMaxNodes, cfg.nodes), 2);
-    }
-    return std::unique_ptr<Clusterer>(std::make_unique<Bsoc>(dims, cfg.nodes, cfg.bsoc_merge, cfg.bsoc_keep_norm));
-  }
-  if (cfg.grid_width > 0 && cfg.nodes % static_cast<std::uint32_t>(cfg.grid_width) != 0) {
-    return make_error(fmt::format("memory.grid_width {} does not divide memory.nodes {}", cfg.grid_width, cfg.nodes), 2);
-  }
-  const Grid g = grid_for(cfg.nodes, cfg.grid_width);
-  if (cfg.kind == ClustererKind::Touzet) {
-    TouzetParams p;
-    p.grid = g;
-    p.alpha_winner = cfg.alpha_winner;
-    p.alpha_neighbour = cfg.alpha_neighbour;
-    p.init = cfg.init;
-    p.seed = cfg.seed;
-    return std::unique_ptr<Clusterer>(std::make_unique<TouzetSom>(dims, p));
-  }
+Result<std::unique_ptr<Clusterer>> make_touzet(const ClustererConfig& cfg, int dims) {
+  const auto g = som_grid(cfg);
+  if (!g) return g.error();
+  TouzetParams p;
+  p.grid = g.value();
+  p.alpha_winner = cfg.alpha_winner;
+  p.alpha_neighbour = cfg.alpha_neighbour;
+  p.init = cfg.init;
+  p.seed = cfg.seed;
+  return std::unique_ptr<Clusterer>(std::make_unique<TouzetSom>(dims, p));
+}
+
+Result<std::unique_ptr<Clusterer>> make_kohonen(const ClustererConfig& cfg, int dims) {
+  const auto g = som_grid(cfg);
+  if (!g) return g.error();
   KohonenParams p;
-  p.grid = g;
+  p.grid = g.value();
   p.alpha_initial = cfg.kohonen_alpha_initial;
   p.alpha_final = cfg.kohonen_alpha_final;
   p.decay_steps = cfg.kohonen_decay_steps;
@@ -55,11 +47,31 @@ Result<std::unique_ptr<Clusterer>> make_untagged(const ClustererConfig& cfg, int
   return std::unique_ptr<Clusterer>(std::make_unique<KohonenSom>(dims, p));
 }
 
-}  // namespace
+Result<std::unique_ptr<Clusterer>> make_bsoc(const ClustererConfig& cfg, int dims) {
+  if (cfg.nodes > Bsoc::kMaxNodes) {
+    return make_error(fmt::format("memory.nodes: BSOC holds at most {} nodes, got {}", Bsoc::kMaxNodes, cfg.nodes), 2);
+  }
+  return std::unique_ptr<Clusterer>(std::make_unique<Bsoc>(dims, cfg.nodes, cfg.bsoc_merge, cfg.bsoc_keep_norm));
+}
 
-Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims, const std::string& feature_tag) {
-  auto made = make_untagged(cfg, dims);
+Result<Grid> som_grid(const ClustererConfig& cfg) {
+  if (cfg.grid_width > 0 && cfg.nodes % static_cast<std::uint32_t>(cfg.grid_width) != 0) {
+    return make_error(fmt::format("memory.grid_width {} does not divide memory.nodes {}", cfg.grid_width, cfg.nodes), 2);
+  }
+  return grid_for(cfg.nodes, cfg.grid_width);
+}
+
+Result<std::unique_ptr<Clusterer>> make_clusterer(const ClustererConfig& cfg, int dims, const std::string& feature_tag,
+                                                  std::span<const ClustererEntry> registry) {
+  if (cfg.nodes < 1) return make_error("memory.nodes must be at least 1", 2);
+  if (dims < 1) return make_error("feature dimensions must be at least 1", 2);
+  const ClustererEntry* e = find_clusterer(registry, cfg.kind);
+  if (!e) return make_error(fmt::format("no clusterer with id {} is built in", static_cast<int>(cfg.kind)), 2);
+  auto made = e->make(cfg, dims);
   if (!made) return made;
+  if (made.value()->kind() != e->id)
+    return make_error(fmt::format("clusterer {} made a clusterer of id {}, not its own {}", e->name,
+                                  static_cast<int>(made.value()->kind()), static_cast<int>(e->id)));
   made.value()->set_feature_tag(feature_tag);
   if (cfg.alignment.max_shift > 0 && !made.value()->set_alignment(cfg.alignment)) {
     return make_error(fmt::format("memory.max_shift {} needs features at least {} columns wide (features are {}x{}x{} = {} values, "
@@ -81,11 +93,19 @@ void add_capacity_schema(ConfigSchema& s) {
             "the clustering and the planner read the same key");
 }
 
-void add_memory_schema(ConfigSchema& s) {
+void add_memory_schema(ConfigSchema& s, std::span<const ClustererEntry> registry) {
   // Default: BSOC with Ward merges and 1024 nodes (memory.nodes), the
   // configuration that reaches the most goals on the shipped worlds (the
   // docs/memory-experiments.md says why, and what larger worlds want: "1024 nodes").
-  s.add_string("memory.clusterer", "bsoc", "clusterer kind", {"touzet", "kohonen", "bsoc"});
+  std::vector<std::string> names;
+  std::string help;
+  for (const auto& e : registry) {
+    names.emplace_back(e.name);
+    help += fmt::format("{}{}: {}", help.empty() ? "" : "; ", e.name, e.help);
+  }
+  s.add_string("memory.clusterer", "bsoc", help, names);
+  for (const auto& e : registry)
+    if (e.add_keys) e.add_keys(s);
   add_capacity_schema(s);
   s.add_string("memory.bsoc_merge", "ward",
                "BSOC: which edge merges: distance (noisy repeats first), count (max(n_a, n_b) x distance, as published) "
@@ -132,9 +152,17 @@ WhitenConfig whiten_config_from(const Config& c) {
   return w;
 }
 
-ClustererConfig clusterer_config_from(const Config& c) {
+ClustererConfig clusterer_config_from(const Config& c, std::span<const ClustererEntry> registry) {
   ClustererConfig k;
-  parse_clusterer_kind(c.get_string("memory.clusterer"), k.kind);
+  const ClustererEntry* e = find_clusterer(registry, c.get_string("memory.clusterer"));
+  if (e) {  // the schema's choices are the registry's names
+    k.kind = e->id;
+    if (e->add_keys) {
+      ConfigSchema own;
+      e->add_keys(own);
+      for (const auto& f : own.fields()) k.params[f.key] = c.get_string(f.key);  // the normalised text of any key
+    }
+  }
   k.nodes = static_cast<std::uint32_t>(c.get_int("memory.nodes"));
   k.grid_width = static_cast<int>(c.get_int("memory.grid_width"));
   k.alpha_winner = static_cast<float>(c.get_double("memory.alpha_winner"));

@@ -18,8 +18,13 @@
 
 namespace engram::clustering {
 
-enum class ClustererKind : std::uint8_t { Touzet, Kohonen, Bsoc };
+/// A clusterer's file id, recorded in memory files (the built-in ones are
+/// named; another clusterer takes a number none has had, see
+/// clusterer_registry.hpp).
+enum class ClustererKind : std::uint8_t { Touzet = 0, Kohonen = 1, Bsoc = 2 };
+/// Real-time safe. The built-in clusterer's name ("touzet", ...), "?" for another id.
 const char* to_string(ClustererKind k) noexcept;
+/// Not real-time safe. The built-in clusterer named `s`.
 bool parse_clusterer_kind(const std::string& s, ClustererKind& out) noexcept;
 
 inline constexpr std::uint32_t kNoNode = std::numeric_limits<std::uint32_t>::max();
