@@ -10,8 +10,9 @@ PACKAGES=(
   libopencv-dev libeigen3-dev zlib1g-dev libyaml-cpp-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcpp-httplib-dev
   libssl-dev openssl iproute2 util-linux cyclonedds-dev cyclonedds-tools nlohmann-json3-dev chromium
-  opencv-doc
+  opencv-doc graphviz
 )
+# graphviz: renders the architecture picture (docs/architecture.svg) from engram-topology --dot.
 # opencv-doc: its sample photographs are the walls of config/worlds/photos.yaml.
 # libssl-dev, openssl: DDS Security (certificates checked before Fast DDS reads them; make-certs.sh).
 # iproute2, util-linux: deploy/two-hosts.sh (network namespaces, unshare, nsenter).

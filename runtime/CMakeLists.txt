@@ -21,6 +21,10 @@ add_library(engram_runtime STATIC
   src/security.cpp)
 target_link_libraries(engram_runtime PUBLIC engram_rt_core engram_msgs PRIVATE OpenSSL::Crypto engram_warnings)
 
+# engram-topology: the picture of processes and topics, from topics.hpp
+# (docs/architecture.dot), and its check against the sources.
+add_executable(engram-topology tools/topology_main.cpp)
+target_link_libraries(engram-topology PRIVATE engram_runtime engram_warnings)
 add_executable(engram-launch tools/launch_main.cpp tools/launcher.cpp)
 target_include_directories(engram-launch PRIVATE tools)
 target_link_libraries(engram-launch PRIVATE engram_runtime engram_warnings)

@@ -70,6 +70,19 @@ if(ENGRAM_SIM_DRIVERS)
   set_tests_properties(config_reference PROPERTIES LABELS "install" TIMEOUT 60)
 endif()
 
+# docs/architecture.dot (and its SVG) are drawn from topics.hpp by
+# engram-topology, which also checks the declarations against the sources.
+find_program(ENGRAM_DOT dot)
+if(ENGRAM_DOT)
+  add_custom_target(architecture
+    COMMAND engram-topology --dot > ${CMAKE_SOURCE_DIR}/docs/architecture.dot
+    COMMAND ${ENGRAM_DOT} -Tsvg ${CMAKE_SOURCE_DIR}/docs/architecture.dot -o ${CMAKE_SOURCE_DIR}/docs/architecture.svg
+    DEPENDS engram-topology COMMENT "Drawing docs/architecture.dot and .svg from topics.hpp")
+endif()
+add_test(NAME architecture COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_architecture.sh
+         ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+set_tests_properties(architecture PROPERTIES LABELS "install" TIMEOUT 60)
+
 # cmake --install: installed binaries find their files under PREFIX/share/engram.
 add_test(NAME install_tree COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_tree PROPERTIES LABELS "install" TIMEOUT 120)

@@ -162,20 +162,19 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
 
 // One reliable command sample to engram-planner, acknowledged; says why not.
 template <typename T>
-bool send_to_planner(rt::Participant& p, const std::string& topic, const T& sample,
-                     rt::QosPreset preset = rt::QosPreset::Commands) {
+bool send_to_planner(rt::Participant& p, const rt::Topic<T>& topic, const T& sample) {
   rt::Writer<T> w;
-  if (auto st = w.open(p, topic, preset); !st) {
+  if (auto st = w.open(p, topic); !st) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
     return false;
   }
   if (!wait_matched(w, 15.0)) {
-    fmt::print(stderr, "engram-console: no engram-planner is listening on {}\n", topic);
+    fmt::print(stderr, "engram-console: no engram-planner is listening on {}\n", topic.name);
     return false;
   }
   w.write(sample);
   if (!acknowledged(w)) {
-    fmt::print(stderr, "engram-console: engram-planner did not acknowledge {} within 5 s\n", topic);
+    fmt::print(stderr, "engram-console: engram-planner did not acknowledge {} within 5 s\n", topic.name);
     return false;
   }
   return true;
@@ -248,7 +247,7 @@ int cmd_locate(rt::Participant& p, const Opts& o) {
   msg::Locate l;
   l.seq(unique_seq());
   l.node(static_cast<std::uint32_t>(n));
-  if (!send_to_planner(p, rt::topics::kLocate.name, l)) return 1;
+  if (!send_to_planner<msg::Locate>(p, rt::topics::kLocate, l)) return 1;
   fmt::print("located: the robot is at node {}\n", n);
   return 0;
 }
@@ -294,7 +293,7 @@ int cmd_override(rt::Participant& p, const Opts& o) {
     while (states.front()) states.pop();
   }
   if (!wait) {
-    if (!send_to_planner(p, rt::topics::kOverride.name, ov, rt::QosPreset::Operator)) return 1;
+    if (!send_to_planner<msg::Override>(p, rt::topics::kOverride, ov)) return 1;
     fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
     return 0;
   }

@@ -76,6 +76,11 @@ template <class T>
 struct Topic {
   const char* name;
   QosPreset qos;
+  /// The programs that write and read it, space-separated (the picture of
+  /// docs/architecture.md is drawn from these; engram-topology --check
+  /// holds them against the sources).
+  const char* writers = "";
+  const char* readers = "";
 };
 
 /// The QoS of a preset. Not real-time safe. Data sharing is off in both:

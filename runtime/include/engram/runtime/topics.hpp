@@ -1,6 +1,7 @@
 #pragma once
 // Every topic of the system, declared once: its name, its sample type and
-// the QoS preset its writers use (the README's picture of the processes and topics). Open a writer or
+// the QoS preset its writers use, and who writes and reads it (the picture
+// in docs/architecture.md is generated from these). Open a writer or
 // reader with one of these (Writer<T>::open(p, topics::kFrame, ...)); a
 // topic of another type does not compile. A reader that wants less than the
 // writer offers (best effort of a reliable topic, say) names the preset
@@ -10,21 +11,48 @@
 
 namespace engram::rt::topics {
 
-inline constexpr Topic<msg::Frame> kFrame{"camera/frame", QosPreset::Frames};
-inline constexpr Topic<msg::SimPose> kSimPose{"sim/pose", QosPreset::Status};
-inline constexpr Topic<msg::Percept> kPercept{"memory/percept", QosPreset::Commands};
-inline constexpr Topic<msg::GoalNode> kGoalNode{"memory/goal_node", QosPreset::Latched};
-inline constexpr Topic<msg::NodeMerge> kMerge{"memory/merge", QosPreset::Journal};  // a restarted planner gets the merges it missed
-inline constexpr Topic<msg::MemoryInfo> kMemoryInfo{"memory/info", QosPreset::Latched};
-inline constexpr Topic<msg::MemoryView> kMemoryView{"memory/view", QosPreset::Status};
-inline constexpr Topic<msg::ActionCommand> kCommand{"planner/command", QosPreset::Commands};
-inline constexpr Topic<msg::HelpRequest> kHelp{"planner/help", QosPreset::Events};
-inline constexpr Topic<msg::PlanView> kPlan{"planner/plan", QosPreset::Status};
-inline constexpr Topic<msg::ActuatorState> kActuatorState{"actuator/state", QosPreset::Commands};
-inline constexpr Topic<msg::Goal> kGoal{"hri/goal", QosPreset::Latched};
-inline constexpr Topic<msg::ModeRequest> kMode{"hri/mode", QosPreset::Latched};
-inline constexpr Topic<msg::Override> kOverride{"hri/override", QosPreset::Operator};
-inline constexpr Topic<msg::Locate> kLocate{"hri/locate", QosPreset::Commands};
+// Programs: the five components (camera clustering planner actuator, the
+// operator's console), web, ros2_bridge and demo_operator. engram-record
+// reads every topic and is left out.
+inline constexpr Topic<msg::Frame> kFrame{"camera/frame", QosPreset::Frames, "camera ros2_bridge", "clustering web"};
+inline constexpr Topic<msg::SimPose> kSimPose{"sim/pose", QosPreset::Status, "actuator", "camera demo_operator"};
+inline constexpr Topic<msg::Percept> kPercept{"memory/percept", QosPreset::Commands, "clustering", "planner console web"};
+inline constexpr Topic<msg::GoalNode> kGoalNode{"memory/goal_node", QosPreset::Latched, "clustering",
+                                                "planner console web demo_operator"};
+inline constexpr Topic<msg::NodeMerge> kMerge{"memory/merge", QosPreset::Journal, "clustering", "planner"};  // a restarted planner gets the merges it missed
+inline constexpr Topic<msg::MemoryInfo> kMemoryInfo{"memory/info", QosPreset::Latched, "clustering", "planner"};
+inline constexpr Topic<msg::MemoryView> kMemoryView{"memory/view", QosPreset::Status, "clustering", "web"};
+inline constexpr Topic<msg::ActionCommand> kCommand{"planner/command", QosPreset::Commands, "planner",
+                                                    "actuator console web ros2_bridge demo_operator"};
+inline constexpr Topic<msg::HelpRequest> kHelp{"planner/help", QosPreset::Events, "planner", "console web demo_operator"};
+inline constexpr Topic<msg::PlanView> kPlan{"planner/plan", QosPreset::Status, "planner", "web"};
+inline constexpr Topic<msg::ActuatorState> kActuatorState{"actuator/state", QosPreset::Commands, "actuator",
+                                                          "clustering planner console ros2_bridge"};
+inline constexpr Topic<msg::Goal> kGoal{"hri/goal", QosPreset::Latched, "console web demo_operator", "clustering"};
+inline constexpr Topic<msg::ModeRequest> kMode{"hri/mode", QosPreset::Latched, "console web demo_operator", "clustering planner"};
+inline constexpr Topic<msg::Override> kOverride{"hri/override", QosPreset::Operator, "console web demo_operator", "planner"};
+inline constexpr Topic<msg::Locate> kLocate{"hri/locate", QosPreset::Commands, "console web", "planner"};
+
+/// Every topic above, for tools that list them (engram-topology). A topic
+/// left out of this list fails engram-topology --check.
+struct TopicInfo {
+  const char* name;
+  const char* type;  // the msg:: type's name
+  QosPreset qos;
+  const char* writers;
+  const char* readers;
+};
+template <class T>
+constexpr TopicInfo info(const char* type, const Topic<T>& t) {
+  return {t.name, type, t.qos, t.writers, t.readers};
+}
+inline constexpr TopicInfo kAll[] = {
+    info("Frame", kFrame),           info("SimPose", kSimPose),         info("Percept", kPercept),
+    info("GoalNode", kGoalNode),     info("NodeMerge", kMerge),         info("MemoryInfo", kMemoryInfo),
+    info("MemoryView", kMemoryView), info("ActionCommand", kCommand),   info("HelpRequest", kHelp),
+    info("PlanView", kPlan),         info("ActuatorState", kActuatorState), info("Goal", kGoal),
+    info("ModeRequest", kMode),      info("Override", kOverride),       info("Locate", kLocate),
+};
 /// health/NAME, one per component (Status).
 inline constexpr const char* kHealthPrefix = "health/";
 
