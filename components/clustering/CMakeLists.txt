@@ -6,6 +6,7 @@ add_library(engram_clustering STATIC
   src/features.cpp
   src/kohonen_som.cpp
   src/memory.cpp
+  src/memory_file.cpp
   src/memory_service.cpp
   src/touzet_som.cpp
   src/whitener.cpp)

@@ -9,6 +9,7 @@ add_library(engram_planning STATIC
   src/override_gate.cpp
   src/planner.cpp
   src/planner_config.cpp
+  src/planner_files.cpp
   src/policy.cpp)
 target_include_directories(engram_planning PUBLIC include)
 target_link_libraries(engram_planning PUBLIC engram_clustering engram_map engram_rt_core PRIVATE engram_warnings)

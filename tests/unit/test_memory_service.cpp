@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "alloc_counter.hpp"
+#include "engram/clustering/memory_file.hpp"
 #include "engram/clustering/memory_service.hpp"
 
 using namespace engram;
@@ -287,6 +288,40 @@ TEST(MemoryService, AMemoryFileWithADamagedMapIsRefused) {
 
 // Which frames are the views after an action: the first frame captured
 // after the action finished, once; after a gap in the commands, turn 0.
+// engram-clustering's memory file: copies offered by the cycle are saved by
+// a saver thread, the last one at shutdown, and a fresh service loads it.
+TEST(MemoryFile, WhatTheCycleLearnedIsSavedAtShutdownAndLoadsBack) {
+  const std::string path = ::testing::TempDir() + "engram_memory_file_" + std::to_string(::getpid()) + ".mem";
+  std::remove(path.c_str());
+  auto made = MemoryService::make(small_config());
+  ASSERT_TRUE(made);
+  MemoryService& s = **made;
+  MemoryFile file;
+  file.start(s, path);
+  PerceptResult p;
+  for (int round = 0; round < 3; ++round)
+    for (int place = 0; place < 4; ++place) {
+      const auto f = frame_of(place, static_cast<std::uint32_t>(round * 10 + place));
+      ASSERT_TRUE(s.step(image(f), true, p));
+      const long before = engram::test::allocations();
+      file.offer(s);  // the cycle's part: a copy, no allocation
+      EXPECT_EQ(engram::test::allocations() - before, 0);
+    }
+  file.stop_and_save(s);
+  file.report();
+  auto again = MemoryService::make(small_config());
+  ASSERT_TRUE(again);
+  ASSERT_TRUE((*again)->load(path));
+  EXPECT_EQ((*again)->memory().node_count(), s.memory().node_count());
+  EXPECT_EQ((*again)->memory().steps(), s.memory().steps());
+  std::remove(path.c_str());
+
+  MemoryFile none;  // no file name: nothing is saved, nothing fails
+  none.start(s, "");
+  none.offer(s);
+  none.stop_and_save(s);
+}
+
 TEST(OutcomeViews, TheFirstFrameAfterAnActionFinishedIsItsOutcome) {
   OutcomeViews o;
   EXPECT_EQ(o.frame(100), OutcomeViews::kNotAnOutcome);  // no action yet

@@ -8,7 +8,8 @@
 #include <fstream>
 #include <iterator>
 
-#include "planner_msgs.hpp"
+#include "engram/planner/planner_config.hpp"
+#include "engram/planner/planner_files.hpp"
 
 using namespace engram;
 using engram::clustering::Match;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <thread>
 
+#include "engram/clustering/memory_file.hpp"
 #include "engram/clustering/memory_service.hpp"
 #include "engram/runtime/dds.hpp"
 #include "engram/runtime/msgs.hpp"
@@ -201,52 +202,5 @@ class MergeOut final : public MergeListener {
   std::atomic<std::uint64_t> seq_out_{0}, version_{0}, sent_{0};  // read by the health thread
   std::atomic<std::uint32_t> node_count_{0};
 };
-
-/// The memory file: saved from a saver thread on a period (from a copy the
-/// cycle makes) and at shutdown.
-class MemoryFile {
- public:
-  /// Not real-time safe. No file name: nothing is saved.
-  void start(const MemoryService& s, std::string file) {
-    file_ = std::move(file);
-    if (file_.empty()) return;
-    auto snap = make_clusterer(s.config().clusterer, s.features().dims(), s.features().tag());
-    saver_ = std::make_unique<rt::SnapshotSaver<std::unique_ptr<Clusterer>>>(
-        std::move(snap).value(), [f = file_](const std::unique_ptr<Clusterer>& c) { return save_clusterer(f, *c); });
-  }
-  /// Real-time safe: copies the memory; skipped while the last copy is being written.
-  void offer(const MemoryService& s) noexcept {
-    if (saver_) saver_->try_fill([&s](std::unique_ptr<Clusterer>& c) { c->copy_state_from(s.memory()); });
-  }
-  /// Not real-time safe. Prints a failure of the saver thread, once each.
-  void report() {
-    if (saver_ && saver_->failures() > failures_) {
-      failures_ = saver_->failures();
-      fmt::print(stderr, "engram-clustering: saving the memory failed: {}\n", saver_->last_error());
-    }
-  }
-  /// Not real-time safe. The last save, at shutdown.
-  void stop_and_save(const MemoryService& s) {
-    if (!saver_) return;
-    saver_->stop();
-    if (auto st = save_clusterer(file_, s.memory()); !st) fmt::print(stderr, "engram-clustering: could not save the memory: {}\n", st.error().message);
-    else fmt::print("engram-clustering: saved {} nodes to {}\n", s.memory().node_count(), file_);
-  }
-
- private:
-  std::string file_;
-  std::unique_ptr<rt::SnapshotSaver<std::unique_ptr<Clusterer>>> saver_;
-  std::uint64_t failures_ = 0;
-};
-
-/// engram-clustering's configuration keys.
-inline void add_clustering_schema(ConfigSchema& schema) {
-  add_memory_schema(schema);
-  MemoryService::add_schema(schema);
-  schema.add_string("memory.file", "", "memory file to load at start and save to (empty = none)");
-  schema.add_bool("memory.learn", true, "learn from frames (hri/mode can change it)");
-  schema.add_double("memory.save_period_s", 30.0, 0.5, 86400.0, "how often the memory is saved");
-  schema.add_double("memory.view_period_s", 2.0, 0.1, 3600.0, "how often memory/view is published");
-}
 
 }  // namespace engram::clustering

@@ -16,6 +16,8 @@
 #include "engram/planner/memory_sync.hpp"
 #include "engram/planner/override_gate.hpp"
 #include "engram/planner/planner_config.hpp"
+#include "engram/planner/percept_hold.hpp"
+#include "engram/planner/planner_files.hpp"
 #include "engram/runtime/dds.hpp"
 #include "engram/runtime/persist.hpp"
 #include "engram/runtime/snapshot_saver.hpp"
@@ -86,45 +88,30 @@ inline void to_msg(const CycleOutput& out, std::uint32_t goal, msg::PlanView& v)
   for (std::uint32_t k = 0; found && k <= len; ++k) v.nodes()[k] = d.plan->nodes[k];
 }
 
-/// memory/percept, held back while it is ahead of the merges applied: a
-/// percept classified after a merge names nodes by their new ids, and the
-/// merge comes on another topic, sometimes after it (a tenth of the
-/// percepts of a full memory in the demo). Used before those merges, it
-/// would teach the chain a wrong transition. Held at most kHoldNs (a lost
-/// merge is MemorySync's to find).
+/// memory/percept, held back while it is ahead of the merges applied (PerceptHold).
 class PerceptIn {
  public:
   rt::Reader<msg::Percept> reader;
-  static constexpr std::int64_t kHoldNs = 200'000'000;
   /// Real-time safe. NewData once a percept may be used (it is then in
   /// `out`), OldData while `out` holds an earlier one, NoData before any.
   rt::ReadStatus read(const MemorySync& sync, std::int64_t now_ns, PerceptInput& out) noexcept {
-    if (reader.read_latest() == rt::ReadStatus::NewData && !held_) {
-      held_ = true;
-      held_since_ = now_ns;
-    }
-    if (held_) {
+    if (reader.read_latest() == rt::ReadStatus::NewData) hold_.arrived(now_ns);
+    if (hold_.held()) {
       const msg::Percept& p = reader.latest();
-      const bool caught_up = sync.caught_up(p.memory_instance(), p.merge_seq());
-      if (caught_up || now_ns - held_since_ >= kHoldNs) {
-        if (!caught_up) timed_out_.fetch_add(1, std::memory_order_relaxed);
-        held_ = false;
+      if (hold_.release(sync.caught_up(p.memory_instance(), p.merge_seq()), now_ns)) {
         from_msg(p, true, rt::realtime_ns(), out);
         have_ = true;
         return rt::ReadStatus::NewData;
       }
-      if (now_ns == held_since_) waited_.fetch_add(1, std::memory_order_relaxed);
     }
     return have_ ? rt::ReadStatus::OldData : rt::ReadStatus::NoData;
   }
-  /// Percepts that waited for merges, and those that waited in vain.
-  std::uint64_t waited() const noexcept { return waited_.load(std::memory_order_relaxed); }
-  std::uint64_t timed_out() const noexcept { return timed_out_.load(std::memory_order_relaxed); }
+  std::uint64_t waited() const noexcept { return hold_.waited(); }
+  std::uint64_t timed_out() const noexcept { return hold_.timed_out(); }
 
  private:
-  bool held_ = false, have_ = false;
-  std::int64_t held_since_ = 0;
-  std::atomic<std::uint64_t> waited_{0}, timed_out_{0};
+  PerceptHold hold_;
+  bool have_ = false;
 };
 
 /// memory/info and memory/merge: merges applied in order, none lost, and
@@ -176,9 +163,7 @@ class MemoryIn {
     if (f <= reported_) return;
     reported_ = f;
     const auto r = static_cast<MemorySync::Reason>(reason_.load(std::memory_order_relaxed));
-    const std::string why = r == MemorySync::Reason::Gap ? fmt::format("merge {} expected, merge {} came", expected_.load(), got_.load())
-        : r == MemorySync::Reason::MissedWhileAway ? fmt::format("merges {} to {} were made while the planner was not running", expected_.load(), got_.load())
-        : std::string("the clustering restarted from another memory");
+    const std::string why = MemorySync::explain(r, expected_.load(), got_.load());
     fmt::print(stderr, "engram-planner: the memory's node ids changed under the planner ({}); forgot the chain, "
                        "the belief and the goal, learning again\n", why);
   }
@@ -300,19 +285,10 @@ class DecisionsOut {
   rt::Writer<msg::ActionCommand> commands;
   rt::Writer<msg::HelpRequest> helps;
   rt::Writer<msg::PlanView> plans;
-  /// Real-time safe. A stop that repeats the last command says nothing new:
-  /// it goes out only as the actuator's keepalive (well inside its
-  /// watchdog). Sent on every wake-up, each would bring back an actuator
-  /// state, which wakes the planner again: a ping-pong at the speed of the
-  /// DDS hops. An operator's stop, a help request or a goal reached always goes out.
+  /// Real-time safe. The decision, unless CommandThrottle holds back a repeated stop.
   void publish(const CycleOutput& out, std::uint32_t goal, std::uint64_t goal_seq, std::int64_t now_ns) noexcept {
     const Decision& d = out.decision;
-    const bool stop = d.action == Action::Stop;
-    if (stop && last_was_stop_ && d.source != Source::Operator && d.help == HelpReason::None && !d.goal_reached &&
-        now_ns - last_ns_ < kKeepaliveNs)
-      return;
-    last_was_stop_ = stop;
-    last_ns_ = now_ns;
+    if (!throttle_.send(d, now_ns)) return;
     if (msg::ActionCommand* c = commands.begin_publish()) to_msg(out, goal_seq, rt::realtime_ns(), *c), commands.commit_publish();
     if (d.help != HelpReason::None)
       if (msg::HelpRequest* h = helps.begin_publish()) to_msg(out, goal, ++help_seq_, *h), helps.commit_publish();
@@ -330,172 +306,8 @@ class DecisionsOut {
   void close() { commands.close(), helps.close(), plans.close(); }
 
  private:
-  static constexpr std::int64_t kKeepaliveNs = 100'000'000;  // a repeated stop, at most this often
-  bool last_was_stop_ = false;
-  std::int64_t last_ns_ = 0;
+  CommandThrottle throttle_;
   std::uint64_t help_seq_ = 0;
 };
-
-/// The chain file: loaded at start with the memory identity it follows,
-/// saved on a period (saver thread, from a copy the cycle makes) and at
-/// shutdown. With map.kind=experience it is a map file: the experience map,
-/// with the chain over its experiences (and the memory identity) after it.
-/// A file of the other kind is refused, naming what it holds: never misread.
-class ChainFile {
- public:
-  struct Snapshot {
-    MarkovChain chain;
-    MemoryIdentity followed;
-    map::ExperienceMap map;  // capacity 1 when map.kind=none
-  };
-  /// Not real-time safe. An unreadable file is refused (the caller exits).
-  Status start(std::string file, DecisionCycle& dc, MemorySync& sync) {
-    file_ = std::move(file);
-    uses_map_ = dc.uses_map();
-    if (file_.empty()) return {};
-    if (std::filesystem::exists(file_)) {
-      MemoryIdentity id;
-      if (auto st = load(dc, id); !st)
-        return make_error(fmt::format("{} ({}; move it away to start afresh)", st.error().message,
-                                      uses_map_ ? "map.kind=experience reads a map file" : "map.kind=none reads a chain file"), 1);
-      sync.resume(id);
-      fmt::print("engram-planner: loaded a {} of {} transitions{} from {}{}\n", uses_map_ ? "map" : "chain", dc.chain().transitions(),
-                 uses_map_ ? fmt::format(" over {} experiences", dc.experience_map().size()) : "", file_,
-                 id.known ? "" : " (saved by an older engram, without the memory version it follows: taken as the memory's)");
-      std::fflush(stdout);
-    }
-    saver_ = std::make_unique<rt::SnapshotSaver<Snapshot>>(
-        Snapshot{MarkovChain(dc.chain().config()), {}, dc.experience_map()},
-        [f = file_, m = uses_map_](const Snapshot& s) { return m ? save_map(f, s.map, s.chain.serialize(&s.followed)) : save_chain(f, s.chain, &s.followed); });
-    return {};
-  }
-  /// Real-time safe: copies the chain (and the map); skipped while the last copy is being written.
-  void offer(const DecisionCycle& dc, const MemorySync& sync) noexcept {
-    if (saver_)
-      saver_->try_fill([&](Snapshot& s) {
-        s.chain = dc.chain(), s.followed = sync.followed();
-        if (uses_map_) s.map = dc.experience_map();
-      });
-  }
-  /// Not real-time safe. The last save, at shutdown.
-  void stop_and_save(const DecisionCycle& dc, const MemorySync& sync) {
-    if (!saver_) return;
-    saver_->stop();
-    const MemoryIdentity id = sync.followed();
-    const Status st = uses_map_ ? save_map(file_, dc.experience_map(), dc.chain().serialize(&id)) : save_chain(file_, dc.chain(), &id);
-    if (!st) fmt::print(stderr, "engram-planner: could not save the {}: {}\n", uses_map_ ? "map" : "chain", st.error().message);
-    else if (uses_map_) fmt::print("engram-planner: saved {} experiences and {} transitions to {}\n", dc.experience_map().size(), dc.chain().transitions(), file_);
-    else fmt::print("engram-planner: saved {} transitions to {}\n", dc.chain().transitions(), file_);
-  }
-
- private:
-  Status load(DecisionCycle& dc, MemoryIdentity& id) {
-    if (!uses_map_) return load_chain(file_, dc.chain(), &id);
-    // Both parts are checked before either is used: a map whose chain is
-    // damaged changes nothing.
-    map::ExperienceMap m(dc.experience_map().config());
-    std::vector<char> extra;
-    if (auto st = map::load_map(file_, m, &extra); !st) return st;
-    MarkovChain c(dc.chain().config());
-    if (auto st = c.deserialize(extra, file_, &id); !st) return st;
-    dc.experience_map() = m;
-    dc.chain() = c;
-    return {};
-  }
-
-  std::string file_;
-  bool uses_map_ = false;
-  std::unique_ptr<rt::SnapshotSaver<Snapshot>> saver_;
-};
-
-/// The operator's last mode, kept beside the chain file (<chain_file>.mode):
-/// a restarted planner comes back in it. hri/mode is latched, but its sample
-/// goes with the writer, and `engram-console mode explore` exits at once.
-class ModeFile {
- public:
-  /// Not real-time safe. The saved mode, when there is one. A damaged file
-  /// is reported and left alone (the planner starts in planner.mode).
-  bool load(const std::string& chain_file, Mode& m, bool& learning) {
-    if (chain_file.empty()) return false;
-    path_ = chain_file + ".mode";
-    if (!std::filesystem::exists(path_)) return false;
-    auto blob = persist::load_blob(path_, "planner-mode");
-    std::uint8_t mode = 0, learn = 1;
-    if (blob) {
-      persist::BlobReader rd(blob.value().data(), blob.value().size(), path_);
-      if (rd.get(mode) && rd.get(learn) && rd.at_end() && mode <= static_cast<std::uint8_t>(Mode::Teleop)) {
-        m = static_cast<Mode>(mode);
-        learning = learn != 0;
-        saved_ = static_cast<int>(mode) * 2 + (learning ? 1 : 0);
-        return true;
-      }
-    }
-    fmt::print(stderr, "engram-planner: warning: {} is not a saved mode ({}); starting in planner.mode\n", path_,
-               blob ? "impossible values" : blob.error().message);
-    return false;
-  }
-  /// Not real-time safe (health thread). Saves the mode when it changed.
-  void save_if_changed(Mode m, bool learning) {
-    const int now = static_cast<int>(m) * 2 + (learning ? 1 : 0);
-    if (path_.empty() || now == saved_) return;
-    persist::BlobWriter w;
-    w.put(static_cast<std::uint8_t>(m));
-    w.put(static_cast<std::uint8_t>(learning ? 1 : 0));
-    if (auto st = persist::save_atomic(path_, "planner-mode", w.bytes()); !st) {
-      if (!warned_) fmt::print(stderr, "engram-planner: could not save the mode: {}\n", st.error().message);
-      warned_ = true;
-      return;
-    }
-    saved_ = now;
-  }
-  void set_path(const std::string& chain_file) {
-    if (!chain_file.empty()) path_ = chain_file + ".mode";
-  }
-
- private:
-  std::string path_;
-  int saved_ = -1;
-  bool warned_ = false;
-};
-
-/// Not real-time safe. engram-planner's configuration keys.
-inline void add_planner_schema(ConfigSchema& schema) {
-  clustering::add_capacity_schema(schema);
-  schema.add_int("planner.actions", 3, 1, 4, "learnable actions: 3 (forward, spin_left, spin_right) or 4 (+ back)");
-  schema.add_string("planner.chain_file", "", "chain file (with map.kind=experience: map file) to load at start and save to (empty = none)");
-  schema.add_double("planner.save_period_s", 30.0, 0.5, 86400.0, "how often the chain is saved");
-  schema.add_string("planner.mode", "idle", "mode at start, unless one was saved beside the chain file (the operator's last)",
-                    {"idle", "explore", "seek", "teleop"});
-  schema.add_bool("planner.learn", true, "learn transitions (hri/mode can change it)");
-  schema.add_int("planner.seed", 1, 0, 2'000'000'000, "seed of the exploration");
-  schema.add_double("planner.perception_timeout_s", 2.0, 0.05, 3600.0, "no percept for this long: stop and ask for help");
-  schema.add_double("planner.action_timeout_s", 2.0, 0.05, 3600.0, "no outcome for an action for this long: give up on it");
-  add_policy_schema(schema);
-  add_belief_schema(schema);
-  add_map_schema(schema);
-}
-
-/// Not real-time safe. The decision cycle as configured.
-inline DecisionCycleConfig decision_config_from(const Config& cfg) {
-  DecisionCycleConfig dc;
-  dc.chain = ChainConfig{static_cast<std::uint32_t>(cfg.get_int("memory.nodes")),
-                         static_cast<std::uint32_t>(cfg.get_int("planner.actions")),
-                         static_cast<std::uint32_t>(cfg.get_int("policy.max_successors"))};
-  dc.policy = policy_config_from(cfg);
-  dc.policy.actions = dc.chain.actions;
-  dc.policy.seed = static_cast<std::uint64_t>(cfg.get_int("planner.seed"));
-  belief_config_into(cfg, dc);
-  dc.learning = cfg.get_bool("planner.learn");
-  dc.perception_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.perception_timeout_s") * 1e9);
-  dc.action_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.action_timeout_s") * 1e9);
-  map_config_into(cfg, dc);
-  return dc;
-}
-
-/// planner.mode as a Mode.
-inline Mode start_mode_from(const Config& cfg) {
-  const std::string m = cfg.get_string("planner.mode");
-  return m == "explore" ? Mode::Explore : m == "seek" ? Mode::Seek : m == "teleop" ? Mode::Teleop : Mode::Idle;
-}
 
 }  // namespace engram::planner

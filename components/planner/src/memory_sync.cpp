@@ -1,5 +1,7 @@
 #include "engram/planner/memory_sync.hpp"
 
+#include <fmt/core.h>
+
 namespace engram::planner {
 
 void MemorySync::resume(const MemoryIdentity& id) noexcept {
@@ -119,6 +121,17 @@ MemorySync::Verdict MemorySync::tick(std::int64_t now_ns) noexcept {
   expected_ = 0;
   merged_ = true;
   return Verdict::Forget;
+}
+
+std::string MemorySync::explain(Reason reason, std::uint64_t expected, std::uint64_t got) {
+  switch (reason) {
+    case Reason::Gap: return fmt::format("merge {} expected, merge {} came", expected, got);
+    case Reason::MissedWhileAway: return fmt::format("merges {} to {} were made while the planner was not running", expected, got);
+    case Reason::CapacityDiffers: return "the memory's capacity differs from memory.nodes";
+    case Reason::Restarted: return "the clustering restarted from another memory";
+    case Reason::None: break;
+  }
+  return "no resync";
 }
 
 }  // namespace engram::planner

@@ -1,5 +1,7 @@
 #include "engram/planner/planner_config.hpp"
 
+#include "engram/clustering/memory.hpp"
+
 namespace engram::planner {
 
 void add_policy_schema(ConfigSchema& s) {
@@ -134,5 +136,46 @@ PolicyConfig policy_config_from(const Config& c) {
   p.lookaround = static_cast<std::uint32_t>(c.get_int("policy.lookaround"));
   return p;
 }
+
+/// Not real-time safe. engram-planner's configuration keys.
+void add_planner_schema(ConfigSchema& schema) {
+  clustering::add_capacity_schema(schema);
+  schema.add_int("planner.actions", 3, 1, 4, "learnable actions: 3 (forward, spin_left, spin_right) or 4 (+ back)");
+  schema.add_string("planner.chain_file", "", "chain file (with map.kind=experience: map file) to load at start and save to (empty = none)");
+  schema.add_double("planner.save_period_s", 30.0, 0.5, 86400.0, "how often the chain is saved");
+  schema.add_string("planner.mode", "idle", "mode at start, unless one was saved beside the chain file (the operator's last)",
+                    {"idle", "explore", "seek", "teleop"});
+  schema.add_bool("planner.learn", true, "learn transitions (hri/mode can change it)");
+  schema.add_int("planner.seed", 1, 0, 2'000'000'000, "seed of the exploration");
+  schema.add_double("planner.perception_timeout_s", 2.0, 0.05, 3600.0, "no percept for this long: stop and ask for help");
+  schema.add_double("planner.action_timeout_s", 2.0, 0.05, 3600.0, "no outcome for an action for this long: give up on it");
+  add_policy_schema(schema);
+  add_belief_schema(schema);
+  add_map_schema(schema);
+}
+
+/// Not real-time safe. The decision cycle as configured.
+DecisionCycleConfig decision_config_from(const Config& cfg) {
+  DecisionCycleConfig dc;
+  dc.chain = ChainConfig{static_cast<std::uint32_t>(cfg.get_int("memory.nodes")),
+                         static_cast<std::uint32_t>(cfg.get_int("planner.actions")),
+                         static_cast<std::uint32_t>(cfg.get_int("policy.max_successors"))};
+  dc.policy = policy_config_from(cfg);
+  dc.policy.actions = dc.chain.actions;
+  dc.policy.seed = static_cast<std::uint64_t>(cfg.get_int("planner.seed"));
+  belief_config_into(cfg, dc);
+  dc.learning = cfg.get_bool("planner.learn");
+  dc.perception_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.perception_timeout_s") * 1e9);
+  dc.action_timeout_ns = static_cast<std::int64_t>(cfg.get_double("planner.action_timeout_s") * 1e9);
+  map_config_into(cfg, dc);
+  return dc;
+}
+
+/// planner.mode as a Mode.
+Mode start_mode_from(const Config& cfg) {
+  const std::string m = cfg.get_string("planner.mode");
+  return m == "explore" ? Mode::Explore : m == "seek" ? Mode::Seek : m == "teleop" ? Mode::Teleop : Mode::Idle;
+}
+
 
 }  // namespace engram::planner

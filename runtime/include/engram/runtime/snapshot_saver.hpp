@@ -9,7 +9,7 @@
 #include <functional>
 #include <thread>
 
-#include "engram/runtime/dds.hpp"
+#include "engram/runtime/wakeup.hpp"
 #include "engram/runtime/result.hpp"
 #include "engram/runtime/rt_setup.hpp"
 

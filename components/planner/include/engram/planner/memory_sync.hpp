@@ -21,6 +21,7 @@
 // restarted clustering, the rule above.
 // Real-time safe throughout: plain fields, no allocation.
 #include <cstdint>
+#include <string>
 
 #include "engram/planner/markov_chain.hpp"
 
@@ -76,6 +77,9 @@ class MemorySync {
   bool replaying() const noexcept { return replay_wait_; }
 
   Reason last_reason() const noexcept { return reason_; }
+  /// Not real-time safe. Why the ids changed, in words, for a resync of
+  /// `reason` with the merges `expected` and `got` (gap_expected(), gap_got()).
+  static std::string explain(Reason reason, std::uint64_t expected, std::uint64_t got);
   std::uint64_t forgotten() const noexcept { return forgotten_; }
   /// The last gap: the seq expected and the one that came.
   std::uint64_t gap_expected() const noexcept { return gap_expected_; }

@@ -7,6 +7,14 @@
 
 namespace engram::planner {
 
+/// Not real-time safe. engram-planner's keys: memory.nodes, planner.*, and
+/// those of the policy, the belief and the map.
+void add_planner_schema(ConfigSchema& schema);
+/// Not real-time safe. The decision cycle as engram-planner's keys configure it.
+DecisionCycleConfig decision_config_from(const Config& cfg);
+/// planner.mode as a Mode.
+Mode start_mode_from(const Config& cfg);
+
 /// policy.* keys.
 void add_policy_schema(ConfigSchema& s);
 PolicyConfig policy_config_from(const Config& c);
