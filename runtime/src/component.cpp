@@ -61,6 +61,101 @@ ConfigSchema Component::base_schema(std::int64_t default_period_us) {
   return s;
 }
 
+namespace {
+
+LoopConfig loop_config_from(const Config& cfg) {
+  LoopConfig lc;
+  lc.period_ns = cfg.get_int("loop.period_us") * 1000;
+  parse_overrun_policy(cfg.get_string("loop.overrun"), lc.overrun);
+  parse_release(cfg.get_string("loop.release"), lc.release);
+  lc.min_gap_ns = cfg.get_int("loop.min_gap_us") > 0 ? cfg.get_int("loop.min_gap_us") * 1000
+                                                     : std::min<std::int64_t>(lc.period_ns / 4, 500'000);
+  return lc;
+}
+
+RtSettings rt_settings_from(const Config& cfg) {
+  RtSettings rs;
+  rs.fifo_priority = static_cast<int>(cfg.get_int("rt.fifo_priority"));
+  for (auto cpu : cfg.get_int_list("rt.cpus")) rs.cpus.push_back(static_cast<int>(cpu));
+  rs.lock_memory = cfg.get_bool("rt.lock_memory");
+  return rs;
+}
+
+// The loop's figures into a health sample.
+void loop_health(const LoopStats& s, std::int64_t period_ns, msg::Health& h) {
+  const auto wake = s.wake_latency.percentiles();
+  const auto exec = s.exec_time.percentiles();
+  h.stamp_ns(realtime_ns());
+  h.period_us(static_cast<double>(period_ns) / 1e3);
+  h.cycles(s.cycles.load());
+  h.deadline_misses(s.deadline_misses.load());
+  h.exec_p50_us(exec.p50_us);
+  h.exec_p99_us(exec.p99_us);
+  h.exec_max_us(exec.max_us);
+  h.wake_p50_us(wake.p50_us);
+  h.wake_p99_us(wake.p99_us);
+  h.wake_p999_us(wake.p999_us);
+  h.wake_max_us(wake.max_us);
+}
+
+}  // namespace
+
+void Component::health_loop(Writer<msg::Health>& health, std::int64_t period_ns, const std::atomic<bool>& run, Wakeup& wake,
+                            ServiceNotifier& service) {
+  use_normal_scheduler();
+  msg::Health h;
+  h.name(name_);
+  LoopPet pet;
+  const std::int64_t pet_every = service.pet_interval_ns();
+  std::int64_t next_health = 0;
+  while (run.load()) {
+    const std::int64_t now = monotonic_ns();
+    if (pet_every > 0) {
+      const LoopStats& ls = loop_->stats();
+      if (pet.earned(ls.cycles.load(), ls.deadline_misses.load())) service.notify("WATCHDOG=1");
+    }
+    if (now < next_health) {
+      wake.wait_for(std::min(pet_every, next_health - now));
+      continue;
+    }
+    next_health = now + period_ns;
+    loop_health(loop_->stats(), loop_->config().period_ns, h);
+    h.state(static_cast<std::uint32_t>(state_.load()));
+    fill_health(h);
+    health.write(h);
+    wake.wait_for(pet_every > 0 ? std::min(pet_every, period_ns) : period_ns);
+  }
+}
+
+int Component::run_active(const Config& cfg, const std::string& bin, Writer<msg::Health>& health) {
+  state_.store(LifecycleState::Active);
+  // The service manager (systemd, or engram-launch): ready now; the
+  // watchdog is petted from the health thread while the loop cycles on time.
+  ServiceNotifier service;
+  service.notify(fmt::format("READY=1\nSTATUS={} active, period {} us", bin, loop_->config().period_ns / 1000));
+  // Health thread: once per health.period_s, from the loop's counters.
+  std::atomic<bool> health_run{true};
+  Wakeup health_wake;
+  const auto health_period = static_cast<std::int64_t>(cfg.get_double("health.period_s") * 1e9);
+  std::thread health_thread([&] { health_loop(health, health_period, health_run, health_wake, service); });
+
+  int code = 0;
+  const LoopExit exit = loop_->run([this](const CycleInfo& info) { return on_cycle(info); });
+  state_.store(LifecycleState::Inactive);
+  if (exit == LoopExit::Overrun) {
+    fmt::print(stderr, "{}: stopping: a cycle overran its deadline and loop.overrun is 'stop'\n", bin);
+    code = 3;
+  } else if (exit == LoopExit::BodyStopped && !stop_.load()) {
+    code = 1;  // the component gave up; it printed why
+  }
+  service.notify("STOPPING=1");
+  on_deactivate();
+  health_run.store(false);
+  health_wake.post();
+  health_thread.join();
+  return code;
+}
+
 int run_component(Component& c, const ConfigSchema& schema, int argc, char** argv, const char* summary) {
   const std::string bin = "engram-" + c.name();
   Config cfg = load_config_or_exit(schema, argc, argv, bin.c_str(), summary);
@@ -69,14 +164,7 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
     fmt::print(stderr, "{}: {} failed: {}\n", bin, stage, e.message);
     return e.code == 0 ? 1 : e.code;
   };
-
-  LoopConfig lc;
-  lc.period_ns = cfg.get_int("loop.period_us") * 1000;
-  parse_overrun_policy(cfg.get_string("loop.overrun"), lc.overrun);
-  parse_release(cfg.get_string("loop.release"), lc.release);
-  lc.min_gap_ns = cfg.get_int("loop.min_gap_us") > 0 ? cfg.get_int("loop.min_gap_us") * 1000
-                                                     : std::min<std::int64_t>(lc.period_ns / 4, 500'000);
-  c.loop_ = std::make_unique<PeriodicLoop>(lc);
+  c.loop_ = std::make_unique<PeriodicLoop>(loop_config_from(cfg));
   g_component.store(&c);
   if (g_stop.load()) c.request_stop();
 
@@ -86,11 +174,7 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
   // Left at the normal scheduler they wait behind any load (a DDS hop's p99
   // went from 0.4 ms raw to 2-3 ms in the pipeline under stress-ng). The
   // health and saver threads return to the normal scheduler themselves.
-  RtSettings rs;
-  rs.fifo_priority = static_cast<int>(cfg.get_int("rt.fifo_priority"));
-  for (auto cpu : cfg.get_int_list("rt.cpus")) rs.cpus.push_back(static_cast<int>(cpu));
-  rs.lock_memory = cfg.get_bool("rt.lock_memory");
-  apply_rt_settings(rs, bin.c_str());
+  apply_rt_settings(rt_settings_from(cfg), bin.c_str());
 
   SecurityConfig sec;
   sec.dir = cfg.get_string("dds.security_dir");
@@ -111,68 +195,7 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
     } else if (auto as = c.on_activate(); !as) {
       code = fail(as.error(), "activate");
     } else {
-      c.state_.store(LifecycleState::Active);
-      // The service manager (systemd, or engram-launch): ready now; the
-      // watchdog is petted from the health thread while the loop cycles on time.
-      ServiceNotifier service;
-      service.notify(fmt::format("READY=1\nSTATUS={} active, period {} us", bin, lc.period_ns / 1000));
-      // Health thread: once per health.period_s, from the loop's counters.
-      std::atomic<bool> health_run{true};
-      Wakeup health_wake;
-      const auto health_period = static_cast<std::int64_t>(cfg.get_double("health.period_s") * 1e9);
-      const std::int64_t pet_every = service.pet_interval_ns();
-      std::thread health_thread([&] {
-        use_normal_scheduler();
-        msg::Health h;
-        h.name(c.name());
-        LoopPet pet;
-        std::int64_t next_health = 0;
-        while (health_run.load()) {
-          const std::int64_t now = monotonic_ns();
-          if (pet_every > 0) {
-            const LoopStats& ls = c.loop_->stats();
-            if (pet.earned(ls.cycles.load(), ls.deadline_misses.load())) service.notify("WATCHDOG=1");
-          }
-          if (now < next_health) {
-            health_wake.wait_for(std::min(pet_every, next_health - now));
-            continue;
-          }
-          next_health = now + health_period;
-          const LoopStats& s = c.loop_->stats();
-          const auto wake = s.wake_latency.percentiles();
-          const auto exec = s.exec_time.percentiles();
-          h.stamp_ns(realtime_ns());
-          h.state(static_cast<std::uint32_t>(c.state_.load()));
-          h.period_us(static_cast<double>(lc.period_ns) / 1e3);
-          h.cycles(s.cycles.load());
-          h.deadline_misses(s.deadline_misses.load());
-          h.exec_p50_us(exec.p50_us);
-          h.exec_p99_us(exec.p99_us);
-          h.exec_max_us(exec.max_us);
-          h.wake_p50_us(wake.p50_us);
-          h.wake_p99_us(wake.p99_us);
-          h.wake_p999_us(wake.p999_us);
-          h.wake_max_us(wake.max_us);
-          c.fill_health(h);
-          health.write(h);
-          health_wake.wait_for(pet_every > 0 ? std::min(pet_every, health_period) : health_period);
-        }
-      });
-
-
-      const LoopExit exit = c.loop_->run([&c](const CycleInfo& info) { return c.on_cycle(info); });
-      c.state_.store(LifecycleState::Inactive);
-      if (exit == LoopExit::Overrun) {
-        fmt::print(stderr, "{}: stopping: a cycle overran its deadline and loop.overrun is 'stop'\n", bin);
-        code = 3;
-      } else if (exit == LoopExit::BodyStopped && !c.stop_.load()) {
-        code = 1;  // the component gave up; it printed why
-      }
-      service.notify("STOPPING=1");
-      c.on_deactivate();
-      health_run.store(false);
-      health_wake.post();
-      health_thread.join();
+      code = c.run_active(cfg, bin, health);
     }
     c.on_cleanup();
     health.close();

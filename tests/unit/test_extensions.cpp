@@ -11,6 +11,8 @@
 #include "engram/actuator/actuator_driver.hpp"
 #include "engram/camera/camera_source.hpp"
 #include "engram/clustering/clusterer_registry.hpp"
+#include "engram/clustering/feature_kinds.hpp"
+#include "engram/clustering/features.hpp"
 #include "engram/clustering/memory.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/planner/help_reason.hpp"
@@ -110,6 +112,40 @@ std::vector<actuator::DriverEntry> drivers() {
   return r;
 }
 
+// ---- a feature kind: the mean brightness of each of width x height blocks ----
+constexpr auto kMeans = static_cast<clustering::FeatureKind>(100);
+
+class BlockMeans final : public clustering::FeatureEncoder {
+ public:
+  explicit BlockMeans(const clustering::FeatureConfig& c) : c_(c) {}
+  Status encode(const cv::Mat& image, float* out) override {
+    for (int by = 0; by < c_.height; ++by)
+      for (int bx = 0; bx < c_.width; ++bx) {
+        const cv::Rect r(bx * image.cols / c_.width, by * image.rows / c_.height, image.cols / c_.width, image.rows / c_.height);
+        const cv::Scalar m = cv::mean(image(r));
+        out[by * c_.width + bx] = static_cast<float>((m[0] + m[1] + m[2]) / (3 * 255.0));
+      }
+    return {};
+  }
+  std::string tag() const override { return "means " + std::to_string(c_.width) + "x" + std::to_string(c_.height); }
+
+ private:
+  clustering::FeatureConfig c_;
+};
+int means_channels(const clustering::FeatureConfig&) { return 1; }
+void means_size(clustering::FeatureConfig& c) {
+  if (c.width == 0) c.width = 2;
+  if (c.height == 0) c.height = 2;
+}
+std::unique_ptr<clustering::FeatureEncoder> make_means(const clustering::FeatureConfig& c) { return std::make_unique<BlockMeans>(c); }
+
+std::vector<clustering::FeatureKindEntry> feature_kinds() {
+  auto r = std::vector<clustering::FeatureKindEntry>(clustering::builtin_feature_kinds().begin(),
+                                                     clustering::builtin_feature_kinds().end());
+  r.push_back({"means", kMeans, "block means", &means_channels, &means_size, &make_means});  // the one line
+  return r;
+}
+
 struct NoBody final : actuator::BodySink {
   void pose(const actuator::BodyPose&) noexcept override {}
 };
@@ -154,6 +190,28 @@ TEST(Extending, AClustererIsOneClassAndOneRegistryLine) {
   ConfigSchema builtin_only;
   clustering::add_memory_schema(builtin_only);
   EXPECT_FALSE(load_config_text(builtin_only, "", "c.yaml", {"memory.clusterer=first_come"}));
+}
+
+TEST(Extending, AFeatureKindIsOneEncoderAndOneRegistryLine) {
+  const auto reg = feature_kinds();
+  clustering::FeatureConfig fc;
+  fc.kind = kMeans;
+  fc.width = 0;
+  fc.height = 0;
+  clustering::find_feature_kind(reg, "means")->default_size(fc);
+  clustering::FeatureExtractor fx(fc, reg);
+  ASSERT_EQ(fx.dims(), 4);
+  EXPECT_EQ(fx.tag(), "means 2x2");
+  cv::Mat img(24, 32, CV_8UC3, cv::Scalar::all(0));
+  img(cv::Rect(16, 0, 16, 12)).setTo(cv::Scalar::all(255));  // the top right block is white
+  float out[4] = {};
+  ASSERT_TRUE(fx.extract(img, out));
+  EXPECT_FLOAT_EQ(out[0], 0.0f);
+  EXPECT_FLOAT_EQ(out[1], 1.0f);
+  EXPECT_FLOAT_EQ(out[3], 0.0f);
+  // The built-in registry does not know it: the extractor says so instead of guessing.
+  clustering::FeatureExtractor unknown(fc);
+  EXPECT_FALSE(unknown.extract(img, out));
 }
 
 TEST(Extending, ACameraSourceIsOneClassAndOneRegistryLineAndItsKeysComeWithIt) {

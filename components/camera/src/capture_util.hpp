@@ -4,6 +4,7 @@
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <string>
 #include <thread>
 
@@ -46,6 +47,22 @@ class StatusText {
  private:
   mutable std::mutex m_;
   std::string text_;
+};
+
+/// What the sources read through cv::VideoCapture share: the capture, its
+/// buffers, the status line, and reading on the capture thread (blocking).
+class CaptureSource : public CameraSource {
+ public:
+  explicit CaptureSource(const SourceSettings& s, std::string status) : s_(s), status_(std::move(status)) {}
+  bool blocking() const noexcept override { return true; }
+  std::string status() const override { return status_.get(); }
+  void close() noexcept override { cap_.release(); }
+
+ protected:
+  SourceSettings s_;
+  cv::VideoCapture cap_;
+  cv::Mat bgr_, sized_, rgb_;
+  StatusText status_;
 };
 
 }  // namespace engram::camera::detail

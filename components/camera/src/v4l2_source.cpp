@@ -13,9 +13,9 @@ namespace fs = std::filesystem;
 namespace engram::camera {
 namespace {
 
-class V4l2Source final : public CameraSource {
+class V4l2Source final : public detail::CaptureSource {
  public:
-  V4l2Source(std::string device, const SourceSettings& s) : device_(std::move(device)), s_(s) {}
+  V4l2Source(std::string device, const SourceSettings& s) : CaptureSource(s, "starting"), device_(std::move(device)) {}
 
   Status open() override {
     double waited = 0, delay = 0.25;
@@ -40,7 +40,6 @@ class V4l2Source final : public CameraSource {
     cap_.set(cv::CAP_PROP_FRAME_HEIGHT, s_.height);
     return {};
   }
-  bool blocking() const noexcept override { return true; }
   ReadStatus read(Frame& out) noexcept override {
     try {
       if (cap_.read(bgr_)) {
@@ -63,16 +62,10 @@ class V4l2Source final : public CameraSource {
     }
     return ReadStatus::Lost;
   }
-  std::string status() const override { return status_.get(); }
-  void close() noexcept override { cap_.release(); }
 
  private:
   std::string device_;
-  SourceSettings s_;
-  cv::VideoCapture cap_;
-  cv::Mat bgr_, sized_, rgb_;
   double delay_ = 0.25;
-  detail::StatusText status_{"starting"};
 };
 
 }  // namespace

@@ -10,9 +10,9 @@
 namespace engram::camera {
 namespace {
 
-class VideoFileSource final : public CameraSource {
+class VideoFileSource final : public detail::CaptureSource {
  public:
-  VideoFileSource(std::string path, const SourceSettings& s) : path_(std::move(path)), s_(s) {}
+  VideoFileSource(std::string path, const SourceSettings& s) : CaptureSource(s, "starting"), path_(std::move(path)) {}
 
   Status open() override {
     if (!cap_.open(path_) || !cap_.isOpened())
@@ -23,7 +23,6 @@ class VideoFileSource final : public CameraSource {
     status_.set(fmt::format("playing {} at {:.1f} frames/s", path_, 1e9 / static_cast<double>(step_ns_)));
     return {};
   }
-  bool blocking() const noexcept override { return true; }
   ReadStatus read(Frame& out) noexcept override {
     try {
       detail::pace(due_ns_, step_ns_);
@@ -46,18 +45,12 @@ class VideoFileSource final : public CameraSource {
       return ReadStatus::Bad;
     }
   }
-  std::string status() const override { return status_.get(); }
-  void close() noexcept override { cap_.release(); }
 
  private:
   std::string path_;
-  SourceSettings s_;
-  cv::VideoCapture cap_;
-  cv::Mat bgr_, sized_, rgb_;
   double fps_ = 0;
   std::int64_t step_ns_ = 0, due_ns_ = 0;
   bool restarted_ = false;
-  detail::StatusText status_{"starting"};
 };
 
 }  // namespace

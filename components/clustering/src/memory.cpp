@@ -122,9 +122,13 @@ void add_memory_schema(ConfigSchema& s, std::span<const ClustererEntry> registry
   s.add_int("memory.kohonen_decay_steps", 5000, 1, 1'000'000'000, "Kohonen: steps over which rate and radius decay");
   s.add_string("memory.init", "first", "SOM initialisation: first inputs or seeded random", {"first", "random"});
   s.add_int("memory.seed", 1, 0, std::numeric_limits<std::int32_t>::max(), "seed for random initialisation");
-  s.add_string("features.kind", "hog",
-               "pixels: a patch-normalised thumbnail; hog: histograms of oriented gradients on a coarse grid (tolerates small shifts)",
-               {"pixels", "hog"});
+  std::vector<std::string> kinds;
+  std::string kinds_help;
+  for (const auto& k : builtin_feature_kinds()) {
+    kinds.emplace_back(k.name);
+    kinds_help += fmt::format("{}{}: {}", kinds_help.empty() ? "" : "; ", k.name, k.help);
+  }
+  s.add_string("features.kind", "hog", kinds_help, kinds);
   s.add_int("features.width", 0, 0, 320, "pixels: feature image width; hog: cells across (0 = 32 pixels or 3 cells)");
   s.add_int("features.height", 0, 0, 240, "pixels: feature image height; hog: cells down (0 = 24 pixels or 3 cells)");
   s.add_int("features.hog_cell", 16, 2, 128, "hog: pixels per cell side of the working image");
@@ -182,16 +186,15 @@ ClustererConfig clusterer_config_from(const Config& c, std::span<const Clusterer
 
 FeatureConfig feature_config_from(const Config& c) {
   FeatureConfig f;
-  f.kind = c.get_string("features.kind") == "hog" ? FeatureKind::Hog : FeatureKind::Pixels;
+  const FeatureKindEntry* kind = find_feature_kind(builtin_feature_kinds(), c.get_string("features.kind"));
+  if (kind) f.kind = kind->id;  // the schema's choices are the registry's names
   f.hog_cell = static_cast<int>(c.get_int("features.hog_cell"));
   f.hog_bins = static_cast<int>(c.get_int("features.hog_bins"));
   f.hog_blur = static_cast<float>(c.get_double("features.hog_blur"));
   f.hog_color = static_cast<float>(c.get_double("features.hog_color"));
-  const bool hog = f.kind == FeatureKind::Hog;
   f.width = static_cast<int>(c.get_int("features.width"));
   f.height = static_cast<int>(c.get_int("features.height"));
-  if (f.width == 0) f.width = hog ? 3 : 32;
-  if (f.height == 0) f.height = hog ? 3 : 24;
+  if (kind) kind->default_size(f);
   f.color = c.get_string("features.color") == "yuv" ? FeatureColor::Yuv : FeatureColor::Grey;
   f.normalize = c.get_string("features.normalize") == "none" ? FeatureNorm::None : FeatureNorm::Patch;
   f.patch = static_cast<int>(c.get_int("features.patch"));

@@ -21,10 +21,13 @@
 #include "engram/runtime/dds.hpp"
 #include "engram/runtime/periodic_loop.hpp"
 #include "engram/runtime/result.hpp"
+#include "engram/runtime/wakeup.hpp"
 
 namespace engram::rt {
 
 enum class LifecycleState : std::uint32_t { Unconfigured, Inactive, Active, Finalized };
+
+class ServiceNotifier;
 
 class Component {
  public:
@@ -64,6 +67,12 @@ class Component {
   friend int run_component(Component& c, const ConfigSchema& schema, int argc, char** argv, const char* summary);
 
  private:
+  /// run_component's active part: the health thread and the loop, until it
+  /// stops. Returns the exit code.
+  int run_active(const Config& cfg, const std::string& bin, Writer<msg::Health>& health);
+  /// The health thread's body, until `run` is false.
+  void health_loop(Writer<msg::Health>& health, std::int64_t period_ns, const std::atomic<bool>& run, Wakeup& wake,
+                   ServiceNotifier& service);
   std::string name_;
   Participant participant_;
   std::unique_ptr<PeriodicLoop> loop_;

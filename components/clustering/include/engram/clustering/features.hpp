@@ -26,16 +26,20 @@
 // shift-tolerant matching slides whole cells.
 #include <opencv2/core.hpp>
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "engram/clustering/feature_kinds.hpp"
 #include "engram/runtime/result.hpp"
 
 namespace engram::clustering {
 
 enum class FeatureColor : std::uint8_t { Grey, Yuv };
 enum class FeatureNorm : std::uint8_t { None, Patch };
-enum class FeatureKind : std::uint8_t { Pixels, Hog };
+/// The built-in kinds' ids; another kind (feature_kinds.hpp) takes a number of its own.
+enum class FeatureKind : std::uint8_t { Pixels = 0, Hog = 1 };
 enum class PixelFormat : std::uint8_t { Gray8, Rgb8, Yuyv };
 
 struct FeatureConfig {
@@ -51,12 +55,10 @@ struct FeatureConfig {
   int hog_bins = 9;       // hog: orientation bins over 0-180 degrees
   float hog_blur = 0.6f;  // hog: Gaussian std-dev in working pixels before the gradients
   float hog_color = 0.5f; // hog: weight of the cells' chroma against their edges (0 = edges only)
-  /// Floats per cell (hog) or per pixel (pixels): the channels of a column.
-  int channels() const {
-    if (kind == FeatureKind::Hog) return hog_bins + (hog_color > 0 ? 2 : 0);
-    return color == FeatureColor::Grey ? 1 : 3;
-  }
-  int dims() const { return width * height * channels(); }
+  /// Floats per cell (hog) or per pixel (pixels): the channels of a column,
+  /// as the kind's entry in `kinds` says (1 for a kind it does not have).
+  int channels(std::span<const FeatureKindEntry> kinds = builtin_feature_kinds()) const;
+  int dims(std::span<const FeatureKindEntry> kinds = builtin_feature_kinds()) const { return width * height * channels(kinds); }
 };
 
 /// Real-time safe. One row of `n` RGB pixels to grey in [0, 1], weighed as
@@ -66,12 +68,15 @@ struct FeatureConfig {
 /// at a time).
 void rgb_to_grey_row(const std::uint8_t* rgb, float* grey, int n) noexcept;
 
+/// Validates an image and hands it to the encoder of its kind (features.kind,
+/// from the registry of feature_kinds.hpp).
 class FeatureExtractor {
  public:
-  /// Not real-time safe.
-  explicit FeatureExtractor(const FeatureConfig& cfg);
+  /// Not real-time safe. With a kind `kinds` does not have, extract() fails.
+  explicit FeatureExtractor(const FeatureConfig& cfg, std::span<const FeatureKindEntry> kinds = builtin_feature_kinds());
+  ~FeatureExtractor();
   const FeatureConfig& config() const { return cfg_; }
-  int dims() const { return cfg_.dims(); }
+  int dims() const { return dims_; }
   /// What the vectors mean (size, colour, normalisation), recorded in memory
   /// files so that a memory is never read with features it was not learned with.
   std::string tag() const;
@@ -85,25 +90,10 @@ class FeatureExtractor {
   Status extract(const std::uint8_t* data, std::size_t bytes, int width, int height, PixelFormat fmt, float* out);
 
  private:
-  Status extract_hog(const cv::Mat& image, float* out);
-  void normalise(float* out) const noexcept;
-  void blur(float* buf, int W, int H, int C) noexcept;
-  std::vector<float> kernel_, tmp_, grey_;
-  struct AreaMap {  // hog: area-averaging weights along one axis
-    int src_size = -1;
-    std::vector<int> first, index;  // output k: taps first[k] .. first[k+1]
-    std::vector<float> weight;
-    void build(int n, int m);
-  };
-  AreaMap ax_, ay_;
-  int area_channels_ = 0;
-  std::vector<float> src_grey_, area_rows_;  // hog: the camera image in grey; its rows reduced along x
-  std::vector<int> cell_of_x_, cell_of_y_;   // hog: the cell each camera column and row falls in
-  std::vector<double> cell_rgb_;             // hog: each cell's colour sums
-  std::vector<int> cell_x0_, cell_y0_;     // hog: each working pixel's first cell along x and y
-  std::vector<float> cell_fx_, cell_fy_;   // hog: its weight toward the next cell
   FeatureConfig cfg_;
-  cv::Mat rgb_, small_, conv_, f32_;
+  int dims_ = 0;
+  std::unique_ptr<FeatureEncoder> encoder_;
+  cv::Mat rgb_;  // a YUYV frame converted
 };
 
 }  // namespace engram::clustering
