@@ -10,8 +10,13 @@ include(GoogleTest)
 # other's writers and readers: a reader matched to the other process's
 # writer, a sample sent to the other process's reader and lost. Such a
 # binary's tests take a lock named after it, so they run one after another.
+#
+# Every test carries its folder's name as a label too (unit, integration,
+# web, record, ros2): ctest -L unit runs what needs no process or network.
 function(engram_test name)
   cmake_parse_arguments(T "ONE_AT_A_TIME" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  list(GET T_SOURCES 0 first)
+  get_filename_component(folder ${first} DIRECTORY)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock engram_warnings)
   if(NOT T_TIMEOUT)
@@ -21,8 +26,13 @@ function(engram_test name)
   if(T_ONE_AT_A_TIME)
     set(lock RESOURCE_LOCK ${name})
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT} ${lock}
+  gtest_discover_tests(${name} TEST_LIST ${name}_TESTS PROPERTIES LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT} ${lock}
                        DISCOVERY_TIMEOUT 60)
+  # A second label through the test list: gtest_discover_tests flattens a
+  # list given in PROPERTIES (LABELS a;b would become LABELS a b).
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake
+       "foreach(t IN LISTS ${name}_TESTS)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${T_LABEL};${folder}\")\nendforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
 endfunction()
 
 engram_test(test_spsc_queue LABEL runtime SOURCES unit/test_spsc_queue.cpp LIBS engram_rt_core)

@@ -27,18 +27,18 @@ engram_test(test_extensions LABEL components SOURCES unit/test_extensions.cpp
 engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS engram_planning engram_components)
 add_test(NAME faults_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults" TIMEOUT 180 RUN_SERIAL TRUE)
+set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults;integration" TIMEOUT 180 RUN_SERIAL TRUE)
 add_dependencies(test_components engram-test-hostile engram-test-intruder engram-demo-operator engram-launch engram-record engram-ros2-bridge engram-web)
 
 # DDS Security against the running pipeline: an intruder, an ungranted identity, broken files.
 add_test(NAME security_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_security.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(security_pipeline PROPERTIES LABELS "components;security" TIMEOUT 360 RUN_SERIAL TRUE)
+set_tests_properties(security_pipeline PROPERTIES LABELS "components;security;integration" TIMEOUT 360 RUN_SERIAL TRUE)
 
 # Robot and laptop in two network namespaces, secure, with a link cut (root; skipped otherwise).
 add_test(NAME two_hosts
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_two_hosts.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(two_hosts PROPERTIES LABELS "components;two_hosts" TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+set_tests_properties(two_hosts PROPERTIES LABELS "components;two_hosts;integration" TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
 # engram-record: MCAP files read back by @mcap/core under Node (skipped without node).
 add_test(NAME record_mcap
@@ -55,7 +55,7 @@ set_tests_properties(web_browser PROPERTIES LABELS "components;web" TIMEOUT 180 
 # ENGRAM_SIM_DRIVERS off, any simulator).
 add_test(NAME robot_binaries COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_robot_binaries.sh
          ${CMAKE_BINARY_DIR}/bin $<IF:$<BOOL:${ENGRAM_SIM_DRIVERS}>,ON,OFF>)
-set_tests_properties(robot_binaries PROPERTIES LABELS "install" TIMEOUT 60)
+set_tests_properties(robot_binaries PROPERTIES LABELS "install;integration" TIMEOUT 60)
 
 # docs/config.md is generated from the programs' --help-keys; the test
 # fails when it is out of date (the reference is of the default build).
@@ -67,7 +67,7 @@ add_custom_target(config_reference
 if(ENGRAM_SIM_DRIVERS)
   add_test(NAME config_reference COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_config_reference.sh
            ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-  set_tests_properties(config_reference PROPERTIES LABELS "install" TIMEOUT 60)
+  set_tests_properties(config_reference PROPERTIES LABELS "install;integration" TIMEOUT 60)
 endif()
 
 # docs/architecture.dot (and its SVG) are drawn from topics.hpp by
@@ -81,11 +81,11 @@ if(ENGRAM_DOT)
 endif()
 add_test(NAME architecture COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_architecture.sh
          ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(architecture PROPERTIES LABELS "install" TIMEOUT 60)
+set_tests_properties(architecture PROPERTIES LABELS "install;integration" TIMEOUT 60)
 
 # cmake --install: installed binaries find their files under PREFIX/share/engram.
 add_test(NAME install_tree COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_install.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(install_tree PROPERTIES LABELS "install" TIMEOUT 120)
+set_tests_properties(install_tree PROPERTIES LABELS "install;integration" TIMEOUT 120)
 target_compile_definitions(test_actuation PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 engram_test(test_camera LABEL sim SOURCES unit/test_camera.cpp unit/alloc_counter.cpp LIBS engram_camera_sources engram_camera_sim)
 target_compile_definitions(test_camera PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -97,4 +97,4 @@ engram_test(test_experience_map LABEL core SOURCES unit/test_experience_map.cpp 
 # A short chaos run: faults at random (kill -9, SIGSTOP, a hang past the
 # watchdog, malformed samples) while the demo operator explores and gives goals.
 add_test(NAME chaos_short COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_chaos.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
-set_tests_properties(chaos_short PROPERTIES LABELS "components;chaos" TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(chaos_short PROPERTIES LABELS "components;chaos;integration" TIMEOUT 300 RUN_SERIAL TRUE)

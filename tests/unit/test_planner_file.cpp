@@ -1,4 +1,4 @@
-// engram-planner's chain file (app/planner_msgs.hpp's ChainFile): with
+// engram-planner's chain file (planner/planner_files.hpp's ChainFile): with
 // map.kind=experience it is a map file, the experience map with the chain
 // over its experiences; a restarted planner goes on from it; a file of the
 // other kind is refused with a message saying why, and left untouched.
