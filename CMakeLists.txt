@@ -66,7 +66,7 @@ configure_file(runtime/version.hpp.in ${CMAKE_BINARY_DIR}/generated/engram/versi
 enable_testing()
 add_subdirectory(idl)
 add_subdirectory(runtime)
-if(NOT ENGRAM_RUNTIME_ONLY AND EXISTS ${CMAKE_SOURCE_DIR}/components/CMakeLists.txt)
+if(NOT ENGRAM_RUNTIME_ONLY)
   add_subdirectory(components)
 endif()
 add_subdirectory(tests)
@@ -84,7 +84,7 @@ if(NOT ENGRAM_RUNTIME_ONLY AND NOT ENGRAM_FUZZ)
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/engram/config)
   install(PROGRAMS deploy/make-certs.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/engram)
-  install(FILES README.md CHANGELOG.md docs/architecture.md docs/architecture.svg docs/config.md docs/extending.md docs/web-console.png DESTINATION ${CMAKE_INSTALL_DOCDIR})  # the user's guide; the notebooks stay in the source tree
+  install(FILES README.md docs/architecture.md docs/architecture.svg docs/config.md docs/extending.md docs/web-console.png DESTINATION ${CMAKE_INSTALL_DOCDIR})  # the user's guide; the notebooks stay in the source tree
   # systemd units (engram-robot.target, engram-operator.target, a service per
   # component), made at install time so that they name the installed paths.
   install(FILES deploy/systemd/engram-robot.target deploy/systemd/engram-operator.target DESTINATION lib/systemd/system)

@@ -167,92 +167,94 @@ static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::
   return dc;
 }
 
-Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Progress& progress) {
-  if (cfg.kinematics.headings != 4 && cfg.kinematics.headings != 8) return make_error("headings must be 4 or 8", 2);
-  KinematicsConfig kcfg = cfg.kinematics;
-  kcfg.cell_m = world.cell_size;  // the wheels measure metres
-  Kinematics kin(world, kcfg);
-  if (!kin.valid(world.start)) return make_error(fmt::format("the world's start heading {} is not one of {} headings", world.start.heading, cfg.kinematics.headings), 2);
-  if ((cfg.true_chain || cfg.true_goal) && (!cfg.labelled_memory || cfg.oracle_memory))
-    return make_error("diagnose.true_chain and diagnose.true_goal need labelled_memory=true (and no oracle_memory)", 2);
-  if (cfg.true_chain && cfg.learn_in_episodes)
-    return make_error("diagnose.true_chain needs learn_in_episodes=false (learning from percepts would undo the true chain)", 2);
-  clustering::MemoryServiceConfig mcfg;
-  mcfg.features = cfg.features;
-  mcfg.clusterer = cfg.clusterer;
-  mcfg.whiten = cfg.oracle_memory || cfg.labelled_memory ? clustering::WhitenConfig{} : cfg.whiten;
-  auto made = clustering::MemoryService::make(mcfg);
-  if (!made) return made.error();
-  auto svc = std::move(made).value();
-  clustering::Clusterer* memory = &svc->memory();
-  const int dims = svc->features().dims();
-  OptimalPaths optimal(world, kin);
-  const auto states = static_cast<std::uint32_t>(optimal.states().size());
-  const auto actions = static_cast<std::uint32_t>(kin.actions());
-  // The same decision cycle as engram-planner: what is scored drives the robot.
-  const bool labelled = cfg.labelled_memory && !cfg.oracle_memory;
-  const bool by_state = cfg.oracle_memory || labelled;  // node ids are state indices
-  planner::DecisionCycle cycle(decision_config(cfg, by_state ? states : memory->capacity(), actions));
-  Renderer renderer(world, cfg.kinematics.headings, cfg.render);
-  RenderConfig ideal_rc = cfg.render;
-  ideal_rc.noise = 0;
-  ideal_rc.drift = 0;
-  Renderer ideal(world, cfg.kinematics.headings, ideal_rc);  // the oracle operator's exact view
-  std::uint32_t goal_node = kNoNode;
-  MergeForward forward;
-  forward.cycle = &cycle;
-  forward.goal = &goal_node;
-  memory->add_merge_listener(&forward);
-  NodeTally tally;
-  tally.seen.resize(memory->capacity());
-  memory->add_merge_listener(&tally);
-  Perception see{renderer, *svc, std::vector<float>(static_cast<std::size_t>(dims)), 0,
-                 cfg.oracle_memory ? &optimal : nullptr, &optimal, nullptr, {}};
-  LabelledMemory lab{static_cast<std::size_t>(dims),
-                     std::vector<float>(labelled ? static_cast<std::size_t>(states) * static_cast<std::size_t>(dims) : 0, 0.0f),
-                     std::vector<double>(labelled ? states : 0, 0.0), {}};
-  if (labelled) see.labelled = &lab;
+namespace {
 
-  EvalResult r;
-  r.world = world.name;
-  r.clusterer = clustering::to_string(cfg.clusterer.kind);
-  r.operator_kind = cfg.oracle ? "oracle" : "none";
-  r.nodes = cycle.chain().nodes();
-  if (cfg.oracle_memory) r.clusterer = "oracle";
-  else if (labelled) r.clusterer = "labelled";
-  r.train_steps = cfg.train_steps;
-  r.goals = cfg.goals;
-  r.seed = cfg.seed;
-  for (const char* reason : {"no_path", "over_estimate", "ambiguous"}) r.help_requests[reason] = 0;
-  for (const char* end : {"reached", "stopped_elsewhere", "asked_for_help", "step_limit"}) r.episode_ends[end] = 0;
+// One run of the evaluator: the simulated body and world, the robot's
+// memory and decision cycle, and what is counted. The members are named as
+// the steps use them; the steps run in the order run() calls them, so the
+// same seed gives the same figures.
+struct EvalRun {
+  EvalRun(const World& w, const EvalConfig& c, const KinematicsConfig& kcfg, std::unique_ptr<clustering::MemoryService> s)
+      : world(w),
+        cfg(c),
+        kin(w, kcfg),
+        svc(std::move(s)),
+        memory(&svc->memory()),
+        dims(svc->features().dims()),
+        optimal(w, kin),
+        states(static_cast<std::uint32_t>(optimal.states().size())),
+        actions(static_cast<std::uint32_t>(kin.actions())),
+        labelled(c.labelled_memory && !c.oracle_memory),
+        by_state(c.oracle_memory || labelled),  // node ids are state indices
+        // The same decision cycle as engram-planner: what is scored drives the robot.
+        cycle(decision_config(c, by_state ? states : memory->capacity(), actions)),
+        renderer(w, c.kinematics.headings, c.render),
+        ideal(w, c.kinematics.headings, exact(c.render)),  // the oracle operator's exact view
+        see{renderer, *svc, std::vector<float>(static_cast<std::size_t>(dims)), 0, c.oracle_memory ? &optimal : nullptr,
+            &optimal, nullptr, {}},
+        lab{static_cast<std::size_t>(dims),
+            std::vector<float>(labelled ? static_cast<std::size_t>(states) * static_cast<std::size_t>(dims) : 0, 0.0f),
+            std::vector<double>(labelled ? states : 0, 0.0), {}},
+        map_on(cycle.uses_map()),
+        rng(c.seed * 7919 + 17) {
+    forward.cycle = &cycle;
+    forward.goal = &goal_node;
+    memory->add_merge_listener(&forward);
+    tally.seen.resize(memory->capacity());
+    memory->add_merge_listener(&tally);
+    if (labelled) see.labelled = &lab;
+    exp_tally.seen.resize(map_on ? cycle.experience_map().capacity() : 0);
+    r.world = world.name;
+    r.clusterer = clustering::to_string(cfg.clusterer.kind);
+    r.operator_kind = cfg.oracle ? "oracle" : "none";
+    r.nodes = cycle.chain().nodes();
+    if (cfg.oracle_memory) r.clusterer = "oracle";
+    else if (labelled) r.clusterer = "labelled";
+    r.train_steps = cfg.train_steps;
+    r.goals = cfg.goals;
+    r.seed = cfg.seed;
+    for (const char* reason : {"no_path", "over_estimate", "ambiguous"}) r.help_requests[reason] = 0;
+    for (const char* end : {"reached", "stopped_elsewhere", "asked_for_help", "step_limit"}) r.episode_ends[end] = 0;
+  }
+  EvalRun(const EvalRun&) = delete;  // the memory's listeners point into it
+  EvalRun& operator=(const EvalRun&) = delete;
 
-  // A simulated clock: each cycle takes 10 ms, and the actuator finishes an
-  // action within the cycle that applied it, so the next frame is captured
-  // after it is done (the rule the cycle learns by).
-  constexpr std::int64_t kCycleNs = 10'000'000;
-  std::int64_t now = 0;
-  planner::ActuatorInput act;
-  auto major_of = [&](std::uint32_t n) { return by_state ? static_cast<int>(n) : tally.state_of(n); };
-  planner::PerceptInput last_percept;
-  const bool map_on = cycle.uses_map();
+  static RenderConfig exact(RenderConfig rc) {
+    rc.noise = 0;
+    rc.drift = 0;
+    return rc;
+  }
+
+  EvalResult run(const Progress& progress) {
+    train(progress);
+    measure();
+    // ---- goal episodes ----
+    std::uniform_int_distribution<std::size_t> pick(0, reachable.size() - 1);
+    const auto t_goals = std::chrono::steady_clock::now();
+    std::vector<float> goal_x(static_cast<std::size_t>(dims));
+    for (std::uint32_t g = 0; g < cfg.goals; ++g) {
+      episode(g, pick, goal_x);
+      if (progress) progress("goals", g + 1, cfg.goals);
+    }
+    summarize(seconds_since(t_goals));
+    return r;
+  }
+
+  int major_of(std::uint32_t n) { return by_state ? static_cast<int>(n) : tally.state_of(n); }
   // The true states each experience's sure views came from (the map never sees it).
-  NodeTally exp_tally;
-  exp_tally.seen.resize(map_on ? cycle.experience_map().capacity() : 0);
-  auto exp_major = [&](std::uint32_t e) { return exp_tally.state_of(e); };
+  int exp_major(std::uint32_t e) { return exp_tally.state_of(e); }
 
   // What the next view is to the whitening, as engram-clustering tells it
   // from the actuator's state: the outcome of the action just applied (its
   // turn), the first view after the body was carried elsewhere (turn 0: no
-  // pair spans it), or no outcome at all.
-  int next_turn = clustering::kNotAnOutcome;
-  std::uint64_t views_seen = 0;
-  auto cycle_once = [&](const Pose& pose, bool learn, bool has_override, Action override_action) -> const planner::CycleOutput& {
-    const planner::PerceptInput percept = see.see(pose, learn, now, next_turn);
+  // pair spans it), or no outcome at all (next_turn).
+  const planner::CycleOutput& cycle_once(const Pose& at, bool learn, bool has_override, Action override_action) {
+    const planner::PerceptInput percept = see.see(at, learn, now, next_turn);
     next_turn = clustering::kNotAnOutcome;
     ++views_seen;
     if (r.whitened_at == 0 && svc->whitener().active()) r.whitened_at = views_seen;
     last_percept = percept;
-    if (learn && !by_state) tally.learned(percept.node, optimal.state_index(pose));
+    if (learn && !by_state) tally.learned(percept.node, optimal.state_index(at));
     planner::CycleInput in;
     in.now_ns = now;
     in.percept = &percept;
@@ -265,127 +267,132 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     // views came from; the map never sees it.
     if (map_on && out.decided &&
         cycle.experience_map().current_probability() > cycle.experience_map().config().sure)
-      exp_tally.learned(out.node, optimal.state_index(pose));
+      exp_tally.learned(out.node, optimal.state_index(at));
     now += kCycleNs;
     return out;
-  };
-  auto act_on = [&](Pose& pose, const planner::CycleOutput& out) {
-    const Pose from = pose;
-    const StepResult moved = kin.step(pose, out.decision.action);
-    pose = moved.pose;
+  }
+
+  void act_on(Pose& at, const planner::CycleOutput& out) {
+    const Pose from = at;
+    const StepResult moved = kin.step(at, out.decision.action);
+    at = moved.pose;
     act = planner::ActuatorInput{out.decision_seq, true, now - kCycleNs / 2};
     // What the wheels measured: all the map is told of the motion.
     act.has_odometry = true;
     act.odometry = kin.odometry(from, out.decision.action, moved);
     next_turn = out.decision.action == Action::SpinLeft ? 1 : out.decision.action == Action::SpinRight ? -1 : 0;
-  };
+  }
 
-  // ---- training: explore from the start, learning on ----
-  Pose pose = kin.jitter(world.start);
-  // diagnose.true_chain: the same walk's transitions between true states.
-  planner::MarkovChain truth(cfg.true_chain ? cycle.chain().config() : planner::ChainConfig{1, 1, 1});
-  cycle.set_mode(planner::Mode::Explore, true);
-  const auto t_train = std::chrono::steady_clock::now();
-  std::vector<char> visited(states, 0);
-  for (std::uint32_t s = 0; s < cfg.train_steps; ++s) {
-    if (const int st = optimal.state_index(pose); st >= 0) visited[static_cast<std::size_t>(st)] = 1;
-    const planner::CycleOutput& out = cycle_once(pose, true, false, Action::Stop);
-    if (out.decided && out.decision.action != Action::Stop) {
-      const int from = cfg.true_chain ? optimal.state_index(pose) : 0;
-      act_on(pose, out);
-      if (cfg.true_chain)
-        truth.record(static_cast<std::uint32_t>(from), static_cast<std::uint32_t>(planner::index_of(out.decision.action)),
-                     static_cast<std::uint32_t>(optimal.state_index(pose)));
-    }
-    if (progress && (s % 250 == 0 || s + 1 == cfg.train_steps)) progress("train", s + 1, cfg.train_steps);
-  }
-  if (cfg.true_chain) {
-    std::vector<planner::Successor> row;
-    for (std::uint32_t i = 0; i < truth.nodes(); ++i)
-      for (std::uint32_t a = 0; a < truth.actions(); ++a) {
-        row.assign(truth.successors(i, a).begin(), truth.successors(i, a).end());
-        std::sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return x.count > y.count; });
-        cycle.chain().set_row(i, a, row);
+  void train(const Progress& progress) {
+    // ---- training: explore from the start, learning on ----
+    pose = kin.jitter(world.start);
+    // diagnose.true_chain: the same walk's transitions between true states.
+    planner::MarkovChain truth(cfg.true_chain ? cycle.chain().config() : planner::ChainConfig{1, 1, 1});
+    cycle.set_mode(planner::Mode::Explore, true);
+    const auto t_train = std::chrono::steady_clock::now();
+    visited.assign(states, 0);
+    for (std::uint32_t s = 0; s < cfg.train_steps; ++s) {
+      if (const int st = optimal.state_index(pose); st >= 0) visited[static_cast<std::size_t>(st)] = 1;
+      const planner::CycleOutput& out = cycle_once(pose, true, false, Action::Stop);
+      if (out.decided && out.decision.action != Action::Stop) {
+        const int from = cfg.true_chain ? optimal.state_index(pose) : 0;
+        act_on(pose, out);
+        if (cfg.true_chain)
+          truth.record(static_cast<std::uint32_t>(from), static_cast<std::uint32_t>(planner::index_of(out.decision.action)),
+                       static_cast<std::uint32_t>(optimal.state_index(pose)));
       }
+      if (progress && (s % 250 == 0 || s + 1 == cfg.train_steps)) progress("train", s + 1, cfg.train_steps);
+    }
+    if (cfg.true_chain) {
+      std::vector<planner::Successor> row;
+      for (std::uint32_t i = 0; i < truth.nodes(); ++i)
+        for (std::uint32_t a = 0; a < truth.actions(); ++a) {
+          row.assign(truth.successors(i, a).begin(), truth.successors(i, a).end());
+          std::sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return x.count > y.count; });
+          cycle.chain().set_row(i, a, row);
+        }
+    }
+    if (const int st = optimal.state_index(pose); st >= 0) visited[static_cast<std::size_t>(st)] = 1;
+    r.train_steps_per_second = cfg.train_steps / std::max(1e-9, seconds_since(t_train));
+    // The night after the day's exploration: the chain re-learned from it
+    // (with consolidation.history > 0; engram-planner does the same when
+    // exploring ends).
+    if (!cfg.oracle_memory && !cfg.true_chain) r.relabelled = cycle.consolidate().relabelled;
+    cycle.set_mode(planner::Mode::Seek, cfg.learn_in_episodes);
   }
-  if (const int st = optimal.state_index(pose); st >= 0) visited[static_cast<std::size_t>(st)] = 1;
-  r.train_steps_per_second = cfg.train_steps / std::max(1e-9, seconds_since(t_train));
-  // The night after the day's exploration: the chain re-learned from it
-  // (with consolidation.history > 0; engram-planner does the same when
-  // exploring ends).
-  if (!cfg.oracle_memory && !cfg.true_chain) r.relabelled = cycle.consolidate().relabelled;
-  cycle.set_mode(planner::Mode::Seek, cfg.learn_in_episodes);
+
+  // Coverage, and the memory's quality on the views of every reachable pose.
+  void measure() {
+    // Map quality on the views of every reachable pose (up to 2000, seeded sample).
+    reachable = optimal.reachable_from(world.start);
+    if (!reachable.empty()) {
+      std::size_t seen = 0;
+      for (const Pose& p : reachable)
+        if (const int st = optimal.state_index(p); st >= 0) seen += visited[static_cast<std::size_t>(st)] != 0;
+      r.coverage = static_cast<double>(seen) / static_cast<double>(reachable.size());
+    }
+    if (!by_state) {
+      std::vector<Pose> sample = reachable;
+      std::shuffle(sample.begin(), sample.end(), rng);
+      if (sample.size() > 2000) sample.resize(2000);
+      std::vector<float> views;
+      for (const Pose& p : sample) {
+        see.extract(renderer.render(kin.jitter(p), see.frame + 1), see.x.data());
+        views.insert(views.end(), see.x.begin(), see.x.end());
+      }
+      r.quantization_error = clustering::quantization_error(*memory, views, dims);
+      r.topographic_error = clustering::topographic_error(*memory, views, dims);
+      // Place purity: three fresh views of every reachable state; a view counts
+      // when its node stands mostly for its own state (the node's majority).
+      const std::size_t n_states = std::min<std::size_t>(reachable.size(), 2000);
+      std::vector<std::uint32_t> view_node(n_states * 3);
+      std::map<std::uint32_t, std::map<std::size_t, std::uint32_t>> by_node;
+      double distinct = 0;
+      for (std::size_t s2 = 0; s2 < n_states; ++s2) {
+        std::set<std::uint32_t> nodes;
+        for (std::size_t k = 0; k < 3; ++k) {
+          see.extract(renderer.render(kin.jitter(reachable[s2]), see.frame + 1 + s2 * 3 + k), see.x.data());
+          const std::uint32_t n = memory->classify(see.x.data()).node;
+          view_node[s2 * 3 + k] = n;
+          ++by_node[n][s2];
+          nodes.insert(n);
+        }
+        distinct += static_cast<double>(nodes.size());
+      }
+      std::size_t pure = 0;
+      for (std::size_t s2 = 0; s2 < n_states; ++s2)
+        for (std::size_t k = 0; k < 3; ++k) {
+          const auto& counts = by_node[view_node[s2 * 3 + k]];
+          std::size_t major = s2;
+          std::uint32_t best_c = 0;
+          for (const auto& [st, c] : counts)
+            if (c > best_c) {
+              best_c = c;
+              major = st;
+            }
+          pure += major == s2;
+        }
+      r.place_purity = n_states ? static_cast<double>(pure) / static_cast<double>(n_states * 3) : 0;
+      r.nodes_per_place = n_states ? distinct / static_cast<double>(n_states) : 0;
+    }
+  }
 
   // The loss figures: is this node the true state's (by the tally)?
-  auto labelled_as = [&](std::uint32_t node, const Pose& p) { return major_of(node) == optimal.state_index(p); };
-  std::uint64_t goals_recognised = 0, decisions = 0, percepts_right = 0, beliefs_right = 0;
-  std::uint64_t reached_recognised = 0, reached_unrecognised = 0;
-  // Map quality on the views of every reachable pose (up to 2000, seeded sample).
-  std::mt19937_64 rng(cfg.seed * 7919 + 17);
-  const std::vector<Pose> reachable = optimal.reachable_from(world.start);
-  if (!reachable.empty()) {
-    std::size_t seen = 0;
-    for (const Pose& p : reachable)
-      if (const int st = optimal.state_index(p); st >= 0) seen += visited[static_cast<std::size_t>(st)] != 0;
-    r.coverage = static_cast<double>(seen) / static_cast<double>(reachable.size());
-  }
-  if (!by_state) {
-    std::vector<Pose> sample = reachable;
-    std::shuffle(sample.begin(), sample.end(), rng);
-    if (sample.size() > 2000) sample.resize(2000);
-    std::vector<float> views;
-    for (const Pose& p : sample) {
-      see.extract(renderer.render(kin.jitter(p), see.frame + 1), see.x.data());
-      views.insert(views.end(), see.x.begin(), see.x.end());
-    }
-    r.quantization_error = clustering::quantization_error(*memory, views, dims);
-    r.topographic_error = clustering::topographic_error(*memory, views, dims);
-    // Place purity: three fresh views of every reachable state; a view counts
-    // when its node stands mostly for its own state (the node's majority).
-    const std::size_t n_states = std::min<std::size_t>(reachable.size(), 2000);
-    std::vector<std::uint32_t> view_node(n_states * 3);
-    std::map<std::uint32_t, std::map<std::size_t, std::uint32_t>> by_node;
-    double distinct = 0;
-    for (std::size_t s2 = 0; s2 < n_states; ++s2) {
-      std::set<std::uint32_t> nodes;
-      for (std::size_t k = 0; k < 3; ++k) {
-        see.extract(renderer.render(kin.jitter(reachable[s2]), see.frame + 1 + s2 * 3 + k), see.x.data());
-        const std::uint32_t n = memory->classify(see.x.data()).node;
-        view_node[s2 * 3 + k] = n;
-        ++by_node[n][s2];
-        nodes.insert(n);
-      }
-      distinct += static_cast<double>(nodes.size());
-    }
-    std::size_t pure = 0;
-    for (std::size_t s2 = 0; s2 < n_states; ++s2)
-      for (std::size_t k = 0; k < 3; ++k) {
-        const auto& counts = by_node[view_node[s2 * 3 + k]];
-        std::size_t major = s2;
-        std::uint32_t best_c = 0;
-        for (const auto& [st, c] : counts)
-          if (c > best_c) {
-            best_c = c;
-            major = st;
-          }
-        pure += major == s2;
-      }
-    r.place_purity = n_states ? static_cast<double>(pure) / static_cast<double>(n_states * 3) : 0;
-    r.nodes_per_place = n_states ? distinct / static_cast<double>(n_states) : 0;
-  }
+  bool labelled_as(std::uint32_t node, const Pose& p) { return major_of(node) == optimal.state_index(p); }
+
   // The oracle operator's answer to "where am I": the node of the exact view
   // of the true pose.
-  auto true_node = [&](const Pose& p) {
+  std::uint32_t true_node(const Pose& p) {
     if (by_state) return static_cast<std::uint32_t>(optimal.state_index(p));
-    Pose exact = p;
-    exact.off_x = exact.off_y = exact.off_heading_deg = 0;
-    see.extract(ideal.render(exact, 0), see.x.data());
+    Pose exact_pose = p;
+    exact_pose.off_x = exact_pose.off_y = exact_pose.off_heading_deg = 0;
+    see.extract(ideal.render(exact_pose, 0), see.x.data());
     return memory->classify(see.x.data()).node;
-  };
+  }
 
   // The oracle's answer with the map: the experience standing for the true
   // state that most views were placed on.
-  auto true_experience = [&](const Pose& p) {
+  std::uint32_t true_experience(const Pose& p) {
     const int st = optimal.state_index(p);
     std::uint32_t best_e = kNoNode, best_c = 0;
     for (std::uint32_t e = 0; e < exp_tally.seen.size(); ++e) {
@@ -397,20 +404,15 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       }
     }
     return best_e;
-  };
+  }
 
   // The true state a chain node stands for most: an experience's (map) or a memory node's.
-  auto state_of_node = [&](std::uint32_t n) { return map_on ? exp_major(n) : major_of(n); };
-  // ---- goal episodes ----
-  std::uniform_int_distribution<std::size_t> pick(0, reachable.size() - 1);
-  std::vector<double> ratios;
-  std::uint32_t successes = 0, node_reached = 0;
-  std::uint64_t loop_steps = 0;
-  const auto t_goals = std::chrono::steady_clock::now();
-  std::vector<float> goal_x(static_cast<std::size_t>(dims));
-  for (std::uint32_t g = 0; g < cfg.goals; ++g) {
-    Pose start, goal;
-    int best = 0;
+  int state_of_node(std::uint32_t n) { return map_on ? exp_major(n) : major_of(n); }
+
+  // A goal: a random start and goal pose apart, the goal's picture given
+  // to the cycle. Whether the picture names the goal's own node.
+  bool choose_goal(std::uniform_int_distribution<std::size_t>& pick, std::vector<float>& goal_x, Pose& start, Pose& goal,
+                   int& best) {
     do {
       start = reachable[pick(rng)];
       goal = reachable[pick(rng)];
@@ -435,6 +437,13 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       r.unrecognised_no_node += c.nodes == 0;
       r.unrecognised_never_seen += c.views == 0;
     }
+    return recognised;
+  }
+
+  void episode(std::uint32_t g, std::uniform_int_distribution<std::size_t>& pick, std::vector<float>& goal_x) {
+    Pose start, goal;
+    int best = 0;
+    const bool recognised = choose_goal(pick, goal_x, start, goal, best);
     pose = kin.jitter(start);
     cycle.relocated();  // carried to the start: no transition to learn, no belief to keep
     next_turn = 0;
@@ -455,24 +464,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
       percepts_right += labelled_as(last_percept.node, pose);
       beliefs_right += map_on ? exp_major(out.node) == optimal.state_index(pose) : labelled_as(out.node, pose);
       const planner::Decision& d = out.decision;
-      if (g < cfg.trace_goals)
-        fmt::print(stderr, "g{} c{} true {:3d} d2goal {:2d} | percept {:4d} (maj {:3d}) belief {:4d} (maj {:3d}) p {:.2f} | act {} opt {} plen {} help {}\n", g, c,
-                   optimal.state_index(pose), optimal.distance(pose), last_percept.node, major_of(last_percept.node), out.node,
-                   state_of_node(out.node), out.node_probability, planner::to_string(d.action), planner::to_string(optimal.best_action(pose)),
-                   d.plan_length, planner::to_string(d.help));
-      if (g < cfg.trace_goals && out.node < cycle.chain().nodes()) {
-        // The belief's node: each action's Q and its learned outcomes
-        // (node, the state it stands for most, count, value), to see which
-        // outcomes a choice rests on.
-        const planner::MarkovChain& ch = cycle.chain();
-        const planner::ValuePlanner& vp = cycle.policy().values();
-        for (std::uint32_t a = 0; a < ch.actions(); ++a) {
-          fmt::print(stderr, "    {:<10} q {:6.1f} :", planner::to_string(planner::action_of(static_cast<int>(a))), vp.q(ch, out.node, a));
-          for (const planner::Successor& s2 : ch.successors(out.node, a))
-            fmt::print(stderr, "  {} (maj {}) x{} V {:.1f};", s2.node, state_of_node(s2.node), s2.count, vp.value(s2.node));
-          fmt::print(stderr, "\n");
-        }
-      }
+      if (g < cfg.trace_goals) print_trace(g, c, out);
       if (d.goal_reached) {  // the robot believes it is there and stops
         end = pose == goal ? "reached" : "stopped_elsewhere";
         break;
@@ -506,59 +498,140 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     // (for a success, the view at the final pose).
     if (success && !reached_node) reached_node = see.see(pose, false, now, clustering::kNotAnOutcome).node == goal_node;
     node_reached += reached_node;
-    if (progress) progress("goals", g + 1, cfg.goals);
   }
-  const double goal_secs = seconds_since(t_goals);
-  r.success_rate = cfg.goals ? static_cast<double>(successes) / cfg.goals : 0;
-  r.goal_node_rate = cfg.goals ? static_cast<double>(node_reached) / cfg.goals : 0;
-  if (!cfg.oracle_memory && cfg.goals && decisions) {
-    r.goal_recognition = static_cast<double>(goals_recognised) / cfg.goals;
-    if (goals_recognised) r.success_recognised = static_cast<double>(reached_recognised) / static_cast<double>(goals_recognised);
-    if (goals_recognised < cfg.goals)
-      r.success_unrecognised = static_cast<double>(reached_unrecognised) / static_cast<double>(cfg.goals - goals_recognised);
-    r.percept_accuracy = static_cast<double>(percepts_right) / static_cast<double>(decisions);
-    r.belief_accuracy = static_cast<double>(beliefs_right) / static_cast<double>(decisions);
-  }
-  if (!ratios.empty()) {
-    double sum = 0;
-    for (double v : ratios) sum += v;
-    r.steps_ratio_mean = sum / static_cast<double>(ratios.size());
-    std::sort(ratios.begin(), ratios.end());
-    const std::size_t n = ratios.size();
-    r.steps_ratio_median = n % 2 ? ratios[n / 2] : (ratios[n / 2 - 1] + ratios[n / 2]) / 2;
-  } else {
-    r.steps_ratio_mean = r.steps_ratio_median = std::numeric_limits<double>::quiet_NaN();
-  }
-  r.total_steps = cfg.train_steps + loop_steps;
-  r.steps_per_second = static_cast<double>(loop_steps) / std::max(1e-9, goal_secs);
-  r.nodes_used = by_state ? states : memory->node_count();
-  if (map_on) {
-    const map::ExperienceMap& em = cycle.experience_map();
-    r.map_kind = "experience";
-    r.experiences = em.size();
-    r.relocalisations = em.relocalisations();
-    r.map_full = em.full_drops();
-    if (decisions) r.localisation_accuracy = static_cast<double>(beliefs_right) / static_cast<double>(decisions);
-    std::map<int, std::uint32_t> per_state;
-    std::uint32_t shared = 0, counted = 0;
-    for (std::uint32_t e = 0; e < em.size(); ++e) {
-      const std::map<int, std::uint32_t>& views = exp_tally.seen[e];
-      if (views.empty()) continue;
-      ++counted;
-      ++per_state[exp_major(e)];
-      std::uint32_t total = 0, big = 0;
-      for (const auto& [st, c] : views) total += c;
-      for (const auto& [st, c] : views) big += 5 * c >= total;
-      shared += big >= 2;
+
+  // diagnose.trace_goals: a cycle of the first goals, to stderr.
+  void print_trace(std::uint32_t g, std::uint32_t c, const planner::CycleOutput& out) {
+    const planner::Decision& d = out.decision;
+  fmt::print(stderr, "g{} c{} true {:3d} d2goal {:2d} | percept {:4d} (maj {:3d}) belief {:4d} (maj {:3d}) p {:.2f} | act {} opt {} plen {} help {}\n", g, c,
+                 optimal.state_index(pose), optimal.distance(pose), last_percept.node, major_of(last_percept.node), out.node,
+                 state_of_node(out.node), out.node_probability, planner::to_string(d.action), planner::to_string(optimal.best_action(pose)),
+                 d.plan_length, planner::to_string(d.help));
+  if (out.node < cycle.chain().nodes()) {
+      // The belief's node: each action's Q and its learned outcomes
+      // (node, the state it stands for most, count, value), to see which
+      // outcomes a choice rests on.
+      const planner::MarkovChain& ch = cycle.chain();
+      const planner::ValuePlanner& vp = cycle.policy().values();
+      for (std::uint32_t a = 0; a < ch.actions(); ++a) {
+        fmt::print(stderr, "    {:<10} q {:6.1f} :", planner::to_string(planner::action_of(static_cast<int>(a))), vp.q(ch, out.node, a));
+        for (const planner::Successor& s2 : ch.successors(out.node, a))
+          fmt::print(stderr, "  {} (maj {}) x{} V {:.1f};", s2.node, state_of_node(s2.node), s2.count, vp.value(s2.node));
+        fmt::print(stderr, "\n");
+      }
     }
-    if (!per_state.empty()) {
+  }
+
+  void summarize(double goal_secs) {
+    r.success_rate = cfg.goals ? static_cast<double>(successes) / cfg.goals : 0;
+    r.goal_node_rate = cfg.goals ? static_cast<double>(node_reached) / cfg.goals : 0;
+    if (!cfg.oracle_memory && cfg.goals && decisions) {
+      r.goal_recognition = static_cast<double>(goals_recognised) / cfg.goals;
+      if (goals_recognised) r.success_recognised = static_cast<double>(reached_recognised) / static_cast<double>(goals_recognised);
+      if (goals_recognised < cfg.goals)
+        r.success_unrecognised = static_cast<double>(reached_unrecognised) / static_cast<double>(cfg.goals - goals_recognised);
+      r.percept_accuracy = static_cast<double>(percepts_right) / static_cast<double>(decisions);
+      r.belief_accuracy = static_cast<double>(beliefs_right) / static_cast<double>(decisions);
+    }
+    if (!ratios.empty()) {
       double sum = 0;
-      for (const auto& [st, n] : per_state) sum += n;
-      r.experiences_per_place = sum / static_cast<double>(per_state.size());
+      for (double v : ratios) sum += v;
+      r.steps_ratio_mean = sum / static_cast<double>(ratios.size());
+      std::sort(ratios.begin(), ratios.end());
+      const std::size_t n = ratios.size();
+      r.steps_ratio_median = n % 2 ? ratios[n / 2] : (ratios[n / 2 - 1] + ratios[n / 2]) / 2;
+    } else {
+      r.steps_ratio_mean = r.steps_ratio_median = std::numeric_limits<double>::quiet_NaN();
     }
-    if (counted) r.shared_experiences = static_cast<double>(shared) / counted;
+    r.total_steps = cfg.train_steps + loop_steps;
+    r.steps_per_second = static_cast<double>(loop_steps) / std::max(1e-9, goal_secs);
+    r.nodes_used = by_state ? states : memory->node_count();
+    if (map_on) {
+      const map::ExperienceMap& em = cycle.experience_map();
+      r.map_kind = "experience";
+      r.experiences = em.size();
+      r.relocalisations = em.relocalisations();
+      r.map_full = em.full_drops();
+      if (decisions) r.localisation_accuracy = static_cast<double>(beliefs_right) / static_cast<double>(decisions);
+      std::map<int, std::uint32_t> per_state;
+      std::uint32_t shared = 0, counted = 0;
+      for (std::uint32_t e = 0; e < em.size(); ++e) {
+        const std::map<int, std::uint32_t>& views = exp_tally.seen[e];
+        if (views.empty()) continue;
+        ++counted;
+        ++per_state[exp_major(e)];
+        std::uint32_t total = 0, big = 0;
+        for (const auto& [st, c] : views) total += c;
+        for (const auto& [st, c] : views) big += 5 * c >= total;
+        shared += big >= 2;
+      }
+      if (!per_state.empty()) {
+        double sum = 0;
+        for (const auto& [st, n] : per_state) sum += n;
+        r.experiences_per_place = sum / static_cast<double>(per_state.size());
+      }
+      if (counted) r.shared_experiences = static_cast<double>(shared) / counted;
+    }
   }
-  return r;
+
+  const World& world;
+  const EvalConfig& cfg;
+  Kinematics kin;
+  std::unique_ptr<clustering::MemoryService> svc;
+  clustering::Clusterer* memory;
+  int dims;
+  OptimalPaths optimal;
+  std::uint32_t states, actions;
+  bool labelled, by_state;
+  planner::DecisionCycle cycle;
+  Renderer renderer, ideal;
+  Perception see;
+  LabelledMemory lab;
+  std::uint32_t goal_node = kNoNode;
+  MergeForward forward;
+  NodeTally tally;
+  EvalResult r;
+  // A simulated clock: each cycle takes 10 ms, and the actuator finishes an
+  // action within the cycle that applied it, so the next frame is captured
+  // after it is done (the rule the cycle learns by).
+  static constexpr std::int64_t kCycleNs = 10'000'000;
+  std::int64_t now = 0;
+  planner::ActuatorInput act;
+  planner::PerceptInput last_percept;
+  bool map_on;
+  NodeTally exp_tally;
+  int next_turn = clustering::kNotAnOutcome;
+  std::uint64_t views_seen = 0;
+  Pose pose;
+  std::vector<char> visited;
+  std::mt19937_64 rng;
+  std::vector<Pose> reachable;
+  std::uint64_t goals_recognised = 0, decisions = 0, percepts_right = 0, beliefs_right = 0;
+  std::uint64_t reached_recognised = 0, reached_unrecognised = 0;
+  std::vector<double> ratios;
+  std::uint32_t successes = 0, node_reached = 0;
+  std::uint64_t loop_steps = 0;
+};
+
+}  // namespace
+
+Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Progress& progress) {
+  if (cfg.kinematics.headings != 4 && cfg.kinematics.headings != 8) return make_error("headings must be 4 or 8", 2);
+  KinematicsConfig kcfg = cfg.kinematics;
+  kcfg.cell_m = world.cell_size;  // the wheels measure metres
+  if (!Kinematics(world, kcfg).valid(world.start)) return make_error(fmt::format("the world's start heading {} is not one of {} headings", world.start.heading, cfg.kinematics.headings), 2);
+  if ((cfg.true_chain || cfg.true_goal) && (!cfg.labelled_memory || cfg.oracle_memory))
+    return make_error("diagnose.true_chain and diagnose.true_goal need labelled_memory=true (and no oracle_memory)", 2);
+  if (cfg.true_chain && cfg.learn_in_episodes)
+    return make_error("diagnose.true_chain needs learn_in_episodes=false (learning from percepts would undo the true chain)", 2);
+  clustering::MemoryServiceConfig mcfg;
+  mcfg.features = cfg.features;
+  mcfg.clusterer = cfg.clusterer;
+  mcfg.whiten = cfg.oracle_memory || cfg.labelled_memory ? clustering::WhitenConfig{} : cfg.whiten;
+  auto made = clustering::MemoryService::make(mcfg);
+  if (!made) return made.error();
+  EvalRun run(world, cfg, kcfg, std::move(made).value());
+  return run.run(progress);
 }
 
 }  // namespace engram::sim
