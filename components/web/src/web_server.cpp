@@ -128,77 +128,95 @@ struct WebServer::Impl {
       // encoder's time is the laptop's, not the robot's.
       if (now - last_jpeg_ns > 33'000'000 && frames.read_latest() == rt::ReadStatus::NewData) {
         last_jpeg_ns = now;
-        const msg::Frame& f = frames.latest();
-        cv::Mat bgr = frame_bgr(f);
-        std::vector<std::uint8_t> buf;
-        if (!bgr.empty() && cv::imencode(".jpg", bgr, buf, {cv::IMWRITE_JPEG_QUALITY, 80})) {
-          std::lock_guard<std::mutex> lock(m);
-          jpeg.swap(buf);
-          frame_seq = f.seq();
-          frame_stamp = f.stamp_ns();
-        }
+        encode_frame(frames.latest());
       }
       if (views.read_latest() == rt::ReadStatus::NewData) make_mosaic(views.latest());
       std::lock_guard<std::mutex> lock(m);
-      if (percepts.read_latest() == rt::ReadStatus::NewData) {
-        const msg::Percept& p = percepts.latest();
-        robot["percept_node"] = p.node();
-        robot["distance"] = p.distance();
-        robot["node_count"] = p.node_count();
-        json matches = json::array();
-        for (std::size_t i = 0; i < p.match_nodes().size() && i < p.match_distances().size(); ++i)
-          matches.push_back({{"node", p.match_nodes()[i]}, {"distance", p.match_distances()[i]}});
-        robot["matches"] = matches;
+      read_robot();
+      read_events();
+      read_health();
+    }
+  }
+
+  void encode_frame(const msg::Frame& f) {
+    cv::Mat bgr = frame_bgr(f);
+    std::vector<std::uint8_t> buf;
+    if (!bgr.empty() && cv::imencode(".jpg", bgr, buf, {cv::IMWRITE_JPEG_QUALITY, 80})) {
+      std::lock_guard<std::mutex> lock(m);
+      jpeg.swap(buf);
+      frame_seq = f.seq();
+      frame_stamp = f.stamp_ns();
+    }
+  }
+
+  // The newest percept, plan and goal node into the snapshot (m held).
+  void read_robot() {
+    if (percepts.read_latest() == rt::ReadStatus::NewData) {
+      const msg::Percept& p = percepts.latest();
+      robot["percept_node"] = p.node();
+      robot["distance"] = p.distance();
+      robot["node_count"] = p.node_count();
+      json matches = json::array();
+      for (std::size_t i = 0; i < p.match_nodes().size() && i < p.match_distances().size(); ++i)
+        matches.push_back({{"node", p.match_nodes()[i]}, {"distance", p.match_distances()[i]}});
+      robot["matches"] = matches;
+    }
+    if (plans.read_latest() == rt::ReadStatus::NewData) {
+      const msg::PlanView& pv = plans.latest();
+      robot["node"] = pv.current_node();
+      robot["goal_node"] = pv.goal_node() == 0xFFFFFFFFu ? json(nullptr) : json(pv.goal_node());
+      robot["has_path"] = pv.has_path();
+      robot["probability"] = pv.probability();
+      json path = json::array();
+      for (auto n : pv.nodes()) path.push_back(n);
+      robot["path"] = path;
+    }
+    if (goal_nodes.read_latest() == rt::ReadStatus::NewData) {
+      const msg::GoalNode& g = goal_nodes.latest();
+      goal = {{"seq", g.goal_seq()}, {"valid", g.valid()}, {"unknown_place", g.unknown_place()}, {"node", g.node()}};
+    }
+  }
+
+  // Help requests and commands, every one (m held).
+  void read_events() {
+    while (msg::HelpRequest* h = helps.front()) {
+      json nodes = json::array();
+      for (std::size_t k = 0; k < h->nodes().size() && k < h->probabilities().size(); ++k)
+        nodes.push_back({{"node", h->nodes()[k]}, {"p", h->probabilities()[k]}});
+      help = {{"seq", h->help_seq()}, {"reason", components::help_name(h->reason())}, {"node", h->current_node()},
+              {"goal", h->goal_node()}, {"steps", h->steps_taken()}, {"estimate", h->estimate()}, {"candidates", nodes}};
+      helps.pop();
+    }
+    while (msg::ActionCommand* c = commands.front()) {
+      planner::Action a = planner::Action::Stop;
+      components::from_msg(c->action(), a);
+      robot["action"] = planner::to_string(a);
+      robot["source"] = components::source_name(c->source());
+      if (c->source() == msg::SOURCE_OPERATOR || c->goal_reached()) {
+        log.push_front({{"seq", c->decision_seq()}, {"action", planner::to_string(a)}, {"source", components::source_name(c->source())},
+                        {"node", c->node()}, {"goal_reached", c->goal_reached()}, {"goal_seq", c->goal_seq()},
+                        {"t_ms", rt::realtime_ns() / 1'000'000}});
+        if (log.size() > 40) log.pop_back();
       }
-      if (plans.read_latest() == rt::ReadStatus::NewData) {
-        const msg::PlanView& pv = plans.latest();
-        robot["node"] = pv.current_node();
-        robot["goal_node"] = pv.goal_node() == 0xFFFFFFFFu ? json(nullptr) : json(pv.goal_node());
-        robot["has_path"] = pv.has_path();
-        robot["probability"] = pv.probability();
-        json path = json::array();
-        for (auto n : pv.nodes()) path.push_back(n);
-        robot["path"] = path;
-      }
-      if (goal_nodes.read_latest() == rt::ReadStatus::NewData) {
-        const msg::GoalNode& g = goal_nodes.latest();
-        goal = {{"seq", g.goal_seq()}, {"valid", g.valid()}, {"unknown_place", g.unknown_place()}, {"node", g.node()}};
-      }
-      while (msg::HelpRequest* h = helps.front()) {
-        json nodes = json::array();
-        for (std::size_t k = 0; k < h->nodes().size() && k < h->probabilities().size(); ++k)
-          nodes.push_back({{"node", h->nodes()[k]}, {"p", h->probabilities()[k]}});
-        help = {{"seq", h->help_seq()}, {"reason", components::help_name(h->reason())}, {"node", h->current_node()},
-                {"goal", h->goal_node()}, {"steps", h->steps_taken()}, {"estimate", h->estimate()}, {"candidates", nodes}};
-        helps.pop();
-      }
-      while (msg::ActionCommand* c = commands.front()) {
-        planner::Action a = planner::Action::Stop;
-        components::from_msg(c->action(), a);
-        robot["action"] = planner::to_string(a);
-        robot["source"] = components::source_name(c->source());
-        if (c->source() == msg::SOURCE_OPERATOR || c->goal_reached()) {
-          log.push_front({{"seq", c->decision_seq()}, {"action", planner::to_string(a)}, {"source", components::source_name(c->source())},
-                          {"node", c->node()}, {"goal_reached", c->goal_reached()}, {"goal_seq", c->goal_seq()},
-                          {"t_ms", rt::realtime_ns() / 1'000'000}});
-          if (log.size() > 40) log.pop_back();
-        }
-        commands.pop();
-      }
-      for (std::size_t i = 0; i < health.size(); ++i) {
-        if (health[i]->read_latest() != rt::ReadStatus::NewData) continue;
-        const msg::Health& h = health[i]->latest();
-        json j = {{"cycles", h.cycles()},           {"misses", h.deadline_misses()}, {"exec_p99_us", h.exec_p99_us()},
-                  {"wake_p99_us", h.wake_p99_us()}, {"e2e_p50_us", h.e2e_p50_us()},  {"e2e_p99_us", h.e2e_p99_us()},
-                  {"status", h.status().to_string()}};
-        health_now[kComponents[i]] = j;
-        auto& hist = health_history[kComponents[i]];
-        hist.push_back({{"misses", h.deadline_misses()}, {"exec_p99_us", h.exec_p99_us()}, {"e2e_p99_us", h.e2e_p99_us()}});
-        if (hist.size() > 120) hist.pop_front();
-        if (std::string(kComponents[i]) == "planner") {
-          const std::string s = h.status().to_string();
-          if (s.rfind("mode ", 0) == 0) robot["mode"] = s.substr(5, s.find(',') - 5);
-        }
+      commands.pop();
+    }
+  }
+
+  // Each component's health, and its recent history (m held).
+  void read_health() {
+    for (std::size_t i = 0; i < health.size(); ++i) {
+      if (health[i]->read_latest() != rt::ReadStatus::NewData) continue;
+      const msg::Health& h = health[i]->latest();
+      json j = {{"cycles", h.cycles()},           {"misses", h.deadline_misses()}, {"exec_p99_us", h.exec_p99_us()},
+                {"wake_p99_us", h.wake_p99_us()}, {"e2e_p50_us", h.e2e_p50_us()},  {"e2e_p99_us", h.e2e_p99_us()},
+                {"status", h.status().to_string()}};
+      health_now[kComponents[i]] = j;
+      auto& hist = health_history[kComponents[i]];
+      hist.push_back({{"misses", h.deadline_misses()}, {"exec_p99_us", h.exec_p99_us()}, {"e2e_p99_us", h.e2e_p99_us()}});
+      if (hist.size() > 120) hist.pop_front();
+      if (std::string(kComponents[i]) == "planner") {
+        const std::string s = h.status().to_string();
+        if (s.rfind("mode ", 0) == 0) robot["mode"] = s.substr(5, s.find(',') - 5);
       }
     }
   }
@@ -306,99 +324,112 @@ struct WebServer::Impl {
       res.set_header("Cache-Control", "no-store");
     });
     s.Get("/api/state", [this](const httplib::Request&, httplib::Response& res) { res.set_content(snapshot(), "application/json"); });
-    s.Get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
-      res.set_header("Cache-Control", "no-store");
-      res.set_chunked_content_provider("text/event-stream", [this](std::size_t, httplib::DataSink& sink) {
-        if (!running.load()) return false;
-        const std::string ev = "data: " + snapshot() + "\n\n";
-        // A client that does not read blocks this write until the server's
-        // write timeout; then its connection is dropped, never queued.
-        if (!sink.write(ev.data(), ev.size())) return false;
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        return running.load();
-      });
-    });
-    s.Post("/api/goal", [this](const httplib::Request& req, httplib::Response& res) {
-      auto j = body_json(req);
-      if (!j) return error(res, 400, j.error().message);
-      msg::Goal g;
-      g.goal_seq(unique_seq());
-      const json& b = j.value();
-      if (b.contains("node")) {
-        if (!b["node"].is_number_unsigned()) return error(res, 400, "field 'node' must be a node number");
-        g.kind(msg::GOAL_NODE);
-        g.node(b["node"].get<std::uint32_t>());
-      } else if (b.value("here", false)) {
-        g.kind(msg::GOAL_CURRENT_VIEW);
-      } else if (b.value("clear", false)) {
-        g.kind(msg::GOAL_CLEAR);
-      } else {
-        return error(res, 400, "give one of 'node', 'here': true, 'clear': true");
-      }
-      if (send(goal_w, g, res, "engram-clustering")) res.set_content(json{{"goal_seq", g.goal_seq()}}.dump(), "application/json");
-    });
-    s.Post("/api/goal/image", [this](const httplib::Request& req, httplib::Response& res) {
-      std::string bytes = req.body;
-      if (req.is_multipart_form_data()) {
-        if (!req.has_file("image")) return error(res, 400, "the form needs a file field 'image'");
-        bytes = req.get_file_value("image").content;
-      }
-      if (bytes.empty()) return error(res, 400, "no image in the request");
-      auto img = components::decode_goal_image(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), "the upload");
-      if (!img) return error(res, 400, img.error().message);
-      const cv::Mat& rgb = img.value();
-      msg::Goal g;
-      g.goal_seq(unique_seq());
-      g.kind(msg::GOAL_IMAGE);
-      g.width(static_cast<std::uint32_t>(rgb.cols));
-      g.height(static_cast<std::uint32_t>(rgb.rows));
-      g.encoding(msg::RGB8);
-      g.image().assign(rgb.data, rgb.data + rgb.total() * 3);
-      if (send(goal_w, g, res, "engram-clustering"))
-        res.set_content(json{{"goal_seq", g.goal_seq()}, {"width", rgb.cols}, {"height", rgb.rows}}.dump(), "application/json");
-    });
-    s.Post("/api/mode", [this](const httplib::Request& req, httplib::Response& res) {
-      auto j = body_json(req);
-      if (!j) return error(res, 400, j.error().message);
-      const json& b = j.value();
-      if (!b.contains("mode") || !b["mode"].is_string()) return error(res, 400, "field 'mode' must be idle, explore, seek or teleop");
-      const std::string mode = b["mode"];
-      msg::ModeRequest r;
-      r.seq(unique_seq());
-      if (mode == "idle") r.mode(msg::MODE_IDLE);
-      else if (mode == "explore") r.mode(msg::MODE_EXPLORE);
-      else if (mode == "seek") r.mode(msg::MODE_SEEK);
-      else if (mode == "teleop") r.mode(msg::MODE_TELEOP);
-      else return error(res, 400, "field 'mode': unknown mode '" + mode + "' (idle, explore, seek, teleop)");
-      if (b.contains("learning") && !b["learning"].is_boolean()) return error(res, 400, "field 'learning' must be true or false");
-      r.learning(b.value("learning", true));
-      if (send(mode_w, r, res, "engram-planner")) res.set_content(json{{"mode", mode}}.dump(), "application/json");
-    });
-    s.Post("/api/override", [this](const httplib::Request& req, httplib::Response& res) {
-      auto j = body_json(req);
-      if (!j) return error(res, 400, j.error().message);
-      const json& b = j.value();
-      planner::Action a;
-      if (!b.contains("action") || !b["action"].is_string() || !planner::parse_action(b["action"].get<std::string>(), a))
-        return error(res, 400, "field 'action' must be forward, spin_left, spin_right, back or stop");
-      msg::Override o;
-      o.seq(unique_seq());
-      o.action(components::to_msg(a));
-      if (send(override_w, o, res, "engram-planner")) {
-        std::lock_guard<std::mutex> lock(m);
-        ++sent_overrides;
-        res.set_content(json{{"seq", o.seq()}, {"action", planner::to_string(a)}, {"sent", sent_overrides}}.dump(), "application/json");
-      }
-    });
-    s.Post("/api/locate", [this](const httplib::Request& req, httplib::Response& res) {
-      auto j = body_json(req);
-      if (!j) return error(res, 400, j.error().message);
-      const json& b = j.value();
-      if (!b.contains("node") || !b["node"].is_number_unsigned()) return error(res, 400, "field 'node' must be a node number");
-      msg::Locate l;
-      l.seq(unique_seq());
-      l.node(b["node"].get<std::uint32_t>());
-      if (send(locate_w, l, res, "engram-planner")) res.set_content(json{{"node", l.node()}}.dump(), "application/json");
+    s.Get("/api/events", [this](const httplib::Request&, httplib::Response& res) { get_events(res); });
+    s.Post("/api/goal", [this](const httplib::Request& req, httplib::Response& res) { post_goal(req, res); });
+    s.Post("/api/goal/image", [this](const httplib::Request& req, httplib::Response& res) { post_goal_image(req, res); });
+    s.Post("/api/mode", [this](const httplib::Request& req, httplib::Response& res) { post_mode(req, res); });
+    s.Post("/api/override", [this](const httplib::Request& req, httplib::Response& res) { post_override(req, res); });
+    s.Post("/api/locate", [this](const httplib::Request& req, httplib::Response& res) { post_locate(req, res); });
+  }
+
+  void post_goal(const httplib::Request& req, httplib::Response& res) {
+    auto j = body_json(req);
+    if (!j) return error(res, 400, j.error().message);
+    msg::Goal g;
+    g.goal_seq(unique_seq());
+    const json& b = j.value();
+    if (b.contains("node")) {
+      if (!b["node"].is_number_unsigned()) return error(res, 400, "field 'node' must be a node number");
+      g.kind(msg::GOAL_NODE);
+      g.node(b["node"].get<std::uint32_t>());
+    } else if (b.value("here", false)) {
+      g.kind(msg::GOAL_CURRENT_VIEW);
+    } else if (b.value("clear", false)) {
+      g.kind(msg::GOAL_CLEAR);
+    } else {
+      return error(res, 400, "give one of 'node', 'here': true, 'clear': true");
+    }
+    if (send(goal_w, g, res, "engram-clustering")) res.set_content(json{{"goal_seq", g.goal_seq()}}.dump(), "application/json");
+  }
+
+  void post_goal_image(const httplib::Request& req, httplib::Response& res) {
+    std::string bytes = req.body;
+    if (req.is_multipart_form_data()) {
+      if (!req.has_file("image")) return error(res, 400, "the form needs a file field 'image'");
+      bytes = req.get_file_value("image").content;
+    }
+    if (bytes.empty()) return error(res, 400, "no image in the request");
+    auto img = components::decode_goal_image(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), "the upload");
+    if (!img) return error(res, 400, img.error().message);
+    const cv::Mat& rgb = img.value();
+    msg::Goal g;
+    g.goal_seq(unique_seq());
+    g.kind(msg::GOAL_IMAGE);
+    g.width(static_cast<std::uint32_t>(rgb.cols));
+    g.height(static_cast<std::uint32_t>(rgb.rows));
+    g.encoding(msg::RGB8);
+    g.image().assign(rgb.data, rgb.data + rgb.total() * 3);
+    if (send(goal_w, g, res, "engram-clustering"))
+      res.set_content(json{{"goal_seq", g.goal_seq()}, {"width", rgb.cols}, {"height", rgb.rows}}.dump(), "application/json");
+  }
+
+  void post_mode(const httplib::Request& req, httplib::Response& res) {
+    auto j = body_json(req);
+    if (!j) return error(res, 400, j.error().message);
+    const json& b = j.value();
+    if (!b.contains("mode") || !b["mode"].is_string()) return error(res, 400, "field 'mode' must be idle, explore, seek or teleop");
+    const std::string mode = b["mode"];
+    msg::ModeRequest r;
+    r.seq(unique_seq());
+    if (mode == "idle") r.mode(msg::MODE_IDLE);
+    else if (mode == "explore") r.mode(msg::MODE_EXPLORE);
+    else if (mode == "seek") r.mode(msg::MODE_SEEK);
+    else if (mode == "teleop") r.mode(msg::MODE_TELEOP);
+    else return error(res, 400, "field 'mode': unknown mode '" + mode + "' (idle, explore, seek, teleop)");
+    if (b.contains("learning") && !b["learning"].is_boolean()) return error(res, 400, "field 'learning' must be true or false");
+    r.learning(b.value("learning", true));
+    if (send(mode_w, r, res, "engram-planner")) res.set_content(json{{"mode", mode}}.dump(), "application/json");
+  }
+
+  void post_override(const httplib::Request& req, httplib::Response& res) {
+    auto j = body_json(req);
+    if (!j) return error(res, 400, j.error().message);
+    const json& b = j.value();
+    planner::Action a;
+    if (!b.contains("action") || !b["action"].is_string() || !planner::parse_action(b["action"].get<std::string>(), a))
+      return error(res, 400, "field 'action' must be forward, spin_left, spin_right, back or stop");
+    msg::Override o;
+    o.seq(unique_seq());
+    o.action(components::to_msg(a));
+    if (send(override_w, o, res, "engram-planner")) {
+      std::lock_guard<std::mutex> lock(m);
+      ++sent_overrides;
+      res.set_content(json{{"seq", o.seq()}, {"action", planner::to_string(a)}, {"sent", sent_overrides}}.dump(), "application/json");
+    }
+  }
+
+  void post_locate(const httplib::Request& req, httplib::Response& res) {
+    auto j = body_json(req);
+    if (!j) return error(res, 400, j.error().message);
+    const json& b = j.value();
+    if (!b.contains("node") || !b["node"].is_number_unsigned()) return error(res, 400, "field 'node' must be a node number");
+    msg::Locate l;
+    l.seq(unique_seq());
+    l.node(b["node"].get<std::uint32_t>());
+    if (send(locate_w, l, res, "engram-planner")) res.set_content(json{{"node", l.node()}}.dump(), "application/json");
+  }
+
+  // A live page's event stream: the state every 100 ms while the server runs.
+  void get_events(httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    res.set_chunked_content_provider("text/event-stream", [this](std::size_t, httplib::DataSink& sink) {
+      if (!running.load()) return false;
+      const std::string ev = "data: " + snapshot() + "\n\n";
+      // A client that does not read blocks this write until the server's
+      // write timeout; then its connection is dropped, never queued.
+      if (!sink.write(ev.data(), ev.size())) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      return running.load();
     });
   }
 };
