@@ -303,10 +303,17 @@ TEST(MemoryFile, WhatTheCycleLearnedIsSavedAtShutdownAndLoadsBack) {
     for (int place = 0; place < 4; ++place) {
       const auto f = frame_of(place, static_cast<std::uint32_t>(round * 10 + place));
       ASSERT_TRUE(s.step(image(f), true, p));
-      const long before = engram::test::allocations();
-      file.offer(s);  // the cycle's part: a copy, no allocation
-      EXPECT_EQ(engram::test::allocations() - before, 0);
+      file.offer(s);  // the cycle's part; the saver thread writes it
     }
+  // What offer() does in the cycle, a copy into a clusterer of the same
+  // configuration, allocates nothing (counted here, with no saver thread
+  // running beside it: the counter counts every thread).
+  auto copy = make_clusterer(s.config().clusterer, s.features().dims(), s.features().tag());
+  ASSERT_TRUE(copy);
+  const long before = engram::test::allocations();
+  copy.value()->copy_state_from(s.memory());
+  EXPECT_EQ(engram::test::allocations() - before, 0);
+  EXPECT_EQ(copy.value()->node_count(), s.memory().node_count());
   file.stop_and_save(s);
   file.report();
   auto again = MemoryService::make(small_config());
