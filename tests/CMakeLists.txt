@@ -64,7 +64,7 @@ if(NOT ENGRAM_RUNTIME_ONLY)
   # Someone on the robot's network (with or without an identity), for the
   # security and ROS 2 tests.
   add_executable(engram-test-intruder integration/test_intruder_main.cpp integration/test_intruder.cpp)
-  target_link_libraries(engram-test-intruder PRIVATE engram_components engram_warnings)
+  target_link_libraries(engram-test-intruder PRIVATE engram_planner_wire engram_warnings)
 endif()
 
 # Writes impossible and damaged samples for the fault-injection test.

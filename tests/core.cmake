@@ -23,8 +23,8 @@ set_tests_properties(pipeline_five_processes PROPERTIES LABELS "components;integ
 engram_test(test_decision_cycle LABEL core SOURCES unit/test_decision_cycle.cpp unit/alloc_counter.cpp LIBS engram_planning)
 engram_test(test_actuation LABEL core SOURCES unit/test_actuation.cpp unit/alloc_counter.cpp LIBS engram_actuator_drivers engram_actuator_sim)
 engram_test(test_extensions LABEL components SOURCES unit/test_extensions.cpp
-            LIBS engram_clustering engram_camera_sources engram_actuator_drivers engram_components)
-engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS engram_planning engram_components)
+            LIBS engram_clustering engram_camera_sources engram_actuator_drivers engram_planner_wire)
+engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS engram_planner_wire)
 add_test(NAME faults_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults;integration" TIMEOUT 180 RUN_SERIAL TRUE)
@@ -82,6 +82,10 @@ endif()
 add_test(NAME architecture COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_architecture.sh
          ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(architecture PROPERTIES LABELS "install;integration" TIMEOUT 60)
+
+# No folder depends on another in both directions (from their includes).
+add_test(NAME layering COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_layering.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES LABELS "install;integration" TIMEOUT 60)
 
 # cmake --install: installed binaries find their files under PREFIX/share/engram.
 add_test(NAME install_tree COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_install.sh ${CMAKE_BINARY_DIR})

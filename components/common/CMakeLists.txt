@@ -1,3 +1,3 @@
 add_library(engram_components INTERFACE)
 target_include_directories(engram_components INTERFACE include)
-target_link_libraries(engram_components INTERFACE engram_planning engram_runtime opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(engram_components INTERFACE engram_runtime opencv_core opencv_imgproc opencv_imgcodecs)

@@ -17,7 +17,7 @@
 #include <thread>
 #include "engram/runtime/paths.hpp"
 #include "engram/components/goal_image.hpp"
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/version.hpp"
 #include "engram/runtime/topics.hpp"

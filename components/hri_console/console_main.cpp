@@ -17,7 +17,7 @@
 #include "engram/runtime/cli.hpp"
 #include "engram/runtime/dds_env.hpp"
 #include "engram/components/goal_image.hpp"
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 #include "engram/runtime/paths.hpp"
 #include "engram/runtime/security.hpp"
 #include "engram/version.hpp"

@@ -13,3 +13,9 @@ add_library(engram_planning STATIC
   src/policy.cpp)
 target_include_directories(engram_planning PUBLIC include)
 target_link_libraries(engram_planning PUBLIC engram_clustering engram_map engram_rt_core PRIVATE engram_warnings)
+
+# The planner's types on the wire (engram/planner/wire.hpp), for the programs
+# that speak both: over the topic types' helpers (components/common).
+add_library(engram_planner_wire INTERFACE)
+target_include_directories(engram_planner_wire INTERFACE wire/include)
+target_link_libraries(engram_planner_wire INTERFACE engram_planning engram_components)

@@ -23,6 +23,6 @@ configure_file(assets.hpp.in ${CMAKE_BINARY_DIR}/generated/engram/web/assets.hpp
 
 add_library(engram_web STATIC src/web_server.cpp)
 target_include_directories(engram_web PUBLIC include ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(engram_web PUBLIC engram_components PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json engram_warnings)
+target_link_libraries(engram_web PUBLIC engram_planner_wire PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json engram_warnings)
 add_executable(engram-web app/web_main.cpp)
 target_link_libraries(engram-web PRIVATE engram_web engram_warnings)

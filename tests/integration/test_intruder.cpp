@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 
 namespace engram::intruder {
 

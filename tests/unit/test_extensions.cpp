@@ -14,7 +14,7 @@
 #include "engram/clustering/feature_kinds.hpp"
 #include "engram/clustering/features.hpp"
 #include "engram/clustering/memory.hpp"
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 #include "engram/planner/help_reason.hpp"
 #include "sources.hpp"
 

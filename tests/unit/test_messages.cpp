@@ -1,6 +1,6 @@
 // The sample validators: what each reader drops before a loop sees it.
 #include "engram/components/goal_image.hpp"
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 
 #include <gtest/gtest.h>
 

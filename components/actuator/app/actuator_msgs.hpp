@@ -2,7 +2,7 @@
 // engram-actuator's glue between the topic types and ActuationController.
 // Real-time safe (small fixed-size types, no allocation).
 #include "engram/actuator/actuation_controller.hpp"
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 #include "engram/runtime/clock.hpp"
 #include "engram/runtime/dds.hpp"
 

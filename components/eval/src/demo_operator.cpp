@@ -8,7 +8,7 @@
 #include <fstream>
 #include <thread>
 
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 #include "engram/runtime/cli.hpp"
 #include "engram/runtime/dds_env.hpp"
 #include "engram/runtime/paths.hpp"

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "engram/clustering/memory.hpp"
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 #include "engram/planner/decision_cycle.hpp"
 #include "engram/planner/memory_sync.hpp"
 #include "engram/planner/override_gate.hpp"

@@ -13,7 +13,7 @@
 // set), UDP only (config/dds/ros2.xml), so any DDS implementation matches.
 #include <fmt/core.h>
 
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/topics.hpp"
 #include "ros2_msgs.hpp"

@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "engram/components/goal_image.hpp"
-#include "engram/components/messages.hpp"
+#include "engram/planner/wire.hpp"
 #include "engram/planner/action.hpp"
 #include "engram/runtime/clock.hpp"
 #include "engram/web/assets.hpp"

@@ -1,11 +1,11 @@
 #pragma once
-// Glue between the topic types and the core libraries: enum conversions and
-// the validators that reject samples with impossible values. Real-time safe.
+// The topic types' own helpers: the validators that reject samples with
+// impossible values, and sequences reserved ahead. Depends on the topic
+// types only (the planner's types on the wire: engram/planner/wire.hpp).
+// Real-time safe unless marked.
 #include <cmath>
 #include <cstdint>
 
-#include "engram/planner/help_reason.hpp"
-#include "engram/planner/policy.hpp"
 #include "engram/runtime/msgs.hpp"
 
 namespace engram::components {
@@ -27,55 +27,6 @@ inline void reserve(msg::PlanView& p) {
 }
 inline void reserve(msg::Frame& f) { f.data().reserve(msg::MAX_FRAME_BYTES); }
 
-inline msg::Action to_msg(planner::Action a) noexcept { return static_cast<msg::Action>(a); }
-inline bool from_msg(msg::Action a, planner::Action& out) noexcept {
-  const auto v = static_cast<std::uint32_t>(a);
-  if (v > static_cast<std::uint32_t>(planner::Action::Back)) return false;
-  out = static_cast<planner::Action>(v);
-  return true;
-}
-inline msg::CommandSource to_msg(planner::Source s) noexcept {
-  switch (s) {
-    case planner::Source::Autonomous: return msg::SOURCE_AUTONOMOUS;
-    case planner::Source::Operator: return msg::SOURCE_OPERATOR;
-    case planner::Source::Explore: return msg::SOURCE_EXPLORE;
-    case planner::Source::Stop: return msg::SOURCE_STOP;
-  }
-  return msg::SOURCE_STOP;
-}
-// Both ways from the one table of reasons (engram/planner/help_reason.hpp):
-// a reason without its IDL enumerator does not compile.
-#define ENGRAM_HELP_TO_MSG(name, wire, idl) \
-  case planner::HelpReason::name: return msg::idl;
-#define ENGRAM_HELP_FROM_MSG(name, wire, idl) \
-  case msg::idl: out = planner::HelpReason::name; return true;
-/// Real-time safe. Only a request with a reason is published (None never is;
-/// it maps to the first reason only so that the function is total).
-inline msg::HelpReason to_msg(planner::HelpReason r) noexcept {
-  switch (r) {
-    ENGRAM_HELP_REASONS(ENGRAM_HELP_TO_MSG)
-    case planner::HelpReason::None: break;
-  }
-  return msg::HelpReason{};
-}
-/// Real-time safe. False for a value no reason has (a bad sample).
-inline bool from_msg(msg::HelpReason r, planner::HelpReason& out) noexcept {
-  switch (r) {
-    ENGRAM_HELP_REASONS(ENGRAM_HELP_FROM_MSG)
-  }
-  return false;
-}
-#undef ENGRAM_HELP_TO_MSG
-#undef ENGRAM_HELP_FROM_MSG
-inline bool from_msg(msg::Mode m, planner::Mode& out) noexcept {
-  switch (m) {
-    case msg::MODE_IDLE: out = planner::Mode::Idle; return true;
-    case msg::MODE_EXPLORE: out = planner::Mode::Explore; return true;
-    case msg::MODE_SEEK: out = planner::Mode::Seek; return true;
-    case msg::MODE_TELEOP: out = planner::Mode::Teleop; return true;
-  }
-  return false;
-}
 inline const char* source_name(msg::CommandSource s) noexcept {
   switch (s) {
     case msg::SOURCE_AUTONOMOUS: return "autonomous";
@@ -84,11 +35,6 @@ inline const char* source_name(msg::CommandSource s) noexcept {
     case msg::SOURCE_STOP: return "stop";
   }
   return "?";
-}
-// The names are the planner's (planner::to_string): one table.
-inline const char* help_name(msg::HelpReason r) noexcept {
-  planner::HelpReason h = planner::HelpReason::None;
-  return from_msg(r, h) ? planner::to_string(h) : "?";
 }
 inline std::size_t bytes_per_pixel(msg::Encoding e) noexcept {
   switch (e) {
@@ -128,14 +74,9 @@ inline bool goal_node_ok(const msg::GoalNode& g, std::uint32_t nodes) noexcept {
 inline bool merge_ok(const msg::NodeMerge& m, std::uint32_t nodes) noexcept {
   return m.kept() < nodes && m.removed() < nodes && m.kept() != m.removed();
 }
-inline bool override_ok(const msg::Override& o) noexcept {
-  planner::Action a;
-  return from_msg(o.action(), a);
-}
-inline bool mode_ok(const msg::ModeRequest& r) noexcept {
-  planner::Mode m;
-  return from_msg(r.mode(), m);
-}
+inline bool action_ok(msg::Action a) noexcept { return static_cast<std::uint32_t>(a) <= msg::ACTION_BACK; }
+inline bool override_ok(const msg::Override& o) noexcept { return action_ok(o.action()); }
+inline bool mode_ok(const msg::ModeRequest& r) noexcept { return static_cast<std::uint32_t>(r.mode()) <= msg::MODE_TELEOP; }
 inline bool locate_ok(const msg::Locate& l, std::uint32_t nodes) noexcept { return l.node() < nodes; }
 /// A body's measured motion within reason: finite, at most 100 m and one
 /// full turn per action.
@@ -144,10 +85,7 @@ inline bool actuator_state_ok(const msg::ActuatorState& s) noexcept {
   const float d = s.odom_forward_m(), t = s.odom_turn_rad();
   return std::isfinite(d) && std::isfinite(t) && std::abs(d) <= 100.0f && std::abs(t) <= 6.2831855f;
 }
-inline bool command_ok(const msg::ActionCommand& c) noexcept {
-  planner::Action a;
-  return from_msg(c.action(), a);
-}
+inline bool command_ok(const msg::ActionCommand& c) noexcept { return action_ok(c.action()); }
 /// The winner and its best matches: ids in range, distances finite, not
 /// negative and nearest first, matches[0] the winner.
 inline bool percept_ok(const msg::Percept& p, std::uint32_t nodes) noexcept {

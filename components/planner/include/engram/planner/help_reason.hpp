@@ -3,7 +3,7 @@
 //   X(enumerator, wire name, IDL enumerator of msg::HelpReason)
 // planner::HelpReason, its name (to_string, what the console, the web page,
 // the evaluator and logs print) and the conversions to and from the wire
-// (engram/components/messages.hpp) are all made from this table, so a
+// (engram/planner/wire.hpp) are all made from this table, so a
 // reason added here without its IDL enumerator (idl/engram.idl, in the
 // same order) does not compile. A new reason is one line here, one in the
 // IDL, and the policy that raises it.
