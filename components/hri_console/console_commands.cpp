@@ -252,61 +252,41 @@ int cmd_locate(rt::Participant& p, const Opts& o) {
   return 0;
 }
 
-int cmd_override(rt::Participant& p, const Opts& o) {
-  if (o.pos.size() != 1) return usage_error("override needs one ACTION");
-  planner::Action a;
-  if (!planner::parse_action(o.pos[0], a)) {
-    fmt::print(stderr, "engram-console: unknown action '{}' (forward, spin_left, spin_right, back, stop)\n", o.pos[0]);
-    return 2;
+// override --wait: until the planner's and the actuator's writers deliver
+// here, then what came before is dropped.
+void wait_for_links(rt::Reader<msg::ActionCommand>& cmds, rt::Reader<msg::ActuatorState>& states) {
+  for (int i = 0; i < 100 && (cmds.matched() == 0 || states.matched() == 0); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // These readers having matched does not mean the planner's and the
+  // actuator's writers have matched them: with DDS Security that side
+  // waits for its own exchange of keys, and until then their samples are
+  // not sent here (a command decided in between would never be seen). A
+  // moving robot reports every decision and every action it finishes:
+  // wait (up to 10 s: a lost handshake message is resent every 500 ms,
+  // and under load several in a row have been lost) for one of each, so
+  // the round trip is timed over links that work. A robot standing still
+  // reports nothing until the override moves it. What came before the
+  // override is then dropped.
+  const auto links_end = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < links_end && !(cmds.front() && states.front())) {
+    if (!cmds.front()) cmds.wait(50'000'000);
+    else states.wait(50'000'000);
   }
-  msg::Override ov;
-  ov.seq(unique_seq());
-  ov.action(components::to_msg(a));
-  const bool wait = o.kv.count("wait") > 0;
-  // --wait: watch the planner's commands and the actuator's state, so the
-  // operator learns that the override was applied, once, and how long the
-  // round trip took (console -> planner -> actuator -> console).
-  rt::Reader<msg::ActionCommand> cmds;
-  rt::Reader<msg::ActuatorState> states;
-  if (wait && (!cmds.open(p, rt::topics::kCommand, rt::Delivery::Queue, 512) ||
-               !states.open(p, rt::topics::kActuatorState.name, rt::QosPreset::Status, rt::Delivery::Queue, 512))) {
-    return 1;
-  }
-  if (wait) {
-    for (int i = 0; i < 100 && (cmds.matched() == 0 || states.matched() == 0); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    // These readers having matched does not mean the planner's and the
-    // actuator's writers have matched them: with DDS Security that side
-    // waits for its own exchange of keys, and until then their samples are
-    // not sent here (a command decided in between would never be seen). A
-    // moving robot reports every decision and every action it finishes:
-    // wait (up to 10 s: a lost handshake message is resent every 500 ms,
-    // and under load several in a row have been lost) for one of each, so
-    // the round trip is timed over links that work. A robot standing still
-    // reports nothing until the override moves it. What came before the
-    // override is then dropped.
-    const auto links_end = Clock::now() + std::chrono::seconds(10);
-    while (Clock::now() < links_end && !(cmds.front() && states.front())) {
-      if (!cmds.front()) cmds.wait(50'000'000);
-      else states.wait(50'000'000);
-    }
-    while (cmds.front()) cmds.pop();
-    while (states.front()) states.pop();
-  }
-  if (!wait) {
-    if (!send_to_planner<msg::Override>(p, rt::topics::kOverride, ov)) return 1;
-    fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
-    return 0;
-  }
-  // The writer lives until the effect is seen (no acknowledgement wait: it
-  // comes with the next heartbeat, up to 100 ms later).
-  rt::Writer<msg::Override> w;
-  if (!open_override_writer(p, w)) return 1;
-  const auto t0 = Clock::now();
-  w.write(ov);
-  const double timeout = num_arg(o, "timeout", 3.0);
+  while (cmds.front()) cmds.pop();
+  while (states.front()) states.pop();
+}
+
+// What override --wait saw: the operator commands of the override's action,
+// when the planner decided it and when the actuator applied it.
+struct OverrideSeen {
   std::uint64_t seq = 0;
   int operator_cmds = 0;
   double planner_ms = -1, actuator_ms = -1;
+};
+
+OverrideSeen watch_override(rt::Reader<msg::ActionCommand>& cmds, rt::Reader<msg::ActuatorState>& states, const msg::Override& ov,
+                            Clock::time_point t0, double timeout) {
+  OverrideSeen seen;
+  auto& [seq, operator_cmds, planner_ms, actuator_ms] = seen;
   auto ms_since = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
   // After the first operator command, watch a little longer to count repeats.
   while (ms_since() < timeout * 1000 && !(actuator_ms >= 0 && ms_since() > actuator_ms + 500)) {
@@ -328,6 +308,46 @@ int cmd_override(rt::Participant& p, const Opts& o) {
       states.pop();
     }
   }
+  return seen;
+}
+
+int cmd_override(rt::Participant& p, const Opts& o) {
+  if (o.pos.size() != 1) return usage_error("override needs one ACTION");
+  planner::Action a;
+  if (!planner::parse_action(o.pos[0], a)) {
+    fmt::print(stderr, "engram-console: unknown action '{}' (forward, spin_left, spin_right, back, stop)\n", o.pos[0]);
+    return 2;
+  }
+  msg::Override ov;
+  ov.seq(unique_seq());
+  ov.action(components::to_msg(a));
+  const bool wait = o.kv.count("wait") > 0;
+  // --wait: watch the planner's commands and the actuator's state, so the
+  // operator learns that the override was applied, once, and how long the
+  // round trip took (console -> planner -> actuator -> console).
+  rt::Reader<msg::ActionCommand> cmds;
+  rt::Reader<msg::ActuatorState> states;
+  if (wait && (!cmds.open(p, rt::topics::kCommand, rt::Delivery::Queue, 512) ||
+               !states.open(p, rt::topics::kActuatorState.name, rt::QosPreset::Status, rt::Delivery::Queue, 512))) {
+    return 1;
+  }
+  if (wait) {
+    wait_for_links(cmds, states);
+  }
+  if (!wait) {
+    if (!send_to_planner<msg::Override>(p, rt::topics::kOverride, ov)) return 1;
+    fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
+    return 0;
+  }
+  // The writer lives until the effect is seen (no acknowledgement wait: it
+  // comes with the next heartbeat, up to 100 ms later).
+  rt::Writer<msg::Override> w;
+  if (!open_override_writer(p, w)) return 1;
+  const auto t0 = Clock::now();
+  w.write(ov);
+  const double timeout = num_arg(o, "timeout", 3.0);
+  const OverrideSeen seen = watch_override(cmds, states, ov, t0, timeout);
+  const auto& [seq, operator_cmds, planner_ms, actuator_ms] = seen;
   if (planner_ms < 0) {
     fmt::print(stderr, "engram-console: the planner made no operator command of {} within {} s\n", planner::to_string(a), timeout);
     return 1;

@@ -211,84 +211,82 @@ int run_one(int argc, char** argv) {
   return 0;
 }
 
-int run_sweep(int argc, char** argv) {
+// engram-eval sweep's own options; the rest are the evaluator's.
+struct SweepArgs {
   std::string clusterers = "touzet,kohonen,bsoc", nodes = "64,256", steps = "5000", operators = "none,oracle", csv;
   // The perception axes (empty: the configuration's value) and the seeds.
   std::string noises, drifts, slips, jitters, seeds;
   int jobs = 2;
-  std::vector<std::string> rest{argv[0]};
+  std::vector<std::string> rest;
+};
+
+SweepArgs parse_sweep_args(int argc, char** argv) {
+  SweepArgs a;
+  a.rest.push_back(argv[0]);
   for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
+    const std::string arg = argv[i];
     auto val = [&](std::string& out) {
       if (i + 1 >= argc) {
-        fmt::print(stderr, "engram-eval sweep: {} needs a value\n", a);
+        fmt::print(stderr, "engram-eval sweep: {} needs a value\n", arg);
         std::exit(2);
       }
       out = argv[++i];
     };
-    if (a == "--clusterers") val(clusterers);
-    else if (a == "--nodes") val(nodes);
-    else if (a == "--train-steps") val(steps);
-    else if (a == "--operators") val(operators);
-    else if (a == "--noise") val(noises);
-    else if (a == "--drift") val(drifts);
-    else if (a == "--slip") val(slips);
-    else if (a == "--jitter") val(jitters);
-    else if (a == "--seeds") val(seeds);
-    else if (a == "--csv") val(csv);
-    else if (a == "--jobs") {
+    if (arg == "--clusterers") val(a.clusterers);
+    else if (arg == "--nodes") val(a.nodes);
+    else if (arg == "--train-steps") val(a.steps);
+    else if (arg == "--operators") val(a.operators);
+    else if (arg == "--noise") val(a.noises);
+    else if (arg == "--drift") val(a.drifts);
+    else if (arg == "--slip") val(a.slips);
+    else if (arg == "--jitter") val(a.jitters);
+    else if (arg == "--seeds") val(a.seeds);
+    else if (arg == "--csv") val(a.csv);
+    else if (arg == "--jobs") {
       std::string j;
       val(j);
-      jobs = std::max(1, std::atoi(j.c_str()));
-    } else rest.push_back(a);
+      a.jobs = std::max(1, std::atoi(j.c_str()));
+    } else a.rest.push_back(arg);
   }
-  Parsed p;
-  const Config base = config_from_rest(rest, "engram-eval sweep",
-                                       "clusterers x node counts x training steps x operators x perception x seeds on one world, each a comma list: "
-                                       "--clusterers touzet,kohonen,bsoc --nodes 64,256 --train-steps 5000 --operators none,oracle "
-                                       "--noise 0,2,4,8 --drift 0,0.2,0.4 --slip 0,0.05,0.1 --jitter 0,0.1,0.2 (the rest position's "
-                                       "std-dev in cells; the heading's is 30x it in degrees) --seeds 1,2,3; --csv FILE, --jobs J",
-                                       &p);
-  auto world = sim::load_world(base.get_string("world"));
-  if (!world) {
-    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
-    return 2;
-  }
-  if (base.get_string("sim.profile") == "ideal" && !(noises + drifts + slips + jitters).empty()) {
-    fmt::print(stderr, "engram-eval sweep: --noise, --drift, --slip and --jitter need sim.profile=realistic (ideal sets them all to 0)\n");
-    return 2;
-  }
-  // A perception axis: the values to set, or the configuration's own value once.
-  auto axis = [&](const std::string& list, const char* flag, const char* key) {
-    std::vector<std::string> v;
-    if (list.empty()) {
-      v.push_back(fmt::format("{}", base.get_double(key)));
-      return v;
-    }
-    for (const auto& x : split(list)) {
-      char* e = nullptr;
-      const double d = std::strtod(x.c_str(), &e);
-      if (x.empty() || *e != '\0' || !std::isfinite(d)) {
-        fmt::print(stderr, "engram-eval sweep: {}: '{}' is not a number\n", flag, x);
-        std::exit(2);
-      }
-      v.push_back(x);
-    }
+  return a;
+}
+
+struct SweepJob {
+  sim::EvalConfig cfg;
+  std::string noise, drift, slip, jitter;
+  Result<sim::EvalResult> result = make_error("not run");
+};
+
+// A perception axis: the values to set, or the configuration's own value once.
+std::vector<std::string> sweep_axis(const Config& base, const std::string& list, const char* flag, const char* key) {
+  std::vector<std::string> v;
+  if (list.empty()) {
+    v.push_back(fmt::format("{}", base.get_double(key)));
     return v;
-  };
-  const auto noise_v = axis(noises, "--noise", "render.noise"), drift_v = axis(drifts, "--drift", "render.drift"),
-             slip_v = axis(slips, "--slip", "kinematics.slip"), jitter_v = axis(jitters, "--jitter", "kinematics.position_jitter");
-  std::vector<std::string> seed_v = seeds.empty() ? std::vector<std::string>{std::to_string(base.get_int("seed"))} : split(seeds);
-  struct Job {
-    sim::EvalConfig cfg;
-    std::string noise, drift, slip, jitter;
-    Result<sim::EvalResult> result = make_error("not run");
-  };
-  std::vector<Job> work;
-  for (const auto& k : split(clusterers))
-    for (const auto& n : split(nodes))
-      for (const auto& t : split(steps))
-        for (const auto& o : split(operators))
+  }
+  for (const auto& x : split(list)) {
+    char* e = nullptr;
+    const double d = std::strtod(x.c_str(), &e);
+    if (x.empty() || *e != '\0' || !std::isfinite(d)) {
+      fmt::print(stderr, "engram-eval sweep: {}: '{}' is not a number\n", flag, x);
+      std::exit(2);
+    }
+    v.push_back(x);
+  }
+  return v;
+}
+
+// Every combination of the axes, each an evaluator configuration.
+std::vector<SweepJob> sweep_jobs(const SweepArgs& a, const Config& base, const Parsed& p) {
+  const auto noise_v = sweep_axis(base, a.noises, "--noise", "render.noise"), drift_v = sweep_axis(base, a.drifts, "--drift", "render.drift"),
+             slip_v = sweep_axis(base, a.slips, "--slip", "kinematics.slip"),
+             jitter_v = sweep_axis(base, a.jitters, "--jitter", "kinematics.position_jitter");
+  std::vector<std::string> seed_v = a.seeds.empty() ? std::vector<std::string>{std::to_string(base.get_int("seed"))} : split(a.seeds);
+  std::vector<SweepJob> work;
+  for (const auto& k : split(a.clusterers))
+    for (const auto& n : split(a.nodes))
+      for (const auto& t : split(a.steps))
+        for (const auto& o : split(a.operators))
           for (const auto& nz : noise_v)
             for (const auto& dr : drift_v)
               for (const auto& sl : slip_v)
@@ -296,10 +294,10 @@ int run_sweep(int argc, char** argv) {
                   for (const auto& sd : seed_v) {
                     std::vector<std::string> sets{"memory.clusterer=" + k, "memory.nodes=" + n, "train_steps=" + t, "operator=" + o,
                                                   "seed=" + sd};
-                    if (!noises.empty()) sets.push_back("render.noise=" + nz);
-                    if (!drifts.empty()) sets.push_back("render.drift=" + dr);
-                    if (!slips.empty()) sets.push_back("kinematics.slip=" + sl);
-                    if (!jitters.empty()) {
+                    if (!a.noises.empty()) sets.push_back("render.noise=" + nz);
+                    if (!a.drifts.empty()) sets.push_back("render.drift=" + dr);
+                    if (!a.slips.empty()) sets.push_back("kinematics.slip=" + sl);
+                    if (!a.jitters.empty()) {
                       // Jitter j: the rest position's std-dev j of a cell and the
                       // heading's 30 j degrees (the defaults 0.1 and 3 together).
                       sets.push_back("kinematics.position_jitter=" + ji);
@@ -311,23 +309,32 @@ int run_sweep(int argc, char** argv) {
                       args.push_back(s);
                     }
                     std::vector<char*> v;
-                    for (auto& a : args) v.push_back(a.data());
+                    for (auto& arg : args) v.push_back(arg.data());
                     Config c = load_config_or_exit(eval_schema(), static_cast<int>(v.size()), v.data(), "engram-eval sweep", "");
-                    work.push_back(Job{eval_config_from(c), nz, dr, sl, ji});
+                    work.push_back(SweepJob{eval_config_from(c), nz, dr, sl, ji});
                   }
+  return work;
+}
+
+// The jobs on `jobs` threads, with a progress line.
+void run_sweep_jobs(const sim::World& world, std::vector<SweepJob>& work, int jobs) {
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex print;
   std::vector<std::thread> pool;
   for (int j = 0; j < jobs; ++j)
     pool.emplace_back([&] {
       for (std::size_t i; (i = next++) < work.size();) {
-        work[i].result = sim::run_eval(*world, work[i].cfg);
+        work[i].result = sim::run_eval(world, work[i].cfg);
         std::lock_guard<std::mutex> lock(print);
         fmt::print(stderr, "\rsweep [{}/{}]", ++done, work.size());
       }
     });
   for (auto& t : pool) t.join();
   fmt::print(stderr, "\n");
+}
+
+// The table on stdout and, with --csv, the same rows in a file. The exit code.
+int print_sweep(const std::vector<SweepJob>& work, const std::string& csv) {
   fmt::print("| world | clusterer | nodes | train steps | operator | noise | drift | slip | jitter | seed | goals reached | goal node | "
              "steps/optimal (mean, median) | help requests | overrides | QE | TE | closed-loop steps/s |\n");
   fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -365,6 +372,29 @@ int run_sweep(int argc, char** argv) {
     }
   }
   return failed ? 1 : 0;
+}
+
+int run_sweep(int argc, char** argv) {
+  const SweepArgs a = parse_sweep_args(argc, argv);
+  Parsed p;
+  const Config base = config_from_rest(a.rest, "engram-eval sweep",
+                                       "clusterers x node counts x training steps x operators x perception x seeds on one world, each a comma list: "
+                                       "--clusterers touzet,kohonen,bsoc --nodes 64,256 --train-steps 5000 --operators none,oracle "
+                                       "--noise 0,2,4,8 --drift 0,0.2,0.4 --slip 0,0.05,0.1 --jitter 0,0.1,0.2 (the rest position's "
+                                       "std-dev in cells; the heading's is 30x it in degrees) --seeds 1,2,3; --csv FILE, --jobs J",
+                                       &p);
+  auto world = sim::load_world(base.get_string("world"));
+  if (!world) {
+    fmt::print(stderr, "engram-eval: {}\n", world.error().message);
+    return 2;
+  }
+  if (base.get_string("sim.profile") == "ideal" && !(a.noises + a.drifts + a.slips + a.jitters).empty()) {
+    fmt::print(stderr, "engram-eval sweep: --noise, --drift, --slip and --jitter need sim.profile=realistic (ideal sets them all to 0)\n");
+    return 2;
+  }
+  std::vector<SweepJob> work = sweep_jobs(a, base, p);
+  run_sweep_jobs(*world, work, a.jobs);
+  return print_sweep(work, a.csv);
 }
 
 
@@ -412,6 +442,119 @@ int run_view(int argc, char** argv) {
 // state. A memory can only separate places whose ratio is well below 1.
 // With --whiten N the views are first mapped as the memory maps them once
 // it has seen N spin-away-and-back pairs (memory.whiten_pairs).
+// --whiten N: the features mapped as the memory maps them once whitened,
+// from N pairs of two views of one state (states drawn at random; views 1
+// and 2, never the query), as a spin away and back gives them. n_pairs
+// becomes 0 when there is nothing to whiten.
+void whiten_views(const Config& cfg, std::vector<float>& v, std::size_t n_states, std::size_t Ks, std::size_t D, int& n_pairs,
+                  std::mt19937_64& rng) {
+  clustering::WhitenConfig wc = clustering::whiten_config_from(cfg);
+  wc.pairs = static_cast<std::uint32_t>(n_pairs);
+  clustering::Whitener wh(static_cast<int>(D), wc);
+  std::vector<float> spare(D, 0.0f);
+  std::uniform_int_distribution<std::size_t> any(0, n_states - 1);
+  bool done = false;
+  while (!done) {
+    const std::size_t s = any(rng);
+    (void)wh.observe(&v[(s * Ks + 1) * D], 0);
+    (void)wh.observe(spare.data(), 1);
+    done = wh.observe(&v[(s * Ks + 2) * D], -1);
+  }
+  // With exact repeats the pairs do not differ and the memory makes no
+  // map either: measured unwhitened, as it would match.
+  if (auto st = wh.estimate(); !st) {
+    fmt::print("  not whitened: {}\n", st.error().message);
+    n_pairs = 0;
+  } else {
+    for (std::size_t i = 0; i < n_states * Ks; ++i) wh.apply_in_place(&v[i * D]);
+  }
+}
+
+// Each state's view 0 against every prototype: its own, and the nearest other.
+struct SepStats {
+  std::vector<double> same, other, ratio;
+  std::size_t wrong = 0, wrong_near = 0, twins = 0;
+  double nameable = 0;  // sum over states of 1 / (states that look exactly like it, itself included)
+};
+
+SepStats separability_stats(const std::vector<float>& v, const std::vector<float>& proto, const std::vector<sim::Pose>& states,
+                            std::size_t Ks, std::size_t D, const clustering::Alignment& align, sim::OptimalPaths& op) {
+  // Matched as the memory matches: the least distance over the sideways
+  // shifts memory.max_shift allows (the query shifted, edges repeated).
+  std::vector<float> shifted(D);
+  auto dist = [&](std::size_t q, std::size_t p) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int s = -align.max_shift; s <= align.max_shift; ++s) {
+      const float* x = &v[q * Ks * D];
+      if (s != 0) {
+        clustering::shift_columns(align, x, s, shifted.data());
+        x = shifted.data();
+      }
+      double sum = 0;
+      for (std::size_t i = 0; i < D; ++i) {
+        const double d = x[i] - proto[p * D + i];
+        sum += d * d;
+      }
+      best = std::min(best, sum);
+    }
+    return std::sqrt(best);
+  };
+  SepStats st;
+  auto& [same, other, ratio, wrong, wrong_near, twins, nameable] = st;
+  for (std::size_t s = 0; s < states.size(); ++s) {
+    const double d_same = dist(s, s);
+    double d_other = 1e300;
+    std::size_t nearest = s, alike = 1;
+    for (std::size_t t = 0; t < states.size(); ++t)
+      if (t != s) {
+        const double dd = dist(s, t);
+        alike += dd < 1e-4;
+        if (dd < d_other) {
+          d_other = dd;
+          nearest = t;
+        }
+      }
+    nameable += 1.0 / static_cast<double>(alike);
+    same.push_back(d_same);
+    other.push_back(d_other);
+    twins += alike > 1;  // another place looks exactly alike: no single view tells them apart
+    ratio.push_back(d_same / std::max(1e-12, d_other));
+    if (d_other < d_same) {
+      ++wrong;
+      // A look-alike within one action (a neighbour on the map) is a local
+      // confusion the chain's prediction can resolve; a far one is not.
+      wrong_near += op.distance(states[s], states[nearest]) <= 1 || op.distance(states[nearest], states[s]) <= 1;
+    }
+  }
+  return st;
+}
+
+void print_separability(const sim::World& world, std::size_t n_states, int K, const std::string& tag, int max_shift, int n_pairs,
+                        SepStats st) {
+  auto& [same, other, ratio, wrong, wrong_near, twins, nameable] = st;
+  auto pct = [](std::vector<double> x, double q) {
+    std::sort(x.begin(), x.end());
+    return x.empty() ? 0.0 : x[std::min(x.size() - 1, static_cast<std::size_t>(q * static_cast<double>(x.size())))];
+  };
+  fmt::print("{}: {} states, prototype = mean of {} views, features {}, max_shift {}, whitened from {} pairs\n", world.name,
+             n_states, K - 1, tag, max_shift, n_pairs);
+  fmt::print("  to own prototype      p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(same, 0.1), pct(same, 0.5), pct(same, 0.9));
+  fmt::print("  to nearest other one  p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(other, 0.1), pct(other, 0.5), pct(other, 0.9));
+  fmt::print("  nearest prototype is another state's: {:.1f}% ({:.1f}% one action away), ratio p50 {:.3f} p90 {:.3f}\n",
+             100.0 * static_cast<double>(wrong) / static_cast<double>(n_states),
+             100.0 * static_cast<double>(wrong_near) / static_cast<double>(n_states), pct(ratio, 0.5), pct(ratio, 0.9));
+  // With exact views (sim.profile=ideal) this bounds what a single goal
+  // image can name: a twin's goal is reached only by luck.
+  fmt::print("  another state's prototype is identical (distance < 1e-4): {:.1f}%\n",
+             100.0 * static_cast<double>(twins) / static_cast<double>(n_states));
+  // Of m states that look exactly alike, a goal image names the right one
+  // one time in m at best, whatever the memory: the most goals (drawn
+  // uniformly, as engram-eval draws them) that any memory of these features
+  // can recognise.
+  fmt::print("  a goal image can name its own state for at most {:.1f}% of goals (1 in m of m identical states)\n",
+             100.0 * nameable / static_cast<double>(std::max<std::size_t>(1, n_states)));
+}
+
 int run_separability(int argc, char** argv) {
   std::string views_s = "5", whiten_s = "0";
   std::vector<std::string> rest{argv[0]};
@@ -443,9 +586,6 @@ int run_separability(int argc, char** argv) {
       (void)fx.extract(r.render(kin.jitter(states[s]), frame), &v[(s * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)) * D]);
     }
   const std::size_t Ks = static_cast<std::size_t>(K);
-  // --whiten N: the features mapped as the memory maps them once whitened,
-  // from N pairs of two views of one state (states drawn at random; views 1
-  // and 2, never the query), as a spin away and back gives them.
   char* whiten_end = nullptr;
   const long whiten_l = std::strtol(whiten_s.c_str(), &whiten_end, 10);
   if (whiten_s.empty() || *whiten_end != '\0' || whiten_l < 0 || whiten_l > 100000) {
@@ -453,108 +593,20 @@ int run_separability(int argc, char** argv) {
     return 2;
   }
   int n_pairs = static_cast<int>(whiten_l);
-  if (n_pairs > 0) {
-    if (K < 3) {
-      fmt::print(stderr, "engram-eval separability: --whiten needs --views 3 or more\n");
-      return 2;
-    }
-    clustering::WhitenConfig wc = clustering::whiten_config_from(cfg);
-    wc.pairs = static_cast<std::uint32_t>(n_pairs);
-    clustering::Whitener wh(static_cast<int>(D), wc);
-    std::vector<float> spare(D, 0.0f);
-    std::uniform_int_distribution<std::size_t> any(0, states.size() - 1);
-    bool done = false;
-    while (!done) {
-      const std::size_t s = any(rng);
-      (void)wh.observe(&v[(s * Ks + 1) * D], 0);
-      (void)wh.observe(spare.data(), 1);
-      done = wh.observe(&v[(s * Ks + 2) * D], -1);
-    }
-    // With exact repeats the pairs do not differ and the memory makes no
-    // map either: measured unwhitened, as it would match.
-    if (auto st = wh.estimate(); !st) {
-      fmt::print("  not whitened: {}\n", st.error().message);
-      n_pairs = 0;
-    } else {
-      for (std::size_t i = 0; i < states.size() * Ks; ++i) wh.apply_in_place(&v[i * D]);
-    }
+  if (n_pairs > 0 && K < 3) {
+    fmt::print(stderr, "engram-eval separability: --whiten needs --views 3 or more\n");
+    return 2;
   }
+  if (n_pairs > 0) whiten_views(cfg, v, states.size(), Ks, D, n_pairs, rng);
   // Each state's prototype: the mean of its views 1..K-1 (what a memory
   // that averaged them would hold); the query: view 0.
   std::vector<float> proto(states.size() * D, 0.0f);
   for (std::size_t s = 0; s < states.size(); ++s)
     for (std::size_t k = 1; k < Ks; ++k)
       for (std::size_t i = 0; i < D; ++i) proto[s * D + i] += v[(s * Ks + k) * D + i] / static_cast<float>(Ks - 1);
-  // Matched as the memory matches: the least distance over the sideways
-  // shifts memory.max_shift allows (the query shifted, edges repeated).
   const clustering::Alignment align = clustering::clusterer_config_from(cfg).alignment;
-  std::vector<float> shifted(D);
-  auto dist = [&](std::size_t q, std::size_t p) {
-    double best = std::numeric_limits<double>::infinity();
-    for (int s = -align.max_shift; s <= align.max_shift; ++s) {
-      const float* x = &v[q * Ks * D];
-      if (s != 0) {
-        clustering::shift_columns(align, x, s, shifted.data());
-        x = shifted.data();
-      }
-      double sum = 0;
-      for (std::size_t i = 0; i < D; ++i) {
-        const double d = x[i] - proto[p * D + i];
-        sum += d * d;
-      }
-      best = std::min(best, sum);
-    }
-    return std::sqrt(best);
-  };
-  std::vector<double> same, other, ratio;
-  std::size_t wrong = 0, wrong_near = 0, twins = 0;
-  double nameable = 0;  // sum over states of 1 / (states that look exactly like it, itself included)
-  for (std::size_t s = 0; s < states.size(); ++s) {
-    const double d_same = dist(s, s);
-    double d_other = 1e300;
-    std::size_t nearest = s, alike = 1;
-    for (std::size_t t = 0; t < states.size(); ++t)
-      if (t != s) {
-        const double dd = dist(s, t);
-        alike += dd < 1e-4;
-        if (dd < d_other) {
-          d_other = dd;
-          nearest = t;
-        }
-      }
-    nameable += 1.0 / static_cast<double>(alike);
-    same.push_back(d_same);
-    other.push_back(d_other);
-    twins += alike > 1;  // another place looks exactly alike: no single view tells them apart
-    ratio.push_back(d_same / std::max(1e-12, d_other));
-    if (d_other < d_same) {
-      ++wrong;
-      // A look-alike within one action (a neighbour on the map) is a local
-      // confusion the chain's prediction can resolve; a far one is not.
-      wrong_near += op.distance(states[s], states[nearest]) <= 1 || op.distance(states[nearest], states[s]) <= 1;
-    }
-  }
-  auto pct = [](std::vector<double> x, double q) {
-    std::sort(x.begin(), x.end());
-    return x.empty() ? 0.0 : x[std::min(x.size() - 1, static_cast<std::size_t>(q * static_cast<double>(x.size())))];
-  };
-  fmt::print("{}: {} states, prototype = mean of {} views, features {}, max_shift {}, whitened from {} pairs\n", world->name,
-             states.size(), K - 1, fx.tag(), align.max_shift, n_pairs);
-  fmt::print("  to own prototype      p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(same, 0.1), pct(same, 0.5), pct(same, 0.9));
-  fmt::print("  to nearest other one  p10 {:8.3f}  p50 {:8.3f}  p90 {:8.3f}\n", pct(other, 0.1), pct(other, 0.5), pct(other, 0.9));
-  fmt::print("  nearest prototype is another state's: {:.1f}% ({:.1f}% one action away), ratio p50 {:.3f} p90 {:.3f}\n",
-             100.0 * static_cast<double>(wrong) / static_cast<double>(states.size()),
-             100.0 * static_cast<double>(wrong_near) / static_cast<double>(states.size()), pct(ratio, 0.5), pct(ratio, 0.9));
-  // With exact views (sim.profile=ideal) this bounds what a single goal
-  // image can name: a twin's goal is reached only by luck.
-  fmt::print("  another state's prototype is identical (distance < 1e-4): {:.1f}%\n",
-             100.0 * static_cast<double>(twins) / static_cast<double>(states.size()));
-  // Of m states that look exactly alike, a goal image names the right one
-  // one time in m at best, whatever the memory: the most goals (drawn
-  // uniformly, as engram-eval draws them) that any memory of these features
-  // can recognise.
-  fmt::print("  a goal image can name its own state for at most {:.1f}% of goals (1 in m of m identical states)\n",
-             100.0 * nameable / static_cast<double>(std::max<std::size_t>(1, states.size())));
+  SepStats st = separability_stats(v, proto, states, Ks, D, align, op);
+  print_separability(*world, states.size(), K, fx.tag(), align.max_shift, n_pairs, std::move(st));
   return 0;
 }
 
