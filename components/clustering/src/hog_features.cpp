@@ -25,7 +25,10 @@ struct AreaMap {  // area-averaging weights along one axis
 
 class HogFeatures final : public FeatureEncoder {
  public:
-  explicit HogFeatures(const FeatureConfig& cfg) : cfg_(cfg), blur_(cfg.hog_blur, working_pixels(cfg)) {
+  explicit HogFeatures(const FeatureConfig& cfg)
+      : cfg_(cfg),
+        g_{cfg.hog_cell, cfg.width, cfg.height, cfg.hog_bins, cfg.channels(), cfg.width * cfg.hog_cell, cfg.height * cfg.hog_cell},
+        blur_(cfg.hog_blur, working_pixels(cfg)) {
     grey_.resize(working_pixels(cfg));
     auto place = [C = cfg_.hog_cell](int n, std::vector<int>& k0, std::vector<float>& f) {
       k0.resize(static_cast<std::size_t>(n));
@@ -47,7 +50,17 @@ class HogFeatures final : public FeatureEncoder {
   }
 
  private:
+  // The steps of encode(), in order.
+  void prepare_tables(const cv::Mat& image);   // the area and cell tables, when the input size changes
+  void grey_and_colour(const cv::Mat& image);  // grey in [0, 1], each cell's colour sums
+  void reduce_to_working(int IW, int IH);      // area averaging to the working size, then the blur
+  void vote(float* out);                       // each pixel's gradient into its cells' bins
+  void finish(float* out, int IC);             // Hellinger, unit length, the chroma
+  struct Geometry {
+    int C, NX, NY, B, CH, W, H;  // cell side, cells across and down, bins, floats per cell, working size
+  };
   FeatureConfig cfg_;
+  Geometry g_;
   GaussianBlur blur_;
   std::vector<float> grey_;
   AreaMap ax_, ay_;
@@ -81,9 +94,8 @@ void AreaMap::build(int n, int m) {
 
 // As blur(): g++ vectorises only loops without sums across elements (float
 // reductions keep their order), so the features stay the same floats.
-__attribute__((optimize("vect-cost-model=dynamic"))) Status HogFeatures::encode(const cv::Mat& image, float* out) {
-  const int C = cfg_.hog_cell, NX = cfg_.width, NY = cfg_.height, B = cfg_.hog_bins, CH = cfg_.channels();
-  const int W = NX * C, H = NY * C;
+__attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::prepare_tables(const cv::Mat& image) {
+  const int NX = g_.NX, NY = g_.NY, W = g_.W, H = g_.H;
   const int IC = image.channels();
   // Down to the working size by area averaging, done here rather than by
   // cv::resize, which allocates a buffer on every call at a scale that is
@@ -100,6 +112,11 @@ __attribute__((optimize("vect-cost-model=dynamic"))) Status HogFeatures::encode(
     for (int x = 0; x < image.cols; ++x) cell_of_x_[static_cast<std::size_t>(x)] = std::min(NX - 1, x * NX / image.cols);
     for (int y = 0; y < image.rows; ++y) cell_of_y_[static_cast<std::size_t>(y)] = std::min(NY - 1, y * NY / image.rows);
   }
+}
+
+__attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::grey_and_colour(const cv::Mat& image) {
+  const int NX = g_.NX;
+  const int IC = image.channels();
   // One pass over the camera's pixels: grey as cv::COLOR_RGB2GRAY weighs it
   // (ITU-R BT.601), in [0, 1], and each cell's colour sums for its chroma.
   std::fill(cell_rgb_.begin(), cell_rgb_.end(), 0.0);
@@ -132,6 +149,10 @@ __attribute__((optimize("vect-cost-model=dynamic"))) Status HogFeatures::encode(
       for (int x = 0; x < IW; ++x) g[x] = static_cast<float>(src[x]) * (1.0f / 255.0f);
     }
   }
+}
+
+__attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::reduce_to_working(int IW, int IH) {
+  const int W = g_.W, H = g_.H;
   // Down to the working size by area averaging (done here rather than by
   // cv::resize, which allocates a buffer on every call at a scale that is
   // not a whole number, 160x120 to 64x48). The tables are rebuilt only when
@@ -156,6 +177,10 @@ __attribute__((optimize("vect-cost-model=dynamic"))) Status HogFeatures::encode(
     }
   }
   if (blur_.on()) blur_.apply(grey_.data(), W, H, 1);
+}
+
+__attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::vote(float* out) {
+  const int NX = g_.NX, NY = g_.NY, B = g_.B, CH = g_.CH, W = g_.W, H = g_.H;
   const auto dims = static_cast<std::size_t>(cfg_.dims());
   std::fill(out, out + dims, 0.0f);
   // Each pixel's two nearest cells along x and y and its weights between
@@ -209,6 +234,11 @@ __attribute__((optimize("vect-cost-model=dynamic"))) Status HogFeatures::encode(
       }
     }
   }
+}
+
+__attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::finish(float* out, int IC) {
+  const int NX = g_.NX, NY = g_.NY, B = g_.B, CH = g_.CH;
+  const auto dims = static_cast<std::size_t>(cfg_.dims());
   double edges = 0;
   for (int k = 0; k < NX * NY; ++k)
     for (int b = 0; b < B; ++b) {
@@ -249,8 +279,17 @@ __attribute__((optimize("vect-cost-model=dynamic"))) Status HogFeatures::encode(
       for (std::size_t i = 0; i < dims; ++i) out[i] *= s;
     }
   }
+}
+
+__attribute__((optimize("vect-cost-model=dynamic"))) Status HogFeatures::encode(const cv::Mat& image, float* out) {
+  prepare_tables(image);
+  grey_and_colour(image);
+  reduce_to_working(image.cols, image.rows);
+  vote(out);
+  finish(out, image.channels());
   return {};
 }
+
 
 }  // namespace
 
