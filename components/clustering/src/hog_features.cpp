@@ -97,10 +97,7 @@ void AreaMap::build(int n, int m) {
 __attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::prepare_tables(const cv::Mat& image) {
   const int NX = g_.NX, NY = g_.NY, W = g_.W, H = g_.H;
   const int IC = image.channels();
-  // Down to the working size by area averaging, done here rather than by
-  // cv::resize, which allocates a buffer on every call at a scale that is
-  // not a whole number (160x120 to 64x48). The tables are rebuilt only
-  // when the input size changes.
+  // The area-averaging and cell tables, rebuilt only when the input size changes.
   if (ax_.src_size != image.cols || ay_.src_size != image.rows || area_channels_ != IC) {
     ax_.build(image.cols, W);
     ay_.build(image.rows, H);
@@ -155,8 +152,7 @@ __attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::reduce_to
   const int W = g_.W, H = g_.H;
   // Down to the working size by area averaging (done here rather than by
   // cv::resize, which allocates a buffer on every call at a scale that is
-  // not a whole number, 160x120 to 64x48). The tables are rebuilt only when
-  // the input size changes.
+  // not a whole number, 160x120 to 64x48).
   for (int y = 0; y < IH; ++y) {
     const float* src = src_grey_.data() + static_cast<std::size_t>(y) * IW;
     float* dst = area_rows_.data() + static_cast<std::size_t>(y) * W;
