@@ -2,14 +2,18 @@
 // perfect memory on a tiny world reaches every goal.
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <unistd.h>
 
-#include "engram/runtime/config.hpp"
-#include "engram/eval/evaluator.hpp"
-#include "engram/planner/planner_config.hpp"
-#include "engram/sim/sim_config.hpp"
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
 #include "engram/eval/evaluator.hpp"
 #include "engram/eval/node_tally.hpp"
+#include "engram/planner/planner_config.hpp"
+#include "engram/runtime/config.hpp"
+#include "engram/sim/sim_config.hpp"
 #include "engram/version.hpp"
 
 using namespace engram;
@@ -384,4 +388,55 @@ TEST(Eval, WithExactViewsAndOdometryTheExperienceMapKeepsOneExperiencePerPlace) 
   ASSERT_TRUE(none);
   EXPECT_EQ(none->map_kind, "none");
   EXPECT_TRUE(std::isnan(none->localisation_accuracy));
+}
+
+// A memory taught once (issue: a map taught once): a run saves its memory
+// and chain; another run from a random start and another seed, with no
+// exploring at all, uses them. It reaches goals an untaught robot cannot,
+// and a damaged file is refused, naming it, with nothing changed.
+TEST(Eval, AMemorySavedByOneRunTeachesAnotherThatNeverExplores) {
+  const World w = load("default");
+  const std::string dir = ::testing::TempDir() + "engram_taught_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  EvalConfig teacher = shipped_memory(3000, 10);
+  teacher.save_memory = dir;
+  auto t = run_eval(w, teacher);
+  ASSERT_TRUE(t) << t.error().message;
+  ASSERT_TRUE(std::filesystem::exists(dir + "/memory.mem"));
+  ASSERT_TRUE(std::filesystem::exists(dir + "/chain.mem"));
+
+  EvalConfig pupil = shipped_memory(0, 10);
+  pupil.seed = 11;
+  pupil.memory_from = dir;
+  auto taught = run_eval(w, pupil);
+  ASSERT_TRUE(taught) << taught.error().message;
+  EvalConfig alone = pupil;
+  alone.memory_from.clear();
+  auto untaught = run_eval(w, alone);
+  ASSERT_TRUE(untaught) << untaught.error().message;
+  EXPECT_GT(taught.value().success_rate, untaught.value().success_rate + 0.2)
+      << "taught " << taught.value().success_rate << ", untaught " << untaught.value().success_rate;
+  EXPECT_GT(taught.value().nodes_used, 100u);
+
+  // A flipped byte in the chain: refused, naming the file, and the file is left as it was.
+  const std::string chain = dir + "/chain.mem";
+  std::string bytes;
+  {
+    std::ifstream in(chain, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(bytes.size(), 100u);
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x5a);
+  { std::ofstream(chain, std::ios::binary) << bytes; }
+  auto broken = run_eval(w, pupil);
+  ASSERT_FALSE(broken);
+  EXPECT_EQ(broken.error().code, 2);
+  EXPECT_NE(broken.error().message.find("chain.mem"), std::string::npos) << broken.error().message;
+  std::string after;
+  {
+    std::ifstream in(chain, std::ios::binary);
+    after.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  EXPECT_EQ(after, bytes);
+  std::filesystem::remove_all(dir);
 }

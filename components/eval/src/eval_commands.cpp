@@ -52,6 +52,10 @@ ConfigSchema eval_schema() {
              "diagnostic, with labelled_memory and learn_in_episodes=false: the chain learned from the true states, not the percepts");
   s.add_bool("diagnose.true_goal", false, "diagnostic, with labelled_memory: the goal image taken for the goal's true state");
   s.add_int("trace_goals", 0, 0, 1000000, "diagnostic: print every cycle of the first N goals to stderr");
+  s.add_string("save_memory", "", "a folder to write the memory and chain (or map) to at the end (memory.mem, chain.mem)");
+  s.add_string("memory_from", "",
+               "a folder save_memory wrote: start from that memory and chain (or map); with train_steps=0 no exploring at all "
+               "(--memory-from DIR)");
   clustering::add_memory_schema(s);
   sim::add_sim_schema(s);
   planner::add_policy_schema(s);
@@ -64,7 +68,7 @@ ConfigSchema eval_schema() {
 const std::vector<std::pair<std::string, std::string>> kFlags = {
     {"--world", "world"},           {"--clusterer", "memory.clusterer"}, {"--nodes", "memory.nodes"},
     {"--train-steps", "train_steps"}, {"--goals", "goals"},             {"--seed", "seed"},
-    {"--operator", "operator"}};
+    {"--operator", "operator"},     {"--memory-from", "memory_from"}};
 
 struct Parsed {
   std::vector<std::string> args;  // for load_config_or_exit
@@ -130,6 +134,8 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.true_chain = c.get_bool("diagnose.true_chain");
   e.true_goal = c.get_bool("diagnose.true_goal");
   e.trace_goals = static_cast<std::uint32_t>(c.get_int("trace_goals"));
+  e.save_memory = c.get_string("save_memory");
+  e.memory_from = c.get_string("memory_from");
   planner::belief_config_into(c, e.decision);
   planner::map_config_into(c, e.decision);
   e.clusterer.seed = e.seed;

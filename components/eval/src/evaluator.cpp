@@ -11,6 +11,7 @@
 #include <set>
 
 #include "engram/clustering/memory_service.hpp"
+#include "engram/planner/planner_files.hpp"
 #include "engram/sim/optimal_paths.hpp"
 
 #include <span>
@@ -225,7 +226,22 @@ struct EvalRun {
     return rc;
   }
 
-  EvalResult run(const Progress& progress) {
+  // --memory-from: the memory and the chain (or map) another run saved.
+  Status load_memory(const std::string& dir) {
+    if (auto st = svc->load(dir + "/memory.mem"); !st) return make_error(st.error().message, 2);
+    if (auto st = planner::load_planner_file(dir + "/chain.mem", cycle, nullptr); !st) return make_error(st.error().message, 2);
+    return {};
+  }
+
+  // save_memory: this run's memory and chain (or map), for another run.
+  Status save_memory(const std::string& dir) {
+    if (auto st = clustering::save_clusterer(dir + "/memory.mem", svc->memory()); !st) return st;
+    return planner::save_planner_file(dir + "/chain.mem", cycle, nullptr);
+  }
+
+  Result<EvalResult> run(const Progress& progress) {
+    if (!cfg.memory_from.empty())
+      if (auto st = load_memory(cfg.memory_from); !st) return st.error();
     train(progress);
     measure();
     // ---- goal episodes ----
@@ -237,6 +253,8 @@ struct EvalRun {
       if (progress) progress("goals", g + 1, cfg.goals);
     }
     summarize(seconds_since(t_goals));
+    if (!cfg.save_memory.empty())
+      if (auto st = save_memory(cfg.save_memory); !st) return st.error();
     return r;
   }
 
@@ -624,6 +642,8 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
     return make_error("diagnose.true_chain and diagnose.true_goal need labelled_memory=true (and no oracle_memory)", 2);
   if (cfg.true_chain && cfg.learn_in_episodes)
     return make_error("diagnose.true_chain needs learn_in_episodes=false (learning from percepts would undo the true chain)", 2);
+  if ((!cfg.save_memory.empty() || !cfg.memory_from.empty()) && (cfg.oracle_memory || cfg.labelled_memory))
+    return make_error("save_memory and memory_from need a real memory (not oracle_memory or labelled_memory)", 2);
   clustering::MemoryServiceConfig mcfg;
   mcfg.features = cfg.features;
   mcfg.clusterer = cfg.clusterer;

@@ -34,25 +34,31 @@ void ChainFile::stop_and_save(const DecisionCycle& dc, const MemorySync& sync) {
   if (!saver_) return;
   saver_->stop();
   const MemoryIdentity id = sync.followed();
-  const Status st = uses_map_ ? save_map(file_, dc.experience_map(), dc.chain().serialize(&id)) : save_chain(file_, dc.chain(), &id);
+  const Status st = save_planner_file(file_, dc, &id);
   if (!st) fmt::print(stderr, "engram-planner: could not save the {}: {}\n", uses_map_ ? "map" : "chain", st.error().message);
   else if (uses_map_) fmt::print("engram-planner: saved {} experiences and {} transitions to {}\n", dc.experience_map().size(), dc.chain().transitions(), file_);
   else fmt::print("engram-planner: saved {} transitions to {}\n", dc.chain().transitions(), file_);
 }
 
-Status ChainFile::load(DecisionCycle& dc, MemoryIdentity& id) {
-  if (!uses_map_) return load_chain(file_, dc.chain(), &id);
+Status load_planner_file(const std::string& path, DecisionCycle& dc, MemoryIdentity* id) {
+  if (!dc.uses_map()) return load_chain(path, dc.chain(), id);
   // Both parts are checked before either is used: a map whose chain is
   // damaged changes nothing.
   map::ExperienceMap m(dc.experience_map().config());
   std::vector<char> extra;
-  if (auto st = map::load_map(file_, m, &extra); !st) return st;
+  if (auto st = map::load_map(path, m, &extra); !st) return st;
   MarkovChain c(dc.chain().config());
-  if (auto st = c.deserialize(extra, file_, &id); !st) return st;
+  if (auto st = c.deserialize(extra, path, id); !st) return st;
   dc.experience_map() = m;
   dc.chain() = c;
   return {};
 }
+
+Status save_planner_file(const std::string& path, const DecisionCycle& dc, const MemoryIdentity* id) {
+  return dc.uses_map() ? save_map(path, dc.experience_map(), dc.chain().serialize(id)) : save_chain(path, dc.chain(), id);
+}
+
+Status ChainFile::load(DecisionCycle& dc, MemoryIdentity& id) { return load_planner_file(file_, dc, &id); }
 
 bool ModeFile::load(const std::string& chain_file, Mode& m, bool& learning) {
   if (chain_file.empty()) return false;

@@ -58,6 +58,13 @@ struct EvalConfig {
   /// Diagnostic: print every cycle of the first N goals (true state, percept,
   /// belief and their states, action, optimal action) to stderr.
   std::uint32_t trace_goals = 0;
+  /// A folder to write the memory and the chain (or map) to at the end of
+  /// the run (memory.mem, chain.mem): a robot's learning, to give to another.
+  std::string save_memory;
+  /// A folder written by save_memory to start from instead of an empty
+  /// memory (with train_steps=0: no exploring at all). Every episode starts
+  /// at a random pose with no belief, so the robot first finds where it is.
+  std::string memory_from;
 };
 
 struct EvalResult {

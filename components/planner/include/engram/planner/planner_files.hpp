@@ -12,6 +12,14 @@
 
 namespace engram::planner {
 
+/// Not real-time safe. The planner's file at `path` into `dc`: a chain file,
+/// or with map.kind=experience a map file (the map, then the chain over its
+/// experiences). Both parts are checked before either is used; `id` gets
+/// the memory identity the chain follows.
+Status load_planner_file(const std::string& path, DecisionCycle& dc, MemoryIdentity* id);
+/// Not real-time safe. `dc`'s chain (and map) to `path`, atomically.
+Status save_planner_file(const std::string& path, const DecisionCycle& dc, const MemoryIdentity* id);
+
 /// The chain file: loaded at start with the memory identity it follows,
 /// saved on a period (saver thread, from a copy the cycle makes) and at
 /// shutdown. With map.kind=experience it is a map file: the experience map,
