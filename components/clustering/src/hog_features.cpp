@@ -27,7 +27,8 @@ class HogFeatures final : public FeatureEncoder {
  public:
   explicit HogFeatures(const FeatureConfig& cfg)
       : cfg_(cfg),
-        g_{cfg.hog_cell, cfg.width, cfg.height, cfg.hog_bins, cfg.channels(), cfg.width * cfg.hog_cell, cfg.height * cfg.hog_cell},
+        g_{cfg.hog_cell, cfg.width, cfg.height, cfg.hog_bins, cfg.channels(), cfg.width * cfg.hog_cell, cfg.height * cfg.hog_cell,
+           static_cast<std::size_t>(cfg.dims())},
         blur_(cfg.hog_blur, working_pixels(cfg)) {
     grey_.resize(working_pixels(cfg));
     auto place = [C = cfg_.hog_cell](int n, std::vector<int>& k0, std::vector<float>& f) {
@@ -58,6 +59,7 @@ class HogFeatures final : public FeatureEncoder {
   void finish(float* out, int IC);             // Hellinger, unit length, the chroma
   struct Geometry {
     int C, NX, NY, B, CH, W, H;  // cell side, cells across and down, bins, floats per cell, working size
+    std::size_t dims;            // floats out: NX x NY x CH
   };
   FeatureConfig cfg_;
   Geometry g_;
@@ -177,7 +179,7 @@ __attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::reduce_to
 
 __attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::vote(float* out) {
   const int NX = g_.NX, NY = g_.NY, B = g_.B, CH = g_.CH, W = g_.W, H = g_.H;
-  const auto dims = static_cast<std::size_t>(cfg_.dims());
+  const std::size_t dims = g_.dims;
   std::fill(out, out + dims, 0.0f);
   // Each pixel's two nearest cells along x and y and its weights between
   // them (cell centres at (k + 0.5) C): the same for every image, so kept.
@@ -234,7 +236,7 @@ __attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::vote(floa
 
 __attribute__((optimize("vect-cost-model=dynamic"))) void HogFeatures::finish(float* out, int IC) {
   const int NX = g_.NX, NY = g_.NY, B = g_.B, CH = g_.CH;
-  const auto dims = static_cast<std::size_t>(cfg_.dims());
+  const std::size_t dims = g_.dims;
   double edges = 0;
   for (int k = 0; k < NX * NY; ++k)
     for (int b = 0; b < B; ++b) {

@@ -26,7 +26,7 @@ Status ChainFile::start(std::string file, DecisionCycle& dc, MemorySync& sync) {
   }
   saver_ = std::make_unique<rt::SnapshotSaver<Snapshot>>(
       Snapshot{MarkovChain(dc.chain().config()), {}, dc.experience_map()},
-      [f = file_, m = uses_map_](const Snapshot& s) { return m ? save_map(f, s.map, s.chain.serialize(&s.followed)) : save_chain(f, s.chain, &s.followed); });
+      [f = file_, m = uses_map_](const Snapshot& s) { return save_planner_file(f, m ? &s.map : nullptr, s.chain, &s.followed); });
   return {};
 }
 
@@ -54,8 +54,13 @@ Status load_planner_file(const std::string& path, DecisionCycle& dc, MemoryIdent
   return {};
 }
 
+Status save_planner_file(const std::string& path, const map::ExperienceMap* map, const MarkovChain& chain,
+                         const MemoryIdentity* id) {
+  return map ? map::save_map(path, *map, chain.serialize(id)) : save_chain(path, chain, id);
+}
+
 Status save_planner_file(const std::string& path, const DecisionCycle& dc, const MemoryIdentity* id) {
-  return dc.uses_map() ? save_map(path, dc.experience_map(), dc.chain().serialize(id)) : save_chain(path, dc.chain(), id);
+  return save_planner_file(path, dc.uses_map() ? &dc.experience_map() : nullptr, dc.chain(), id);
 }
 
 Status ChainFile::load(DecisionCycle& dc, MemoryIdentity& id) { return load_planner_file(file_, dc, &id); }

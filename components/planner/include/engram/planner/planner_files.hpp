@@ -17,7 +17,10 @@ namespace engram::planner {
 /// experiences). Both parts are checked before either is used; `id` gets
 /// the memory identity the chain follows.
 Status load_planner_file(const std::string& path, DecisionCycle& dc, MemoryIdentity* id);
-/// Not real-time safe. `dc`'s chain (and map) to `path`, atomically.
+/// Not real-time safe. A chain (with `map`, when given: a map file) to
+/// `path`, atomically; the second form saves `dc`'s.
+Status save_planner_file(const std::string& path, const map::ExperienceMap* map, const MarkovChain& chain,
+                         const MemoryIdentity* id);
 Status save_planner_file(const std::string& path, const DecisionCycle& dc, const MemoryIdentity* id);
 
 /// The chain file: loaded at start with the memory identity it follows,

@@ -16,9 +16,8 @@ static_assert(static_cast<std::uint32_t>(planner::Action::Stop) == msg::ACTION_S
 
 inline msg::Action to_msg(planner::Action a) noexcept { return static_cast<msg::Action>(a); }
 inline bool from_msg(msg::Action a, planner::Action& out) noexcept {
-  const auto v = static_cast<std::uint32_t>(a);
-  if (v > static_cast<std::uint32_t>(planner::Action::Back)) return false;
-  out = static_cast<planner::Action>(v);
+  if (!action_ok(a)) return false;  // the same order (asserted above)
+  out = static_cast<planner::Action>(a);
   return true;
 }
 inline msg::CommandSource to_msg(planner::Source s) noexcept {
