@@ -106,7 +106,7 @@ identity() {  # NAME PUBLISH_PATTERN...
   if [ $# -gt 0 ]; then
     publish="        <publish><topics>"
     for t in "$@"; do publish="$publish<topic>$t</topic>"; done
-    publish="$publish</topics></publish>"
+    publish="$publish</topics><partitions><partition>*</partition></partitions></publish>"
   fi
   cat > "$name.permissions.xml" <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
@@ -118,7 +118,7 @@ identity() {  # NAME PUBLISH_PATTERN...
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
 $publish
-        <subscribe><topics><topic>*</topic></topics></subscribe>
+        <subscribe><topics><topic>*</topic></topics><partitions><partition>*</partition></partitions></subscribe>
       </allow_rule>
       <default>DENY</default>
     </grant>

@@ -18,6 +18,7 @@ target_link_libraries(engram_rt_core PUBLIC fmt::fmt yaml-cpp Threads::Threads P
 add_library(engram_runtime STATIC
   src/component.cpp
   src/dds.cpp
+  src/robots.cpp
   src/security.cpp)
 target_link_libraries(engram_runtime PUBLIC engram_rt_core engram_msgs PRIVATE OpenSSL::Crypto engram_warnings)
 

@@ -37,7 +37,9 @@ const char* const kUsage =
     "  mode idle|explore|seek|teleop [--learn on|off]\n"
     "  watch [--json] [--seconds S]   print help requests, goals reached, commands, health\n"
     "  status [--json] [--timeout S]   one snapshot of every component's health, with the end-to-end and per-hop latency (exit 1 if one is missing)\n"
-    "Options: --profile FILE (Fast DDS XML), --domain N,\n"
+    "  robots [--json] [--timeout S]   the robots on the domain: components, health, mode, goal, last command\n"
+    "Options: --robot NAME (the robot to speak to; env ENGRAM_ROBOT; default: the one robot on the domain,\n"
+    "  several: they are listed and the console exits 2), --profile FILE (Fast DDS XML), --domain N,\n"
     "  --security-dir DIR (DDS Security, from deploy/make-certs.sh; env ENGRAM_SECURITY_DIR),\n"
     "  --identity NAME (its identity in DIR; env ENGRAM_IDENTITY; default console)\n";
 
@@ -565,5 +567,128 @@ int cmd_status(rt::Participant& p, const Opts& o) {
   return missing ? 1 : 0;
 }
 
+
+namespace {
+
+// One robot's state at a glance, from its health, plan and actuator topics.
+struct RobotGlance {
+  std::string name;
+  std::set<std::string> programs;
+  std::map<std::string, std::string> health;  // component -> "ok" or what is wrong
+  std::string mode = "?";
+  long goal_node = -1;  // -1: no goal
+  double command_age_s = -1;  // -1: no command seen in the window
+  std::string action;
+};
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (const char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) o += c;
+  }
+  return o;
+}
+
+Result<RobotGlance> glance(rt::Participant& p, const rt::RobotSeen& seen, double seconds) {
+  RobotGlance g;
+  g.name = seen.name;
+  g.programs = seen.programs;
+  std::vector<std::unique_ptr<rt::Reader<msg::Health>>> health;
+  for (const auto& c : kComponents) {
+    health.push_back(std::make_unique<rt::Reader<msg::Health>>());
+    if (auto st = health.back()->open(p, "health/" + c, rt::QosPreset::Status, rt::Delivery::Latest); !st) return st.error();
+  }
+  rt::Reader<msg::PlanView> plan;
+  rt::Reader<msg::ActuatorState> state;
+  if (auto st = plan.open(p, rt::topics::kPlan, rt::Delivery::Latest); !st) return st.error();
+  if (auto st = state.open(p, rt::topics::kActuatorState, rt::Delivery::Latest); !st) return st.error();
+  std::vector<bool> got(kComponents.size(), false);
+  bool have_plan = false;
+  std::int64_t last_applied_ns = 0;
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  while (Clock::now() < end) {
+    for (std::size_t i = 0; i < health.size(); ++i)
+      if (health[i]->read_latest() == rt::ReadStatus::NewData) got[i] = true;
+    if (plan.read_latest() == rt::ReadStatus::NewData) have_plan = true;
+    if (state.read_latest() == rt::ReadStatus::NewData) {
+      last_applied_ns = state.latest().applied_ns();
+      planner::Action a = planner::Action::Stop;
+      components::from_msg(state.latest().action(), a);
+      g.action = planner::to_string(a);
+    }
+    if (std::count(got.begin(), got.end(), true) == static_cast<long>(got.size()) && have_plan && last_applied_ns) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  for (std::size_t i = 0; i < health.size(); ++i) {
+    if (!got[i]) {
+      g.health[kComponents[i]] = "missing";
+      continue;
+    }
+    const msg::Health& h = health[i]->latest();
+    g.health[kComponents[i]] = h.state() == 2 ? (h.deadline_misses() ? fmt::format("ok, {} misses", h.deadline_misses()) : "ok")
+                                              : fmt::format("state {}", h.state());
+    if (kComponents[i] == "planner") {
+      const std::string st = h.status().to_string();
+      if (st.rfind("mode ", 0) == 0) g.mode = st.substr(5, st.find(',') - 5);
+    }
+  }
+  if (have_plan && plan.latest().goal_node() != 0xFFFFFFFFu) g.goal_node = plan.latest().goal_node();
+  if (last_applied_ns) g.command_age_s = std::max(0.0, static_cast<double>(rt::realtime_ns() - last_applied_ns) / 1e9);
+  return g;
+}
+
+}  // namespace
+
+int cmd_robots(const rt::RobotDirectory& dir, const ParticipantFor& participant_for, int domain, const Opts& o) {
+  const double timeout = num_arg(o, "timeout", 2.0);
+  const auto seen = dir.wait({}, static_cast<std::int64_t>(timeout * 1e9), 500'000'000);
+  std::vector<RobotGlance> glances;
+  int rc = 0;
+  for (const auto& r : seen) {
+    auto p = participant_for(r.name);
+    if (!p) {
+      fmt::print(stderr, "engram-console: robot {}: {}\n", r.name, p.error().message);
+      rc = 1;
+      continue;
+    }
+    auto g = glance(*p, r, timeout);
+    if (!g) {
+      fmt::print(stderr, "engram-console: robot {}: {}\n", r.name, g.error().message);
+      rc = 1;
+      continue;
+    }
+    glances.push_back(std::move(g).value());
+  }
+  if (o.json) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < glances.size(); ++i) {
+      const RobotGlance& g = glances[i];
+      std::string progs, health;
+      for (const auto& p : g.programs) progs += fmt::format("{}\"{}\"", progs.empty() ? "" : ", ", json_escape(p));
+      for (const auto& [c, h] : g.health) health += fmt::format("{}\"{}\": \"{}\"", health.empty() ? "" : ", ", c, json_escape(h));
+      out += fmt::format("{}{{\"name\": \"{}\", \"programs\": [{}], \"health\": {{{}}}, \"mode\": \"{}\", \"goal_node\": {}, "
+                         "\"command_age_s\": {}, \"action\": \"{}\"}}",
+                         i ? ", " : "", g.name, progs, health, json_escape(g.mode), g.goal_node < 0 ? "null" : std::to_string(g.goal_node),
+                         g.command_age_s < 0 ? "null" : fmt::format("{:.2f}", g.command_age_s), g.action);
+    }
+    fmt::print("{}]\n", out);
+    return rc;
+  }
+  if (glances.empty()) {
+    fmt::print("no robots on DDS domain {} (none seen within {:.1f} s)\n", domain, timeout);
+    return rc;
+  }
+  fmt::print("{:<16} {:<8} {:<6} {:<14} {:<40} {}\n", "robot", "mode", "goal", "last command", "health", "programs");
+  for (const RobotGlance& g : glances) {
+    std::string health, progs;
+    for (const auto& [c, h] : g.health) health += fmt::format("{}{} {}", health.empty() ? "" : ", ", c, h);
+    for (const auto& p : g.programs) progs += (progs.empty() ? "" : " ") + p;
+    const std::string cmd = g.command_age_s < 0 ? "none" : fmt::format("{} {:.1f}s ago", g.action, g.command_age_s);
+    fmt::print("{:<16} {:<8} {:<6} {:<14} {:<40} {}\n", g.name, g.mode, g.goal_node < 0 ? "-" : std::to_string(g.goal_node), cmd,
+               health, progs);
+  }
+  return rc;
+}
 
 }  // namespace engram::console

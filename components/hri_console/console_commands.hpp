@@ -6,7 +6,10 @@
 #include <string>
 #include <vector>
 
+#include <functional>
+
 #include "engram/runtime/dds.hpp"
+#include "engram/runtime/robots.hpp"
 
 namespace engram::console {
 
@@ -35,5 +38,11 @@ int cmd_drive(rt::Participant& p, const Opts& o);
 int cmd_mode(rt::Participant& p, const Opts& o);
 int cmd_watch(rt::Participant& p, const Opts& o);
 int cmd_status(rt::Participant& p, const Opts& o);
+/// Makes a participant in a robot's partition (the console's profile and security).
+using ParticipantFor = std::function<Result<rt::Participant>(const std::string& robot)>;
+/// The robots on the domain, each with its components, health, mode, goal
+/// and last command age. Exit 0 (also with none: an empty list), 1 when one
+/// cannot be read.
+int cmd_robots(const rt::RobotDirectory& dir, const ParticipantFor& participant_for, int domain, const Opts& o);
 
 }  // namespace engram::console

@@ -6,7 +6,8 @@
 //   engram-console mode idle|explore|seek|teleop [--learn on|off]
 //   engram-console watch [--json] [--seconds S]
 //   engram-console status [--json] [--timeout S]
-// Common: --profile FILE, --domain N. Bad arguments, unknown actions and
+//   engram-console robots [--json] [--timeout S]
+// Common: --robot NAME, --profile FILE, --domain N. Bad arguments, unknown actions and
 // unreadable images exit with code 2.
 #include <fmt/core.h>
 
@@ -19,6 +20,7 @@
 #include "engram/components/goal_image.hpp"
 #include "engram/planner/wire.hpp"
 #include "engram/runtime/paths.hpp"
+#include "engram/runtime/robots.hpp"
 #include "engram/runtime/security.hpp"
 #include "engram/version.hpp"
 
@@ -48,7 +50,7 @@ int main(int argc, char** argv) {
     } else o.pos.push_back(a);
   }
   static const std::set<std::string> known{"image", "node", "here", "clear", "learn", "seconds", "timeout", "profile", "domain",
-                                            "security-dir", "identity", "wait", "rate"};
+                                            "security-dir", "identity", "wait", "rate", "robot"};
   for (const auto& [k, v] : o.kv)
     if (!known.count(k)) return usage_error("unknown option --" + k);
   if (const auto bad = check_numbers(o)) return usage_error(*bad);
@@ -57,7 +59,7 @@ int main(int argc, char** argv) {
   const std::string profile = o.kv.count("profile") ? o.kv.at("profile") : env.value().profile_file;
   const int domain = o.kv.count("domain") ? static_cast<int>(num_arg(o, "domain", 0)) : env.value().domain;
   if (o.cmd != "goal" && o.cmd != "override" && o.cmd != "drive" && o.cmd != "mode" && o.cmd != "watch" &&
-      o.cmd != "status" && o.cmd != "locate")
+      o.cmd != "status" && o.cmd != "locate" && o.cmd != "robots")
     return usage_error("unknown command '" + o.cmd + "'");
   // Check what can be checked before joining the network.
   if ((o.cmd == "override" || o.cmd == "drive") && o.pos.size() == 1) {
@@ -76,6 +78,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  const std::string given = o.kv.count("robot") ? o.kv.at("robot") : env.value().robot;
+  if (!given.empty()) {
+    if (const std::string why = rt::robot_name_problem(given); !why.empty()) return usage_error("--robot: " + why);
+  }
   int rc = 1;
   {
     rt::SecurityConfig sec = rt::security_from_env(env.value(), "console");
@@ -83,11 +89,28 @@ int main(int argc, char** argv) {
     if (o.kv.count("identity")) sec.identity = o.kv.at("identity");
     // The short-lived tools' profile (UDP only; config/dds/local.xml says
     // why), or the components' one in a profile file that has no such entry.
-    auto p = rt::Participant::create(profile, "engram_tool", "engram-console", domain, sec);
-    if (!p && p.error().message.find("'engram_tool' not found") != std::string::npos)
-      p = rt::Participant::create(profile, "engram_local", "engram-console", domain, sec);
+    auto make = [&](const std::string& robot, rt::RobotDirectory* dir) {
+      auto p = rt::Participant::create(profile, "engram_tool", "engram-console", domain, sec, robot, dir);
+      if (!p && p.error().message.find("'engram_tool' not found") != std::string::npos)
+        p = rt::Participant::create(profile, "engram_local", "engram-console", domain, sec, robot, dir);
+      return p;
+    };
+    rt::RobotDirectory dir;  // outlives the participant that reports to it
+    auto p = make({}, &dir);
     if (!p) {
       fmt::print(stderr, "engram-console: {}\n", p.error().message);
+      return 1;
+    }
+    if (o.cmd == "robots") return cmd_robots(dir, [&](const std::string& r) { return make(r, nullptr); }, domain, o);
+    // The robot: the one named (it must be up), else the one on the domain.
+    auto robot = rt::choose_robot(dir, given, true, 2'000'000'000, domain);
+    if (!robot) {
+      fmt::print(stderr, "engram-console: {}\n", robot.error().message);
+      return 2;
+    }
+    if (!robot->note.empty()) fmt::print(stderr, "engram-console: {}\n", robot->note);
+    if (auto st = p->set_robot(robot->name); !st) {
+      fmt::print(stderr, "engram-console: {}\n", st.error().message);
       return 1;
     }
     if (o.cmd == "goal") rc = cmd_goal(*p, o);

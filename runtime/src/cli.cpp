@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "engram/runtime/dds_env.hpp"
 #include "engram/version.hpp"
 
 namespace engram {
@@ -39,6 +40,10 @@ Result<CliArgs> parse_cli(int argc, char** argv) {
       a.sets.push_back(*v);
     } else if (arg.rfind("--set=", 0) == 0) {
       a.sets.push_back(arg.substr(6));
+    } else if (arg == "--robot") {  // the same as --set robot.name=NAME
+      auto v = value("--robot");
+      if (!v) return v.error();
+      a.sets.push_back("robot.name=" + *v);
     } else {
       a.positional.push_back(arg);
     }
@@ -65,14 +70,21 @@ Config load_config_or_exit(const ConfigSchema& schema, int argc, char** argv, co
     // The keys of the kinds the config chooses (the defaults' when it does not load).
     auto given = load_config(schema, args->config_file, args->sets);
     const ConfigSchema shown = given ? resolve_kinds(schema, given.value()) : schema.chosen({});
-    fmt::print("{} - {}\n\nUsage: {} [--config FILE] [--set key=value]... [--help] [--help-keys] [--version]\n\nConfig keys:\n{}",
-               name, summary, name, shown.describe());
+    fmt::print("{} - {}\n\nUsage: {} [--config FILE] [--set key=value]...{} [--help] [--help-keys] [--version]\n\nConfig "
+               "keys:\n{}",
+               name, summary, name, schema.find("robot.name") ? " [--robot NAME]" : "", shown.describe());
     std::exit(0);
   }
   auto cfg = load_config(schema, args->config_file, args->sets);
   if (!cfg) {
     fmt::print(stderr, "{}: {}\n", name, cfg.error().message);
     std::exit(2);
+  }
+  if (schema.find("robot.name") && !cfg->get_string("robot.name").empty()) {
+    if (const std::string why = rt::robot_name_problem(cfg->get_string("robot.name")); !why.empty()) {
+      fmt::print(stderr, "{}: robot.name: {}\n", name, why);
+      std::exit(2);
+    }
   }
   if (args_out) *args_out = *args;
   return std::move(cfg).value();

@@ -9,6 +9,7 @@
 #include <cerrno>  // program_invocation_short_name
 
 #include "engram/runtime/dds_env.hpp"
+#include "engram/runtime/robots.hpp"
 #include "engram/runtime/rt_setup.hpp"
 #include "engram/runtime/service_notify.hpp"
 #include "engram/version.hpp"
@@ -55,7 +56,7 @@ ConfigSchema Component::base_schema(std::int64_t default_period_us) {
   s.add_int_list("rt.cpus", "", 0, 1023, "CPUs to pin the loop thread to (comma list; empty = any)");
   s.add_bool("rt.lock_memory", false, "mlockall the process");
   add_dds_keys(s, dds_env_or_exit(program_invocation_short_name), "",
-               "DDS Security: identity file stem in that folder (empty = the component's name)");
+               "DDS Security: identity file stem in that folder (empty = the component's name)", RobotRole::Component);
   s.add_string("dds.profile", "engram_local", "participant profile name in that file");
   s.add_double("health.period_s", 1.0, 0.05, 60.0, "how often health/<name> is published");
   return s;
@@ -179,8 +180,12 @@ int run_component(Component& c, const ConfigSchema& schema, int argc, char** arg
   SecurityConfig sec;
   sec.dir = cfg.get_string("dds.security_dir");
   sec.identity = cfg.get_string("dds.identity").empty() ? c.name() : cfg.get_string("dds.identity");
-  auto part = Participant::create(cfg.get_string("dds.profile_file"), cfg.get_string("dds.profile"), bin,
-                                  static_cast<int>(cfg.get_int("dds.domain")), sec);
+  // Named ROBOT/PROGRAM, in the partition ROBOT (engram/runtime/robots.hpp).
+  const std::string& robot = cfg.get_string("robot.name");
+  if (const std::string why = robot_name_problem(robot); !why.empty()) return fail(make_error("robot.name: " + why, 2), "configure");
+  auto part = Participant::create(cfg.get_string("dds.profile_file"), cfg.get_string("dds.profile"),
+                                  robot_participant_name(robot, bin), static_cast<int>(cfg.get_int("dds.domain")), sec,
+                                  robot);
   if (!part) return fail(part.error(), "DDS setup");
   c.participant_ = std::move(part).value();
 

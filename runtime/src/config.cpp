@@ -191,19 +191,19 @@ ConfigSchema& ConfigSchema::add(ConfigField f) {
   return *this;
 }
 ConfigSchema& ConfigSchema::add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max, std::string help) {
-  return add({std::move(key), ValueType::Int, std::to_string(def), static_cast<double>(min), static_cast<double>(max), true, {}, std::move(help)});
+  return add({std::move(key), ValueType::Int, std::to_string(def), static_cast<double>(min), static_cast<double>(max), true, {}, std::move(help), {}});
 }
 ConfigSchema& ConfigSchema::add_double(std::string key, double def, double min, double max, std::string help) {
-  return add({std::move(key), ValueType::Double, fmt::format("{}", def), min, max, true, {}, std::move(help)});
+  return add({std::move(key), ValueType::Double, fmt::format("{}", def), min, max, true, {}, std::move(help), {}});
 }
 ConfigSchema& ConfigSchema::add_bool(std::string key, bool def, std::string help) {
-  return add({std::move(key), ValueType::Bool, def ? "true" : "false", 0, 0, false, {}, std::move(help)});
+  return add({std::move(key), ValueType::Bool, def ? "true" : "false", 0, 0, false, {}, std::move(help), {}});
 }
 ConfigSchema& ConfigSchema::add_string(std::string key, std::string def, std::string help, std::vector<std::string> choices) {
-  return add({std::move(key), ValueType::String, std::move(def), 0, 0, false, std::move(choices), std::move(help)});
+  return add({std::move(key), ValueType::String, std::move(def), 0, 0, false, std::move(choices), std::move(help), {}});
 }
 ConfigSchema& ConfigSchema::add_int_list(std::string key, std::string def_csv, std::int64_t min, std::int64_t max, std::string help) {
-  return add({std::move(key), ValueType::IntList, std::move(def_csv), static_cast<double>(min), static_cast<double>(max), true, {}, std::move(help)});
+  return add({std::move(key), ValueType::IntList, std::move(def_csv), static_cast<double>(min), static_cast<double>(max), true, {}, std::move(help), {}});
 }
 const ConfigField* ConfigSchema::find(const std::string& key) const {
   auto it = std::find_if(fields_.begin(), fields_.end(), [&](const ConfigField& f) { return f.key == key; });
@@ -221,6 +221,12 @@ std::string ConfigSchema::describe() const {
   return s;
 }
 
+ConfigSchema& ConfigSchema::reference_default(const std::string& key, std::string text) {
+  for (auto& f : fields_)
+    if (f.key == key) f.reference_default = std::move(text);
+  return *this;
+}
+
 std::string ConfigSchema::reference(const std::string& strip) const {
   auto cell = [&](std::string t) {
     if (!strip.empty())
@@ -231,7 +237,8 @@ std::string ConfigSchema::reference(const std::string& strip) const {
   std::string s = "| key | type | default | applies with | meaning |\n|---|---|---|---|---|\n";
   auto rows = [&](const std::vector<ConfigField>& fields, const std::string& with) {
     for (const auto& f : fields)
-      s += fmt::format("| `{}` | {} | `{}` | {} | {} |\n", f.key, cell(expected(f)), cell(f.default_value),
+      s += fmt::format("| `{}` | {} | {} | {} | {} |\n", f.key, cell(expected(f)),
+                       f.reference_default.empty() ? "`" + cell(f.default_value) + "`" : cell(f.reference_default),
                        with.empty() ? "any" : "`" + with + "`", cell(f.help));
   };
   rows(fields_, "");

@@ -84,7 +84,8 @@ ParticipantState::~ParticipantState() {
 }
 
 Result<Participant> Participant::create(const std::string& xml_file, const std::string& profile,
-                                        const std::string& name, int domain, const SecurityConfig& security) {
+                                        const std::string& name, int domain, const SecurityConfig& security,
+                                        const std::string& robot, dds::DomainParticipantListener* listener) {
   static std::mutex load_mutex;
   static std::set<std::string> loaded;
   auto* factory = dds::DomainParticipantFactory::get_instance();
@@ -137,7 +138,8 @@ Result<Participant> Participant::create(const std::string& xml_file, const std::
       if (!got || *got != v) return make_error(fmt::format("security: property {} did not reach the participant", k));
     }
   }
-  st->participant = factory->create_participant(static_cast<dds::DomainId_t>(domain), qos);
+  st->participant = factory->create_participant(static_cast<dds::DomainId_t>(domain), qos, listener,
+                                                listener ? dds::StatusMask::none() : dds::StatusMask::all());
   if (!st->participant && security.enabled()) {
     return make_error(fmt::format("cannot create the secure DDS participant '{}' (identity '{}' in {}): Fast DDS refused "
                                   "the files that engram's own checks accepted; see its log above",
@@ -145,15 +147,47 @@ Result<Participant> Participant::create(const std::string& xml_file, const std::
   }
   if (!st->participant) return make_error(fmt::format("cannot create DDS participant (profile '{}')", profile));
   if (security.enabled()) st->identity = security.identity;
-  st->publisher = st->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-  st->subscriber = st->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-  if (!st->publisher || !st->subscriber) return make_error("cannot create DDS publisher/subscriber");
+  st->robot = robot;
   Participant p;
   p.state_ = std::move(st);
+  p.state_->publisher = p.state_->participant->create_publisher(p.publisher_qos());
+  p.state_->subscriber = p.state_->participant->create_subscriber(p.subscriber_qos());
+  if (!p.state_->publisher || !p.state_->subscriber)
+    return make_error(p.state_->identity.empty() || robot.empty()
+                          ? "cannot create DDS publisher/subscriber"
+                          : fmt::format("cannot create DDS publisher/subscriber in partition '{}': DDS Security refused "
+                                        "it (identity '{}' is not granted that partition in its permissions)",
+                                        robot, p.state_->identity));
   return p;
 }
 
 dds::DomainParticipant* Participant::raw() const { return state_ ? state_->participant : nullptr; }
+
+const std::string& Participant::robot() const {
+  static const std::string none;
+  return state_ ? state_->robot : none;
+}
+
+Status Participant::set_robot(const std::string& robot) {
+  if (!state_) return make_error("participant not created");
+  state_->robot = robot;
+  if (state_->publisher->set_qos(publisher_qos()) != ReturnCode_t::RETCODE_OK ||
+      state_->subscriber->set_qos(subscriber_qos()) != ReturnCode_t::RETCODE_OK)
+    return make_error(fmt::format("cannot move the DDS publisher/subscriber to partition '{}'", robot));
+  return {};
+}
+
+dds::PublisherQos Participant::publisher_qos() const {
+  dds::PublisherQos q = dds::PUBLISHER_QOS_DEFAULT;
+  if (!robot().empty()) q.partition().push_back(robot().c_str());
+  return q;
+}
+
+dds::SubscriberQos Participant::subscriber_qos() const {
+  dds::SubscriberQos q = dds::SUBSCRIBER_QOS_DEFAULT;
+  if (!robot().empty()) q.partition().push_back(robot().c_str());
+  return q;
+}
 
 Result<dds::Topic*> Participant::topic_impl(const std::string& name, dds::TypeSupport type) {
   if (!state_) return make_error("participant not created");

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "engram/runtime/dds.hpp"
+#include "engram/runtime/dds_env.hpp"
 #include "engram/version.hpp"
 #include "engram/runtime/topics.hpp"
 
@@ -151,7 +152,8 @@ TEST(Console, LocateWithAnUnknownNodeExitsTwo) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("node number"), std::string::npos) << r.out;
   const int domain = 205;
-  auto part = Participant::create(std::string(kSourceDir) + "/config/dds/local.xml", "engram_local", "test", domain);
+  auto part = Participant::create(std::string(kSourceDir) + "/config/dds/local.xml", "engram_local", "test", domain, {},
+                                 rt::own_robot_name(rt::dds_env_or_exit("test")));
   ASSERT_TRUE(part) << part.error().message;
   Writer<m::Percept> percepts;
   ASSERT_TRUE(percepts.open(*part, rt::topics::kPercept));
@@ -331,7 +333,8 @@ TEST(Components, MalformedSamplesAreCountedAndDroppedAndThePipelineGoesOn) {
              "--set", "planner.mode=teleop"}, domain),
       spawn({kBin + "/engram-actuator", "--set", "health.period_s=0.2", "--set", "actuator.world=" + world}, domain)};
 
-  auto part = Participant::create(std::string(kSourceDir) + "/config/dds/local.xml", "engram_local", "test", domain);
+  auto part = Participant::create(std::string(kSourceDir) + "/config/dds/local.xml", "engram_local", "test", domain, {},
+                                 rt::own_robot_name(rt::dds_env_or_exit("test")));
   ASSERT_TRUE(part) << part.error().message;
   Writer<m::Frame> frames;
   Writer<m::ActionCommand> commands;

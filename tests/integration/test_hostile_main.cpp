@@ -41,7 +41,7 @@ struct RawWriter {
     fdds::TypeSupport ts(type);
     if (ts.register_type(part) != ReturnCode_t::RETCODE_OK) return false;
     topic = part->create_topic(name, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    pub = topic ? part->create_publisher(fdds::PUBLISHER_QOS_DEFAULT) : nullptr;
+    pub = topic ? part->create_publisher(p.publisher_qos()) : nullptr;
     writer = pub ? pub->create_datawriter(topic, qos) : nullptr;
     return writer != nullptr;
   }
@@ -60,10 +60,13 @@ struct RawWriter {
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 3.0;
-  const int domain = rt::dds_env_or_exit("engram-test-hostile").domain;
+  const rt::DdsEnv env = rt::dds_env_or_exit("engram-test-hostile");
+  const int domain = env.domain;
   const std::string profile = std::string(kSourceDir) + "/config/dds/local.xml";
-  auto typed = rt::Participant::create(profile, "engram_local", "hostile-typed", domain);
-  auto raw = rt::Participant::create(profile, "engram_local", "hostile-raw", domain);
+  // In the robot's partition: a hostile participant knows the robot's name.
+  const std::string robot = rt::own_robot_name(env);
+  auto typed = rt::Participant::create(profile, "engram_local", "hostile-typed", domain, {}, robot);
+  auto raw = rt::Participant::create(profile, "engram_local", "hostile-raw", domain, {}, robot);
   if (!typed || !raw) {
     fmt::print(stderr, "engram-test-hostile: {}\n", !typed ? typed.error().message : raw.error().message);
     return 1;

@@ -57,8 +57,9 @@ int main(int argc, char** argv) {
   const rt::DdsEnv env = rt::dds_env_or_exit("engram-test-intruder");
   int rc = 0;
   {
+    // In the robot's partition: an intruder knows the robot's name.
     auto p = rt::Participant::create(env.profile_file, "engram_local", observe ? "observer" : "intruder", env.domain,
-                                     rt::security_from_env(env, observe ? "observer" : "intruder"));
+                                     rt::security_from_env(env, observe ? "observer" : "intruder"), rt::own_robot_name(env));
     if (!p) {
       fmt::print(stderr, "engram-test-intruder: {}\n", p.error().message);
       return 1;

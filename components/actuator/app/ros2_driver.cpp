@@ -18,8 +18,8 @@ class Ros2Driver final : public ActuatorDriver {
   explicit Ros2Driver(const Config& cfg)
       : cfg_(cfg),
         drive_(ros2::drive_config_from(cfg)),
-        cmd_topic_("rt/" + cfg.get_string("ros2.cmd_vel_topic")),
-        odom_topic_("rt/" + cfg.get_string("ros2.odom_topic")) {
+        cmd_topic_(ros2::ros2_topic(cfg, cfg.get_string("ros2.cmd_vel_topic"))),
+        odom_topic_(ros2::ros2_topic(cfg, cfg.get_string("ros2.odom_topic"))) {
     twist_.period_ns = static_cast<std::int64_t>(1e9 / cfg.get_double("ros2.rate_hz"));
   }
 

@@ -11,6 +11,7 @@
 #include "engram/planner/wire.hpp"
 #include "engram/runtime/cli.hpp"
 #include "engram/runtime/dds_env.hpp"
+#include "engram/runtime/robots.hpp"
 #include "engram/runtime/paths.hpp"
 #include "engram/runtime/topics.hpp"
 
@@ -51,7 +52,7 @@ ConfigSchema demo_schema() {
   schema.add_string("report", "", "write the summary as JSON to this file");
   schema.add_string("unreachable", "", "x,y,heading: show one goal from this closed-off pose and expect a help request");
   rt::add_dds_keys(schema, rt::dds_env_or_exit("engram-demo-operator"), "console",
-                   "DDS Security identity (an operator's: console)");
+                   "DDS Security identity (an operator's: console)", rt::RobotRole::Tool);
   sim::add_sim_schema(schema);
   return schema;
 }
@@ -66,9 +67,10 @@ DemoOperator::DemoOperator(const Config& cfg, const sim::World& world)
       rng_(static_cast<std::uint64_t>(cfg.get_int("seed"))) {}
 
 int DemoOperator::connect() {
-  auto p = rt::Participant::create(cfg_.get_string("dds.profile_file"), "engram_local", "engram-demo-operator",
-                                   static_cast<int>(cfg_.get_int("dds.domain")),
-                                   rt::SecurityConfig{cfg_.get_string("dds.security_dir"), cfg_.get_string("dds.identity")});
+  auto p = rt::tool_participant(cfg_.get_string("dds.profile_file"), "engram_local", "engram-demo-operator",
+                                static_cast<int>(cfg_.get_int("dds.domain")),
+                                rt::SecurityConfig{cfg_.get_string("dds.security_dir"), cfg_.get_string("dds.identity")},
+                                cfg_.get_string("robot.name"));
   if (!p) {
     fmt::print(stderr, "engram-demo-operator: {}\n", p.error().message);
     return 1;

@@ -3,6 +3,7 @@
 // bytes as they came off the wire, engram's types with their IDL as an
 // "omgidl" schema, the ROS 2 types with "ros2msg" schemas.
 //   engram-record --out FILE [--topics a,b,...] [--seconds S] [--ros2-image NAME]
+//                 [--robot NAME | --all-robots]
 // Default topics: everything engram publishes. Chunks are closed every
 // second (or 1 MB), so a recorder that is killed keeps all but the last
 // second. Readers are best effort (they match every writer and never slow
@@ -31,6 +32,7 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   std::string out, topics_arg, ros_image;
+  record::RobotsToRecord which;
   double seconds = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -53,13 +55,18 @@ int main(int argc, char** argv) {
       seconds = *s;
     }
     else if (a == "--ros2-image") ros_image = value();
+    else if (a == "--robot") which.name = value();
+    else if (a == "--all-robots") which.all = true;
     else if (a == "--version") {
       fmt::print("engram-record {}\n", kVersion);
       return 0;
     } else {
       fmt::print(a == "--help" ? stdout : stderr,
                  "Usage: engram-record --out FILE.mcap [--topics a,b,...] [--seconds S] [--ros2-image NAME]\n"
-                 "Records engram's topics (default: all of them, and rt/cmd_vel) to MCAP until Ctrl-C or S seconds.\n");
+                 "                     [--robot NAME | --all-robots]\n"
+                 "Records engram's topics (default: all of them, and rt/cmd_vel) to MCAP until Ctrl-C or S seconds.\n"
+                 "One robot: NAME (env ENGRAM_ROBOT), else the one on the domain; --all-robots: every robot, each\n"
+                 "channel named ROBOT/topic.\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -87,5 +94,16 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const rt::DdsEnv env = rt::dds_env_or_exit("engram-record");
-  return record::record_topics(chosen, out, seconds, env, g_stop);
+  if (which.all && !which.name.empty()) {
+    fmt::print(stderr, "engram-record: --robot and --all-robots: give one\n");
+    return 2;
+  }
+  if (which.name.empty() && !which.all) which.name = env.robot;
+  if (!which.all && !which.name.empty()) {
+    if (const std::string why = rt::robot_name_problem(which.name); !why.empty()) {
+      fmt::print(stderr, "engram-record: --robot: {}\n", why);
+      return 2;
+    }
+  }
+  return record::record_topics(chosen, out, seconds, env, which, g_stop);
 }

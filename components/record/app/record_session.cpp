@@ -8,6 +8,8 @@
 #include <csignal>
 #include <cstring>
 #include <functional>
+#include <map>
+#include <set>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -26,6 +28,8 @@
 #include "engram/runtime/clock.hpp"
 #include "engram/runtime/dds.hpp"
 #include "engram/runtime/msgs.hpp"
+#include "engram/runtime/robots.hpp"
+#include "engram/runtime/security.hpp"
 #include "engram/version.hpp"
 #include "engram/runtime/topics.hpp"
 
@@ -129,26 +133,126 @@ class Recorder final : public fdds::DataReaderListener {
 
 }  // namespace
 
+namespace {
+
+// The readers of one recording: per robot a subscriber in its partition for
+// engram's topics, and one in the default partition for ROS 2's.
+class Session {
+ public:
+  Session(fdds::DomainParticipant* part, record::McapWriter& writer, std::mutex& mutex, std::atomic<bool>& stop,
+          const std::vector<TopicSpec>& specs, bool robot_in_channel)
+      : part_(part), writer_(writer), mutex_(mutex), stop_(stop), specs_(specs), robot_in_channel_(robot_in_channel) {}
+  ~Session() {
+    for (auto& r : recorders_) {
+      r.recorder->reader->set_listener(nullptr);
+      r.sub->delete_datareader(r.recorder->reader);
+    }
+    for (auto* s : subs_) part_->delete_subscriber(s);
+    for (auto& [n, t] : topics_) part_->delete_topic(t);
+  }
+
+  /// Not real-time safe. Starts recording `robot`'s topics (and its ROS 2
+  /// namespace's, and the root ROS 2 topics once). False with a message.
+  bool add_robot(const std::string& robot, const fdds::DataReaderQos& q) {
+    if (robots_.count(robot)) return true;
+    robots_.insert(robot);
+    fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+    sq.partition().push_back(robot.c_str());
+    fdds::Subscriber* engram = part_->create_subscriber(sq);
+    if (!engram) return say("cannot subscribe in partition " + robot);
+    subs_.push_back(engram);
+    if (!ros_) {
+      ros_ = part_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+      if (!ros_) return say("cannot subscribe in the default partition");
+      subs_.push_back(ros_);
+    }
+    for (const TopicSpec& s : specs_) {
+      const bool ros = s.topic.rfind("rt/", 0) == 0;
+      std::vector<std::pair<std::string, std::string>> names;  // DDS topic, channel
+      if (!ros) {
+        names.emplace_back(s.topic, robot_in_channel_ ? robot + "/" + s.topic : s.topic);
+      } else {
+        // ROS 2's rt/NAME in the robot's namespace (rt/ROBOT/NAME), and at the root once.
+        const std::string ns = "rt/" + robot + "/" + s.topic.substr(3);
+        names.emplace_back(ns, ns);
+        if (!root_done_) names.emplace_back(s.topic, s.topic);
+      }
+      for (const auto& [topic, channel] : names)
+        if (!read(s, topic, channel, ros ? ros_ : engram, q)) return false;
+    }
+    root_done_ = true;
+    fmt::print(stderr, "engram-record: recording robot {} ({} channels in all)\n", robot, recorders_.size());
+    return true;
+  }
+  std::size_t channels() const { return recorders_.size(); }
+
+ private:
+  bool say(const std::string& m) {
+    fmt::print(stderr, "engram-record: {}\n", m);
+    return false;
+  }
+  bool read(const TopicSpec& s, const std::string& topic_name, const std::string& channel_name, fdds::Subscriber* sub,
+            const fdds::DataReaderQos& q) {
+    fdds::TypeSupport ts(s.make_type());
+    const std::string type_name = ts.get_type_name();
+    if (part_->find_type(type_name).empty() && ts.register_type(part_) != ReturnCode_t::RETCODE_OK)
+      return say("cannot register " + type_name);
+    std::uint16_t channel;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!schema_ids_.count(s.schema_name))
+        schema_ids_[s.schema_name] = writer_.add_schema(s.schema_name, s.schema_encoding, s.schema_text);
+      channel = writer_.add_channel(schema_ids_[s.schema_name], channel_name, "cdr", {{"dds_type", type_name}});
+    }
+    fdds::Topic*& topic = topics_[topic_name];
+    if (!topic) topic = part_->create_topic(topic_name, type_name, fdds::TOPIC_QOS_DEFAULT);
+    auto r = std::make_unique<Recorder>(writer_, mutex_, channel, stop_);
+    r->topic = topic;
+    r->reader = topic ? sub->create_datareader(topic, q, r.get()) : nullptr;
+    if (!r->reader) return say("cannot read " + topic_name);
+    recorders_.push_back({sub, std::move(r)});
+    return true;
+  }
+
+  struct Entry {
+    fdds::Subscriber* sub;
+    std::unique_ptr<Recorder> recorder;
+  };
+  fdds::DomainParticipant* part_;
+  record::McapWriter& writer_;
+  std::mutex& mutex_;
+  std::atomic<bool>& stop_;
+  const std::vector<TopicSpec>& specs_;
+  bool robot_in_channel_;
+  fdds::Subscriber* ros_ = nullptr;
+  bool root_done_ = false;
+  std::set<std::string> robots_;
+  std::vector<fdds::Subscriber*> subs_;
+  std::map<std::string, fdds::Topic*> topics_;
+  std::map<std::string, std::uint16_t> schema_ids_;
+  std::vector<Entry> recorders_;
+};
+
+}  // namespace
+
 int record_topics(const std::vector<TopicSpec>& chosen, const std::string& out, double seconds, const rt::DdsEnv& env,
-                  std::atomic<bool>& stop) {
+                  const RobotsToRecord& which, std::atomic<bool>& stop) {
   record::McapWriter writer;
   if (auto st = writer.open(out, fmt::format("engram-record {}", kVersion)); !st) {
     fmt::print(stderr, "engram-record: {}\n", st.error().message);
     return 1;
   }
   std::mutex mutex;
-  std::vector<std::unique_ptr<Recorder>> recorders;
   int rc = 0;
   const auto t0 = std::chrono::steady_clock::now();
   {
+    rt::RobotDirectory dir;  // outlives the participant that reports to it
     auto p = rt::Participant::create(env.profile_file, "engram_local", "engram-record", env.domain,
-                                     rt::security_from_env(env, "observer"));
+                                     rt::security_from_env(env, "observer"), {}, &dir);
     if (!p) {
       fmt::print(stderr, "engram-record: {}\n", p.error().message);
       return 1;
     }
-    fdds::DomainParticipant* part = p->raw();
-    fdds::Subscriber* sub = part->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
     q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
     q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
@@ -156,41 +260,29 @@ int record_topics(const std::vector<TopicSpec>& chosen, const std::string& out, 
     q.history().depth = 32;
     q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
     q.data_sharing().off();  // as engram's own readers (rt::reader_qos)
-    std::map<std::string, std::uint16_t> schema_ids;
-    for (const TopicSpec& s : chosen) {
-      fdds::TypeSupport ts(s.make_type());
-      const std::string type_name = ts.get_type_name();
-      if (part->find_type(type_name).empty() && ts.register_type(part) != ReturnCode_t::RETCODE_OK) {
-        fmt::print(stderr, "engram-record: cannot register {}\n", type_name);
-        rc = 1;
-        break;
+    Session session(p->raw(), writer, mutex, stop, chosen, which.all);
+    if (which.all) {
+      // Every robot seen now, and each one that comes later.
+      for (const auto& r : dir.wait({}, 2'000'000'000))
+        if (!session.add_robot(r.name, q)) rc = 1;
+      if (rc == 0 && session.channels() == 0) fmt::print(stderr, "engram-record: no robot yet; waiting for robots\n");
+    } else {
+      auto robot = rt::choose_robot(dir, which.name, false, 2'000'000'000, env.domain);
+      if (!robot) {
+        fmt::print(stderr, "engram-record: {}\n", robot.error().message);
+        return 2;
       }
-      std::uint16_t schema;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!schema_ids.count(s.schema_name)) schema_ids[s.schema_name] = writer.add_schema(s.schema_name, s.schema_encoding, s.schema_text);
-        schema = schema_ids[s.schema_name];
-      }
-      std::uint16_t channel;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        channel = writer.add_channel(schema, s.topic, "cdr", {{"dds_type", type_name}});
-      }
-      auto r = std::make_unique<Recorder>(writer, mutex, channel, stop);
-      r->topic = part->create_topic(s.topic, type_name, fdds::TOPIC_QOS_DEFAULT);
-      r->reader = r->topic ? sub->create_datareader(r->topic, q, r.get()) : nullptr;
-      if (!r->reader) {
-        fmt::print(stderr, "engram-record: cannot read {}\n", s.topic);
-        rc = 1;
-        break;
-      }
-      recorders.push_back(std::move(r));
+      if (!robot->note.empty()) fmt::print(stderr, "engram-record: {}\n", robot->note);
+      if (!session.add_robot(robot->name, q)) rc = 1;
     }
-    fmt::print(stderr, "engram-record: recording {} topics to {}\n", recorders.size(), out);
+    fmt::print(stderr, "engram-record: recording {} channels to {}\n", session.channels(), out);
     auto last_flush = std::chrono::steady_clock::now();
     while (rc == 0 && !stop.load() && (seconds <= 0 || std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(seconds))) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       if (std::chrono::steady_clock::now() - last_flush > std::chrono::seconds(1)) {
+        if (which.all)
+          for (const auto& r : dir.robots())
+            if (!session.add_robot(r.name, q)) rc = 1;
         std::lock_guard<std::mutex> lock(mutex);
         if (auto st = writer.flush(); !st) {
           fmt::print(stderr, "engram-record: {}\n", st.error().message);
@@ -199,12 +291,7 @@ int record_topics(const std::vector<TopicSpec>& chosen, const std::string& out, 
         last_flush = std::chrono::steady_clock::now();
       }
     }
-    for (auto& r : recorders) {
-      r->reader->set_listener(nullptr);
-      sub->delete_datareader(r->reader);
-      part->delete_topic(r->topic);
-    }
-    part->delete_subscriber(sub);
+    p->raw()->set_listener(nullptr);
   }
   std::lock_guard<std::mutex> lock(mutex);
   if (auto st = writer.close(); !st) {

@@ -1,6 +1,7 @@
 // engram-ros2-bridge: engram on a ROS 2 robot, by wire compatibility alone
 // (ROS 2 is not needed: its topics are DDS topics rt/<name> with types
-// <pkg>::msg::dds_::<Name>_).
+// <pkg>::msg::dds_::<Name>_; in the robot's namespace, rt/<robot.name>/<name>,
+// unless ros2.namespaced is false).
 //  - planner/command (and actuator/state's watchdog stops) out as
 //    geometry_msgs/msg/Twist on rt/<ros2.cmd_vel_topic>, at ros2.rate_hz: each
 //    action's velocity for its duration (ros2.* table), zero otherwise, zero
@@ -34,7 +35,7 @@ class Bridge final : public rt::Component {
     if (!p) return p.error();
     ros_ = std::move(p).value();
     timed_ = cfg.get_bool("ros2.timed_cmd_vel");
-    const std::string cmd_topic = "rt/" + cfg.get_string("ros2.cmd_vel_topic");
+    const std::string cmd_topic = ros2::ros2_topic(cfg, cfg.get_string("ros2.cmd_vel_topic"));
     Status st;
     if (timed_) {
       if (!((st = twist_.writer.open(ros_, cmd_topic, rt::QosPreset::Commands, 4)) &&
@@ -44,7 +45,7 @@ class Bridge final : public rt::Component {
       commands_.release_loop(loop());
     }
     if (const std::string image = cfg.get_string("ros2.image_topic"); !image.empty()) {
-      images_.topic = "rt/" + image;
+      images_.topic = ros2::ros2_topic(cfg, image);
       auto reserve = [](sensor_msgs::msg::Image& m) { m.data().reserve(msg::MAX_FRAME_BYTES); };
       if (!((st = images_.reader.open(ros_, images_.topic, rt::QosPreset::Frames, rt::Delivery::Latest, 1, {}, reserve)) &&
             (st = images_.frames.open(participant(), rt::topics::kFrame, 2, [](msg::Frame& f) { components::reserve(f); }))))

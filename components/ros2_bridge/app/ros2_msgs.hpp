@@ -42,11 +42,20 @@ inline void add_link_schema(ConfigSchema& schema) {
   schema.add_int("ros2.domain", ros_domain, -1, 232, "DDS domain of the ROS 2 side (env ROS_DOMAIN_ID; -1 = dds.domain)");
   schema.add_string("ros2.profile_file", rt::data_file("config/dds/ros2.xml"),
                     "Fast DDS profile of the ROS 2 side (profile engram_ros2: UDP only)");
+  schema.add_bool("ros2.namespaced", true,
+                  "the ROS 2 topics are in the robot's namespace, /ROBOT/NAME (rt/ROBOT/NAME on the wire; ROBOT is "
+                  "robot.name), as several robots on one ROS 2 domain need; false: /NAME (a base that is not namespaced)");
   schema.add_string("ros2.cmd_vel_topic", "cmd_vel", "ROS 2 topic of the velocity commands (published as rt/NAME)");
   schema.add_double("ros2.rate_hz", 20.0, 1.0, 1000.0, "how often cmd_vel is sent");
   schema.add_double("ros2.forward_mps", 0.25, 0.0, 10.0, "forward: linear.x in m/s");
   schema.add_double("ros2.back_mps", 0.25, 0.0, 10.0, "back: -linear.x in m/s");
   schema.add_double("ros2.spin_radps", 0.785, 0.0, 20.0, "spin: angular.z in rad/s (+ left)");
+}
+
+/// Not real-time safe. The DDS name of ROS 2 topic `name`: rt/ROBOT/NAME
+/// (ros2.namespaced), else rt/NAME.
+inline std::string ros2_topic(const Config& cfg, const std::string& name) {
+  return cfg.get_bool("ros2.namespaced") ? "rt/" + cfg.get_string("robot.name") + "/" + name : "rt/" + name;
 }
 
 /// Not real-time safe. The ros2.* keys of engram-ros2-bridge (timed actions, images).

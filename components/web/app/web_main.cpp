@@ -12,6 +12,7 @@
 #include "engram/runtime/component.hpp"
 #include "engram/runtime/config.hpp"
 #include "engram/runtime/dds_env.hpp"
+#include "engram/runtime/robots.hpp"
 #include "engram/version.hpp"
 #include "engram/web/web_server.hpp"
 
@@ -27,13 +28,16 @@ int main(int argc, char** argv) {
   schema.add_string("web.tls_key", "", "HTTPS: private key (PEM)");
   schema.add_int("web.threads", 64, 4, 1024, "HTTP worker threads (each live page's event stream holds one)");
   schema.add_string("web.url_file", "", "also write the URL (with the token) to this file");
-  rt::add_dds_keys(schema, rt::dds_env_or_exit("engram-web"), "console", "DDS Security identity (an operator's: console)");
+  rt::add_dds_keys(schema, rt::dds_env_or_exit("engram-web"), "console", "DDS Security identity (an operator's: console)",
+                   rt::RobotRole::Tool);
   Config cfg = load_config_or_exit(schema, argc, argv, "engram-web", "the operator's console in a browser");
   const auto& stop = rt::install_stop_signals();
   int rc = 0;
   {
-    auto p = rt::Participant::create(cfg.get_string("dds.profile_file"), "engram_local", "engram-web", static_cast<int>(cfg.get_int("dds.domain")),
-                                     rt::SecurityConfig{cfg.get_string("dds.security_dir"), cfg.get_string("dds.identity")});
+    auto p = rt::tool_participant(cfg.get_string("dds.profile_file"), "engram_local", "engram-web",
+                                  static_cast<int>(cfg.get_int("dds.domain")),
+                                  rt::SecurityConfig{cfg.get_string("dds.security_dir"), cfg.get_string("dds.identity")},
+                                  cfg.get_string("robot.name"));
     if (!p) {
       fmt::print(stderr, "engram-web: {}\n", p.error().message);
       return 1;

@@ -25,6 +25,7 @@ struct ConfigField {
   bool has_range = false;
   std::vector<std::string> choices;  // allowed strings when non-empty
   std::string help;
+  std::string reference_default;  // shown by reference() when the default depends on the machine
 };
 
 class ConfigSchema {
@@ -35,6 +36,9 @@ class ConfigSchema {
   ConfigSchema& add_string(std::string key, std::string def, std::string help, std::vector<std::string> choices = {});
   ConfigSchema& add_int_list(std::string key, std::string def_csv, std::int64_t min, std::int64_t max, std::string help);
   const ConfigField* find(const std::string& key) const;
+  /// `text` stands for `key`'s default in reference() (a default that
+  /// depends on the machine, e.g. its host name). The key must exist.
+  ConfigSchema& reference_default(const std::string& key, std::string text);
   const std::vector<ConfigField>& fields() const { return fields_; }
   /// Text for --help: one line per key with type, default and range, then
   /// the keys of the kinds not chosen, by kind.

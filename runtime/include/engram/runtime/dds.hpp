@@ -103,11 +103,24 @@ class Participant {
   /// With `security` enabled, its files are checked first (an error names
   /// the file and the reason) and the participant is created with the nine
   /// DDS Security properties; it never starts without them.
+  /// `robot` is the DDS partition of its publisher and subscriber: a
+  /// robot's name (robot_name_problem), "*" for every robot (readers only),
+  /// or empty for the default partition. `listener` (it must outlive the
+  /// participant) hears participants come and go.
   static Result<Participant> create(const std::string& xml_file, const std::string& profile,
-                                    const std::string& name, int domain = 0, const SecurityConfig& security = {});
+                                    const std::string& name, int domain = 0, const SecurityConfig& security = {},
+                                    const std::string& robot = {}, dds::DomainParticipantListener* listener = nullptr);
   Participant() = default;
   bool valid() const { return state_ != nullptr; }
   dds::DomainParticipant* raw() const;
+  /// Not real-time safe. Moves the publisher and subscriber to partition
+  /// `robot` (as create's `robot`); call before any writer or reader is made.
+  Status set_robot(const std::string& robot);
+  /// The partition its entities are in (empty: the default one).
+  const std::string& robot() const;
+  /// Publisher and subscriber QoS in that partition, for entities made on raw().
+  dds::PublisherQos publisher_qos() const;
+  dds::SubscriberQos subscriber_qos() const;
   /// Finds or creates the topic and registers T's type.
   template <typename T>
   Result<dds::Topic*> topic(const std::string& name);
@@ -129,12 +142,14 @@ struct ParticipantState {
   dds::Subscriber* subscriber = nullptr;
   std::mutex mutex;  // topic creation only (configure time)
   std::string identity;  // DDS Security identity; empty when security is off
+  std::string robot;     // the partition of its publisher and subscriber
   ~ParticipantState();
   /// Why an entity could not be made, for messages.
   std::string refusal(const char* what, const std::string& topic) const {
     if (identity.empty()) return std::string("cannot create ") + what + " for " + topic;
     return std::string("cannot create ") + what + " for " + topic + ": DDS Security refused it (identity '" + identity +
-           "' is not granted to " + (what[4] == 'W' ? "publish" : "subscribe to") + " " + topic + " in its permissions)";
+           "' is not granted to " + (what[4] == 'W' ? "publish" : "subscribe to") + " " + topic +
+           (robot.empty() ? std::string() : " in partition '" + robot + "'") + " in its permissions)";
   }
 };
 

@@ -25,7 +25,7 @@ inline constexpr Topic<msg::MemoryView> kMemoryView{"memory/view", QosPreset::St
 inline constexpr Topic<msg::ActionCommand> kCommand{"planner/command", QosPreset::Commands, "planner",
                                                     "actuator console web ros2_bridge demo_operator"};
 inline constexpr Topic<msg::HelpRequest> kHelp{"planner/help", QosPreset::Events, "planner", "console web demo_operator"};
-inline constexpr Topic<msg::PlanView> kPlan{"planner/plan", QosPreset::Status, "planner", "web"};
+inline constexpr Topic<msg::PlanView> kPlan{"planner/plan", QosPreset::Status, "planner", "console web"};
 inline constexpr Topic<msg::ActuatorState> kActuatorState{"actuator/state", QosPreset::Commands, "actuator",
                                                           "clustering planner console ros2_bridge"};
 inline constexpr Topic<msg::Goal> kGoal{"hri/goal", QosPreset::Latched, "console web demo_operator", "clustering"};
