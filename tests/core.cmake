@@ -35,6 +35,16 @@ add_test(NAME security_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_security.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(security_pipeline PROPERTIES LABELS "components;security;integration" TIMEOUT 360 RUN_SERIAL TRUE)
 
+# Two robots on one domain: neither reads the other's topics, a console moves
+# the robot it names; without and with DDS Security.
+add_test(NAME fleet_two_robots
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_fleet.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+set_tests_properties(fleet_two_robots PROPERTIES LABELS "components;fleet;integration" TIMEOUT 180 RUN_SERIAL TRUE)
+add_test(NAME fleet_two_robots_secure
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_fleet.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} --secure)
+set_tests_properties(fleet_two_robots_secure PROPERTIES LABELS "components;fleet;security;integration" TIMEOUT 300 RUN_SERIAL TRUE
+                     SKIP_RETURN_CODE 77)
+
 # Robot and laptop in two network namespaces, secure, with a link cut (root; skipped otherwise).
 add_test(NAME two_hosts
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_two_hosts.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})

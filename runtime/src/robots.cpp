@@ -90,7 +90,7 @@ Result<RobotChoice> choose_robot(const RobotDirectory& dir, const std::string& g
       if (r.name == given) return RobotChoice{given, {}};
     return make_error(fmt::format("no robot '{}' on DDS domain {} (robots there: {})", given, domain, describe_robots(rs)), 2);
   }
-  const auto rs = dir.wait({}, timeout_ns);
+  const auto rs = dir.wait({}, timeout_ns, 500'000'000);
   if (rs.size() == 1) return RobotChoice{rs[0].name, {}};
   if (rs.size() > 1)
     return make_error(fmt::format("{} robots on DDS domain {}: {}; name one with --robot NAME (or ENGRAM_ROBOT)",

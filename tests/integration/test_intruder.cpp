@@ -98,10 +98,14 @@ int run_observe(rt::Participant& p, rt::Reader<msg::Frame>& frames, const Observ
   while (std::chrono::steady_clock::now() < end) poll();
   std::sort(percept_ms.begin(), percept_ms.end());
   auto pct = [&](double q) { return percept_ms.empty() ? 0.0 : percept_ms[std::min(percept_ms.size() - 1, static_cast<std::size_t>(q * static_cast<double>(percept_ms.size())))]; };
+  // The writers each reader matched: one camera, one clustering, one
+  // planner and one actuator per robot (a second robot's would be counted).
   fmt::print("frames={} states={} marked_states={} commands={} operator_commands={} percepts={} percept_ms_p50={:.2f} percept_ms_p99={:.2f} "
-             "first_frame_ms={:.0f} first_state_ms={:.0f} first_percept_ms={:.0f} first_command_ms={:.0f}\n",
+             "first_frame_ms={:.0f} first_state_ms={:.0f} first_percept_ms={:.0f} first_command_ms={:.0f} frame_writers={} "
+             "percept_writers={} command_writers={} state_writers={}\n",
              frames.received(), seen_states, marked, seen_cmds, operator_cmds, percepts.received(), pct(0.5), pct(0.99), first_frame_ms,
-             first_state_ms, first_percept_ms, first_command_ms);
+             first_state_ms, first_percept_ms, first_command_ms, frames.matched(), percepts.matched(), cmds.matched(),
+             states.matched());
   return 0;
 }
 

@@ -8,6 +8,8 @@
 #  2. sensor_msgs/msg/Image frames published by Cyclone on
 #     rt/camera/image_raw reach engram-clustering as camera/frame and come out
 #     as percepts; damaged images are dropped and counted;
+#  Parts 1 and 2 are in the robot's ROS 2 namespace (rt/r1/...), part 3 at
+#  the root (ros2.namespaced=false).
 #  3. engram-actuator with actuator.driver=ros2 drives a Cyclone base that
 #     integrates cmd_vel and publishes nav_msgs/msg/Odometry: each forward
 #     and back moves the base 0.5 m +- 5%, each spin turns it 45 deg +- 5%
@@ -18,6 +20,7 @@ BIN=$1 SRC=$2
 T=$(mktemp -d /tmp/engram-ros2.XXXXXX)
 D=${ENGRAM_TEST_DOMAIN:-203}
 export ENGRAM_DOMAIN=$D
+export ENGRAM_ROBOT=r1
 unset ROS_DOMAIN_ID ENGRAM_SECURITY_DIR
 PIDS=()
 FAILS=0
@@ -32,8 +35,8 @@ cleanup() {
 trap cleanup EXIT
 FWD=0.25 SPIN=0.785 BACK=0.25
 
-echo "== 1. planner/command -> rt/cmd_vel (Cyclone subscriber)"
-"$BIN/cyclone_twist_sub" "$D" cmd_vel 14 > "$T/twist.log" 2> "$T/twist.err" &
+echo "== 1. planner/command -> rt/r1/cmd_vel (Cyclone subscriber)"
+"$BIN/cyclone_twist_sub" "$D" r1/cmd_vel 14 > "$T/twist.log" 2> "$T/twist.err" &
 SUB=$!; PIDS+=($SUB)
 "$BIN/engram-ros2-bridge" --set ros2.forward_s=0.4 --set ros2.spin_s=0.4 --set ros2.back_s=0.4 \
   --set ros2.forward_mps=$FWD --set ros2.spin_radps=$SPIN --set ros2.back_mps=$BACK --set rt.fifo_priority=0 > "$T/bridge1.log" 2>&1 &
@@ -66,7 +69,7 @@ lat=$(awk 'NR == FNR {if ($1 == "sent") {t[++n] = $3}; next}
       "$T/sent.txt" "$T/twist.log" | sort -n | tr '\n' ' ')
 echo "   command -> Twist received (ms, each moving command): $lat"
 
-echo "== 2. rt/camera/image_raw (Cyclone publisher) -> camera/frame -> percepts"
+echo "== 2. rt/r1/camera/image_raw (Cyclone publisher) -> camera/frame -> percepts"
 "$BIN/engram-clustering" --set "memory.file=$T/clustering.mem" --set rt.fifo_priority=0 > "$T/clustering.log" 2>&1 &
 CL=$!; PIDS+=($CL)
 "$BIN/engram-ros2-bridge" --set ros2.image_topic=camera/image_raw --set rt.fifo_priority=0 > "$T/bridge2.log" 2>&1 &
@@ -75,7 +78,7 @@ sleep 1.5
 "$BIN/engram-test-intruder" --observe --seconds 6 > "$T/obs.txt" 2>&1 &
 OBS=$!; PIDS+=($OBS)
 sleep 0.5
-"$BIN/cyclone_image_pub" "$D" camera/image_raw 3 10 640 480 6 > "$T/pub.txt" 2> "$T/pub.err" || fail "the Cyclone publisher: $(cat "$T/pub.err")"
+"$BIN/cyclone_image_pub" "$D" r1/camera/image_raw 3 10 640 480 6 > "$T/pub.txt" 2> "$T/pub.err" || fail "the Cyclone publisher: $(cat "$T/pub.err")"
 wait $OBS
 kill -TERM $BR; wait $BR
 echo "   publisher: $(cat "$T/pub.txt"); observer: $(cat "$T/obs.txt")"
@@ -86,14 +89,14 @@ percepts=$(sed -n 's/.*percepts=\([0-9]*\).*/\1/p' "$T/obs.txt")
 [ "${percepts:-0}" -ge 10 ] && pass "engram-clustering makes percepts from them ($percepts)" || fail "only ${percepts:-0} percepts"
 refused=$(grep -h 'twists,' "$T/bridge2.log" | tail -1 | sed -n 's/.* \([0-9]*\) refused.*/\1/p')
 [ "${refused:-0}" = 6 ] && pass "6 damaged images dropped and counted" || fail "${refused:-?} images refused, wanted 6"
-grep -q "dropped .* images from rt/camera/image_raw" "$T/bridge2.log" && pass "a warning names the topic and the reason: $(grep -m1 'dropped' "$T/bridge2.log")" ||
+grep -q "dropped .* images from rt/r1/camera/image_raw" "$T/bridge2.log" && pass "a warning names the topic and the reason: $(grep -m1 'dropped' "$T/bridge2.log")" ||
   fail "no warning for the damaged images"
 kill -0 $CL 2> /dev/null && pass "clustering still running" || fail "clustering died"
 
 echo "== 3. actuator.driver=ros2: each action closed on the base's odometry (Cyclone base)"
 "$BIN/cyclone_odom_base" "$D" 22 50 > "$T/base.log" 2> "$T/base.err" &
 BASE=$!; PIDS+=($BASE)
-"$BIN/engram-actuator" --set actuator.driver=ros2 --set actuator.watchdog_s=3 --set ros2.forward_mps=0.5 --set ros2.back_mps=0.5 \
+"$BIN/engram-actuator" --set actuator.driver=ros2 --set ros2.namespaced=false --set actuator.watchdog_s=3 --set ros2.forward_mps=0.5 --set ros2.back_mps=0.5 \
   --set ros2.spin_radps=1.57 --set rt.fifo_priority=0 > "$T/act.log" 2>&1 &
 ACT=$!; PIDS+=($ACT)
 # The bridge beside it, images only: a second cmd_vel writer would spoil the motion.

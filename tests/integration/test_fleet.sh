@@ -1,0 +1,141 @@
+#!/usr/bin/env bash
+# Two robots on one DDS domain (ctest label "fleet"), each the whole sim
+# pipeline under engram-launch with its own robot.name (ENGRAM_ROBOT):
+#  1. engram-console robots: none before they start; both, each with its
+#     four components, after; --json is valid JSON;
+#  2. a console given no robot lists both and exits 2; --robot naming an
+#     absent robot exits 2 naming the robots there;
+#  3. neither reads the other's topics: an observer in each robot's
+#     partition matches one camera, one clustering, one planner and one
+#     actuator writer, and each actuator one planner/command writer;
+#  4. a console with --robot A moves only A: A's commands show the
+#     operator's overrides, B's none; and the reverse;
+#  5. with DDS Security on (deploy/make-certs.sh, --secure or
+#     ENGRAM_FLEET_SECURE=1): 1, 3 and 4 again.
+# Usage: test_fleet.sh BIN_DIR SOURCE_DIR [--secure]
+set -uo pipefail
+BIN=${1:?usage: test_fleet.sh BIN_DIR SOURCE_DIR [--secure]}
+SRC=${2:?}
+SECURE=${ENGRAM_FLEET_SECURE:-0}
+[ "${3:-}" = --secure ] && SECURE=1
+T=$(mktemp -d /tmp/engram-fleet.XXXXXX)
+export ENGRAM_DOMAIN=$(( SECURE == 1 ? 228 : 227 )) ENGRAM_FIFO=0 ENGRAM_SIM_PROFILE=ideal
+export ENGRAM_WORLD=$SRC/config/worlds/default.yaml
+unset ENGRAM_ROBOT ENGRAM_SECURITY_DIR ENGRAM_IDENTITY
+FAILS=0 PASSES=0
+declare -A LAUNCH=()
+pass() { echo "PASS: $*"; PASSES=$((PASSES+1)); }
+fail() { echo "FAIL: $*"; FAILS=$((FAILS+1)); }
+con() { "$BIN/engram-console" "$@"; }
+field() { tr ' ' '\n' < "$2" | sed -n "s/^$1=//p" | head -n 1; }  # NAME FILE
+cleanup() {
+  for r in "${!LAUNCH[@]}"; do kill -TERM "${LAUNCH[$r]}" 2> /dev/null; done
+  for r in "${!LAUNCH[@]}"; do wait "${LAUNCH[$r]}" 2> /dev/null; done
+  if [ $FAILS -gt 0 ]; then for r in alpha beta; do echo "---- $r launch log (tail) ----"; tail -n 15 "$T/$r.log" 2> /dev/null; done; fi
+  rm -rf "$T"
+}
+shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
+shm_clean
+trap 'cleanup; shm_clean' EXIT
+
+if [ "$SECURE" = 1 ]; then
+  command -v openssl > /dev/null || { echo "SKIP: openssl is not installed"; exit 77; }
+  "$SRC/deploy/make-certs.sh" "$T/certs" > /dev/null || { echo "FAIL: make-certs.sh"; exit 1; }
+  export ENGRAM_SECURITY_DIR=$T/certs
+  echo "== DDS Security on ($T/certs)"
+fi
+# Discovery with security takes a handshake per participant: longer waits.
+WAIT=$([ "$SECURE" = 1 ] && echo 8 || echo 3)
+
+echo "== 1. engram-console robots"
+out=$(con robots --timeout 1)
+[ "$out" = "no robots on DDS domain $ENGRAM_DOMAIN (none seen within 1.0 s)" ] && pass "none before they start: $out" ||
+  fail "before any robot: '$out'"
+for r in alpha beta; do
+  mkdir -p "$T/$r"
+  ENGRAM_ROBOT=$r ENGRAM_STATE_DIR=$T/$r "$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$T/$r.log" 2>&1 &
+  LAUNCH[$r]=$!
+done
+for _ in $(seq 1 30); do
+  con robots --json --timeout "$WAIT" > "$T/robots.json" 2> "$T/robots.err"
+  python3 - "$T/robots.json" <<'EOF' && break
+import json, sys
+rs = json.load(open(sys.argv[1]))
+ok = sorted(r["name"] for r in rs) == ["alpha", "beta"] and all(
+    len(r["programs"]) == 4 and all(h.startswith("ok") for h in r["health"].values()) for r in rs)
+sys.exit(0 if ok else 1)
+EOF
+  sleep 1
+done
+python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$T/robots.json" 2> /dev/null && pass "robots --json is JSON" ||
+  fail "robots --json: $(cat "$T/robots.json")"
+n=$(python3 -c "
+import json, sys
+rs = json.load(open(sys.argv[1]))
+print(sum(1 for r in rs if r['name'] in ('alpha', 'beta') and len(r['programs']) == 4 and all(h.startswith('ok') for h in r['health'].values())))" \
+  "$T/robots.json" 2> /dev/null)
+[ "${n:-0}" = 2 ] && pass "both robots listed, each with its four components healthy" ||
+  fail "robots: $(cat "$T/robots.json") $(cat "$T/robots.err")"
+con robots --timeout "$WAIT" | sed 's/^/   /'
+
+echo "== 2. which robot"
+if [ "$SECURE" = 0 ]; then  # (the same with security: not run again)
+con status --timeout 2 > "$T/none.out" 2> "$T/none.err"; rc=$?
+[ $rc = 2 ] && grep -q "2 robots on DDS domain $ENGRAM_DOMAIN: alpha (.*), beta (.*); name one with --robot" "$T/none.err" &&
+  pass "no --robot with two robots: exit 2, both listed" || fail "no --robot with two robots: exit $rc, $(cat "$T/none.err")"
+con status --robot gamma > /dev/null 2> "$T/absent.err"; rc=$?
+[ $rc = 2 ] && grep -q "no robot 'gamma' on DDS domain $ENGRAM_DOMAIN (robots there: alpha" "$T/absent.err" &&
+  pass "--robot gamma (absent): exit 2, $(cat "$T/absent.err")" || fail "--robot gamma: exit $rc, $(cat "$T/absent.err")"
+con status --robot 9lives > /dev/null 2> "$T/bad.err"; rc=$?
+[ $rc = 2 ] && grep -q "must start with a letter" "$T/bad.err" && pass "--robot 9lives: exit 2, the name is refused" ||
+  fail "--robot 9lives: exit $rc, $(cat "$T/bad.err")"
+fi
+
+echo "== 3. neither robot reads the other's topics"
+OBS=()
+for r in alpha beta; do
+  ENGRAM_ROBOT=$r ENGRAM_IDENTITY=observer "$BIN/engram-test-intruder" --observe --ready "$T/ready.$r" --match-timeout 20 --seconds 2 \
+    > "$T/obs.$r" 2>&1 &
+  OBS+=($!)
+done
+wait "${OBS[@]}"
+for r in alpha beta; do
+  echo "   $r: $(cat "$T/obs.$r")"
+  w="$(field frame_writers "$T/obs.$r") $(field percept_writers "$T/obs.$r") $(field command_writers "$T/obs.$r") $(field state_writers "$T/obs.$r")"
+  [ "$w" = "1 1 1 1" ] && pass "$r: one camera, clustering, planner and actuator writer" ||
+    fail "$r: writers of frame, percept, command, state: $w (two robots' would be 2)"
+  [ "$(field frames "$T/obs.$r")" -gt 0 ] 2> /dev/null && pass "$r: its frames arrive" || fail "$r: no frames"
+  con status --robot $r --timeout $WAIT > "$T/status.$r" 2>&1
+  grep -q "(1 planner/command writers)" "$T/status.$r" && pass "$r: its actuator hears one planner" ||
+    fail "$r: $(grep actuator "$T/status.$r")"
+done
+
+echo "== 4. --robot A moves only A"
+for r in alpha beta; do con mode teleop --robot $r > /dev/null || fail "mode teleop on $r"; done
+for target in alpha beta; do
+  other=$([ $target = alpha ] && echo beta || echo alpha)
+  con watch --robot $target --json --seconds $((WAIT + 6)) > "$T/watch.$target" 2> /dev/null &
+  WT=$!
+  con watch --robot $other --json --seconds $((WAIT + 6)) > "$T/watch.$other" 2> /dev/null &
+  WO=$!
+  sleep $((WAIT))
+  ok=0
+  for a in spin_left spin_right spin_left; do
+    con override $a --robot $target --wait > /dev/null 2>> "$T/override.err" && ok=$((ok+1))
+  done
+  wait $WT $WO
+  mt=$(grep -c '"source": "operator"' "$T/watch.$target")
+  mo=$(grep -c '"source": "operator"' "$T/watch.$other")
+  ct=$(grep -c '"event": "command"' "$T/watch.$target")
+  co=$(grep -c '"event": "command"' "$T/watch.$other")
+  # With security a link that starts silent can lose an override's round
+  # trip (issue 32); what this test holds is where the overrides go.
+  need=$([ "$SECURE" = 1 ] && echo 1 || echo 3)
+  [ $ok -ge $need ] && [ "$mt" -ge $ok ] && pass "--robot $target: $ok of 3 overrides confirmed, $mt operator commands on $target" ||
+    fail "--robot $target: $ok of 3 overrides confirmed, $mt operator commands on $target: $(tail -n 3 "$T/override.err")"
+  [ "$co" -gt 0 ] && [ "$mo" = 0 ] && pass "$other obeyed none of them ($co commands of its own, 0 operator's)" ||
+    fail "$other: $mo operator commands of $co (the watch saw ${co} commands)"
+done
+
+echo "passes=$PASSES fails=$FAILS"
+[ $FAILS = 0 ]
