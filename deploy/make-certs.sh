@@ -11,21 +11,39 @@
 # actuator actuator/* (and sim/pose in simulation), each its health/NAME;
 # only console publishes hri/*;
 # observer publishes nothing; bench publishes bench/* (engram-bench). Everyone
-# may read everything.
-# Usage: deploy/make-certs.sh DIR [--days N]
+# may read everything. Without --robots, in any robot's partition.
+#
+# --robots A,B,...: also a folder DIR/A per robot with its four components'
+# identities (and ca.pem, governance.p7s), granted to publish and read only
+# in partition A (robot.name=A): robot A's identities cannot command robot
+# B. The console (DIR/console.*) may command every robot named.
+# --operator NAME:A+B (repeatable): an operator identity DIR/NAME.* that may
+# command (publish hri/*) and watch only robots A and B.
+# Usage: deploy/make-certs.sh DIR [--days N] [--robots A,B,...] [--operator NAME:A+B]...
 # Then: --set dds.security_dir=DIR on each component (or ENGRAM_SECURITY_DIR=DIR),
-#       engram-console --security-dir DIR ... on the laptop.
-# Copy to the robot: ca.pem, governance.p7s and the four components' files;
+#       engram-console --security-dir DIR ... on the laptop. With --robots:
+#       ENGRAM_SECURITY_DIR=DIR/A on robot A.
+# Copy to the robot: ca.pem, governance.p7s and the four components' files
+# (with --robots, the folder DIR/A);
 # to the laptop: ca.pem, governance.p7s and console.*. ca.key.pem stays with
 # whoever issues identities.
 set -euo pipefail
-[ $# -ge 1 ] || { echo "usage: $0 DIR [--days N]" >&2; exit 2; }
+usage="usage: $0 DIR [--days N] [--robots A,B,...] [--operator NAME:A+B]..."
+[ $# -ge 1 ] || { echo "$usage" >&2; exit 2; }
 DIR=$1; shift
 DAYS=365
+ROBOTS=()
+OPERATORS=()
+robot_ok() { [[ $1 =~ ^[A-Za-z][A-Za-z0-9_]{0,62}$ ]] || { echo "$0: '$1' is not a robot name (letters, digits and _, a letter first)" >&2; exit 2; }; }
 while [ $# -gt 0 ]; do
   case $1 in
     --days) DAYS=$2; shift 2 ;;
-    *) echo "$0: unknown option $1" >&2; exit 2 ;;
+    --robots) IFS=, read -r -a ROBOTS <<< "$2"; for r in "${ROBOTS[@]}"; do robot_ok "$r"; done; shift 2 ;;
+    --operator)
+      [[ $2 == *:* ]] || { echo "$0: --operator NAME:ROBOT+ROBOT..., got '$2'" >&2; exit 2; }
+      IFS=+ read -r -a rs <<< "${2#*:}"; for r in "${rs[@]}"; do robot_ok "$r"; done
+      OPERATORS+=("$2"); shift 2 ;;
+    *) echo "$0: unknown option $1" >&2; echo "$usage" >&2; exit 2 ;;
   esac
 done
 command -v openssl > /dev/null || { echo "$0: openssl is needed (apt-get install openssl)" >&2; exit 1; }
@@ -92,33 +110,42 @@ cat > governance.xml <<'EOF'
 EOF
 sign governance
 
-identity() {  # NAME PUBLISH_PATTERN...
-  local name=$1; shift
+partitions() {  # A,B,... -> <partitions><partition>A</partition>...</partitions>
+  local out="<partitions>" p
+  IFS=, read -r -a ps <<< "$1"
+  for p in "${ps[@]}"; do out="$out<partition>$p</partition>"; done
+  echo "$out</partitions>"
+}
+
+identity() {  # FILE_STEM PARTITIONS PUBLISH_PATTERN...: an identity whose grants hold in PARTITIONS (A,B or *)
+  local name=$1 parts=$2; shift 2
+  local cn=${name//\//.}  # robot A's planner: A/planner, CN A.planner
   openssl ecparam -name prime256v1 -genkey -noout -out "$name.key.pem" 2> /dev/null
-  openssl req -new -sha256 -key "$name.key.pem" -subj "/C=ES/O=engram/CN=$name" -out "$name.csr" 2> /dev/null
+  openssl req -new -sha256 -key "$name.key.pem" -subj "/C=ES/O=engram/CN=$cn" -out "$name.csr" 2> /dev/null
   openssl x509 -req -sha256 -in "$name.csr" -CA ca.pem -CAkey ca.key.pem -CAcreateserial -days "$DAYS" \
     -extfile id.cnf -extensions ext -out "$name.cert.pem" 2> /dev/null
   rm -f "$name.csr"
   # Fast DDS compares the subject in RFC 2253 order (CN first).
   local subject
   subject=$(openssl x509 -in "$name.cert.pem" -noout -subject -nameopt RFC2253 | sed 's/^subject=//')
-  local publish=""
+  local publish="" part
+  part=$(partitions "$parts")
   if [ $# -gt 0 ]; then
     publish="        <publish><topics>"
     for t in "$@"; do publish="$publish<topic>$t</topic>"; done
-    publish="$publish</topics><partitions><partition>*</partition></partitions></publish>"
+    publish="$publish</topics>$part</publish>"
   fi
   cat > "$name.permissions.xml" <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance">
   <permissions>
-    <grant name="$name">
+    <grant name="$cn">
       <subject_name>$subject</subject_name>
       <validity><not_before>$NOT_BEFORE</not_before><not_after>$NOT_AFTER</not_after></validity>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
 $publish
-        <subscribe><topics><topic>*</topic></topics><partitions><partition>*</partition></partitions></subscribe>
+        <subscribe><topics><topic>*</topic></topics>$part</subscribe>
       </allow_rule>
       <default>DENY</default>
     </grant>
@@ -128,14 +155,31 @@ EOF
   sign "$name.permissions"
 }
 
-identity camera 'camera/*' 'health/camera'
-identity clustering 'memory/*' 'health/clustering'
-identity planner 'planner/*' 'health/planner'
-identity actuator 'actuator/*' 'sim/pose' 'health/actuator'  # sim/pose: the simulated body's true pose
-identity console 'hri/*'
-identity observer
-identity bench 'bench/*'  # engram-bench dds-hop --secure
+robot_identities() {  # STEM_PREFIX PARTITIONS: the four components
+  identity "${1}camera" "$2" 'camera/*' 'health/camera'
+  identity "${1}clustering" "$2" 'memory/*' 'health/clustering'
+  identity "${1}planner" "$2" 'planner/*' 'health/planner'
+  identity "${1}actuator" "$2" 'actuator/*' 'sim/pose' 'health/actuator'  # sim/pose: the simulated body's true pose
+}
+
+robot_identities "" '*'
+ALL='*'
+[ ${#ROBOTS[@]} -gt 0 ] && ALL=$(IFS=,; echo "${ROBOTS[*]}")
+identity console "$ALL" 'hri/*'
+identity observer '*'
+identity bench '*' 'bench/*'  # engram-bench dds-hop --secure
+for r in "${ROBOTS[@]}"; do
+  mkdir -p "$r"
+  robot_identities "$r/" "$r"
+  cp ca.pem governance.p7s "$r/"
+done
+for o in "${OPERATORS[@]}"; do
+  rs=${o#*:}
+  identity "${o%%:*}" "${rs//+/,}" 'hri/*'
+done
 rm -f ca.srl ca.cnf id.cnf
 chmod 644 ./*.pem ./*.p7s ./*.xml
 chmod 600 ./*.key.pem
-echo "DDS Security files in $(pwd): CA, governance, identities camera clustering planner actuator console observer bench"
+for r in "${ROBOTS[@]}"; do chmod 644 "$r"/*.pem "$r"/*.p7s "$r"/*.xml; chmod 600 "$r"/*.key.pem; done
+echo "DDS Security files in $(pwd): CA, governance, identities camera clustering planner actuator console observer bench" \
+  "${OPERATORS[@]%%:*}" "${ROBOTS[@]/#/robot folder }"
