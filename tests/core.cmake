@@ -60,6 +60,9 @@ engram_test(test_web ONE_AT_A_TIME LABEL web SOURCES integration/test_web.cpp LI
 add_test(NAME web_browser
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/web/test_web.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(web_browser PROPERTIES LABELS "components;web" TIMEOUT 180 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+add_test(NAME web_fleet_browser
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/web/test_fleet_web.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(web_fleet_browser PROPERTIES LABELS "components;web;fleet" TIMEOUT 180 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
 # The robot's binaries carry no evaluator or demo operator (nor, with
 # ENGRAM_SIM_DRIVERS off, any simulator).

@@ -7,7 +7,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # beside the binary, nothing fetched at run time.
 set(ENGRAM_WEB_ASSETS "")
 foreach(asset "IndexHtml;index.html;text/html; charset=utf-8" "AppJs;app.js;text/javascript; charset=utf-8"
-              "StyleCss;style.css;text/css; charset=utf-8")
+              "StyleCss;style.css;text/css; charset=utf-8" "FleetHtml;fleet.html;text/html; charset=utf-8")
   list(GET asset 0 name)
   list(GET asset 1 file)
   list(SUBLIST asset 2 -1 type_parts)
@@ -21,7 +21,7 @@ foreach(asset "IndexHtml;index.html;text/html; charset=utf-8" "AppJs;app.js;text
 endforeach()
 configure_file(assets.hpp.in ${CMAKE_BINARY_DIR}/generated/engram/web/assets.hpp @ONLY)
 
-add_library(engram_web STATIC src/web_server.cpp)
+add_library(engram_web STATIC src/web_server.cpp src/http_host.cpp src/fleet_server.cpp)
 target_include_directories(engram_web PUBLIC include ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(engram_web PUBLIC engram_planner_wire PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json engram_warnings)
 add_executable(engram-web app/web_main.cpp)

@@ -24,16 +24,13 @@
 // with Eigen's (included above through the components' headers).
 #include <httplib.h>
 
+#include "http_host.hpp"
+
 namespace engram::web {
 namespace {
 
 using json = nlohmann::json;
 const char* const kComponents[] = {"camera", "clustering", "planner", "actuator"};
-
-void error(httplib::Response& res, int status, const std::string& message) {
-  res.status = status;
-  res.set_content(json{{"error", message}}.dump(), "application/json");
-}
 
 std::uint64_t unique_seq() { return static_cast<std::uint64_t>(rt::realtime_ns()); }
 
@@ -65,10 +62,9 @@ std::string make_token() {
 struct WebServer::Impl {
   rt::Participant& part;
   WebConfig cfg;
-  std::unique_ptr<httplib::Server> svr;
-  std::thread http_thread, poll_thread;
+  HttpHost http;
+  std::thread poll_thread;
   std::atomic<bool> running{false};
-  int bound_port = 0;
 
   rt::Reader<msg::Frame> frames;
   rt::Reader<msg::MemoryView> views;
@@ -253,21 +249,11 @@ struct WebServer::Impl {
     for (const auto& [k, v] : health_history) hist[k] = json(v);
     j["history"] = hist;
     j["now_ms"] = rt::realtime_ns() / 1'000'000;
+    j["robot_name"] = part.robot();
     return j.dump();
   }
 
   // ---- HTTP ----
-  bool authorized(const httplib::Request& req, httplib::Response& res) {
-    const std::string& t = cfg.token;
-    if (req.has_param("token") && req.get_param_value("token") == t) {
-      res.set_header("Set-Cookie", "engram_token=" + t + "; HttpOnly; SameSite=Strict; Path=/");
-      return true;
-    }
-    if (req.get_header_value("Authorization") == "Bearer " + t) return true;
-    const std::string cookie = req.get_header_value("Cookie");
-    return cookie.find("engram_token=" + t) != std::string::npos;
-  }
-
   static Result<json> body_json(const httplib::Request& req) {
     try {
       json j = json::parse(req.body);
@@ -281,25 +267,18 @@ struct WebServer::Impl {
   template <typename T>
   bool send(rt::Writer<T>& w, const T& sample, httplib::Response& res, const char* who) {
     if (w.matched() == 0) {
-      error(res, 503, fmt::format("no {} is listening (is the robot running?)", who));
+      send_error(res, 503, fmt::format("no {} is listening (is the robot running?)", who));
       return false;
     }
     if (!w.write(sample)) {
-      error(res, 500, "the DDS write failed");
+      send_error(res, 500, "the DDS write failed");
       return false;
     }
     return true;
   }
 
-  void routes() {
-    auto& s = *svr;
-    s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-      if (!authorized(req, res)) {
-        error(res, 401, "a token is needed: open the URL engram-web printed (?token=...), or send Authorization: Bearer TOKEN");
-        return httplib::Server::HandlerResponse::Handled;
-      }
-      return httplib::Server::HandlerResponse::Unhandled;
-    });
+  void routes(httplib::Server&) {
+    auto& s = *http.svr;
     auto asset = [&s](const char* path, const Asset& a) {
       s.Get(path, [&a](const httplib::Request&, httplib::Response& res) {
         res.set_content(reinterpret_cast<const char*>(a.data), a.size, a.type);
@@ -311,7 +290,7 @@ struct WebServer::Impl {
     asset("/style.css", kStyleCss);
     s.Get("/api/frame.jpg", [this](const httplib::Request&, httplib::Response& res) {
       std::lock_guard<std::mutex> lock(m);
-      if (jpeg.empty()) return error(res, 404, "no camera frame yet");
+      if (jpeg.empty()) return send_error(res, 404, "no camera frame yet");
       res.set_content(reinterpret_cast<const char*>(jpeg.data()), jpeg.size(), "image/jpeg");
       res.set_header("X-Frame-Seq", std::to_string(frame_seq));
       res.set_header("X-Frame-Stamp-Ns", std::to_string(frame_stamp));
@@ -319,7 +298,7 @@ struct WebServer::Impl {
     });
     s.Get("/api/mosaic.png", [this](const httplib::Request&, httplib::Response& res) {
       std::lock_guard<std::mutex> lock(m);
-      if (mosaic_png.empty()) return error(res, 404, "no memory view yet");
+      if (mosaic_png.empty()) return send_error(res, 404, "no memory view yet");
       res.set_content(reinterpret_cast<const char*>(mosaic_png.data()), mosaic_png.size(), "image/png");
       res.set_header("Cache-Control", "no-store");
     });
@@ -334,12 +313,12 @@ struct WebServer::Impl {
 
   void post_goal(const httplib::Request& req, httplib::Response& res) {
     auto j = body_json(req);
-    if (!j) return error(res, 400, j.error().message);
+    if (!j) return send_error(res, 400, j.error().message);
     msg::Goal g;
     g.goal_seq(unique_seq());
     const json& b = j.value();
     if (b.contains("node")) {
-      if (!b["node"].is_number_unsigned()) return error(res, 400, "field 'node' must be a node number");
+      if (!b["node"].is_number_unsigned()) return send_error(res, 400, "field 'node' must be a node number");
       g.kind(msg::GOAL_NODE);
       g.node(b["node"].get<std::uint32_t>());
     } else if (b.value("here", false)) {
@@ -347,7 +326,7 @@ struct WebServer::Impl {
     } else if (b.value("clear", false)) {
       g.kind(msg::GOAL_CLEAR);
     } else {
-      return error(res, 400, "give one of 'node', 'here': true, 'clear': true");
+      return send_error(res, 400, "give one of 'node', 'here': true, 'clear': true");
     }
     if (send(goal_w, g, res, "engram-clustering")) res.set_content(json{{"goal_seq", g.goal_seq()}}.dump(), "application/json");
   }
@@ -355,12 +334,12 @@ struct WebServer::Impl {
   void post_goal_image(const httplib::Request& req, httplib::Response& res) {
     std::string bytes = req.body;
     if (req.is_multipart_form_data()) {
-      if (!req.has_file("image")) return error(res, 400, "the form needs a file field 'image'");
+      if (!req.has_file("image")) return send_error(res, 400, "the form needs a file field 'image'");
       bytes = req.get_file_value("image").content;
     }
-    if (bytes.empty()) return error(res, 400, "no image in the request");
+    if (bytes.empty()) return send_error(res, 400, "no image in the request");
     auto img = components::decode_goal_image(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), "the upload");
-    if (!img) return error(res, 400, img.error().message);
+    if (!img) return send_error(res, 400, img.error().message);
     const cv::Mat& rgb = img.value();
     msg::Goal g;
     g.goal_seq(unique_seq());
@@ -375,9 +354,9 @@ struct WebServer::Impl {
 
   void post_mode(const httplib::Request& req, httplib::Response& res) {
     auto j = body_json(req);
-    if (!j) return error(res, 400, j.error().message);
+    if (!j) return send_error(res, 400, j.error().message);
     const json& b = j.value();
-    if (!b.contains("mode") || !b["mode"].is_string()) return error(res, 400, "field 'mode' must be idle, explore, seek or teleop");
+    if (!b.contains("mode") || !b["mode"].is_string()) return send_error(res, 400, "field 'mode' must be idle, explore, seek or teleop");
     const std::string mode = b["mode"];
     msg::ModeRequest r;
     r.seq(unique_seq());
@@ -385,19 +364,19 @@ struct WebServer::Impl {
     else if (mode == "explore") r.mode(msg::MODE_EXPLORE);
     else if (mode == "seek") r.mode(msg::MODE_SEEK);
     else if (mode == "teleop") r.mode(msg::MODE_TELEOP);
-    else return error(res, 400, "field 'mode': unknown mode '" + mode + "' (idle, explore, seek, teleop)");
-    if (b.contains("learning") && !b["learning"].is_boolean()) return error(res, 400, "field 'learning' must be true or false");
+    else return send_error(res, 400, "field 'mode': unknown mode '" + mode + "' (idle, explore, seek, teleop)");
+    if (b.contains("learning") && !b["learning"].is_boolean()) return send_error(res, 400, "field 'learning' must be true or false");
     r.learning(b.value("learning", true));
     if (send(mode_w, r, res, "engram-planner")) res.set_content(json{{"mode", mode}}.dump(), "application/json");
   }
 
   void post_override(const httplib::Request& req, httplib::Response& res) {
     auto j = body_json(req);
-    if (!j) return error(res, 400, j.error().message);
+    if (!j) return send_error(res, 400, j.error().message);
     const json& b = j.value();
     planner::Action a;
     if (!b.contains("action") || !b["action"].is_string() || !planner::parse_action(b["action"].get<std::string>(), a))
-      return error(res, 400, "field 'action' must be forward, spin_left, spin_right, back or stop");
+      return send_error(res, 400, "field 'action' must be forward, spin_left, spin_right, back or stop");
     msg::Override o;
     o.seq(unique_seq());
     o.action(components::to_msg(a));
@@ -410,9 +389,9 @@ struct WebServer::Impl {
 
   void post_locate(const httplib::Request& req, httplib::Response& res) {
     auto j = body_json(req);
-    if (!j) return error(res, 400, j.error().message);
+    if (!j) return send_error(res, 400, j.error().message);
     const json& b = j.value();
-    if (!b.contains("node") || !b["node"].is_number_unsigned()) return error(res, 400, "field 'node' must be a node number");
+    if (!b.contains("node") || !b["node"].is_number_unsigned()) return send_error(res, 400, "field 'node' must be a node number");
     msg::Locate l;
     l.seq(unique_seq());
     l.node(b["node"].get<std::uint32_t>());
@@ -443,52 +422,30 @@ WebServer::~WebServer() { stop(); }
 Status WebServer::start() {
   Impl& i = *impl_;
   if (auto st = i.open_topics(); !st) return st;
-  const bool tls = !i.cfg.tls_cert.empty() || !i.cfg.tls_key.empty();
-  if (tls) {
-    if (i.cfg.tls_cert.empty() || i.cfg.tls_key.empty()) return make_error("web.tls_cert and web.tls_key go together", 2);
-    for (const auto& f : {i.cfg.tls_cert, i.cfg.tls_key})
-      if (!std::ifstream(f)) return make_error(fmt::format("TLS file {} cannot be read", f));
-    auto ssl = std::make_unique<httplib::SSLServer>(i.cfg.tls_cert.c_str(), i.cfg.tls_key.c_str());
-    if (!ssl->is_valid()) return make_error(fmt::format("TLS certificate {} or key {} is not valid", i.cfg.tls_cert, i.cfg.tls_key));
-    i.svr = std::move(ssl);
-  } else {
-    i.svr = std::make_unique<httplib::Server>();
-  }
-  const int threads = i.cfg.threads;
-  i.svr->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
-  i.svr->set_payload_max_length(i.cfg.max_upload_bytes);  // larger: 413
-  i.svr->set_write_timeout(1, 0);
-  i.svr->set_read_timeout(5, 0);
-  i.routes();
-  if (i.cfg.port == 0) {
-    i.bound_port = i.svr->bind_to_any_port(i.cfg.bind.c_str());
-    if (i.bound_port <= 0) return make_error(fmt::format("cannot listen on {} (any port)", i.cfg.bind));
-  } else {
-    if (!i.svr->bind_to_port(i.cfg.bind.c_str(), i.cfg.port))
-      return make_error(fmt::format("cannot listen on {}:{} (in use, or not an address of this host)", i.cfg.bind, i.cfg.port));
-    i.bound_port = i.cfg.port;
-  }
+  if (auto st = i.http.start(i.cfg, [&i](httplib::Server& s) { i.routes(s); }); !st) return st;
   i.running.store(true);
   i.poll_thread = std::thread([&i] { i.poll(); });
-  i.http_thread = std::thread([&i] { i.svr->listen_after_bind(); });
   return {};
 }
 
 void WebServer::stop() {
   if (!impl_) return;
   Impl& i = *impl_;
-  if (!i.running.exchange(false) && !i.http_thread.joinable()) return;
-  if (i.svr) i.svr->stop();
-  if (i.http_thread.joinable()) i.http_thread.join();
+  i.running.store(false);
+  i.http.stop();
   if (i.poll_thread.joinable()) i.poll_thread.join();
 }
 
-int WebServer::port() const { return impl_->bound_port; }
+int WebServer::port() const { return impl_->http.bound_port; }
 const std::string& WebServer::token() const { return impl_->cfg.token; }
-std::string WebServer::url() const {
-  const bool tls = !impl_->cfg.tls_cert.empty();
-  return fmt::format("{}://{}:{}/?token={}", tls ? "https" : "http", impl_->cfg.bind == "0.0.0.0" ? "localhost" : impl_->cfg.bind,
-                     impl_->bound_port, impl_->cfg.token);
+std::string WebServer::url() const { return impl_->http.url(impl_->cfg); }
+
+std::string WebServer::state() const { return impl_->snapshot(); }
+
+std::uint64_t WebServer::frame(std::vector<std::uint8_t>& jpeg) const {
+  std::lock_guard<std::mutex> lock(impl_->m);
+  jpeg = impl_->jpeg;
+  return impl_->frame_seq;
 }
 
 }  // namespace engram::web

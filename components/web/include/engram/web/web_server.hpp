@@ -17,10 +17,13 @@
 // or field (named), 400 not an image (the decoder's reason), 413 too large.
 // Not real-time code: it runs on the laptop, in its own threads.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "engram/runtime/dds.hpp"
+#include "engram/runtime/robots.hpp"
 #include "engram/runtime/result.hpp"
 
 namespace engram::web {
@@ -48,6 +51,38 @@ class WebServer {
   int port() const;
   const std::string& token() const;
   /// The page's address with the token, for the operator to open.
+  std::string url() const;
+  /// Not real-time safe. The robot's state as GET /api/state gives it. Any thread.
+  std::string state() const;
+  /// Not real-time safe. The newest camera frame as JPEG into `jpeg` (empty:
+  /// none yet); returns its frame seq. Any thread.
+  std::uint64_t frame(std::vector<std::uint8_t>& jpeg) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// engram-web --set web.fleet=true: a page of tiles, one per robot on the
+/// domain (found as they come), each with its camera, mode, goal and
+/// health, live. Each robot has today's page, a WebServer on a port of its
+/// own (the fleet's port + 1, + 2, ... in the order found; any free port
+/// when the fleet's is 0), with the same token; a tile opens it.
+//   GET /                         the fleet page
+//   GET /api/fleet                [{"name", "port", "state": {as /api/state}}]
+//   GET /api/fleet/NAME/frame.jpg that robot's newest frame (X-Frame-Seq)
+class FleetServer {
+ public:
+  /// A participant in a robot's partition.
+  using ParticipantFor = std::function<Result<rt::Participant>(const std::string& robot)>;
+  FleetServer(const rt::RobotDirectory& dir, ParticipantFor participant_for, WebConfig cfg);
+  ~FleetServer();
+  FleetServer(const FleetServer&) = delete;
+  FleetServer& operator=(const FleetServer&) = delete;
+  /// Not real-time safe. Binds, serves, and starts adding robots as the directory sees them.
+  Status start();
+  /// Not real-time safe. Idempotent.
+  void stop();
   std::string url() const;
 
  private:
