@@ -5,10 +5,7 @@
 # Usage: test_fleet_web.sh BIN_DIR SOURCE_DIR BUILD_DIR
 set -uo pipefail
 BIN=$1 SRC=$2 BUILD=$3
-command -v node > /dev/null || { echo "SKIP: node is not installed"; exit 77; }
-CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
-[ -x "$CHROMIUM" ] || { echo "SKIP: $CHROMIUM is not installed (apt-get install chromium)"; exit 77; }
-[ -d "$SRC/tests/web/node_modules/playwright-core" ] || { echo "SKIP: playwright-core not installed (deploy/setup.sh runs npm ci in tests/web)"; exit 77; }
+. "$SRC/tests/web/browser_env.sh"
 T=$(mktemp -d /tmp/engram-fleet-web.XXXXXX)
 export ENGRAM_DOMAIN=226 ENGRAM_FIFO=0 ENGRAM_SIM_PROFILE=ideal
 export ENGRAM_WORLD=$SRC/config/worlds/default.yaml
@@ -32,7 +29,6 @@ done
 PIDS+=($!)
 for _ in $(seq 1 50); do [ -s "$T/url" ] && break; sleep 0.1; done
 [ -s "$T/url" ] || { echo "FAIL: engram-web did not start: $(cat "$T/web.log")"; exit 1; }
-export CHROMIUM
 node "$SRC/tests/web/fleet.mjs" "$(cat "$T/url")" "$(IFS=,; echo "${ROBOTS[*]}")" "$BUILD/web-screenshots"
 RC=$?
 [ $RC = 0 ] || { echo "---- engram-web ----"; tail -8 "$T/web.log"; }
