@@ -1,6 +1,8 @@
 // Every topic type round-trips between two participants through the
 // runtime's Writer/Reader, and a Reader into a full queue counts drops.
 #include "engram/runtime/dds.hpp"
+#include "engram/runtime/dds_env.hpp"
+#include "engram/runtime/robots.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <set>
 #include <vector>
 #include <thread>
 
@@ -381,4 +384,53 @@ TEST(DdsReader, ASampleOfDamagedBytesIsDroppedAndTheReaderGoesOn) {
   pub->delete_datawriter(bad);
   hostile.raw()->delete_publisher(pub);
   hostile.raw()->delete_topic(t);
+}
+
+// Robots: a robot's participants are named ROBOT/PROGRAM and its entities are
+// in the partition ROBOT. Another robot's reader never matches; the
+// directory sees the robot and its program, and choose_robot takes the one
+// robot there, refuses one that is absent and a bad name.
+TEST(DdsRobots, APartitionPerRobotAndADirectoryThatFindsThem) {
+  EXPECT_EQ(robot_name_problem("robot_1"), "");
+  EXPECT_NE(robot_name_problem("1robot").find("start with a letter"), std::string::npos);
+  EXPECT_NE(robot_name_problem("a-b").find("not '-'"), std::string::npos);
+  EXPECT_NE(robot_name_problem(""), "");
+  EXPECT_EQ(robot_name_problem(host_robot_name()), "");
+
+  RobotDirectory dir;
+  auto tool = Participant::create(profile(), "engram_local", "tool", domain(), {}, {}, &dir);
+  ASSERT_TRUE(tool) << tool.error().message;
+  auto a = Participant::create(profile(), "engram_local", robot_participant_name("alpha", "engram-camera"), domain(), {}, "alpha");
+  auto a2 = Participant::create(profile(), "engram_local", "reader-alpha", domain(), {}, "alpha");
+  auto b = Participant::create(profile(), "engram_local", "reader-beta", domain(), {}, "beta");
+  ASSERT_TRUE(a && a2 && b);
+  Writer<m::SimPose> w;
+  Reader<m::SimPose> same, other;
+  ASSERT_TRUE(w.open(*a, "robots/pose", QosPreset::Status));
+  ASSERT_TRUE(same.open(*a2, "robots/pose", QosPreset::Status, Delivery::Latest));
+  ASSERT_TRUE(other.open(*b, "robots/pose", QosPreset::Status, Delivery::Latest));
+  ASSERT_TRUE(wait_matched(w, same));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(other.matched(), 0) << "a reader of robot beta matched robot alpha's writer";
+  EXPECT_EQ(w.matched(), 1);
+
+  const auto seen = dir.wait("alpha", 5'000'000'000);
+  ASSERT_EQ(seen.size(), 1u) << describe_robots(seen);  // the readers are not named as robots' components
+  EXPECT_EQ(seen[0].name, "alpha");
+  EXPECT_EQ(seen[0].programs, std::set<std::string>{"engram-camera"});
+  auto one = choose_robot(dir, "", true, 2'000'000'000, domain());
+  ASSERT_TRUE(one) << one.error().message;
+  EXPECT_EQ(one->name, "alpha");
+  auto absent = choose_robot(dir, "gamma", true, 300'000'000, domain());
+  ASSERT_FALSE(absent);
+  EXPECT_EQ(absent.error().code, 2);
+  EXPECT_NE(absent.error().message.find("no robot 'gamma'"), std::string::npos) << absent.error().message;
+  EXPECT_NE(absent.error().message.find("alpha (engram-camera)"), std::string::npos) << absent.error().message;
+  EXPECT_FALSE(choose_robot(dir, "9", false, 0, domain()));
+  // Moved to beta, a participant's new reader matches beta only.
+  auto c = Participant::create(profile(), "engram_local", "mover", domain());
+  ASSERT_TRUE(c);
+  ASSERT_TRUE(c->set_robot("beta"));
+  EXPECT_EQ(c->robot(), "beta");
+  tool->raw()->set_listener(nullptr);
 }
