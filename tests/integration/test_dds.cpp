@@ -3,12 +3,16 @@
 #include "engram/runtime/dds.hpp"
 #include "engram/runtime/dds_env.hpp"
 #include "engram/runtime/robots.hpp"
+#include "engram/runtime/file_transfer.hpp"
+#include "engram/runtime/topics.hpp"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <set>
 #include <vector>
@@ -433,4 +437,88 @@ TEST(DdsRobots, APartitionPerRobotAndADirectoryThatFindsThem) {
   ASSERT_TRUE(c->set_robot("beta"));
   EXPECT_EQ(c->robot(), "beta");
   tool->raw()->set_listener(nullptr);
+}
+
+// A file between robots through the console: fetched whole from one robot's
+// server; pushed to another's receiver, where a flipped byte is refused with
+// the file there untouched, a push stopped halfway resumes (also after the
+// receiver restarts), and the whole file becomes FILE.incoming, then FILE
+// at the next start with the one it replaced kept.
+TEST(DdsFileTransfer, FetchPushRefuseAFlippedByteResumeAndAdopt) {
+  const std::string dir = ::testing::TempDir() + "/engram-transfer-" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::vector<std::uint8_t> bytes(200'000);
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<std::uint8_t>((i * 2654435761u) >> 13);
+  auto write = [](const std::string& path, const std::vector<std::uint8_t>& b) {
+    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  };
+  auto read = [](const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  };
+  write(dir + "/a.mem", bytes);
+  const std::vector<std::uint8_t> old{'o', 'l', 'd'};
+  write(dir + "/b.mem", old);
+
+  auto robot_a = Participant::create(profile(), "engram_local", "alpha/engram-clustering", domain(), {}, "alpha");
+  auto robot_b = Participant::create(profile(), "engram_local", "beta/engram-clustering", domain(), {}, "beta");
+  auto console_a = Participant::create(profile(), "engram_local", "console-a", domain(), {}, "alpha");
+  auto console_b = Participant::create(profile(), "engram_local", "console-b", domain(), {}, "beta");
+  ASSERT_TRUE(robot_a && robot_b && console_a && console_b);
+  FileServer server;
+  ASSERT_TRUE(server.start(*robot_a, topics::kMemoryFile, "memory", dir + "/a.mem"));
+  std::atomic<int> done{0};
+  auto receiver = std::make_unique<FileReceiver>();
+  ASSERT_TRUE(receiver->start(*robot_b, topics::kMemoryFileStatus, "memory", dir + "/b.mem", [&] { ++done; }));
+
+  auto got = fetch_file(*console_a, topics::kMemoryFile, "memory", 10);
+  ASSERT_TRUE(got) << got.error().message;
+  EXPECT_EQ(got->data, bytes);
+  EXPECT_EQ(got->sha256, sha256_of(bytes.data(), bytes.size()));
+  auto none = fetch_file(*console_a, topics::kMemoryFile, "chain", 1);  // nobody serves that kind
+  EXPECT_FALSE(none);
+
+  PushOptions flip;
+  flip.flip_byte = 150'000;
+  auto refused = push_file(*console_b, topics::kMemoryFileStatus, "memory", *got, flip);
+  ASSERT_TRUE(refused) << refused.error().message;
+  EXPECT_EQ(refused->state(), msg::FILE_REFUSED);
+  EXPECT_NE(refused->reason().to_string().find("refused"), std::string::npos) << refused->reason().to_string();
+  EXPECT_EQ(read(dir + "/b.mem"), old) << "a refused file must leave the one there untouched";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/b.mem.incoming"));
+  EXPECT_EQ(done.load(), 0);
+
+  PushOptions two;
+  two.max_chunks = 2;
+  auto stopped = push_file(*console_b, topics::kMemoryFileStatus, "memory", *got, two);
+  ASSERT_FALSE(stopped);
+  EXPECT_NE(stopped.error().message.find("stopped after 2 chunks"), std::string::npos) << stopped.error().message;
+  EXPECT_EQ(std::filesystem::file_size(dir + "/b.mem.part"), 2 * msg::MAX_CHUNK_BYTES);
+
+  // The receiving component restarts; the push goes on from what it has.
+  receiver.reset();
+  receiver = std::make_unique<FileReceiver>();
+  ASSERT_TRUE(receiver->start(*robot_b, topics::kMemoryFileStatus, "memory", dir + "/b.mem", [&] { ++done; }));
+  std::vector<std::string> said;
+  PushOptions rest;
+  rest.say = [&](const std::string& m) { said.push_back(m); };
+  auto saved = push_file(*console_b, topics::kMemoryFileStatus, "memory", *got, rest);
+  ASSERT_TRUE(saved) << saved.error().message;
+  EXPECT_EQ(saved->state(), msg::FILE_SAVED) << saved->reason().to_string();
+  ASSERT_FALSE(said.empty());
+  EXPECT_NE(said[0].find("has 131072 of 200000 bytes"), std::string::npos) << said[0];
+  EXPECT_EQ(done.load(), 1);
+  EXPECT_EQ(read(dir + "/b.mem"), old) << "used only at the next start";
+  EXPECT_EQ(read(dir + "/b.mem.incoming"), bytes);
+
+  auto adopted = adopt_incoming(dir + "/b.mem");
+  ASSERT_TRUE(adopted) << adopted.error().message;
+  EXPECT_TRUE(*adopted);
+  EXPECT_EQ(read(dir + "/b.mem"), bytes);
+  EXPECT_EQ(read(dir + "/b.mem.previous"), old);
+  EXPECT_FALSE(*adopt_incoming(dir + "/b.mem"));  // nothing more to adopt
+  receiver.reset();
+  server.stop();
+  std::filesystem::remove_all(dir);
 }

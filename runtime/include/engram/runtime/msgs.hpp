@@ -49,6 +49,9 @@ ENGRAM_TOPIC_TYPE(PlanView)
 ENGRAM_TOPIC_TYPE(ActuatorState)
 ENGRAM_TOPIC_TYPE(Health)
 ENGRAM_TOPIC_TYPE(Locate)
+ENGRAM_TOPIC_TYPE(FileRequest)
+ENGRAM_TOPIC_TYPE(FileChunk)
+ENGRAM_TOPIC_TYPE(FileStatus)
 #undef ENGRAM_TOPIC_TYPE
 
 }  // namespace engram::rt

@@ -32,6 +32,13 @@ inline constexpr Topic<msg::Goal> kGoal{"hri/goal", QosPreset::Latched, "console
 inline constexpr Topic<msg::ModeRequest> kMode{"hri/mode", QosPreset::Latched, "console web demo_operator", "clustering planner"};
 inline constexpr Topic<msg::Override> kOverride{"hri/override", QosPreset::Operator, "console web demo_operator", "planner"};
 inline constexpr Topic<msg::Locate> kLocate{"hri/locate", QosPreset::Commands, "console web", "planner"};
+// A file between robots, through the console (engram-console map copy).
+inline constexpr Topic<msg::FileRequest> kFileRequest{"hri/file_request", QosPreset::Commands, "console", "clustering planner"};
+inline constexpr Topic<msg::FileChunk> kMemoryFile{"memory/file", QosPreset::Events, "clustering", "console"};
+inline constexpr Topic<msg::FileChunk> kPlannerFile{"planner/file", QosPreset::Events, "planner", "console"};
+inline constexpr Topic<msg::FileChunk> kFileIn{"hri/file", QosPreset::Events, "console", "clustering planner"};
+inline constexpr Topic<msg::FileStatus> kMemoryFileStatus{"memory/file_status", QosPreset::Latched, "clustering", "console"};
+inline constexpr Topic<msg::FileStatus> kPlannerFileStatus{"planner/file_status", QosPreset::Latched, "planner", "console"};
 
 /// Every topic above, for tools that list them (engram-topology). A topic
 /// left out of this list fails engram-topology --check.
@@ -52,6 +59,8 @@ inline constexpr TopicInfo kAll[] = {
     info("MemoryView", kMemoryView), info("ActionCommand", kCommand),   info("HelpRequest", kHelp),
     info("PlanView", kPlan),         info("ActuatorState", kActuatorState), info("Goal", kGoal),
     info("ModeRequest", kMode),      info("Override", kOverride),       info("Locate", kLocate),
+    info("FileRequest", kFileRequest), info("FileChunk", kMemoryFile),  info("FileChunk", kPlannerFile),
+    info("FileChunk", kFileIn),      info("FileStatus", kMemoryFileStatus), info("FileStatus", kPlannerFileStatus),
 };
 /// health/NAME, one per component (Status).
 inline constexpr const char* kHealthPrefix = "health/";
