@@ -45,6 +45,10 @@ add_test(NAME fleet_two_robots_secure
 set_tests_properties(fleet_two_robots_secure PROPERTIES LABELS "components;fleet;security;integration" TIMEOUT 300 RUN_SERIAL TRUE
                      SKIP_RETURN_CODE 77)
 
+add_test(NAME fleet_map_copy
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_map_copy.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+set_tests_properties(fleet_map_copy PROPERTIES LABELS "components;fleet;integration" TIMEOUT 180 RUN_SERIAL TRUE)
+
 # Robot and laptop in two network namespaces, secure, with a link cut (root; skipped otherwise).
 add_test(NAME two_hosts
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_two_hosts.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})

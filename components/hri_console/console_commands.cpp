@@ -21,6 +21,7 @@
 #include "engram/runtime/component.hpp"
 #include "engram/version.hpp"
 #include "engram/runtime/topics.hpp"
+#include "engram/runtime/file_transfer.hpp"
 
 using namespace engram;
 using Clock = std::chrono::steady_clock;
@@ -38,6 +39,8 @@ const char* const kUsage =
     "  watch [--json] [--seconds S]   print help requests, goals reached, commands, health\n"
     "  status [--json] [--timeout S]   one snapshot of every component's health, with the end-to-end and per-hop latency (exit 1 if one is missing)\n"
     "  robots [--json] [--timeout S]   the robots on the domain: components, health, mode, goal, last command\n"
+    "  map copy --from A --to B   A's memory and chain (or map) to B, which starts again with them\n"
+    "    [--chunks N] [--flip-byte N]   (tests: stop after N chunks; send one byte flipped)\n"
     "Options: --robot NAME (the robot to speak to; env ENGRAM_ROBOT; default: the one robot on the domain,\n"
     "  several: they are listed and the console exits 2), --profile FILE (Fast DDS XML), --domain N,\n"
     "  --security-dir DIR (DDS Security, from deploy/make-certs.sh; env ENGRAM_SECURITY_DIR),\n"
@@ -201,11 +204,14 @@ std::optional<std::string> check_numbers(const Opts& o) {
   static const Rule rules[] = {{"timeout", 0.0, 86400.0, "a number of seconds from 0 to 86400"},
                                {"seconds", 0.0, 1e7, "a number of seconds, 0 or more"},
                                {"rate", 0.1, 1000.0, "a rate in Hz from 0.1 to 1000"},
-                               {"domain", 0.0, 232.0, "a DDS domain id from 0 to 232"}};
+                               {"domain", 0.0, 232.0, "a DDS domain id from 0 to 232"},
+                               {"chunks", 1.0, 1e9, "a number of chunks, 1 or more"},
+                               {"flip-byte", 0.0, 1e12, "a byte offset, 0 or more"}};
   for (const Rule& r : rules) {
     if (!o.kv.count(r.name)) continue;
     const auto v = parse_number(o.kv.at(r.name), r.lo, r.hi);
-    if (!v || (std::string(r.name) == "domain" && *v != std::floor(*v)))
+    const std::string n = r.name;
+    if (!v || ((n == "domain" || n == "chunks" || n == "flip-byte") && *v != std::floor(*v)))
       return fmt::format("--{} needs {}, got '{}'", r.name, r.what, o.kv.at(r.name));
   }
   return std::nullopt;
@@ -689,6 +695,61 @@ int cmd_robots(const rt::RobotDirectory& dir, const ParticipantFor& participant_
                health, progs);
   }
   return rc;
+}
+
+int cmd_map_copy(const rt::RobotDirectory& dir, const ParticipantFor& participant_for, int domain, const Opts& o) {
+  if (o.pos.size() != 1 || o.pos[0] != "copy") return usage_error("map needs 'copy'");
+  if (!o.kv.count("from") || !o.kv.count("to")) return usage_error("map copy needs --from ROBOT and --to ROBOT");
+  const std::string from = o.kv.at("from"), to = o.kv.at("to");
+  if (from == to) return usage_error("map copy: --from and --to name the same robot");
+  for (const auto& r : {from, to}) {
+    auto c = rt::choose_robot(dir, r, true, 3'000'000'000, domain);
+    if (!c) {
+      fmt::print(stderr, "engram-console: {}\n", c.error().message);
+      return 2;
+    }
+  }
+  auto a = participant_for(from), b = participant_for(to);
+  if (!a || !b) {
+    fmt::print(stderr, "engram-console: {}\n", (!a ? a : b).error().message);
+    return 1;
+  }
+  rt::PushOptions opt;
+  opt.max_chunks = static_cast<std::size_t>(num_arg(o, "chunks", 0));
+  opt.flip_byte = static_cast<std::int64_t>(num_arg(o, "flip-byte", -1));
+  opt.say = [](const std::string& m) { fmt::print("{}\n", m); };
+  struct Part {
+    const char* kind;
+    const char* what;
+    const rt::Topic<msg::FileChunk>& chunks;
+    const rt::Topic<msg::FileStatus>& status;
+  };
+  const Part parts[] = {{"memory", "memory (the clustering's memory.file)", rt::topics::kMemoryFile, rt::topics::kMemoryFileStatus},
+                        {"chain", "chain (the planner's planner.chain_file)", rt::topics::kPlannerFile, rt::topics::kPlannerFileStatus}};
+  for (const Part& part : parts) {
+    auto file = rt::fetch_file(*a, part.chunks, part.kind, 10);
+    if (!file) {
+      fmt::print(stderr, "engram-console: {} from {}: {}\n", part.what, from, file.error().message);
+      return 1;
+    }
+    fmt::print("{}'s {}: {} bytes, SHA-256 {}\n", from, part.what, file->data.size(), rt::hex(file->sha256).substr(0, 16));
+    std::fflush(stdout);
+    auto st = rt::push_file(*b, part.status, part.kind, *file, opt);
+    if (!st) {
+      fmt::print(stderr, "engram-console: {} to {}: {}{}\n", part.what, to, st.error().message,
+                 opt.max_chunks ? "; run it again to go on from there" : "");
+      return 1;
+    }
+    if (st->state() != msg::FILE_SAVED) {
+      fmt::print(stderr, "engram-console: {} to {}: {}\n", part.what, to, st->reason().to_string());
+      return 1;
+    }
+    fmt::print("{}: {}\n", to, st->reason().to_string());
+    std::fflush(stdout);
+  }
+  fmt::print("{} starts again with {}'s memory and chain; it finds where it is by looking (engram-console status --robot {})\n",
+             to, from, to);
+  return 0;
 }
 
 }  // namespace engram::console

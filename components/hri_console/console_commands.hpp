@@ -40,6 +40,10 @@ int cmd_watch(rt::Participant& p, const Opts& o);
 int cmd_status(rt::Participant& p, const Opts& o);
 /// Makes a participant in a robot's partition (the console's profile and security).
 using ParticipantFor = std::function<Result<rt::Participant>(const std::string& robot)>;
+/// map copy --from A --to B: A's memory and chain (or map) to B, chunked,
+/// checksummed, resuming what B already has; B's components save them and
+/// start again with them. 0 done, 1 refused or stopped, 2 a bad argument.
+int cmd_map_copy(const rt::RobotDirectory& dir, const ParticipantFor& participant_for, int domain, const Opts& o);
 /// The robots on the domain, each with its components, health, mode, goal
 /// and last command age. Exit 0 (also with none: an empty list), 1 when one
 /// cannot be read.

@@ -7,6 +7,7 @@
 //   engram-console watch [--json] [--seconds S]
 //   engram-console status [--json] [--timeout S]
 //   engram-console robots [--json] [--timeout S]
+//   engram-console map copy --from A --to B
 // Common: --robot NAME, --profile FILE, --domain N. Bad arguments, unknown actions and
 // unreadable images exit with code 2.
 #include <fmt/core.h>
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
     } else o.pos.push_back(a);
   }
   static const std::set<std::string> known{"image", "node", "here", "clear", "learn", "seconds", "timeout", "profile", "domain",
-                                            "security-dir", "identity", "wait", "rate", "robot"};
+                                            "security-dir", "identity", "wait", "rate", "robot", "from", "to", "chunks", "flip-byte"};
   for (const auto& [k, v] : o.kv)
     if (!known.count(k)) return usage_error("unknown option --" + k);
   if (const auto bad = check_numbers(o)) return usage_error(*bad);
@@ -59,7 +60,7 @@ int main(int argc, char** argv) {
   const std::string profile = o.kv.count("profile") ? o.kv.at("profile") : env.value().profile_file;
   const int domain = o.kv.count("domain") ? static_cast<int>(num_arg(o, "domain", 0)) : env.value().domain;
   if (o.cmd != "goal" && o.cmd != "override" && o.cmd != "drive" && o.cmd != "mode" && o.cmd != "watch" &&
-      o.cmd != "status" && o.cmd != "locate" && o.cmd != "robots")
+      o.cmd != "status" && o.cmd != "locate" && o.cmd != "robots" && o.cmd != "map")
     return usage_error("unknown command '" + o.cmd + "'");
   // Check what can be checked before joining the network.
   if ((o.cmd == "override" || o.cmd == "drive") && o.pos.size() == 1) {
@@ -102,6 +103,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     if (o.cmd == "robots") return cmd_robots(dir, [&](const std::string& r) { return make(r, nullptr); }, domain, o);
+    if (o.cmd == "map") return cmd_map_copy(dir, [&](const std::string& r) { return make(r, nullptr); }, domain, o);
     // The robot: the one named (it must be up), else the one on the domain.
     auto robot = rt::choose_robot(dir, given, true, 2'000'000'000, domain);
     if (!robot) {

@@ -356,4 +356,27 @@ Result<bool> adopt_incoming(const std::string& dest) {
   return true;
 }
 
+Status FileExchange::adopt(const std::string& file, const std::string& program) {
+  auto r = adopt_incoming(file);
+  if (!r) return r.error();
+  if (*r) fmt::print("{}: using {}, which came from the operator (the file it replaces is {}.previous)\n", program, file, file);
+  return {};
+}
+
+Status FileExchange::start(Participant& p, const Topic<msg::FileChunk>& out, const Topic<msg::FileStatus>& status,
+                           const std::string& kind, const std::string& file, const std::string& program) {
+  if (auto st = server_.start(p, out, kind, file); !st) return st;
+  return receiver_.start(p, status, kind, file, [this, file, program] {
+    fmt::print("{}: a new {} came from the operator, saved as {}.incoming; stopping to start again with it\n", program,
+               file, file);
+    std::fflush(stdout);
+    arrived_.store(true, std::memory_order_relaxed);
+  });
+}
+
+void FileExchange::stop() {
+  receiver_.stop();
+  server_.stop();
+}
+
 }  // namespace engram::rt

@@ -30,6 +30,11 @@ const std::map<std::string, std::string> kFolders = {
     {"actuator", "components/actuator"},   {"console", "components/hri_console"},   {"web", "components/web"},
     {"ros2_bridge", "components/ros2_bridge"}, {"demo_operator", "components/eval"}};
 const std::set<std::string> kComponents = {"camera", "clustering", "planner", "actuator"};
+// What a runtime helper opens for the program that uses it: (side, msg type).
+const std::map<std::string, std::vector<std::pair<const char*, const char*>>> kHelpers = {
+    {"rt::FileExchange", {{"Reader", "FileRequest"}, {"Writer", "FileChunk"}, {"Reader", "FileChunk"}, {"Writer", "FileStatus"}}},
+    {"rt::fetch_file(", {{"Writer", "FileRequest"}, {"Reader", "FileChunk"}}},
+    {"rt::push_file(", {{"Writer", "FileChunk"}, {"Reader", "FileStatus"}}}};
 
 std::vector<std::string> words(const char* s) {
   std::vector<std::string> out;
@@ -105,6 +110,11 @@ int check(const fs::path& src) {
       const std::string text = read_file(f.path());
       for (std::sregex_iterator it(text.begin(), text.end(), opened), end; it != end; ++it)
         ((*it)[1] == "Reader" ? reads : writes)[program].insert((*it)[2]);
+      // The runtime's helpers open their entities for the program that uses
+      // them (engram/runtime/file_transfer.hpp).
+      for (const auto& [helper, opens] : kHelpers)
+        if (text.find(helper) != std::string::npos)
+          for (const auto& [side, type] : opens) (std::string(side) == "Reader" ? reads : writes)[program].insert(type);
     }
   }
   std::set<std::string> types;

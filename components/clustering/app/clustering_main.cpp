@@ -14,6 +14,7 @@
 #include "clustering_msgs.hpp"
 #include "engram/components/messages.hpp"
 #include "engram/runtime/component.hpp"
+#include "engram/runtime/file_transfer.hpp"
 #include "engram/runtime/topics.hpp"
 
 using namespace engram;
@@ -32,6 +33,10 @@ class Clustering final : public rt::Component {
     svc_ = std::move(made).value();
     file_ = cfg.get_string("memory.file");
     learning_.store(cfg.get_bool("memory.learn"), std::memory_order_relaxed);
+    if (!file_.empty()) {
+      // A memory the operator sent (engram-console map copy) replaces the file.
+      if (auto st = rt::FileExchange::adopt(file_, "engram-clustering"); !st) return st;
+    }
     if (!file_.empty() && std::filesystem::exists(file_)) {
       // A damaged or mismatched file is refused and left as it is.
       if (auto st = svc_->load(file_); !st) return make_error(st.error().message + " (move it away to start with an empty memory)", 1);
@@ -70,12 +75,15 @@ class Clustering final : public rt::Component {
                                      static_cast<std::uint64_t>(rt::monotonic_ns()));
       view_.start(*svc_);
       goals_.start(*svc_);
+      if (!file_.empty())
+        return files_.start(participant(), rt::topics::kMemoryFile, rt::topics::kMemoryFileStatus, "memory", file_, "engram-clustering");
       return {};
     }
     return st;
   }
 
   CycleResult on_cycle(const rt::CycleInfo& info) override {
+    if (files_.arrived()) return CycleResult::Stop;  // to start again with the memory that came (it said so)
     if (modes_.read_latest() == rt::ReadStatus::NewData) learning_.store(modes_.latest().learning(), std::memory_order_relaxed);
     if (states_.read_latest() == rt::ReadStatus::NewData) {
       // For the whitening (memory.whiten_pairs): which frame shows where an action ended.
@@ -112,6 +120,7 @@ class Clustering final : public rt::Component {
   }
 
   void on_cleanup() override {
+    files_.stop();
     goals_.close(), view_.close();
     saver_.stop_and_save(*svc_);
     frames_.close(), modes_.close(), states_.close(), percepts_.close(), goal_nodes_.close(), ids_.close();
@@ -143,6 +152,7 @@ class Clustering final : public rt::Component {
   std::string file_;
   std::atomic<bool> learning_{true};  // written by the cycle, read by the health thread
   std::uint64_t save_every_ = 0, view_every_ = 0, reported_bad_ = 0;
+  rt::FileExchange files_;  // memory.file to and from the operator (map copy)
   rt::Reader<msg::Frame> frames_;
   rt::Reader<msg::ModeRequest> modes_;
   rt::Reader<msg::ActuatorState> states_;

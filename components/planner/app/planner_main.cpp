@@ -12,6 +12,7 @@
 #include <fmt/core.h>
 
 #include "engram/runtime/component.hpp"
+#include "engram/runtime/file_transfer.hpp"
 #include "engram/runtime/topics.hpp"
 #include "planner_msgs.hpp"
 
@@ -29,7 +30,11 @@ class Planner final : public rt::Component {
     cycle_ = std::make_unique<planner::DecisionCycle>(dc);
     const std::uint32_t n = dc.chain.nodes;
     memory_ = std::make_unique<planner::MemoryIn>(n);
-    if (auto st = chain_file_.start(cfg.get_string("planner.chain_file"), *cycle_, memory_->sync()); !st) return st;
+    const std::string& chain = cfg.get_string("planner.chain_file");
+    // A chain (or map) the operator sent (engram-console map copy) replaces the file.
+    if (!chain.empty())
+      if (auto st = rt::FileExchange::adopt(chain, "engram-planner"); !st) return st;
+    if (auto st = chain_file_.start(chain, *cycle_, memory_->sync()); !st) return st;
     planner::Mode mode = planner::start_mode_from(cfg);
     bool learning = dc.learning;
     if (mode_file_.load(cfg.get_string("planner.chain_file"), mode, learning)) {
@@ -58,6 +63,7 @@ class Planner final : public rt::Component {
       // (a percept captured after it may already be waiting) or an override arrives.
       percepts_.reader.release_loop(loop()), states_.release_loop(loop()), overrides_.reader.release_loop(loop());
       memory_->merges.release_loop(loop());  // a percept may be waiting for this merge
+      if (!chain.empty()) return files_.start(participant(), t::kPlannerFile, t::kPlannerFileStatus, "chain", chain, "engram-planner");
       return {};
     }
     return st;
@@ -71,6 +77,7 @@ class Planner final : public rt::Component {
   }
 
   CycleResult on_cycle(const rt::CycleInfo& info) override {
+    if (files_.arrived()) return CycleResult::Stop;  // to start again with the chain that came (it said so)
     const std::int64_t now = rt::monotonic_ns();
     planner::DecisionCycle& dc = *cycle_;
     if (!memory_->follow(dc, now)) return CycleResult::Stop;  // on_deactivate says why
@@ -111,6 +118,7 @@ class Planner final : public rt::Component {
   }
 
   void on_cleanup() override {
+    files_.stop();
     chain_file_.stop_and_save(*cycle_, memory_->sync());
     percepts_.reader.close(), requests_.close(), memory_->close(), overrides_.reader.close(), states_.close(), out_.close();
   }
@@ -136,6 +144,7 @@ class Planner final : public rt::Component {
   std::unique_ptr<planner::DecisionCycle> cycle_;
   std::unique_ptr<planner::MemoryIn> memory_;
   planner::ChainFile chain_file_;
+  rt::FileExchange files_;  // planner.chain_file to and from the operator (map copy)
   planner::ModeFile mode_file_;
   planner::OverridesIn overrides_;
   std::uint64_t decision_seq_ = 0, save_every_ = 0;

@@ -107,6 +107,28 @@ struct PushOptions {
 Result<msg::FileStatus> push_file(Participant& to, const Topic<msg::FileStatus>& status, const std::string& kind,
                                   const FileBytes& file, const PushOptions& opt);
 
+/// A component's file on the wire, both ways: served to the console and
+/// taken from it. The component uses adopt() before it loads the file,
+/// start() once configured, and stops (exit 1: its service manager starts
+/// it again, with the file) when arrived() says a new one is saved.
+class FileExchange {
+ public:
+  /// Not real-time safe. adopt_incoming, saying on stdout what it did.
+  static Status adopt(const std::string& file, const std::string& program);
+  /// Not real-time safe. Serves `file` on `out`, receives into it with
+  /// `status` (kind: "memory" or "chain").
+  Status start(Participant& p, const Topic<msg::FileChunk>& out, const Topic<msg::FileStatus>& status, const std::string& kind,
+               const std::string& file, const std::string& program);
+  void stop();
+  /// Real-time safe: a file came and is saved for the next start.
+  bool arrived() const noexcept { return arrived_.load(std::memory_order_relaxed); }
+
+ private:
+  FileServer server_;
+  FileReceiver receiver_;
+  std::atomic<bool> arrived_{false};
+};
+
 /// Not real-time safe. At start, before DEST is loaded: when DEST.incoming
 /// exists it becomes DEST, the file it replaces kept as DEST.previous.
 /// True when it did; an error when a rename fails (nothing lost).
