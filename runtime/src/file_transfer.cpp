@@ -4,6 +4,8 @@
 #include <openssl/evp.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -129,7 +131,9 @@ Status FileReceiver::start(Participant& p, const Topic<msg::FileStatus>& status,
   std::ifstream side(dest_ + ".part.sha256");
   std::string h;
   std::uint64_t total = 0;
-  if (side >> h >> total && h.size() == 64 && total <= kMaxTransferBytes) {
+  const bool hex_ok = side >> h >> total && h.size() == 64 &&
+                      std::all_of(h.begin(), h.end(), [](char ch) { return std::isxdigit(static_cast<unsigned char>(ch)) != 0; });
+  if (hex_ok && total <= kMaxTransferBytes) {  // a damaged sidecar: the transfer starts over
     for (std::size_t i = 0; i < 32; ++i) sha_[i] = static_cast<std::uint8_t>(std::stoul(h.substr(2 * i, 2), nullptr, 16));
     std::vector<std::uint8_t> part;
     if (read_file(dest_ + ".part", part) && part.size() <= total) {

@@ -518,6 +518,11 @@ TEST(DdsFileTransfer, FetchPushRefuseAFlippedByteResumeAndAdopt) {
   EXPECT_EQ(read(dir + "/b.mem"), bytes);
   EXPECT_EQ(read(dir + "/b.mem.previous"), old);
   EXPECT_FALSE(*adopt_incoming(dir + "/b.mem"));  // nothing more to adopt
+  // A damaged record of a transfer begun is not an error: it starts over.
+  receiver.reset();
+  std::ofstream(dir + "/b.mem.part.sha256") << std::string(64, 'z') << " 12\n";
+  receiver = std::make_unique<FileReceiver>();
+  EXPECT_TRUE(receiver->start(*robot_b, topics::kMemoryFileStatus, "memory", dir + "/b.mem", {}));
   receiver.reset();
   server.stop();
   std::filesystem::remove_all(dir);
