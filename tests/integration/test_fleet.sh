@@ -25,21 +25,7 @@ T=$(mktemp -d /tmp/engram-fleet.XXXXXX)
 export ENGRAM_DOMAIN=$(( SECURE == 1 ? 228 : 227 )) ENGRAM_FIFO=0 ENGRAM_SIM_PROFILE=ideal
 export ENGRAM_WORLD=$SRC/config/worlds/default.yaml
 unset ENGRAM_ROBOT ENGRAM_SECURITY_DIR ENGRAM_IDENTITY
-FAILS=0 PASSES=0
-declare -A LAUNCH=()
-pass() { echo "PASS: $*"; PASSES=$((PASSES+1)); }
-fail() { echo "FAIL: $*"; FAILS=$((FAILS+1)); }
-con() { "$BIN/engram-console" "$@"; }
-field() { tr ' ' '\n' < "$2" | sed -n "s/^$1=//p" | head -n 1; }  # NAME FILE
-cleanup() {
-  for r in "${!LAUNCH[@]}"; do kill -TERM "${LAUNCH[$r]}" 2> /dev/null; done
-  for r in "${!LAUNCH[@]}"; do wait "${LAUNCH[$r]}" 2> /dev/null; done
-  if [ $FAILS -gt 0 ]; then for r in alpha beta; do echo "---- $r launch log (tail) ----"; tail -n 15 "$T/$r.log" 2> /dev/null; done; fi
-  rm -rf "$T"
-}
-shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
-shm_clean
-trap 'cleanup; shm_clean' EXIT
+. "$SRC/tests/integration/robots_lib.sh"
 
 if [ "$SECURE" = 1 ]; then
   command -v openssl > /dev/null || { echo "SKIP: openssl is not installed"; exit 77; }
@@ -55,12 +41,7 @@ echo "== 1. engram-console robots"
 out=$(con robots --timeout 1)
 [ "$out" = "no robots on DDS domain $ENGRAM_DOMAIN (none seen within 1.0 s)" ] && pass "none before they start: $out" ||
   fail "before any robot: '$out'"
-for r in alpha beta; do
-  mkdir -p "$T/$r"
-  sec=${ENGRAM_SECURITY_DIR:+$ENGRAM_SECURITY_DIR/$r}
-  ENGRAM_ROBOT=$r ENGRAM_STATE_DIR=$T/$r ENGRAM_SECURITY_DIR=$sec "$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$T/$r.log" 2>&1 &
-  LAUNCH[$r]=$!
-done
+for r in alpha beta; do start_robot $r ${ENGRAM_SECURITY_DIR:+$ENGRAM_SECURITY_DIR/$r}; done
 for _ in $(seq 1 30); do
   con robots --json --timeout "$WAIT" > "$T/robots.json" 2> "$T/robots.err"
   python3 - "$T/robots.json" <<'EOF' && break

@@ -15,25 +15,8 @@ T=$(mktemp -d /tmp/engram-mapcopy.XXXXXX)
 export ENGRAM_DOMAIN=225 ENGRAM_FIFO=0 ENGRAM_SIM_PROFILE=ideal
 export ENGRAM_WORLD=$SRC/config/worlds/default.yaml
 unset ENGRAM_ROBOT ENGRAM_SECURITY_DIR ENGRAM_IDENTITY
-FAILS=0 PASSES=0
-declare -A LAUNCH=()
-pass() { echo "PASS: $*"; PASSES=$((PASSES+1)); }
-fail() { echo "FAIL: $*"; FAILS=$((FAILS+1)); }
-con() { "$BIN/engram-console" "$@"; }
-cleanup() {
-  for r in "${!LAUNCH[@]}"; do kill -TERM "${LAUNCH[$r]}" 2> /dev/null; done
-  for r in "${!LAUNCH[@]}"; do wait "${LAUNCH[$r]}" 2> /dev/null; done
-  if [ $FAILS -gt 0 ]; then for r in alpha beta; do echo "---- $r launch log (tail) ----"; tail -n 20 "$T/$r.log"; done; fi
-  rm -rf "$T"
-}
-shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
-shm_clean
-trap 'cleanup; shm_clean' EXIT
-for r in alpha beta; do
-  mkdir -p "$T/$r"
-  ENGRAM_ROBOT=$r ENGRAM_STATE_DIR=$T/$r "$BIN/engram-launch" "$SRC/deploy/sim-fast.yaml" > "$T/$r.log" 2>&1 &
-  LAUNCH[$r]=$!
-done
+. "$SRC/tests/integration/robots_lib.sh"
+for r in alpha beta; do start_robot $r; done
 for r in alpha beta; do
   for _ in $(seq 1 20); do con status --robot $r --timeout 2 > /dev/null 2>&1 && break; sleep 0.5; done
 done
