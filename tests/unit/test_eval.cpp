@@ -417,6 +417,11 @@ TEST(Eval, AMemorySavedByOneRunTeachesAnotherThatNeverExplores) {
   EXPECT_GT(taught.value().success_rate, untaught.value().success_rate + 0.2)
       << "taught " << taught.value().success_rate << ", untaught " << untaught.value().success_rate;
   EXPECT_GT(taught.value().nodes_used, 100u);
+  // Lost from a random start (no start pose, no belief): the pupil's belief
+  // comes right in most episodes, within the 30 steps at p95.
+  ASSERT_TRUE(std::isfinite(taught.value().lost_steps_p95));
+  EXPECT_LT(taught.value().never_localised, pupil.goals / 2) << taught.value().json();
+  EXPECT_LE(taught.value().lost_steps_p95, 30.0) << taught.value().json();
 
   // A flipped byte in the chain: refused, naming the file, and the file is left as it was.
   const std::string chain = dir + "/chain.mem";

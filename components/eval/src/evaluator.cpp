@@ -148,13 +148,15 @@ std::string EvalResult::json() const {
       "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"success_recognised\": {}, "
       "\"success_unrecognised\": {}, \"unrecognised_goals\": {{\"no_node\": {}, \"never_seen\": {}}}, "
       "\"relabelled\": {}, \"whitened_at\": {}, \"map\": \"{}\", \"experiences\": {}, \"localisation_accuracy\": {}, "
-      "\"experiences_per_place\": {}, \"shared_experiences\": {}, \"relocalisations\": {}, \"map_full\": {}}}",
+      "\"experiences_per_place\": {}, \"shared_experiences\": {}, \"relocalisations\": {}, \"map_full\": {}, "
+      "\"lost_steps\": {{\"p50\": {}, \"p95\": {}, \"never_localised\": {}}}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(coverage), num(place_purity),
       num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(success_recognised),
       num(success_unrecognised), unrecognised_no_node, unrecognised_never_seen, num(relabelled), whitened_at, map_kind, experiences,
-      num(localisation_accuracy), num(experiences_per_place), num(shared_experiences), relocalisations, map_full);
+      num(localisation_accuracy), num(experiences_per_place), num(shared_experiences), relocalisations, map_full,
+      num(lost_steps_p50), num(lost_steps_p95), never_localised);
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
@@ -467,6 +469,7 @@ struct EvalRun {
     next_turn = 0;
     const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best));
     std::uint32_t steps = 0;
+    std::int64_t localised_at = -1;  // the steps taken when the belief first stood for the true state
     bool override_next = false, success = false, reached_node = false;
     const char* end = "step_limit";
     for (std::uint32_t c = 0; c < limit * 4 + 16 && steps < limit; ++c) {
@@ -480,7 +483,9 @@ struct EvalRun {
       if (map_on ? cycle.policy().is_goal(out.node) : out.node == goal_node) reached_node = true;
       ++decisions;
       percepts_right += labelled_as(last_percept.node, pose);
-      beliefs_right += map_on ? exp_major(out.node) == optimal.state_index(pose) : labelled_as(out.node, pose);
+      const bool belief_right = map_on ? exp_major(out.node) == optimal.state_index(pose) : labelled_as(out.node, pose);
+      beliefs_right += belief_right;
+      if (belief_right && localised_at < 0) localised_at = steps;
       const planner::Decision& d = out.decision;
       if (g < cfg.trace_goals) print_trace(g, c, out);
       if (d.goal_reached) {  // the robot believes it is there and stops
@@ -507,6 +512,8 @@ struct EvalRun {
       }
     }
     ++r.episode_ends[end];
+    lost.push_back(static_cast<double>(localised_at >= 0 ? localised_at : steps));
+    if (localised_at < 0) ++r.never_localised;
     if (success) {
       ++successes;
       ++(recognised ? reached_recognised : reached_unrecognised);
@@ -550,6 +557,13 @@ struct EvalRun {
         r.success_unrecognised = static_cast<double>(reached_unrecognised) / static_cast<double>(cfg.goals - goals_recognised);
       r.percept_accuracy = static_cast<double>(percepts_right) / static_cast<double>(decisions);
       r.belief_accuracy = static_cast<double>(beliefs_right) / static_cast<double>(decisions);
+    }
+    if (!lost.empty() && !cfg.oracle_memory) {
+      std::vector<double> v = lost;
+      std::sort(v.begin(), v.end());
+      auto at = [&v](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))]; };
+      r.lost_steps_p50 = at(0.5);
+      r.lost_steps_p95 = at(0.95);
     }
     if (!ratios.empty()) {
       double sum = 0;
@@ -627,6 +641,7 @@ struct EvalRun {
   std::uint64_t goals_recognised = 0, decisions = 0, percepts_right = 0, beliefs_right = 0;
   std::uint64_t reached_recognised = 0, reached_unrecognised = 0;
   std::vector<double> ratios;
+  std::vector<double> lost;  // per episode: steps before the belief was first right
   std::uint32_t successes = 0, node_reached = 0;
   std::uint64_t loop_steps = 0;
 };

@@ -96,6 +96,13 @@ struct EvalResult {
   double goal_recognition = std::numeric_limits<double>::quiet_NaN();
   double percept_accuracy = std::numeric_limits<double>::quiet_NaN();
   double belief_accuracy = std::numeric_limits<double>::quiet_NaN();
+  /// Lost: the steps each episode took (every one starts at a random pose
+  /// with no belief) before the belief's node first stood for the true
+  /// state; an episode that never got there counts all its steps, and
+  /// never_localised counts them.
+  double lost_steps_p50 = std::numeric_limits<double>::quiet_NaN();
+  double lost_steps_p95 = std::numeric_limits<double>::quiet_NaN();
+  std::uint32_t never_localised = 0;
   /// The goals reached among those whose goal image's node stands for the
   /// goal's state, and among the rest (NaN when there are none, and for the
   /// oracle memory): what the robot loses to taking the picture for another
