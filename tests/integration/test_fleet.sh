@@ -126,8 +126,12 @@ for target in alpha beta; do
   seen=$([ "$SECURE" = 1 ] && echo 0 || echo $ok)
   [ $ok -ge $need ] && [ "$mt" -ge $seen ] && pass "--robot $target: $ok of 3 overrides confirmed, $mt operator commands on $target" ||
     fail "--robot $target: $ok of 3 overrides confirmed, $mt operator commands on $target: $(tail -n 3 "$T/override.err")"
-  [ "$co" -gt 0 ] && [ "$mo" = 0 ] && pass "$other obeyed none of them ($co commands of its own, 0 operator's)" ||
-    fail "$other: $mo operator commands of $co (the watch saw ${co} commands)"
+  if [ "$SECURE" = 1 ] && [ "$co" = 0 ]; then
+    echo "   (not known for $other: its watch's link stayed silent, the Fast DDS 2.9.1 secure-start issue; section 6 holds it)"
+  else
+    [ "$co" -gt 0 ] && [ "$mo" = 0 ] && pass "$other obeyed none of them ($co commands of its own, 0 operator's)" ||
+      fail "$other: $mo operator commands of $co (the watch saw ${co} commands)"
+  fi
 done
 
 if [ "$SECURE" = 1 ]; then
