@@ -13,6 +13,7 @@
 #include <fstream>
 
 #include "engram/runtime/clock.hpp"
+#include "engram/runtime/persist.hpp"
 #include "engram/runtime/topics.hpp"
 
 namespace engram::rt {
@@ -31,21 +32,6 @@ bool read_file(const std::string& path, std::vector<std::uint8_t>& out) {
   if (!f) return false;
   out.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   return !f.bad();
-}
-
-// Writes `data` to `path` through a temporary file, fsynced and renamed.
-Status write_atomically(const std::string& path, const std::vector<std::uint8_t>& data) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) return make_error(fmt::format("cannot write {}: {}", tmp, std::strerror(errno)));
-  const bool ok = std::fwrite(data.data(), 1, data.size(), f) == data.size() && std::fflush(f) == 0 && fsync(fileno(f)) == 0;
-  const int err = errno;
-  std::fclose(f);
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return make_error(fmt::format("cannot write {}: {}", path, std::strerror(ok ? errno : err)));
-  }
-  return {};
 }
 
 }  // namespace
@@ -224,7 +210,9 @@ void FileReceiver::take(const msg::FileChunk& c) {
                                           hex(sha_).substr(0, 16), dest_));
     return;
   }
-  if (auto st = write_atomically(dest_ + ".incoming", file); !st) return report(msg::FILE_REFUSED, st.error().message);
+  const Status written =
+      persist::write_file_atomic(dest_ + ".incoming", {{reinterpret_cast<const char*>(file.data()), file.size()}});
+  if (!written) return report(msg::FILE_REFUSED, written.error().message);
   report(msg::FILE_SAVED, fmt::format("saved as {}.incoming; used at the next start", dest_));
   if (done_) done_();
 }

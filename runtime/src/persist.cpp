@@ -58,6 +58,10 @@ Status save_atomic(const std::string& path, const std::string& kind, const std::
   const std::uint32_t crc = crc32(payload.data(), payload.size());
   std::memcpy(p, &crc, 4);
 
+  return write_file_atomic(path, {{head.data(), head.size()}, {payload.data(), payload.size()}});
+}
+
+Status write_file_atomic(const std::string& path, std::initializer_list<std::pair<const char*, std::size_t>> parts) {
   const std::filesystem::path target(path);
   // A state folder that is not there yet (ENGRAM_STATE_DIR on a fresh
   // machine) is made: a save must not fail for want of it.
@@ -69,8 +73,9 @@ Status save_atomic(const std::string& path, const std::string& kind, const std::
   const std::string tmp = path + ".tmp." + std::to_string(getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return make_error(fmt::format("cannot create {}: {}", tmp, std::strerror(errno)));
-  Status st = write_all(fd, head.data(), head.size(), tmp);
-  if (st) st = write_all(fd, payload.data(), payload.size(), tmp);
+  Status st;
+  for (const auto& [data, n] : parts)
+    if (st) st = write_all(fd, data, n, tmp);
   if (st && ::fsync(fd) != 0) st = make_error(fmt::format("fsync {}: {}", tmp, std::strerror(errno)));
   ::close(fd);
   if (st && ::rename(tmp.c_str(), path.c_str()) != 0) {

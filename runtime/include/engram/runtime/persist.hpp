@@ -11,7 +11,9 @@
 // a message saying which, and never modifies it. Not real-time safe.
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <type_traits>
 #include <vector>
 
@@ -95,6 +97,11 @@ std::uint32_t crc32(const char* data, std::size_t n);
 /// Wraps `payload` in the container and writes it atomically to `path`.
 /// On failure the previous file at `path` is untouched.
 Status save_atomic(const std::string& path, const std::string& kind, const std::vector<char>& payload);
+
+/// Writes `parts`, one after the other, to `path` through a temporary file
+/// that is fsynced and renamed (the folder made if missing, the rename made
+/// durable). On failure the previous file at `path` is untouched.
+Status write_file_atomic(const std::string& path, std::initializer_list<std::pair<const char*, std::size_t>> parts);
 
 /// Reads `path`, checks magic, version, size, checksum and kind; returns the payload.
 Result<std::vector<char>> load_blob(const std::string& path, const std::string& kind);
