@@ -153,11 +153,7 @@ Result<Participant> Participant::create(const std::string& xml_file, const std::
   p.state_->publisher = p.state_->participant->create_publisher(p.publisher_qos());
   p.state_->subscriber = p.state_->participant->create_subscriber(p.subscriber_qos());
   if (!p.state_->publisher || !p.state_->subscriber)
-    return make_error(p.state_->identity.empty() || robot.empty()
-                          ? "cannot create DDS publisher/subscriber"
-                          : fmt::format("cannot create DDS publisher/subscriber in partition '{}': DDS Security refused "
-                                        "it (identity '{}' is not granted that partition in its permissions)",
-                                        robot, p.state_->identity));
+    return make_error(fmt::format("cannot create the DDS publisher/subscriber (partition '{}')", robot));
   return p;
 }
 
