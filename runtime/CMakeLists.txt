@@ -19,6 +19,7 @@ add_library(engram_runtime STATIC
   src/component.cpp
   src/dds.cpp
   src/robots.cpp
+  src/link_health.cpp
   src/file_transfer.cpp
   src/security.cpp)
 target_link_libraries(engram_runtime PUBLIC engram_rt_core engram_msgs PRIVATE OpenSSL::Crypto engram_warnings)

@@ -40,6 +40,7 @@ engram_test(test_mailbox LABEL runtime SOURCES unit/test_mailbox.cpp LIBS engram
 engram_test(test_periodic_loop LABEL runtime SOURCES unit/test_periodic_loop.cpp LIBS engram_rt_core)
 engram_test(test_histogram LABEL runtime SOURCES unit/test_histogram.cpp LIBS engram_rt_core)
 engram_test(test_config LABEL runtime SOURCES unit/test_config.cpp LIBS engram_rt_core)
+engram_test(test_link_judge LABEL runtime SOURCES unit/test_link_judge.cpp LIBS engram_runtime)
 engram_test(test_config_binary LABEL runtime_dds SOURCES unit/test_config_binary.cpp LIBS engram_runtime)
 engram_test(test_dds ONE_AT_A_TIME LABEL runtime_dds SOURCES integration/test_dds.cpp LIBS engram_runtime)
 engram_test(test_launch LABEL runtime SOURCES integration/test_launch.cpp LIBS engram_runtime)

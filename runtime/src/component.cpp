@@ -9,6 +9,7 @@
 #include <cerrno>  // program_invocation_short_name
 
 #include "engram/runtime/dds_env.hpp"
+#include "engram/runtime/link_health.hpp"
 #include "engram/runtime/robots.hpp"
 #include "engram/runtime/rt_setup.hpp"
 #include "engram/runtime/service_notify.hpp"
@@ -59,6 +60,10 @@ ConfigSchema Component::base_schema(std::int64_t default_period_us) {
                "DDS Security: identity file stem in that folder (empty = the component's name)", RobotRole::Component);
   s.add_string("dds.profile", "engram_local", "participant profile name in that file");
   s.add_double("health.period_s", 1.0, 0.05, 60.0, "how often health/<name> is published");
+  s.add_bool("link.heal", true,
+             "recreate a reader that hears nothing while its writers' health says they write (then exit 4 to get a new participant)");
+  s.add_double("link.heal_after_s", 3.0, 0.5, 3600.0, "silence that makes a link silent, once its writers wrote link.heal_samples");
+  s.add_int("link.heal_samples", 3, 1, 1'000'000, "samples the writers must have written on the topic meanwhile");
   return s;
 }
 
@@ -102,7 +107,7 @@ void loop_health(const LoopStats& s, std::int64_t period_ns, msg::Health& h) {
 }  // namespace
 
 void Component::health_loop(Writer<msg::Health>& health, std::int64_t period_ns, const std::atomic<bool>& run, Wakeup& wake,
-                            ServiceNotifier& service) {
+                            ServiceNotifier& service, LinkHealer& healer) {
   use_normal_scheduler();
   msg::Health h;
   h.name(name_);
@@ -120,9 +125,14 @@ void Component::health_loop(Writer<msg::Health>& health, std::int64_t period_ns,
       continue;
     }
     next_health = now + period_ns;
+    if (std::string why; healer.check(now, why) == LinkHealer::Outcome::Restart && !link_silent_.exchange(true)) {
+      fmt::print(stderr, "engram-{}: {}\n", name_, why);
+      request_stop();
+    }
     loop_health(loop_->stats(), loop_->config().period_ns, h);
     h.state(static_cast<std::uint32_t>(state_.load()));
     fill_health(h);
+    fill_published(participant_, h);
     health.write(h);
     wake.wait_for(pet_every > 0 ? std::min(pet_every, period_ns) : period_ns);
   }
@@ -138,7 +148,14 @@ int Component::run_active(const Config& cfg, const std::string& bin, Writer<msg:
   std::atomic<bool> health_run{true};
   Wakeup health_wake;
   const auto health_period = static_cast<std::int64_t>(cfg.get_double("health.period_s") * 1e9);
-  std::thread health_thread([&] { health_loop(health, health_period, health_run, health_wake, service); });
+  // The readers are all open now: watch their links (engram/runtime/link_health.hpp).
+  LinkHealer healer;
+  LinkHealer::Options heal;
+  heal.enabled = cfg.get_bool("link.heal");
+  heal.after_s = cfg.get_double("link.heal_after_s");
+  heal.samples = static_cast<std::uint64_t>(cfg.get_int("link.heal_samples"));
+  healer.open(participant_, name_, heal, bin);
+  std::thread health_thread([&] { health_loop(health, health_period, health_run, health_wake, service, healer); });
 
   int code = 0;
   const LoopExit exit = loop_->run([this](const CycleInfo& info) { return on_cycle(info); });
@@ -149,11 +166,14 @@ int Component::run_active(const Config& cfg, const std::string& bin, Writer<msg:
   } else if (exit == LoopExit::BodyStopped && !stop_.load()) {
     code = 1;  // the component gave up; it printed why
   }
+  if (link_silent_.load()) code = kExitLinkSilent;  // it printed why
   service.notify("STOPPING=1");
   on_deactivate();
   health_run.store(false);
   health_wake.post();
   health_thread.join();
+  healer.close();
+  if (link_silent_.load()) code = kExitLinkSilent;
   return code;
 }
 

@@ -6,9 +6,31 @@
 #include <fastrtps/rtps/attributes/PropertyPolicy.h>
 #include <fastdds/dds/log/Log.hpp>
 #include <cstdlib>
+#include <map>
 #include <set>
 
 namespace engram::rt {
+
+bool fault_silent_open(const std::string& topic) {
+  const char* spec = std::getenv("ENGRAM_FAULT_SILENT");
+  if (!spec || !*spec) return false;
+  static std::mutex m;
+  static std::map<std::string, int> opened;  // per topic, opens so far in this process
+  int silent_opens = 0;
+  const std::string all = spec;
+  for (std::size_t at = 0; at <= all.size();) {
+    std::size_t end = all.find(',', at);
+    if (end == std::string::npos) end = all.size();
+    const std::string item = all.substr(at, end - at);
+    const std::size_t colon = item.rfind(':');
+    const std::string name = colon == std::string::npos ? item : item.substr(0, colon);
+    if (name == topic) silent_opens = colon == std::string::npos ? 1 : std::atoi(item.c_str() + colon + 1);
+    at = end + 1;
+  }
+  if (silent_opens <= 0) return false;
+  std::lock_guard<std::mutex> lock(m);
+  return opened[topic]++ < silent_opens;
+}
 
 dds::DataWriterQos writer_qos(QosPreset p) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;

@@ -4,6 +4,7 @@
 #include "engram/runtime/dds_env.hpp"
 #include "engram/runtime/robots.hpp"
 #include "engram/runtime/file_transfer.hpp"
+#include "engram/runtime/link_health.hpp"
 #include "engram/runtime/topics.hpp"
 
 #include <gtest/gtest.h>
@@ -526,4 +527,100 @@ TEST(DdsFileTransfer, FetchPushRefuseAFlippedByteResumeAndAdopt) {
   receiver.reset();
   server.stop();
   std::filesystem::remove_all(dir);
+}
+
+// ---- Links that heal themselves (engram/runtime/link_health.hpp) ----
+namespace {
+// A writer component `writer` (its health/NAME saying what it wrote) and a
+// reader component `reader` whose healer watches topic t; ENGRAM_FAULT_SILENT
+// makes the reader's first opens hear nothing, as Fast DDS's silent links.
+template <class T>
+struct HealRig {
+  Participant wp, rp;
+  Writer<T> w;
+  Writer<m::Health> health;
+  Reader<T> r;
+  LinkHealer healer;
+  HealRig(const Topic<T>& t, const char* writer, const char* reader, const char* fault) {
+    if (fault) setenv("ENGRAM_FAULT_SILENT", fault, 1);
+    wp = make(writer);
+    rp = make(reader);
+    EXPECT_TRUE(w.open(wp, t));
+    EXPECT_TRUE(health.open(wp, std::string("health/") + writer, QosPreset::Status));
+    EXPECT_TRUE(r.open(rp, t, Delivery::Queue, 64));
+    healer.open(rp, reader, LinkHealer::Options{true, 0.5, 3}, "test");
+    EXPECT_TRUE(wait_matched(w, r));
+  }
+  ~HealRig() {
+    healer.close();
+    unsetenv("ENGRAM_FAULT_SILENT");
+  }
+  // Writes a sample every 20 ms (when `write`), health and a check every
+  // 100 ms, for up to `seconds` or until done() says so.
+  LinkHealer::Outcome run(double seconds, bool write, std::string& why, const std::function<bool()>& done) {
+    m::Health h;
+    h.name("writer");
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    for (int i = 0; std::chrono::steady_clock::now() < end; ++i) {
+      if (write) w.write(T{});
+      while (r.front()) r.pop();
+      if (i % 5 == 0) {
+        fill_published(wp, h);
+        health.write(h);
+        if (healer.check(monotonic_ns(), why) == LinkHealer::Outcome::Restart) return LinkHealer::Outcome::Restart;
+        if (done && done()) break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return LinkHealer::Outcome::Fine;
+  }
+};
+}  // namespace
+
+TEST(DdsLinkHealing, HealthSaysWhatEachWriterWrote) {
+  Participant p = make("writer");
+  Writer<m::ActionCommand> w;
+  ASSERT_TRUE(w.open(p, topics::kCommand));
+  for (int i = 0; i < 3; ++i) w.write(m::ActionCommand{});
+  m::Health h;
+  fill_published(p, h);
+  ASSERT_EQ(h.published().size(), 1u);
+  EXPECT_EQ(h.published()[0].topic().to_string(), "planner/command");
+  EXPECT_EQ(h.published()[0].count(), 3u);
+  w.close();
+  fill_published(p, h);
+  EXPECT_TRUE(h.published().empty()) << "a closed writer is no longer listed";
+}
+
+TEST(DdsLinkHealing, ASilentReaderIsRecreatedAndHearsAgain) {
+  HealRig<m::ActionCommand> rig(topics::kCommand, "planner", "actuator", "planner/command:1");
+  std::string why;
+  rig.run(0.3, true, why, {});  // shorter than link.heal_after_s
+  EXPECT_EQ(rig.r.received(), 0u) << "the fault injection did not silence the link";
+  EXPECT_EQ(rig.healer.heals(), 0u);
+  const auto out = rig.run(10.0, true, why, [&] { return rig.r.received() > 0; });
+  EXPECT_EQ(out, LinkHealer::Outcome::Fine) << why;
+  EXPECT_EQ(rig.healer.heals(), 1u);
+  EXPECT_EQ(rig.r.reopened(), 1u);
+  EXPECT_GT(rig.r.received(), 0u) << "the recreated reader heard nothing";
+}
+
+TEST(DdsLinkHealing, ALinkSilentAfterItsReaderWasRecreatedAsksForANewParticipant) {
+  HealRig<m::Percept> rig(topics::kPercept, "clustering", "planner", "memory/percept:2");
+  std::string why;
+  const auto out = rig.run(15.0, true, why, {});
+  ASSERT_EQ(out, LinkHealer::Outcome::Restart);
+  EXPECT_EQ(rig.healer.heals(), 1u);
+  EXPECT_NE(why.find("memory/percept stayed silent after its reader was recreated"), std::string::npos) << why;
+  EXPECT_EQ(rig.r.received(), 0u);
+}
+
+TEST(DdsLinkHealing, AWriterThatWritesNothingIsNotASilentLink) {
+  HealRig<m::ActionCommand> rig(topics::kCommand, "planner", "actuator", nullptr);
+  std::string why;
+  EXPECT_EQ(rig.run(2.0, false, why, {}), LinkHealer::Outcome::Fine) << why;  // an idle planner commands nothing
+  EXPECT_EQ(rig.healer.heals(), 0u);
+  EXPECT_EQ(rig.run(2.0, true, why, {}), LinkHealer::Outcome::Fine) << why;  // a link that hears
+  EXPECT_EQ(rig.healer.heals(), 0u);
+  EXPECT_GT(rig.r.received(), 0u);
 }

@@ -28,6 +28,7 @@ namespace engram::rt {
 enum class LifecycleState : std::uint32_t { Unconfigured, Inactive, Active, Finalized };
 
 class ServiceNotifier;
+class LinkHealer;
 
 class Component {
  public:
@@ -72,18 +73,21 @@ class Component {
   int run_active(const Config& cfg, const std::string& bin, Writer<msg::Health>& health);
   /// The health thread's body, until `run` is false.
   void health_loop(Writer<msg::Health>& health, std::int64_t period_ns, const std::atomic<bool>& run, Wakeup& wake,
-                   ServiceNotifier& service);
+                   ServiceNotifier& service, LinkHealer& healer);
   std::string name_;
   Participant participant_;
   std::unique_ptr<PeriodicLoop> loop_;
   std::atomic<LifecycleState> state_{LifecycleState::Unconfigured};
   std::atomic<bool> stop_{false};
+  std::atomic<bool> link_silent_{false};  // a link stayed silent after its reader was recreated
 };
 
 /// The main() of a component: CLI and config (exit 2 on error), RT setup,
 /// participant, lifecycle, health, signals. Returns the process exit code:
 /// 0 after a clean stop, 1 when the component could not do its job, 2 for
-/// bad configuration, 3 when the loop stopped on an overrun.
+/// bad configuration, 3 when the loop stopped on an overrun, 4 when a link
+/// stayed silent after its reader was recreated (engram/runtime/link_health.hpp:
+/// start it again, with a new participant).
 int run_component(Component& c, const ConfigSchema& schema, int argc, char** argv, const char* summary);
 
 /// Installs SIGINT/SIGTERM handlers that set the returned flag. Not RT.

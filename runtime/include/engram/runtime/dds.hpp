@@ -28,6 +28,7 @@
 #include <string>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -94,6 +95,34 @@ dds::DataReaderQos reader_qos(QosPreset p);
 
 struct ParticipantState;
 
+/// A reader as the link healer sees it (engram/runtime/link_health.hpp):
+/// what it has heard, whether it is matched, and a way to make it anew.
+class WatchedReader {
+ public:
+  virtual ~WatchedReader() = default;
+  virtual const std::string& link_topic() const = 0;
+  /// Samples that arrived (accepted or not). Any thread.
+  virtual std::uint64_t link_received() const noexcept = 0;
+  /// Matched writers. Not real-time safe.
+  virtual int link_matched() const = 0;
+  /// Not real-time safe (the health thread): deletes the DataReader and
+  /// creates it again on the same topic with the same QoS; samples already
+  /// queued stay for the consumer, which goes on undisturbed.
+  virtual Status link_reopen() = 0;
+};
+
+/// A writer's count of samples written, for health/NAME's `published`.
+struct WrittenCount {
+  std::string topic;
+  const std::atomic<std::uint64_t>* count;
+};
+
+/// Test hook (fault injection): the first N readers this process opens on
+/// TOPIC hear nothing, as a link that Fast DDS matched but left silent.
+/// From ENGRAM_FAULT_SILENT="TOPIC[:N][,TOPIC[:N]...]" (N default 1). Not
+/// real-time safe (open time).
+bool fault_silent_open(const std::string& topic);
+
 /// A DomainParticipant from `profile` in `xml_file`, with one publisher and
 /// one subscriber. Not real-time safe.
 class Participant {
@@ -126,6 +155,9 @@ class Participant {
   Result<dds::Topic*> topic(const std::string& name);
   /// Drops this handle; the participant goes when the last entity does.
   void reset() { state_.reset(); }
+  /// Its registry of writers' counts and readers (ParticipantState::links_mutex
+  /// guards them); nullptr when not created. Not real-time safe.
+  ParticipantState* state() const { return state_.get(); }
 
  private:
   template <typename T>
@@ -143,6 +175,27 @@ struct ParticipantState {
   std::mutex mutex;  // topic creation only (configure time)
   std::string identity;  // DDS Security identity; empty when security is off
   std::string robot;     // the partition of its publisher and subscriber
+  // Every writer's count and every reader, for health and the link healer
+  // (registered at open, removed at close; never touched by a loop).
+  std::mutex links_mutex;
+  std::vector<WrittenCount> written;
+  std::vector<WatchedReader*> readers;
+  void add_writer(const std::string& topic, const std::atomic<std::uint64_t>* c) {
+    std::lock_guard<std::mutex> lock(links_mutex);
+    written.push_back({topic, c});
+  }
+  void remove_writer(const std::atomic<std::uint64_t>* c) {
+    std::lock_guard<std::mutex> lock(links_mutex);
+    std::erase_if(written, [c](const WrittenCount& w) { return w.count == c; });
+  }
+  void add_reader(WatchedReader* r) {
+    std::lock_guard<std::mutex> lock(links_mutex);
+    readers.push_back(r);
+  }
+  void remove_reader(WatchedReader* r) {
+    std::lock_guard<std::mutex> lock(links_mutex);
+    std::erase(readers, r);
+  }
   ~ParticipantState();
   /// Why an entity could not be made, for messages.
   std::string refusal(const char* what, const std::string& topic) const {
@@ -180,6 +233,7 @@ class Writer {
     writer_ = state_->publisher->create_datawriter(*topic, writer_qos(preset));
     if (!writer_) return make_error(state_->refusal("DataWriter", topic_name));
     topic_name_ = topic_name;
+    state_->add_writer(topic_name_, &written_);
     if (outbox > 0) {
       outbox_ = std::make_unique<SlotQueue<T>>(outbox, prepare);
       running_.store(true);
@@ -191,7 +245,9 @@ class Writer {
   /// Not real-time safe: the DDS write (may block on a reliable topic).
   bool write(const T& sample) {
     if (!writer_) return false;
-    return writer_->write(const_cast<T*>(&sample));
+    const bool ok = writer_->write(const_cast<T*>(&sample));
+    if (ok) written_.fetch_add(1, std::memory_order_relaxed);
+    return ok;
   }
 
   /// Real-time safe: copies into the outbox (no allocation once the slot has
@@ -220,6 +276,8 @@ class Writer {
 
   std::uint64_t drops() const noexcept { return drops_.load(std::memory_order_relaxed); }
   std::uint64_t failed_writes() const noexcept { return failed_.load(std::memory_order_relaxed); }
+  /// Samples handed to DDS. Any thread.
+  std::uint64_t written() const noexcept { return written_.load(std::memory_order_relaxed); }
   /// Number of matched readers. Not real-time safe.
   int matched() const {
     dds::PublicationMatchedStatus st;
@@ -235,7 +293,10 @@ class Writer {
       wake_.post();
       sender_.join();
     }
-    if (writer_ && state_) state_->publisher->delete_datawriter(writer_);
+    if (writer_ && state_) {
+      state_->remove_writer(&written_);
+      state_->publisher->delete_datawriter(writer_);
+    }
     writer_ = nullptr;
     outbox_.reset();
     state_.reset();
@@ -247,6 +308,7 @@ class Writer {
       wake_.wait_for(100'000'000);
       while (T* s = outbox_->front()) {
         if (!writer_->write(s)) failed_.fetch_add(1, std::memory_order_relaxed);
+        else written_.fetch_add(1, std::memory_order_relaxed);
         outbox_->pop();
       }
       if (!running_.load()) break;
@@ -262,6 +324,7 @@ class Writer {
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> drops_{0};
   std::atomic<std::uint64_t> failed_{0};
+  std::atomic<std::uint64_t> written_{0};
 };
 
 enum class Delivery : std::uint8_t { Queue, Latest };
@@ -273,7 +336,7 @@ struct Origin {
 };
 
 template <typename T>
-class Reader : private dds::DataReaderListener {
+class Reader : private dds::DataReaderListener, public WatchedReader {
  public:
   using Validator = std::function<bool(const T&)>;
 
@@ -303,10 +366,38 @@ class Reader : private dds::DataReaderListener {
     }
     else mailbox_ = std::make_unique<Mailbox<T>>(prepare);
     if (prepare) prepare(scratch_);
-    reader_ = state_->subscriber->create_datareader(*topic, reader_qos(preset), this);
-    if (!reader_) return make_error(state_->refusal("DataReader", topic_name));
+    topic_ = *topic;
+    topic_name_ = topic_name;
+    qos_ = reader_qos(preset);
+    silent_.store(fault_silent_open(topic_name_));
+    dds::DataReader* r = state_->subscriber->create_datareader(topic_, qos_, this);
+    if (!r) return make_error(state_->refusal("DataReader", topic_name));
+    reader_.store(r);
+    state_->add_reader(this);
     return {};
   }
+
+  // ---- the link healer's side (WatchedReader; not real-time safe) ----
+  const std::string& link_topic() const override { return topic_name_; }
+  std::uint64_t link_received() const noexcept override { return received(); }
+  int link_matched() const override { return matched(); }
+  Status link_reopen() override {
+    dds::DataReader* old = reader_.exchange(nullptr);
+    if (!old || !state_) return make_error("reader " + topic_name_ + " is not open");
+    old->set_listener(nullptr);
+    state_->subscriber->delete_datareader(old);
+    // One producer at a time: a callback of the old reader still running
+    // finishes before the new reader can call.
+    while (in_listener_.load(std::memory_order_acquire) != 0) std::this_thread::yield();
+    silent_.store(fault_silent_open(topic_name_));
+    dds::DataReader* r = state_->subscriber->create_datareader(topic_, qos_, this);
+    if (!r) return make_error(state_->refusal("DataReader", topic_name_));
+    reader_.store(r);
+    reopened_.fetch_add(1, std::memory_order_relaxed);
+    return {};
+  }
+  /// Times link_reopen() made the reader anew. Any thread.
+  std::uint64_t reopened() const noexcept { return reopened_.load(std::memory_order_relaxed); }
 
   // ---- consumer side (one thread; real-time safe) ----
 
@@ -346,23 +437,36 @@ class Reader : private dds::DataReaderListener {
   /// Not real-time safe.
   int matched() const {
     dds::SubscriptionMatchedStatus st;
-    if (!reader_ || reader_->get_subscription_matched_status(st) != ReturnCode_t::RETCODE_OK) return 0;
+    dds::DataReader* r = reader_.load();
+    if (!r || r->get_subscription_matched_status(st) != ReturnCode_t::RETCODE_OK) return 0;
     return st.current_count;
   }
 
   /// Not real-time safe. Deletes the reader (the listener is not called after).
   void close() {
-    if (reader_ && state_) {
-      reader_->set_listener(nullptr);
-      state_->subscriber->delete_datareader(reader_);
+    dds::DataReader* r = reader_.exchange(nullptr);
+    if (state_) state_->remove_reader(this);
+    if (r && state_) {
+      r->set_listener(nullptr);
+      state_->subscriber->delete_datareader(r);
     }
-    reader_ = nullptr;
     state_.reset();
   }
 
  private:
+  struct InListener {
+    std::atomic<int>& n;
+    explicit InListener(std::atomic<int>& c) : n(c) { n.fetch_add(1, std::memory_order_acq_rel); }
+    ~InListener() { n.fetch_sub(1, std::memory_order_acq_rel); }
+  };
   void on_data_available(dds::DataReader* r) override {
+    const InListener busy(in_listener_);
     dds::SampleInfo info;
+    if (silent_.load(std::memory_order_relaxed)) {  // fault injection: the link hears nothing
+      while (r->take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
+      }
+      return;
+    }
     for (;;) {
       T* dst = mailbox_ ? &mailbox_->back() : queue_->acquire();
       if (!dst) {
@@ -393,7 +497,13 @@ class Reader : private dds::DataReaderListener {
   }
 
   std::shared_ptr<ParticipantState> state_;
-  dds::DataReader* reader_ = nullptr;
+  std::atomic<dds::DataReader*> reader_{nullptr};
+  dds::Topic* topic_ = nullptr;
+  std::string topic_name_;
+  dds::DataReaderQos qos_;
+  std::atomic<bool> silent_{false};
+  std::atomic<int> in_listener_{0};
+  std::atomic<std::uint64_t> reopened_{0};
   std::unique_ptr<SlotQueue<T>> queue_;
   std::unique_ptr<Mailbox<T>> mailbox_;
   std::vector<Origin> origins_;  // per queue slot, written before its commit
