@@ -28,6 +28,9 @@ engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS e
 add_test(NAME faults_pipeline
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults;integration" TIMEOUT 180 RUN_SERIAL TRUE)
+add_test(NAME link_healing
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_link_healing.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+set_tests_properties(link_healing PROPERTIES LABELS "components;faults;integration" TIMEOUT 180 RUN_SERIAL TRUE)
 add_dependencies(test_components engram-test-hostile engram-test-intruder engram-demo-operator engram-launch engram-record engram-ros2-bridge engram-web)
 
 # DDS Security against the running pipeline: an intruder, an ungranted identity, broken files.
