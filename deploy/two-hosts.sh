@@ -224,7 +224,10 @@ if [ "$CUT" = 1 ]; then
     RECON=false
     fail "after the link came back the console could not reach the robot: $(cat "$STATE/reconnect.txt")"
   fi
-  restarts=$(grep -c "restarting" "$ROBOT_LOG")
+  # A component that exits 4 asked for a new participant (a link stayed
+  # silent after its reader was recreated): healing, not a crash.
+  restarts=$(( $(grep -c "restarting" "$ROBOT_LOG") - $(grep -c "exited with code 4" "$ROBOT_LOG") ))
+  [ "$restarts" -le 0 ] && restarts=0
   [ "$restarts" = 0 ] || fail "$restarts robot components restarted"
   CUT_JSON="{\"moving_before\": $before, \"last_moving_after_cut_ms\": $AFTER, \"moving_during_cut\": $during, \"moving_after_restore\": $after, \"reconnected\": $RECON, \"restarts\": $restarts}"
 fi
@@ -234,9 +237,12 @@ RX=$((rx1 - rx0)) TX=$((tx1 - tx0))
 say "== veth (robot side): received $RX bytes from the laptop, sent $TX bytes to it"
 kill -0 "$ROBOT_PID" 2> /dev/null || fail "the robot's launcher died"
 DEMO_JSON=$(cat "$STATE/demo.json" 2> /dev/null || echo null)
+# Links the robot's components healed (engram/runtime/link_health.hpp).
+HEALS=$(grep -c "recreating the reader" "$ROBOT_LOG") HEAL_RESTARTS=$(grep -c "exited with code 4" "$ROBOT_LOG")
+[ "$HEALS" = 0 ] || say "== links healed on the robot: $HEALS reader(s) recreated, $HEAL_RESTARTS component(s) started again for a new participant"
 JSON="{\"secure\": $([ $SECURE = 1 ] && echo true || echo false), \"load\": \"$LOAD\", \"goals\": $GOALS, \"seed\": $SEED, \"demo\": $DEMO_JSON, \
 \"overrides\": $OVERRIDES, \"overrides_applied_once\": $once, \"override_round_trip_ms\": {\"p50\": $RTT50, \"p99\": $RTT99}, \
-\"veth_bytes\": {\"robot_rx\": $RX, \"robot_tx\": $TX}, \"link_cut\": $CUT_JSON, \"failures\": $FAILS}"
+\"veth_bytes\": {\"robot_rx\": $RX, \"robot_tx\": $TX}, \"link_cut\": $CUT_JSON, \"link_heals\": {\"readers\": $HEALS, \"restarts\": $HEAL_RESTARTS}, \"failures\": $FAILS}"
 if [ -n "$REPORT" ]; then echo "$JSON" > "$REPORT"; say "report written to $REPORT"; fi
 [ "$HEADLESS" = 1 ] && echo "$JSON"
 if [ $FAILS -gt 0 ]; then

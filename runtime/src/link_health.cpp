@@ -54,8 +54,31 @@ struct Watched {
   WatchedReader* reader;
   std::vector<std::string> writers;
   LinkJudge judge;
-  bool recreated = false;  // recreated, and silent since
+  int recreated = 0;  // times recreated while silent since
   std::int64_t recreated_ns = 0;
+};
+
+// A health link, watched by time: a live component publishes every
+// health.period_s, so one that is matched and heard nothing for long is silent.
+struct Liveness {
+  std::uint64_t last_received = 0;
+  std::int64_t last_ns = 0;   // when it last heard (or was made)
+  std::int64_t pause_ns = 0;  // before recreating it again
+  // True when `r` should be recreated now (and then waits twice as long).
+  bool silent(WatchedReader& r, std::int64_t now_ns, std::int64_t after_ns) {
+    if (const std::uint64_t got = r.link_received(); got != last_received || last_ns == 0) {
+      last_received = got;
+      last_ns = now_ns;
+      pause_ns = 3 * after_ns;
+      return false;
+    }
+    if (r.link_matched() <= 0 || now_ns - last_ns < pause_ns) return false;
+    return true;
+  }
+  void recreated(std::int64_t now_ns) {
+    last_ns = now_ns;
+    pause_ns = std::min<std::int64_t>(2 * pause_ns, 300'000'000'000);
+  }
 };
 
 struct HealthLink {
@@ -63,9 +86,13 @@ struct HealthLink {
   std::unique_ptr<Reader<msg::Health>> reader;
   std::map<std::string, std::uint64_t> counts;  // per topic, as its last sample said
   bool seen = false;
-  std::uint64_t last_received = 0;
-  std::int64_t last_ns = 0;     // when it last heard (or was made)
-  std::int64_t pause_ns = 0;    // before recreating it again
+  Liveness live;
+};
+
+// A health reader of the owner's own (a tool's), watched by time only.
+struct OwnHealth {
+  WatchedReader* reader;
+  Liveness live;
 };
 
 }  // namespace
@@ -76,6 +103,7 @@ struct LinkHealer::State {
   ParticipantState* ps = nullptr;
   std::vector<Watched> links;
   std::vector<HealthLink> health;
+  std::vector<OwnHealth> own_health;
   std::atomic<std::uint64_t> heals{0};
   bool started = false;
 };
@@ -93,6 +121,10 @@ void LinkHealer::open(Participant& p, const std::string& self, const Options& o,
   {
     std::lock_guard<std::mutex> lock(s_->ps->links_mutex);
     for (WatchedReader* r : s_->ps->readers) {
+      if (r->link_topic().rfind("health/", 0) == 0) {
+        s_->own_health.push_back({r, {}});
+        continue;
+      }
       auto writers = health_writers_of(r->link_topic(), self);
       if (writers.empty()) continue;
       for (const auto& w : writers)
@@ -100,7 +132,6 @@ void LinkHealer::open(Participant& p, const std::string& self, const Options& o,
       s_->links.push_back({r, std::move(writers), LinkJudge(after_ns, o.samples)});
     }
   }
-  const std::int64_t now = monotonic_ns();
   for (const auto& w : programs) {
     HealthLink h;
     h.program = w;
@@ -111,8 +142,6 @@ void LinkHealer::open(Participant& p, const std::string& self, const Options& o,
       fmt::print(stderr, "{}: link healing: cannot watch health/{}: {}; its links are not judged\n", who, w, st.error().message);
       continue;
     }
-    h.last_ns = now;
-    h.pause_ns = 3 * after_ns;
     s_->health.push_back(std::move(h));
   }
 }
@@ -121,6 +150,14 @@ LinkHealer::Outcome LinkHealer::check(std::int64_t now_ns, std::string& why) {
   State& s = *s_;
   if (!s.o.enabled || !s.ps) return Outcome::Fine;
   const auto after_ns = static_cast<std::int64_t>(s.o.after_s * 1e9);
+  auto recreate_by_time = [&s](WatchedReader& r, Liveness& l, std::int64_t now) {
+    fmt::print(stderr, "{}: link {}: {} matched writer(s), nothing heard for {:.1f} s; recreating the reader\n", s.who,
+               r.link_topic(), r.link_matched(), static_cast<double>(now - l.last_ns) / 1e9);
+    if (auto st = r.link_reopen(); !st)
+      fmt::print(stderr, "{}: link {}: cannot recreate the reader: {}\n", s.who, r.link_topic(), st.error().message);
+    else s.heals.fetch_add(1, std::memory_order_relaxed);
+    l.recreated(now);
+  };
   // What each writer says it wrote; a health link silent while matched is made anew.
   for (HealthLink& h : s.health) {
     if (h.reader->read_latest() == ReadStatus::NewData) {
@@ -128,24 +165,17 @@ LinkHealer::Outcome LinkHealer::check(std::int64_t now_ns, std::string& why) {
       h.counts.clear();
       for (const auto& pub : h.reader->latest().published()) h.counts[pub.topic().to_string()] = pub.count();
     }
-    if (const std::uint64_t got = h.reader->received(); got != h.last_received) {
-      h.last_received = got;
-      h.last_ns = now_ns;
-      h.pause_ns = 3 * after_ns;
-      continue;
-    }
-    const int matched = h.reader->matched();
-    if (matched > 0 && now_ns - h.last_ns >= h.pause_ns) {
-      fmt::print(stderr, "{}: link health/{}: {} matched writer(s), nothing heard for {:.1f} s; recreating the reader\n", s.who,
-                 h.program, matched, static_cast<double>(now_ns - h.last_ns) / 1e9);
-      if (auto st = h.reader->link_reopen(); !st)
-        fmt::print(stderr, "{}: link health/{}: cannot recreate the reader: {}\n", s.who, h.program, st.error().message);
-      else s.heals.fetch_add(1, std::memory_order_relaxed);
-      h.last_ns = now_ns;
-      h.pause_ns = std::min<std::int64_t>(2 * h.pause_ns, 300'000'000'000);
-    }
+    if (h.live.silent(*h.reader, now_ns, after_ns)) recreate_by_time(*h.reader, h.live, now_ns);
   }
   std::lock_guard<std::mutex> lock(s.ps->links_mutex);  // a reader closing meanwhile waits
+  for (auto it = s.own_health.begin(); it != s.own_health.end();) {
+    if (std::find(s.ps->readers.begin(), s.ps->readers.end(), it->reader) == s.ps->readers.end()) {
+      it = s.own_health.erase(it);
+      continue;
+    }
+    if (it->live.silent(*it->reader, now_ns, after_ns)) recreate_by_time(*it->reader, it->live, now_ns);
+    ++it;
+  }
   for (auto it = s.links.begin(); it != s.links.end();) {
     if (std::find(s.ps->readers.begin(), s.ps->readers.end(), it->reader) == s.ps->readers.end()) {
       it = s.links.erase(it);  // closed by its component
@@ -167,7 +197,7 @@ LinkHealer::Outcome LinkHealer::check(std::int64_t now_ns, std::string& why) {
         if (w.recreated) {
           fmt::print(stderr, "{}: link {}: healed (a sample came {:.1f} s after the reader was recreated)\n", s.who,
                      w.reader->link_topic(), static_cast<double>(now_ns - w.recreated_ns) / 1e9);
-          w.recreated = false;
+          w.recreated = 0;
         }
         break;
       case LinkJudge::Verdict::Quiet:
@@ -177,7 +207,7 @@ LinkHealer::Outcome LinkHealer::check(std::int64_t now_ns, std::string& why) {
         const std::string what =
             fmt::format("{} matched writer(s), nothing heard for {:.1f} s while the writers wrote {} sample(s)", matched,
                         static_cast<double>(w.judge.quiet_ns(now_ns)) / 1e9, w.judge.written_meanwhile(written));
-        if (w.recreated) {
+        if (w.recreated && s.o.escalate) {
           why = fmt::format("link {} stayed silent after its reader was recreated ({}); exiting {} to be started again with a new participant",
                             w.reader->link_topic(), what, kExitLinkSilent);
           return Outcome::Restart;
@@ -189,9 +219,11 @@ LinkHealer::Outcome LinkHealer::check(std::int64_t now_ns, std::string& why) {
           return Outcome::Restart;
         }
         s.heals.fetch_add(1, std::memory_order_relaxed);
-        w.recreated = true;
-        w.recreated_ns = now_ns;
-        w.judge.restart(written, now_ns);
+        if (!w.recreated) w.recreated_ns = now_ns;
+        ++w.recreated;
+        // A tool tries again, after twice as long each time.
+        w.judge = LinkJudge(after_ns << std::min(w.recreated - 1, 6), s.o.samples);
+        w.judge.judge(received, written, now_ns);
         break;
       }
     }
@@ -205,6 +237,7 @@ void LinkHealer::close() {
   if (!s_) return;
   s_->health.clear();  // each reader closes itself
   s_->links.clear();
+  s_->own_health.clear();
 }
 
 void fill_published(Participant& p, msg::Health& h) {

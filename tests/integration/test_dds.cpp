@@ -541,14 +541,14 @@ struct HealRig {
   Writer<m::Health> health;
   Reader<T> r;
   LinkHealer healer;
-  HealRig(const Topic<T>& t, const char* writer, const char* reader, const char* fault) {
+  HealRig(const Topic<T>& t, const char* writer, const char* reader, const char* fault, bool escalate = true) {
     if (fault) setenv("ENGRAM_FAULT_SILENT", fault, 1);
     wp = make(writer);
     rp = make(reader);
     EXPECT_TRUE(w.open(wp, t));
     EXPECT_TRUE(health.open(wp, std::string("health/") + writer, QosPreset::Status));
     EXPECT_TRUE(r.open(rp, t, Delivery::Queue, 64));
-    healer.open(rp, reader, LinkHealer::Options{true, 0.5, 3}, "test");
+    healer.open(rp, reader, LinkHealer::Options{true, 0.5, 3, escalate}, "test");
     EXPECT_TRUE(wait_matched(w, r));
   }
   ~HealRig() {
@@ -622,5 +622,14 @@ TEST(DdsLinkHealing, AWriterThatWritesNothingIsNotASilentLink) {
   EXPECT_EQ(rig.healer.heals(), 0u);
   EXPECT_EQ(rig.run(2.0, true, why, {}), LinkHealer::Outcome::Fine) << why;  // a link that hears
   EXPECT_EQ(rig.healer.heals(), 0u);
+  EXPECT_GT(rig.r.received(), 0u);
+}
+
+TEST(DdsLinkHealing, AToolRecreatesTheReaderAgainInsteadOfExiting) {
+  HealRig<m::HelpRequest> rig(topics::kHelp, "planner", "demo_operator", "planner/help:2", /*escalate=*/false);
+  std::string why;
+  const auto out = rig.run(15.0, true, why, [&] { return rig.r.received() > 0; });
+  EXPECT_EQ(out, LinkHealer::Outcome::Fine) << why;
+  EXPECT_EQ(rig.healer.heals(), 2u) << "silent after the first recreation, heard after the second";
   EXPECT_GT(rig.r.received(), 0u);
 }

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Robot and laptop as two network namespaces (deploy/two-hosts.sh), with
-# exact-repeat perception and a link cut (ctest label "two_hosts"). DDS
-# Security has its own test (security_pipeline); the secure two-host run is
-# `deploy/two-hosts.sh --secure` (its discovery across the link was slow
-# enough here to time a ctest out once).
+# DDS Security on both (identities from deploy/make-certs.sh), exact-repeat
+# perception and a link cut (ctest label "two_hosts"). A secure link that
+# Fast DDS 2.9.1 starts silent is healed by the component that reads it
+# (engram/runtime/link_health.hpp); the heals are reported.
 # Checks: goals shown from the laptop by image are reached on the robot, each
 # override from the laptop is applied exactly once, bytes crossed the veth,
 # the robot stops moving within the watchdog when the link is cut, and the
@@ -13,11 +13,12 @@
 set -uo pipefail
 BIN=$1 SRC=$2
 if [ "$(id -u)" != 0 ]; then echo "SKIP: needs root for network namespaces"; exit 77; fi
+command -v openssl > /dev/null || { echo "SKIP: openssl is not installed (DDS Security identities)"; exit 77; }
 command -v ip > /dev/null || { echo "SKIP: iproute2 is not installed"; exit 77; }
 R=$(mktemp /tmp/engram-two-hosts-report.XXXXXX)
 trap 'rm -f "$R"' EXIT
 ENGRAM_DOMAIN=231 ENGRAM_FIFO=${ENGRAM_FIFO:-0} ENGRAM_BIN_DIR=$BIN "$SRC/deploy/two-hosts.sh" --goals 4 --train-steps 3000 --overrides 5 \
-  --cut-link --profile ideal --report "$R"
+  --cut-link --profile ideal --secure --report "$R"
 RC=$?
 cat "$R" 2> /dev/null; echo
 [ $RC = 0 ] || { echo "FAIL: deploy/two-hosts.sh exited $RC"; exit 1; }
@@ -29,4 +30,5 @@ FAILS=0
 [ "$(num moving_during_cut)" = 0 ] && echo "PASS: the robot stopped within the watchdog when the link was cut" || { echo "FAIL: moved during the cut"; FAILS=1; }
 [ "$(num moving_after_restore)" = 0 ] && echo "PASS: no override queued during the cut was applied late" || { echo "FAIL: stale overrides after the cut"; FAILS=1; }
 grep -q '"reconnected": true' "$R" && [ "$(num restarts)" = 0 ] && echo "PASS: the console reconnected, nothing restarted" || { echo "FAIL: reconnect"; FAILS=1; }
+grep -q '"secure": true' "$R" && echo "PASS: DDS Security was on (links healed: $(grep -oE '"link_heals": \{[^}]*\}' "$R"))" || { echo "FAIL: not secure"; FAILS=1; }
 exit $FAILS

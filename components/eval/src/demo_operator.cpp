@@ -11,6 +11,7 @@
 #include "engram/planner/wire.hpp"
 #include "engram/runtime/cli.hpp"
 #include "engram/runtime/dds_env.hpp"
+#include "engram/runtime/link_health.hpp"
 #include "engram/runtime/robots.hpp"
 #include "engram/runtime/paths.hpp"
 #include "engram/runtime/topics.hpp"
@@ -39,6 +40,29 @@ struct DemoOperator::Net {
   rt::Reader<msg::SimPose> pose;
   rt::Reader<msg::GoalNode> goal_nodes;
   std::map<std::string, std::unique_ptr<rt::Reader<msg::Health>>> health;
+  // Its links heal as a component's do (engram/runtime/link_health.hpp),
+  // from a thread of its own; a tool recreates a silent reader again rather
+  // than exiting.
+  rt::LinkHealer healer;
+  std::atomic<bool> heal_run{true};
+  rt::Wakeup heal_wake;
+  std::thread heal_thread;
+  void start_healing() {
+    healer.open(part, "demo_operator", rt::LinkHealer::Options{true, 3.0, 3, false}, "engram-demo-operator");
+    heal_thread = std::thread([this] {
+      std::string why;
+      while (heal_run.load()) {
+        healer.check(rt::monotonic_ns(), why);
+        heal_wake.wait_for(1'000'000'000);
+      }
+    });
+  }
+  ~Net() {
+    heal_run.store(false);
+    heal_wake.post();
+    if (heal_thread.joinable()) heal_thread.join();
+    healer.close();
+  }
 };
 
 ConfigSchema demo_schema() {
@@ -92,6 +116,7 @@ int DemoOperator::connect() {
     net.health[c] = std::make_unique<rt::Reader<msg::Health>>();
     (void)net.health[c]->open(net.part, "health/" + c, rt::QosPreset::Status, rt::Delivery::Latest);
   }
+  net.start_healing();
   fmt::print("operator: waiting for the components...\n");
   std::fflush(stdout);
   const auto t_wait = Clock::now();

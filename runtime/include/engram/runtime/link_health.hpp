@@ -67,6 +67,10 @@ class LinkHealer {
     bool enabled = true;
     double after_s = 3.0;       // silence that counts, once the writers wrote...
     std::uint64_t samples = 3;  // ...at least this many samples on the topic
+    /// A component (true) asks for a new participant when a recreated
+    /// reader stays silent (check() says Restart); a tool (false) recreates
+    /// it again, waiting twice as long each time.
+    bool escalate = true;
   };
   enum class Outcome : std::uint8_t { Fine, Restart };
 
@@ -79,6 +83,8 @@ class LinkHealer {
   /// on_configure), and opens health/W for each component W that writes
   /// what they read (engram/runtime/topics.hpp), other than `self`. A
   /// health reader that cannot be made is left out, with a line on stderr.
+  /// Health readers of its own that `p` has are watched by time, as the
+  /// healer's.
   /// `who` prefixes its log lines ("engram-actuator").
   void open(Participant& p, const std::string& self, const Options& o, const std::string& who);
   /// Not real-time safe (the health thread, once per health period).
