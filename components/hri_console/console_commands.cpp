@@ -88,17 +88,18 @@ bool acknowledged(W& w) {
   return w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0)) == ReturnCode_t::RETCODE_OK;
 }
 
-// hri/override's writer, once the planner listens; false (said why) otherwise.
-bool open_override_writer(rt::Participant& p, rt::Writer<msg::Override>& w) {
+// hri/override's writer, once the planner listens: 0, else 1 (it cannot be
+// made) or kNobodyListening (said why).
+int open_override_writer(rt::Participant& p, rt::Writer<msg::Override>& w) {
   if (auto st = w.open(p, rt::topics::kOverride); !st) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
-    return false;
+    return 1;
   }
-  if (!wait_matched(w, 15.0)) {
+  if (!wait_matched(w, kMatchWaitS)) {
     fmt::print(stderr, "engram-console: no engram-planner is listening on hri/override\n");
-    return false;
+    return kNobodyListening;
   }
-  return true;
+  return 0;
 }
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -140,9 +141,9 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
   rt::Reader<msg::GoalNode> answers;
   if (auto st = w.open(p, rt::topics::kGoal); !st) return usage_error(st.error().message);
   if (auto st = answers.open(p, rt::topics::kGoalNode, rt::Delivery::Queue, 16); !st) return 1;
-  if (!wait_matched(w, 15.0)) {
+  if (!wait_matched(w, kMatchWaitS)) {
     fmt::print(stderr, "engram-console: no engram-clustering is listening on hri/goal (is the robot running?)\n");
-    return 1;
+    return kNobodyListening;
   }
   w.write(g);
   const auto end = Clock::now() + std::chrono::seconds(5);
@@ -165,24 +166,25 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
   return 1;
 }
 
-// One reliable command sample to engram-planner, acknowledged; says why not.
+// One reliable command sample to engram-planner, acknowledged: 0, else 1
+// or kNobodyListening (said why).
 template <typename T>
-bool send_to_planner(rt::Participant& p, const rt::Topic<T>& topic, const T& sample) {
+int send_to_planner(rt::Participant& p, const rt::Topic<T>& topic, const T& sample) {
   rt::Writer<T> w;
   if (auto st = w.open(p, topic); !st) {
     fmt::print(stderr, "engram-console: {}\n", st.error().message);
-    return false;
+    return 1;
   }
-  if (!wait_matched(w, 15.0)) {
+  if (!wait_matched(w, kMatchWaitS)) {
     fmt::print(stderr, "engram-console: no engram-planner is listening on {}\n", topic.name);
-    return false;
+    return kNobodyListening;
   }
   w.write(sample);
   if (!acknowledged(w)) {
     fmt::print(stderr, "engram-console: engram-planner did not acknowledge {} within 5 s\n", topic.name);
-    return false;
+    return 1;
   }
-  return true;
+  return 0;
 }
 
 // A whole number or decimal in [lo, hi], all of `text`; nullopt otherwise.
@@ -255,7 +257,7 @@ int cmd_locate(rt::Participant& p, const Opts& o) {
   msg::Locate l;
   l.seq(unique_seq());
   l.node(static_cast<std::uint32_t>(n));
-  if (!send_to_planner<msg::Locate>(p, rt::topics::kLocate, l)) return 1;
+  if (const int rc = send_to_planner<msg::Locate>(p, rt::topics::kLocate, l); rc != 0) return rc;
   fmt::print("located: the robot is at node {}\n", n);
   return 0;
 }
@@ -343,14 +345,14 @@ int cmd_override(rt::Participant& p, const Opts& o) {
     wait_for_links(cmds, states);
   }
   if (!wait) {
-    if (!send_to_planner<msg::Override>(p, rt::topics::kOverride, ov)) return 1;
+    if (const int rc = send_to_planner<msg::Override>(p, rt::topics::kOverride, ov); rc != 0) return rc;
     fmt::print("override sent: {} (one decision cycle)\n", planner::to_string(a));
     return 0;
   }
   // The writer lives until the effect is seen (no acknowledgement wait: it
   // comes with the next heartbeat, up to 100 ms later).
   rt::Writer<msg::Override> w;
-  if (!open_override_writer(p, w)) return 1;
+  if (const int rc = open_override_writer(p, w); rc != 0) return rc;
   const auto t0 = Clock::now();
   w.write(ov);
   const double timeout = num_arg(o, "timeout", 3.0);
@@ -386,7 +388,7 @@ int cmd_drive(rt::Participant& p, const Opts& o) {
   const double rate = num_arg(o, "rate", 20.0);
   if (!(rate > 0 && rate <= 1000)) return usage_error("--rate is in (0, 1000] overrides per second");
   rt::Writer<msg::Override> w;
-  if (!open_override_writer(p, w)) return 1;
+  if (const int rc = open_override_writer(p, w); rc != 0) return rc;
   std::signal(SIGINT, on_sig);
   std::signal(SIGTERM, on_sig);
   msg::Override ov;
@@ -423,9 +425,9 @@ int cmd_mode(rt::Participant& p, const Opts& o) {
   r.learning(learn == "on");
   rt::Writer<msg::ModeRequest> w;
   if (auto st = w.open(p, rt::topics::kMode); !st) return 1;
-  if (!wait_matched(w, 10.0, 2)) {
+  if (!wait_matched(w, kMatchWaitS / 1.5, 2)) {
     fmt::print(stderr, "engram-console: nobody is listening on hri/mode (is the robot running?)\n");
-    return 1;
+    return kNobodyListening;
   }
   w.write(r);
   if (!acknowledged(w)) {

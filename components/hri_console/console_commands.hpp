@@ -15,6 +15,12 @@ namespace engram::console {
 
 extern const char* const kUsage;
 
+/// A command's return when no robot component matched its writer within
+/// kMatchWaitS: main() tries once more with a new participant (with DDS
+/// Security, Fast DDS 2.9.1 can leave a first match silent), then exits 1.
+inline constexpr int kNobodyListening = 75;
+inline constexpr double kMatchWaitS = 8.0;
+
 struct Opts {
   std::string cmd;
   std::vector<std::string> pos;

@@ -96,32 +96,42 @@ int main(int argc, char** argv) {
         p = rt::Participant::create(profile, "engram_local", "engram-console", domain, sec, robot, dir);
       return p;
     };
-    rt::RobotDirectory dir;  // outlives the participant that reports to it
-    auto p = make({}, &dir);
-    if (!p) {
-      fmt::print(stderr, "engram-console: {}\n", p.error().message);
-      return 1;
+    for (int attempt = 1;; ++attempt) {
+      rt::RobotDirectory dir;  // outlives the participant that reports to it
+      auto p = make({}, &dir);
+      if (!p) {
+        fmt::print(stderr, "engram-console: {}\n", p.error().message);
+        return 1;
+      }
+      if (o.cmd == "robots") return cmd_robots(dir, [&](const std::string& r) { return make(r, nullptr); }, domain, o);
+      if (o.cmd == "map") return cmd_map_copy(dir, [&](const std::string& r) { return make(r, nullptr); }, domain, o);
+      // The robot: the one named (it must be up), else the one on the domain.
+      auto robot = rt::choose_robot(dir, given, true, 2'000'000'000, domain);
+      if (!robot) {
+        fmt::print(stderr, "engram-console: {}\n", robot.error().message);
+        return 2;
+      }
+      if (!robot->note.empty()) fmt::print(stderr, "engram-console: {}\n", robot->note);
+      if (auto st = p->set_robot(robot->name); !st) {
+        fmt::print(stderr, "engram-console: {}\n", st.error().message);
+        return 1;
+      }
+      // The commands that wait for a robot component to match their writer
+      // say kNobodyListening when none did: once more, on a new participant.
+      if (o.cmd == "goal") rc = cmd_goal(*p, o);
+      else if (o.cmd == "override") rc = cmd_override(*p, o);
+      else if (o.cmd == "drive") rc = cmd_drive(*p, o);
+      else if (o.cmd == "mode") rc = cmd_mode(*p, o);
+      else if (o.cmd == "watch") rc = cmd_watch(*p, o);
+      else if (o.cmd == "locate") rc = cmd_locate(*p, o);
+      else rc = cmd_status(*p, o);
+      if (rc != kNobodyListening) break;
+      if (attempt == 2) {
+        rc = 1;
+        break;
+      }
+      fmt::print(stderr, "engram-console: trying once more, with a new DDS participant\n");
     }
-    if (o.cmd == "robots") return cmd_robots(dir, [&](const std::string& r) { return make(r, nullptr); }, domain, o);
-    if (o.cmd == "map") return cmd_map_copy(dir, [&](const std::string& r) { return make(r, nullptr); }, domain, o);
-    // The robot: the one named (it must be up), else the one on the domain.
-    auto robot = rt::choose_robot(dir, given, true, 2'000'000'000, domain);
-    if (!robot) {
-      fmt::print(stderr, "engram-console: {}\n", robot.error().message);
-      return 2;
-    }
-    if (!robot->note.empty()) fmt::print(stderr, "engram-console: {}\n", robot->note);
-    if (auto st = p->set_robot(robot->name); !st) {
-      fmt::print(stderr, "engram-console: {}\n", st.error().message);
-      return 1;
-    }
-    if (o.cmd == "goal") rc = cmd_goal(*p, o);
-    else if (o.cmd == "override") rc = cmd_override(*p, o);
-    else if (o.cmd == "drive") rc = cmd_drive(*p, o);
-    else if (o.cmd == "mode") rc = cmd_mode(*p, o);
-    else if (o.cmd == "watch") rc = cmd_watch(*p, o);
-    else if (o.cmd == "locate") rc = cmd_locate(*p, o);
-    else rc = cmd_status(*p, o);
   }  // DDS entities go before main returns
   return rc;
 }

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Secure starts in a row: the sim pipeline (deploy/sim-fast.yaml) with DDS
+# Security, started N times afresh. A start delivers when the actuator has
+# applied a command and the planner has learned a transition (every robot
+# link carried data: frames, percepts, commands, actuator states). Fast DDS
+# 2.9.1 leaves about one secure start in ten with a link matched but silent;
+# the components heal them (engram/runtime/link_health.hpp). For each start
+# it prints the seconds until the pipeline delivered and the heals the
+# launch log shows; the last line is one JSON object: starts, delivered,
+# delivered_within_10s, needed_healing, heal_restarts, seconds {p50, max}.
+# Usage: tests/bench/secure_starts.sh [--starts N] [--build DIR] [--load none|cpu2]
+set -uo pipefail
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+N=20 BUILD=$ROOT/build LOAD=none
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --starts) N=$2; shift 2 ;;
+    --build) BUILD=$2; shift 2 ;;
+    --load) LOAD=$2; shift 2 ;;
+    *) echo "usage: $0 [--starts N] [--build DIR] [--load none|cpu2]" >&2; exit 2 ;;
+  esac
+done
+B=$BUILD/bin
+for b in engram-launch engram-console; do [ -x "$B/$b" ] || { echo "secure_starts: $B/$b is missing (build first)" >&2; exit 1; }; done
+command -v openssl > /dev/null || { echo "secure_starts: openssl is missing" >&2; exit 1; }
+W=$(mktemp -d /tmp/engram-secure-starts.XXXXXX)
+export ENGRAM_DOMAIN=${ENGRAM_DOMAIN:-$(( 160 + $$ % 9 ))} ENGRAM_STATE_DIR=$W/state ENGRAM_SECURITY_DIR=$W/certs
+mkdir -p "$ENGRAM_STATE_DIR"
+LAUNCH="" STRESS=""
+cleanup() {
+  [ -n "$LAUNCH" ] && kill -TERM "$LAUNCH" 2> /dev/null && wait "$LAUNCH" 2> /dev/null
+  [ -n "$STRESS" ] && kill "$STRESS" 2> /dev/null
+  rm -rf "$W"
+}
+trap cleanup EXIT
+"$ROOT/deploy/make-certs.sh" "$W/certs" > /dev/null || { echo "secure_starts: make-certs.sh failed" >&2; exit 1; }
+[ "$LOAD" = cpu2 ] && { stress-ng --cpu 2 --quiet > /dev/null 2>&1 & STRESS=$!; }
+now() { date +%s.%N; }
+: > "$W/times.txt"
+delivered=0 within=0 healed=0 restarts=0
+for i in $(seq 1 "$N"); do
+  fastdds shm clean > /dev/null 2>&1
+  rm -f "$ENGRAM_STATE_DIR"/*
+  t0=$(now)
+  "$B/engram-launch" "$ROOT/deploy/sim-fast.yaml" > "$W/launch.log" 2>&1 &
+  LAUNCH=$!
+  t=""
+  while awk -v a="$t0" -v b="$(now)" 'BEGIN { exit !(b - a < 30) }'; do
+    "$B/engram-console" mode explore --timeout 1 > /dev/null 2>&1
+    if "$B/engram-console" status --timeout 1 > "$W/status.txt" 2>&1; then
+      applied=$(grep -oE "[0-9]+ commands applied" "$W/status.txt" | awk '{print $1}')
+      learned=$(grep -oE "[0-9]+ learned" "$W/status.txt" | head -1 | awk '{print $1}')
+      if [ "${applied:-0}" -gt 0 ] && [ "${learned:-0}" -gt 0 ]; then t=$(awk -v a="$t0" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'); break; fi
+    fi
+    sleep 0.3
+  done
+  heals=$(grep -c "recreating the reader" "$W/launch.log") restarted=$(grep -c "exited with code 4" "$W/launch.log")
+  [ "$heals" -gt 0 ] && healed=$((healed + 1))
+  restarts=$((restarts + restarted))
+  if [ -n "$t" ]; then
+    delivered=$((delivered + 1)); echo "$t" >> "$W/times.txt"
+    awk -v t="$t" 'BEGIN { exit !(t <= 10) }' && within=$((within + 1))
+  fi
+  echo "start $i: $([ -n "$t" ] && echo "delivered in $t s" || echo "NOT delivered within 30 s"), $heals reader(s) recreated, $restarted restart(s)"
+  grep -h "link \|exited with code 4" "$W/launch.log" | sed 's/^/   /' | head -6
+  kill -TERM "$LAUNCH" 2> /dev/null; wait "$LAUNCH" 2> /dev/null; LAUNCH=""
+done
+P50=$(sort -n "$W/times.txt" | awk '{v[NR]=$1} END { if (NR == 0) print "null"; else print v[int((NR + 1) / 2)] }')
+MAX=$(sort -n "$W/times.txt" | tail -1); MAX=${MAX:-null}
+echo "{\"starts\": $N, \"load\": \"$LOAD\", \"delivered\": $delivered, \"delivered_within_10s\": $within, \"needed_healing\": $healed, \"heal_restarts\": $restarts, \"seconds\": {\"p50\": $P50, \"max\": $MAX}}"
