@@ -36,7 +36,7 @@ const char* const kUsage =
     "  drive ACTION [--seconds S] [--rate HZ]   hold-to-move: overrides at HZ (20) for S s (or until Ctrl-C), then stop\n"
     "  locate --node N        tell the robot where it is (the answer to an 'ambiguous' help request)\n"
     "  mode idle|explore|seek|teleop [--learn on|off]\n"
-    "  watch [--json] [--seconds S]   print help requests, goals reached, commands, health\n"
+    "  watch [--json] [--seconds S]   print help requests, goals reached, commands, health (--json: also when the actuator applied each command)\n"
     "  status [--json] [--timeout S]   one snapshot of every component's health, with the end-to-end and per-hop latency (exit 1 if one is missing)\n"
     "  robots [--json] [--timeout S]   the robots on the domain: components, health, mode, goal, last command\n"
     "  map copy --from A --to B   A's memory and chain (or map) to B, which starts again with them\n"
@@ -444,10 +444,13 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
   const double seconds = num_arg(o, "seconds", 0);
   rt::Reader<msg::HelpRequest> help;
   rt::Reader<msg::ActionCommand> cmds;
+  rt::Reader<msg::ActuatorState> states;
   std::vector<std::unique_ptr<rt::Reader<msg::Health>>> health;
   if (!help.open(p, rt::topics::kHelp, rt::Delivery::Queue, 64) ||
-      !cmds.open(p, rt::topics::kCommand, rt::Delivery::Queue, 256))
+      !cmds.open(p, rt::topics::kCommand, rt::Delivery::Queue, 256) ||
+      !states.open(p, rt::topics::kActuatorState, rt::Delivery::Queue, 256))
     return 1;
+  std::uint64_t last_applied_seq = 0;  // each command's first state with applied_ns says when the body took it
   for (const auto& c : kComponents) {
     health.push_back(std::make_unique<rt::Reader<msg::Health>>());
     if (!health.back()->open(p, "health/" + c, rt::QosPreset::Status, rt::Delivery::Queue, 8)) return 1;
@@ -482,13 +485,23 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
         else fmt::print("GOAL  {} reached at node {}\n", c->goal_seq(), c->node());
       }
       if (o.json)
-        fmt::print("{{\"event\": \"command\", \"t_ms\": {}, \"decision\": {}, \"action\": \"{}\", \"source\": \"{}\", \"node\": {}, \"frame\": {}, \"plan_length\": {}}}\n",
-                   rt::realtime_ns() / 1'000'000, c->decision_seq(), planner::to_string(a), components::source_name(c->source()), c->node(),
-                   c->frame_seq(), c->plan_length());
+        fmt::print("{{\"event\": \"command\", \"t_ms\": {}, \"decided_ms\": {}, \"decision\": {}, \"action\": \"{}\", \"source\": \"{}\", \"node\": {}, \"frame\": {}, \"plan_length\": {}}}\n",
+                   rt::realtime_ns() / 1'000'000, c->decided_ns() / 1'000'000, c->decision_seq(), planner::to_string(a),
+                   components::source_name(c->source()), c->node(), c->frame_seq(), c->plan_length());
       else if (a != planner::Action::Stop || c->source() == msg::SOURCE_OPERATOR)
         fmt::print("CMD   #{} {} ({}) at node {}, plan {}\n", c->decision_seq(), planner::to_string(a),
                    components::source_name(c->source()), c->node(), c->plan_length());
       cmds.pop();
+    }
+    while (msg::ActuatorState* st = states.front()) {
+      if (o.json && st->applied_ns() > 0 && st->command_seq() != last_applied_seq && !st->watchdog_stop()) {
+        last_applied_seq = st->command_seq();
+        planner::Action a = planner::Action::Stop;
+        components::from_msg(st->action(), a);
+        fmt::print("{{\"event\": \"applied\", \"decision\": {}, \"action\": \"{}\", \"applied_ms\": {}}}\n", st->command_seq(),
+                   planner::to_string(a), st->applied_ns() / 1'000'000);
+      }
+      states.pop();
     }
     for (auto& r : health) {
       while (msg::Health* h = r->front()) {

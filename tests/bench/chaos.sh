@@ -7,6 +7,7 @@
 #   stop       SIGSTOP of a component for 1-5 s, then SIGCONT
 #   hang       SIGSTOP for longer than the watchdog (12 s): engram-launch must kill and restart it
 #   hostile    a burst of malformed and oversized samples (engram-test-hostile)
+#   diskfull   the state disk (a 64 MB tmpfs; root only) full for 10 s
 # Recovery is the time from the end of a fault until the planner decides
 # again (a planner/command after it). The last line of output is one JSON
 # object: faults {kind: {injected, recovered, recovery_s {p50, p99}}},
@@ -14,13 +15,16 @@
 # watchdog_kills, files_lost (memory or chain file that does not load
 # after the run), rss_growth_pct, fds_growth, shm_growth (second half
 # against the first), goals_after_recovery {started, reached} (goals started
-# at least 5 s after a fault ended). Not measured here (null): a link cut
-# and a full disk (two hosts and a mounted tmpfs), late commands applied.
+# at least 5 s after a fault ended), late_commands_applied (moving commands
+# the actuator applied more than 0.5 s after the planner decided them, from
+# the console's watch: its commands' decided_ms against the actuator's
+# applied_ms) with command_age_ms {p50, p99, max}. Not measured here (null):
+# a link cut (two hosts).
 # Usage: tests/bench/chaos.sh [--minutes M] [--seed S] [--load none|cpu2]
-#          [--gap MIN MAX] [--fifo P] [--build DIR] [--kinds kill9,stop,hang,hostile]
+#          [--gap MIN MAX] [--fifo P] [--build DIR] [--kinds kill9,stop,hang,hostile,diskfull]
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-MIN=30; SEED=1; LOAD=none; GAP_MIN=20; GAP_MAX=60; FIFO=0; BUILD=$ROOT/build; KINDS=kill9,stop,hang,hostile
+MIN=30; SEED=1; LOAD=none; GAP_MIN=20; GAP_MAX=60; FIFO=0; BUILD=$ROOT/build; KINDS=kill9,stop,hang,hostile,diskfull
 while [ $# -gt 0 ]; do
   case "$1" in
     --minutes) MIN=$2; shift 2 ;;
@@ -38,13 +42,19 @@ B=$BUILD/bin
 for b in engram-launch engram-console engram-demo-operator engram-test-hostile; do
   [ -x "$B/$b" ] || { echo "chaos: $B/$b is missing (build first)" >&2; exit 1; }
 done
-export ENGRAM_DOMAIN=${ENGRAM_DOMAIN:-$(( 150 + $$ % 9 ))} ENGRAM_FIFO=$FIFO ENGRAM_STATE_DIR=$(mktemp -d /tmp/engram-chaos.XXXXXX)
-W=$ENGRAM_STATE_DIR
+W=$(mktemp -d /tmp/engram-chaos.XXXXXX)
+export ENGRAM_DOMAIN=${ENGRAM_DOMAIN:-$(( 150 + $$ % 9 ))} ENGRAM_FIFO=$FIFO ENGRAM_STATE_DIR=$W/state
+mkdir -p "$ENGRAM_STATE_DIR"
+# The state disk, small enough to fill: a tmpfs (root only); else no diskfull faults.
+TMPFS=0
+if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=64m engram-chaos "$ENGRAM_STATE_DIR" 2> /dev/null; then TMPFS=1; fi
+[ $TMPFS = 1 ] || KINDS=$(echo "$KINDS" | tr ',' '\n' | grep -vx diskfull | paste -sd, -)
 RANDOM=$SEED
 cleanup() {
   for p in ${OPERATOR:-} ${WATCH:-} ${STRESS:-}; do kill "$p" 2> /dev/null; done
   pkill -CONT -f "$B/engram-" 2> /dev/null
   [ -n "${LAUNCH:-}" ] && kill -TERM "$LAUNCH" 2> /dev/null && wait "$LAUNCH" 2> /dev/null
+  [ "${TMPFS:-0}" = 1 ] && umount "$ENGRAM_STATE_DIR" 2> /dev/null
   [ -n "${KEEP:-}" ] || rm -rf "$W"
 }
 trap cleanup EXIT
@@ -89,6 +99,8 @@ while [ "$(date +%s)" -lt "$END" ]; do
     stop) kill -STOP "$p" 2> /dev/null; sleep $(( 1 + RANDOM % 5 )); kill -CONT "$p" 2> /dev/null ;;
     hang) kill -STOP "$p" 2> /dev/null; sleep 12; kill -CONT "$p" 2> /dev/null ;;  # past the 10 s watchdog
     hostile) c=network; timeout 10 "$B/engram-test-hostile" 3 > /dev/null 2>&1 ;;
+    diskfull) c=disk; dd if=/dev/zero of="$ENGRAM_STATE_DIR/filler" bs=1M count=64 > /dev/null 2>&1; sleep 10
+              rm -f "$ENGRAM_STATE_DIR/filler" ;;
   esac
   echo "$kind $c $start $(now)" >> "$W/faults.txt"
   # The planner's half of a midway check: RSS and descriptors at half time.
@@ -110,6 +122,8 @@ w = sys.argv[1]
 rss1, fds1, shm1, rss3, fds3, shm3 = (float(x) for x in sys.argv[2:8])
 minutes, seed, load = int(sys.argv[8]), int(sys.argv[9]), sys.argv[10]
 cmds = []
+decided = {}  # decision seq -> (decided_ms, action)
+ages = []
 for line in open(f"{w}/watch.json"):
     try:
         e = json.loads(line)
@@ -117,7 +131,15 @@ for line in open(f"{w}/watch.json"):
         continue
     if e.get("event") == "command":
         cmds.append(e["t_ms"] / 1000.0)
+        if e.get("decided_ms"):
+            decided[e["decision"]] = (e["decided_ms"], e["action"])
+    elif e.get("event") == "applied" and e["decision"] in decided:
+        d, action = decided[e["decision"]]
+        if action != "stop":
+            ages.append(e["applied_ms"] - d)
 cmds.sort()
+ages.sort()
+aq = lambda p: ages[min(len(ages) - 1, int(p * len(ages)))] if ages else None
 faults = [l.split() for l in open(f"{w}/faults.txt") if l.strip()]
 out = {}
 recovered_all = True
@@ -167,7 +189,9 @@ res = {
     "rss_growth_pct": round(100.0 * (rss3 - rss1) / rss1, 1) if rss1 else None,
     "fds_growth": int(fds3 - fds1), "shm_growth": int(shm3 - shm1),
     "goals_after_recovery": {"started": started, "reached": reached},
-    "late_commands_applied": None, "link_cut": None, "disk_full": None,
+    "late_commands_applied": sum(1 for a in ages if a > 500),
+    "command_age_ms": {"count": len(ages), "p50": aq(0.5), "p99": aq(0.99), "max": ages[-1] if ages else None},
+    "link_cut": None,
 }
 print(json.dumps(res))
 PY

@@ -424,3 +424,48 @@ TEST(ActuatorDrivers, TheSimDriverMovesTheBodyAndReportsItsPose) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("/nonexistent/world.yaml"), std::string::npos) << bad.error().message;
 }
+
+TEST(Actuation, AMovingCommandDecidedTooLongAgoIsNeverApplied) {
+  FakeDriver d;
+  ActuationController c(config(), d);  // max_age_ns 0.5 s by default
+  c.start(0);
+  const std::int64_t wall = 10'000 * kMs;
+  Command old = cmd(1, Action::Forward);
+  old.decided_ns = wall - 600 * kMs;  // queued while the actuator was stopped, say
+  ASSERT_TRUE(c.offer(old));
+  const StepOut& out = c.step(1 * kMs, wall);
+  EXPECT_FALSE(out.applied);
+  EXPECT_EQ(d.writes, 0) << "the body was driven by a stale command";
+  EXPECT_EQ(c.stale(), 1u);
+  EXPECT_EQ(c.applied(), 0u);
+  ASSERT_EQ(out.state_count, 1u);  // answered, so the planner decides again
+  EXPECT_TRUE(out.states[0].done);
+  EXPECT_TRUE(out.states[0].fault);
+  EXPECT_EQ(out.states[0].applied_ns, 0);
+  EXPECT_EQ(out.states[0].command_seq, 1u);
+
+  Command fresh = cmd(2, Action::Forward);
+  fresh.decided_ns = wall - 400 * kMs;
+  ASSERT_TRUE(c.offer(fresh));
+  EXPECT_TRUE(c.step(2 * kMs, wall).applied);
+  EXPECT_EQ(d.writes, 1);
+
+  Command stop = cmd(3, Action::Stop);  // a stop is never too old to obey
+  stop.decided_ns = wall - 5000 * kMs;
+  ASSERT_TRUE(c.offer(stop));
+  EXPECT_TRUE(c.step(3 * kMs, wall).applied);
+  EXPECT_EQ(c.stale(), 1u);
+}
+
+TEST(Actuation, NoAgeLimitWhenItIsOff) {
+  FakeDriver d;
+  ActuationConfig cfg = config();
+  cfg.max_age_ns = 0;
+  ActuationController c(cfg, d);
+  c.start(0);
+  Command old = cmd(1, Action::Forward);
+  old.decided_ns = 1;
+  c.offer(old);
+  EXPECT_TRUE(c.step(1 * kMs, 100'000 * kMs).applied);
+  EXPECT_EQ(c.stale(), 0u);
+}

@@ -41,6 +41,7 @@ class Actuator final : public rt::Component {
     ac.watchdog_ns = static_cast<std::int64_t>(cfg.get_double("actuator.watchdog_s") * 1e9);
     ac.max_action_ns = static_cast<std::int64_t>(cfg.get_double("actuator.max_action_s") * 1e9);
     ac.progress_ns = static_cast<std::int64_t>(cfg.get_double("actuator.progress_s") * 1e9);
+    ac.max_age_ns = static_cast<std::int64_t>(cfg.get_double("actuator.max_command_age_s") * 1e9);
     control_ = std::make_unique<actuator::ActuationController>(ac, *driver_);
     return {};
   }
@@ -89,9 +90,11 @@ class Actuator final : public rt::Component {
     const std::uint64_t faults = control_->faults();
     // The matched count tells a planner that is not running (or not
     // granted) from one whose link has not come up.
-    h.status(fmt::format("{} commands applied ({} planner/command writers), {} watchdog stops{}{}", control_->applied(),
+    const std::uint64_t stale = control_->stale();
+    h.status(fmt::format("{} commands applied ({} planner/command writers), {} watchdog stops{}{}{}", control_->applied(),
                          commands_.matched(), control_->watchdog_stops(),
                          control_->stopped_by_watchdog() ? ", stopped by watchdog" : "",
+                         stale ? fmt::format(", {} too old refused", stale) : "",
                          faults ? fmt::format(", {} driver faults (last: {}; {} actions ran past actuator.max_action_s)", faults,
                                               control_->overruns() ? "an action ran too long" : driver_->fault(), control_->overruns())
                                 : ""));
@@ -122,6 +125,8 @@ int main(int argc, char** argv) {
   actuator::add_driver_keys(schema, actuator::builtin_drivers(), "log");
 #endif
   schema.add_double("actuator.watchdog_s", 0.5, 0.01, 60.0, "stop when no valid command arrived for this long");
+  schema.add_double("actuator.max_command_age_s", 0.5, 0.0, 60.0,
+                    "never apply a moving command decided longer ago than this (0: any age)");
   schema.add_double("actuator.max_action_s", 10.0, 0.0, 600.0,
                     "an action the body is still carrying out may run this long while the planner waits for it (then it is stopped, as a fault); "
                     "0: it must end within actuator.watchdog_s");

@@ -31,7 +31,8 @@ bool ActuationController::offer(const Command& c) noexcept {
   return true;
 }
 
-void ActuationController::emit(const Command& c, bool done, bool watchdog, bool fault, std::int64_t wall_ns) noexcept {
+void ActuationController::emit(const Command& c, bool done, bool watchdog, bool fault, std::int64_t wall_ns,
+                               bool applied) noexcept {
   if (out_.state_count >= out_.states.size()) return;
   StateOut& s = out_.states[out_.state_count++];
   s = StateOut{};
@@ -43,14 +44,23 @@ void ActuationController::emit(const Command& c, bool done, bool watchdog, bool 
   s.fault = fault;
   s.frame_seq = c.frame_seq;
   s.frame_stamp_ns = c.frame_stamp_ns;
-  s.applied_ns = applied_wall_ns_;
+  s.applied_ns = applied ? applied_wall_ns_ : 0;
   s.stamp_ns = wall_ns;
   s.rejected = rejected_.load(std::memory_order_relaxed);
-  if (!watchdog) applied_.fetch_add(1, std::memory_order_relaxed);
+  if (!watchdog && applied) applied_.fetch_add(1, std::memory_order_relaxed);
 }
 
 const StepOut& ActuationController::step(std::int64_t now_ns, std::int64_t wall_ns) noexcept {
   out_ = StepOut{};
+  if (have_newest_ && cfg_.max_age_ns > 0 && newest_.action != planner::Action::Stop && newest_.decided_ns > 0 &&
+      wall_ns - newest_.decided_ns > cfg_.max_age_ns) {
+    // Too old to act on: the world moved on since it was decided. Refused
+    // without touching what runs; the watchdog goes on counting.
+    have_newest_ = false;
+    stale_.fetch_add(1, std::memory_order_relaxed);
+    rejected_.fetch_add(1, std::memory_order_relaxed);
+    emit(newest_, true, false, true, wall_ns, false);
+  }
   if (have_newest_) {
     have_newest_ = false;
     last_valid_ns_ = now_ns;

@@ -14,6 +14,10 @@
 //    the watchdog then counts from when it ended. One that runs longer is
 //    stopped, as a fault. Meanwhile a state with done false goes out every
 //    `progress_ns`: the planner then knows the body is still at it.
+//  - A moving command decided longer than `max_age_ns` ago (queued while
+//    the actuator was stopped or its link was down) is never applied: it is
+//    refused, counted, and answered with a done state marked as a fault, so
+//    that the planner decides again and learns nothing from it.
 //  - Frame-to-wheel latency, total and per hop, from the command's stamps.
 // All but the constructor is real-time safe: fixed arrays, no allocation.
 #include <array>
@@ -77,6 +81,9 @@ struct ActuationConfig {
   /// While an action runs, a state saying so (done false) this often, so
   /// that the planner waiting for its outcome knows the body is at it; 0: none.
   std::int64_t progress_ns = 0;
+  /// A moving command older than this (its decided_ns against the wall
+  /// clock; the planner is on the robot's host) is refused; 0: any age.
+  std::int64_t max_age_ns = 500'000'000;
 };
 
 class ActuationController {
@@ -103,13 +110,15 @@ class ActuationController {
   std::uint64_t faults() const noexcept { return faults_.load(std::memory_order_relaxed); }
   /// Actions stopped because they ran longer than max_action_ns (counted in faults() too).
   std::uint64_t overruns() const noexcept { return overruns_.load(std::memory_order_relaxed); }
+  /// Moving commands refused because they were older than max_age_ns.
+  std::uint64_t stale() const noexcept { return stale_.load(std::memory_order_relaxed); }
   bool stopped_by_watchdog() const noexcept { return tripped_.load(std::memory_order_relaxed); }
   const rt::LatencyHistogram& e2e() const noexcept { return e2e_; }
   const std::array<rt::LatencyHistogram, kHops>& hops() const noexcept { return hops_; }
 
  private:
   std::uint64_t& last_seq_of(const WriterId& w) noexcept;
-  void emit(const Command& c, bool done, bool watchdog, bool fault, std::int64_t wall_ns) noexcept;
+  void emit(const Command& c, bool done, bool watchdog, bool fault, std::int64_t wall_ns, bool applied = true) noexcept;
 
   ActuationConfig cfg_;
   ActuatorDriver& driver_;
@@ -133,7 +142,7 @@ class ActuationController {
   rt::LatencyHistogram e2e_;
   std::array<rt::LatencyHistogram, kHops> hops_;
   std::atomic<bool> tripped_{false};  // written by the cycle, read by the health thread
-  std::atomic<std::uint64_t> applied_{0}, rejected_{0}, watchdog_stops_{0}, faults_{0}, overruns_{0};
+  std::atomic<std::uint64_t> applied_{0}, rejected_{0}, watchdog_stops_{0}, faults_{0}, overruns_{0}, stale_{0};
 };
 
 }  // namespace engram::actuator
