@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Secure starts in a row: the sim pipeline (deploy/sim-fast.yaml) with DDS
-# Security, started N times afresh. A start delivers when the actuator has
-# applied a command and the planner has learned a transition (every robot
-# link carried data: frames, percepts, commands, actuator states). Fast DDS
+# Secure starts in a row: the sim pipeline (deploy/sim-fast.yaml, the
+# planner exploring from its start) with DDS Security, started N times
+# afresh. A start delivers when the actuator has applied a moving command
+# and the planner has learned a transition (every robot link carried data:
+# frames, percepts, commands, actuator states), as an `engram-console watch`
+# begun before the robot sees it (else, at 30 s, `engram-console status`). Fast DDS
 # 2.9.1 leaves about one secure start in ten with a link matched but silent;
 # the components heal them (engram/runtime/link_health.hpp). For each start
 # it prints the seconds until the pipeline delivered and the heals the
@@ -26,8 +28,9 @@ command -v openssl > /dev/null || { echo "secure_starts: openssl is missing" >&2
 W=$(mktemp -d /tmp/engram-secure-starts.XXXXXX)
 export ENGRAM_DOMAIN=${ENGRAM_DOMAIN:-$(( 160 + $$ % 9 ))} ENGRAM_STATE_DIR=$W/state ENGRAM_SECURITY_DIR=$W/certs
 mkdir -p "$ENGRAM_STATE_DIR"
-LAUNCH="" STRESS=""
+LAUNCH="" STRESS="" WATCH=""
 cleanup() {
+  [ -n "$WATCH" ] && kill "$WATCH" 2> /dev/null
   [ -n "$LAUNCH" ] && kill -TERM "$LAUNCH" 2> /dev/null && wait "$LAUNCH" 2> /dev/null
   [ -n "$STRESS" ] && kill "$STRESS" 2> /dev/null
   rm -rf "$W"
@@ -41,19 +44,31 @@ delivered=0 within=0 healed=0 restarts=0
 for i in $(seq 1 "$N"); do
   fastdds shm clean > /dev/null 2>&1
   rm -f "$ENGRAM_STATE_DIR"/*
+  # One watch for the whole start (stamped as its lines arrive), begun
+  # before the robot; the planner starts exploring by itself.
+  "$B/engram-console" watch --json --seconds 40 2> /dev/null | while IFS= read -r l; do echo "$(now) $l"; done > "$W/watch.txt" &
+  WATCH=$!
+  sleep 0.5
   t0=$(now)
-  "$B/engram-launch" "$ROOT/deploy/sim-fast.yaml" > "$W/launch.log" 2>&1 &
+  "$B/engram-launch" "$ROOT/deploy/sim-fast.yaml" --set planner:planner.mode=explore > "$W/launch.log" 2>&1 &
   LAUNCH=$!
-  t=""
+  t="" how=""
   while awk -v a="$t0" -v b="$(now)" 'BEGIN { exit !(b - a < 30) }'; do
-    "$B/engram-console" mode explore --timeout 1 > /dev/null 2>&1
-    if "$B/engram-console" status --timeout 1 > "$W/status.txt" 2>&1; then
-      applied=$(grep -oE "[0-9]+ commands applied" "$W/status.txt" | awk '{print $1}')
-      learned=$(grep -oE "[0-9]+ learned" "$W/status.txt" | head -1 | awk '{print $1}')
-      if [ "${applied:-0}" -gt 0 ] && [ "${learned:-0}" -gt 0 ]; then t=$(awk -v a="$t0" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'); break; fi
+    # Delivered: a moving command applied by the actuator, and a planner that learned.
+    ta=$(grep -m1 '"event": "applied"' "$W/watch.txt" | grep -v '"action": "stop"' | awk '{print $1}')
+    tl=$(grep '"component": "planner"' "$W/watch.txt" | grep -E '[1-9][0-9]* learned' | head -1 | awk '{print $1}')
+    if [ -n "$ta" ] && [ -n "$tl" ]; then
+      t=$(awk -v a="$t0" -v x="$ta" -v y="$tl" 'BEGIN { m = x > y ? x : y; printf "%.1f", m - a }'); how=watch; break
     fi
-    sleep 0.3
+    sleep 0.2
   done
+  if [ -z "$t" ] && "$B/engram-console" status --timeout 3 > "$W/status.txt" 2>&1; then
+    # The watch's own link may be what stayed silent: ask the robot.
+    applied=$(grep -oE "[0-9]+ commands applied" "$W/status.txt" | awk '{print $1}')
+    learned=$(grep -oE "[0-9]+ learned" "$W/status.txt" | head -1 | awk '{print $1}')
+    [ "${applied:-0}" -gt 0 ] && [ "${learned:-0}" -gt 0 ] && { t=$(awk -v a="$t0" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'); how="status (the watch heard nothing)"; }
+  fi
+  kill "$WATCH" 2> /dev/null; pkill -f "engram-console watch" 2> /dev/null; WATCH=""
   heals=$(grep -c "recreating the reader" "$W/launch.log") restarted=$(grep -c "exited with code 4" "$W/launch.log")
   [ "$heals" -gt 0 ] && healed=$((healed + 1))
   restarts=$((restarts + restarted))
@@ -61,7 +76,7 @@ for i in $(seq 1 "$N"); do
     delivered=$((delivered + 1)); echo "$t" >> "$W/times.txt"
     awk -v t="$t" 'BEGIN { exit !(t <= 10) }' && within=$((within + 1))
   fi
-  echo "start $i: $([ -n "$t" ] && echo "delivered in $t s" || echo "NOT delivered within 30 s"), $heals reader(s) recreated, $restarted restart(s)"
+  echo "start $i: $([ -n "$t" ] && echo "delivered in $t s ($how)" || echo "NOT delivered within 30 s"), $heals reader(s) recreated, $restarted restart(s)"
   grep -h "link \|exited with code 4" "$W/launch.log" | sed 's/^/   /' | head -6
   kill -TERM "$LAUNCH" 2> /dev/null; wait "$LAUNCH" 2> /dev/null; LAUNCH=""
 done
