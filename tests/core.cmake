@@ -31,6 +31,9 @@ set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults;integr
 add_test(NAME link_healing
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_link_healing.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(link_healing PROPERTIES LABELS "components;faults;integration" TIMEOUT 180 RUN_SERIAL TRUE)
+add_test(NAME restart_keeps_goal
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_restart_goal.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+set_tests_properties(restart_keeps_goal PROPERTIES LABELS "components;faults;integration" TIMEOUT 180 RUN_SERIAL TRUE)
 add_dependencies(test_components engram-test-hostile engram-test-intruder engram-demo-operator engram-launch engram-record engram-ros2-bridge engram-web)
 
 # DDS Security against the running pipeline: an intruder, an ungranted identity, broken files.

@@ -22,6 +22,7 @@
 #include "engram/version.hpp"
 #include "engram/runtime/topics.hpp"
 #include "engram/runtime/file_transfer.hpp"
+#include "engram/runtime/link_health.hpp"
 
 using namespace engram;
 using Clock = std::chrono::steady_clock;
@@ -457,9 +458,19 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
   }
   std::signal(SIGINT, on_sig);
   std::signal(SIGTERM, on_sig);
+  // A watch runs for long: its links heal as a component's do, recreating a
+  // silent reader again rather than exiting (engram/runtime/link_health.hpp).
+  rt::LinkHealer healer;
+  healer.open(p, "console", rt::LinkHealer::Options{true, 3.0, 3, false}, "engram-console");
+  std::string heal_why;
+  auto next_heal = Clock::now() + std::chrono::seconds(1);
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   while (!g_stop && (seconds <= 0 || Clock::now() < end)) {
     cmds.wait(50'000'000);
+    if (Clock::now() >= next_heal) {
+      next_heal = Clock::now() + std::chrono::seconds(1);
+      healer.check(rt::monotonic_ns(), heal_why);
+    }
     while (msg::HelpRequest* h = help.front()) {
       if (o.json)
         fmt::print("{{\"event\": \"help\", \"reason\": \"{}\", \"node\": {}, \"goal\": {}, \"steps\": {}, \"estimate\": {}}}\n",

@@ -8,6 +8,10 @@
 #   hang       SIGSTOP for longer than the watchdog (12 s): engram-launch must kill and restart it
 #   hostile    a burst of malformed and oversized samples (engram-test-hostile)
 #   diskfull   the state disk (a 64 MB tmpfs; root only) full for 10 s
+#   rogue      with --secure: a participant without credentials reads and
+#              commands for 5 s (engram-test-intruder); nothing it sends may act
+# --secure runs every process with DDS Security (identities from
+# deploy/make-certs.sh; the operator and the console as "console").
 # Recovery is the time from the end of a fault until the planner decides
 # again (a planner/command after it). The last line of output is one JSON
 # object: faults {kind: {injected, recovered, recovery_s {p50, p99}}},
@@ -20,11 +24,11 @@
 # the console's watch: its commands' decided_ms against the actuator's
 # applied_ms) with command_age_ms {p50, p99, max}. Not measured here (null):
 # a link cut (two hosts).
-# Usage: tests/bench/chaos.sh [--minutes M] [--seed S] [--load none|cpu2]
+# Usage: tests/bench/chaos.sh [--minutes M] [--seed S] [--load none|cpu2] [--secure]
 #          [--gap MIN MAX] [--fifo P] [--build DIR] [--kinds kill9,stop,hang,hostile,diskfull]
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-MIN=30; SEED=1; LOAD=none; GAP_MIN=20; GAP_MAX=60; FIFO=0; BUILD=$ROOT/build; KINDS=kill9,stop,hang,hostile,diskfull
+MIN=30; SEED=1; LOAD=none; GAP_MIN=20; GAP_MAX=60; FIFO=0; BUILD=$ROOT/build; KINDS=kill9,stop,hang,hostile,diskfull; SECURE=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --minutes) MIN=$2; shift 2 ;;
@@ -34,12 +38,13 @@ while [ $# -gt 0 ]; do
     --fifo) FIFO=$2; shift 2 ;;
     --build) BUILD=$2; shift 2 ;;
     --kinds) KINDS=$2; shift 2 ;;
+    --secure) SECURE=1; shift ;;
     *) echo "usage: $0 [--minutes M] [--seed S] [--load none|cpu2] [--gap MIN MAX] [--fifo P] [--build DIR] [--kinds LIST]" >&2; exit 2 ;;
   esac
 done
 command -v python3 > /dev/null || { echo "chaos: python3 is missing" >&2; exit 1; }
 B=$BUILD/bin
-for b in engram-launch engram-console engram-demo-operator engram-test-hostile; do
+for b in engram-launch engram-console engram-demo-operator engram-test-hostile engram-test-intruder; do
   [ -x "$B/$b" ] || { echo "chaos: $B/$b is missing (build first)" >&2; exit 1; }
 done
 W=$(mktemp -d /tmp/engram-chaos.XXXXXX)
@@ -48,6 +53,11 @@ mkdir -p "$ENGRAM_STATE_DIR"
 # The state disk, small enough to fill: a tmpfs (root only); else no diskfull faults.
 TMPFS=0
 if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=64m engram-chaos "$ENGRAM_STATE_DIR" 2> /dev/null; then TMPFS=1; fi
+if [ $SECURE = 1 ]; then
+  "$ROOT/deploy/make-certs.sh" "$W/certs" > /dev/null || { echo "chaos: make-certs.sh failed" >&2; exit 1; }
+  export ENGRAM_SECURITY_DIR=$W/certs
+  case ",$KINDS," in *,rogue,*) ;; *) KINDS=$KINDS,rogue ;; esac
+fi
 [ $TMPFS = 1 ] || KINDS=$(echo "$KINDS" | tr ',' '\n' | grep -vx diskfull | paste -sd, -)
 RANDOM=$SEED
 cleanup() {
@@ -99,6 +109,7 @@ while [ "$(date +%s)" -lt "$END" ]; do
     stop) kill -STOP "$p" 2> /dev/null; sleep $(( 1 + RANDOM % 5 )); kill -CONT "$p" 2> /dev/null ;;
     hang) kill -STOP "$p" 2> /dev/null; sleep 12; kill -CONT "$p" 2> /dev/null ;;  # past the 10 s watchdog
     hostile) c=network; timeout 10 "$B/engram-test-hostile" 3 > /dev/null 2>&1 ;;
+    rogue) c=network; env -u ENGRAM_SECURITY_DIR timeout 10 "$B/engram-test-intruder" --seconds 5 >> "$W/rogue.txt" 2>&1 ;;
     diskfull) c=disk; dd if=/dev/zero of="$ENGRAM_STATE_DIR/filler" bs=1M count=64 > /dev/null 2>&1; sleep 10
               rm -f "$ENGRAM_STATE_DIR/filler" ;;
   esac
@@ -117,7 +128,7 @@ LAUNCH=$!
 for i in $(seq 1 75); do grep -q "loaded a chain" "$W/reload.log" && grep -q "engram-clustering: loaded" "$W/reload.log" && break; sleep 0.2; done
 kill -TERM "$LAUNCH"; wait "$LAUNCH" 2> /dev/null; LAUNCH=
 python3 - "$W" "$RSS1" "$FDS1" "$SHM1" "$RSS3" "$FDS3" "$SHM3" "$MIN" "$SEED" "$LOAD" <<'PY'
-import json, re, statistics, sys
+import json, os, re, statistics, sys
 w = sys.argv[1]
 rss1, fds1, shm1, rss3, fds3, shm3 = (float(x) for x in sys.argv[2:8])
 minutes, seed, load = int(sys.argv[8]), int(sys.argv[9]), sys.argv[10]
@@ -192,6 +203,9 @@ res = {
     "late_commands_applied": sum(1 for a in ages if a > 500),
     "command_age_ms": {"count": len(ages), "p50": aq(0.5), "p99": aq(0.99), "max": ages[-1] if ages else None},
     "link_cut": None,
+    # With --secure: frames the rogue participant read (security holds at 0).
+    "rogue_frames_read": sum(int(m) for m in re.findall(r"^frames=(\d+)", open(f"{w}/rogue.txt").read(), re.M))
+                         if os.path.exists(f"{w}/rogue.txt") else None,
 }
 print(json.dumps(res))
 PY

@@ -9,7 +9,9 @@
 # the components heal them (engram/runtime/link_health.hpp). For each start
 # it prints the seconds until the pipeline delivered and the heals the
 # launch log shows; the last line is one JSON object: starts, delivered,
-# delivered_within_10s, needed_healing, heal_restarts, seconds {p50, max}.
+# delivered_within_10s (of those the watch timed), needed_healing,
+# heal_restarts, watch_silent (the watch's own link heard nothing while the
+# robot delivered), seconds {p50, max}.
 # Usage: tests/bench/secure_starts.sh [--starts N] [--build DIR] [--load none|cpu2]
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -40,7 +42,7 @@ trap cleanup EXIT
 [ "$LOAD" = cpu2 ] && { stress-ng --cpu 2 --quiet > /dev/null 2>&1 & STRESS=$!; }
 now() { date +%s.%N; }
 : > "$W/times.txt"
-delivered=0 within=0 healed=0 restarts=0
+delivered=0 within=0 healed=0 restarts=0 watch_silent=0
 for i in $(seq 1 "$N"); do
   fastdds shm clean > /dev/null 2>&1
   rm -f "$ENGRAM_STATE_DIR"/*
@@ -66,20 +68,22 @@ for i in $(seq 1 "$N"); do
     # The watch's own link may be what stayed silent: ask the robot.
     applied=$(grep -oE "[0-9]+ commands applied" "$W/status.txt" | awk '{print $1}')
     learned=$(grep -oE "[0-9]+ learned" "$W/status.txt" | head -1 | awk '{print $1}')
-    [ "${applied:-0}" -gt 0 ] && [ "${learned:-0}" -gt 0 ] && { t=$(awk -v a="$t0" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'); how="status (the watch heard nothing)"; }
+    [ "${applied:-0}" -gt 0 ] && [ "${learned:-0}" -gt 0 ] && { t=late; how="status: the robot delivered, the watch heard nothing"; }
   fi
   kill "$WATCH" 2> /dev/null; pkill -f "engram-console watch" 2> /dev/null; WATCH=""
   heals=$(grep -c "recreating the reader" "$W/launch.log") restarted=$(grep -c "exited with code 4" "$W/launch.log")
   [ "$heals" -gt 0 ] && healed=$((healed + 1))
   restarts=$((restarts + restarted))
-  if [ -n "$t" ]; then
+  if [ "$t" = late ]; then
+    delivered=$((delivered + 1)) watch_silent=$((watch_silent + 1))  # when, the watch cannot say
+  elif [ -n "$t" ]; then
     delivered=$((delivered + 1)); echo "$t" >> "$W/times.txt"
     awk -v t="$t" 'BEGIN { exit !(t <= 10) }' && within=$((within + 1))
   fi
-  echo "start $i: $([ -n "$t" ] && echo "delivered in $t s ($how)" || echo "NOT delivered within 30 s"), $heals reader(s) recreated, $restarted restart(s)"
+  echo "start $i: $([ -n "$t" ] && echo "delivered ($how, $t s)" || echo "NOT delivered within 30 s"), $heals reader(s) recreated, $restarted restart(s)"
   grep -h "link \|exited with code 4" "$W/launch.log" | sed 's/^/   /' | head -6
   kill -TERM "$LAUNCH" 2> /dev/null; wait "$LAUNCH" 2> /dev/null; LAUNCH=""
 done
 P50=$(sort -n "$W/times.txt" | awk '{v[NR]=$1} END { if (NR == 0) print "null"; else print v[int((NR + 1) / 2)] }')
 MAX=$(sort -n "$W/times.txt" | tail -1); MAX=${MAX:-null}
-echo "{\"starts\": $N, \"load\": \"$LOAD\", \"delivered\": $delivered, \"delivered_within_10s\": $within, \"needed_healing\": $healed, \"heal_restarts\": $restarts, \"seconds\": {\"p50\": $P50, \"max\": $MAX}}"
+echo "{\"starts\": $N, \"load\": \"$LOAD\", \"delivered\": $delivered, \"delivered_within_10s\": $within, \"needed_healing\": $healed, \"watch_silent\": $watch_silent, \"heal_restarts\": $restarts, \"seconds\": {\"p50\": $P50, \"max\": $MAX}}"

@@ -135,6 +135,28 @@ TEST(MemorySync, ARestartedPlannerGoesOnIfNoMergeCameWhileItWasAway) {
   EXPECT_EQ(caught_up.forgotten(), 0u);
 }
 
+TEST(MemorySync, AFullMemoryThatNeverMergedKeepsARestartedPlannersChain) {
+  MemorySync before(64);
+  V v;
+  ASSERT_TRUE(before.info(7, 64, 10, 10, 0, 64, false, v));  // full, no merge made (yet)
+  const MemoryIdentity saved = before.followed();
+  ASSERT_TRUE(saved.known);
+  EXPECT_EQ(saved.merge_seq, 0u);
+
+  MemorySync same(64);  // restarted; the clustering still made no merge
+  same.resume(saved);
+  ASSERT_TRUE(same.info(7, 64, 10, 10, 0, 64, false, v));
+  EXPECT_EQ(v, V::Apply);
+  EXPECT_FALSE(same.replaying());
+  EXPECT_EQ(same.forgotten(), 0u);
+
+  MemorySync merged(64);  // it merged meanwhile, and nothing says from where: forget
+  merged.resume(saved);
+  ASSERT_TRUE(merged.info(7, 64, 10, 12, 2, 64, false, v));
+  EXPECT_EQ(v, V::Forget);
+  EXPECT_EQ(merged.last_reason(), MemorySync::Reason::MissedWhileAway);
+}
+
 TEST(MemorySync, ARestartedPlannerTakesTheMergesItMissedFromTheJournalAndSkipsThoseItHad) {
   MemorySync before(64);
   V v;

@@ -44,11 +44,13 @@ bool MemorySync::info(std::uint64_t instance, std::uint32_t capacity, std::uint6
   if (resumed_ && instance == instance_) {
     // The clustering ran on while the planner was away: did it merge? A
     // queued merge answers through the seq check; with none queued, the
-    // merge count says it. (Saved before any merge was seen: only a memory
-    // that is not full cannot have merged.)
+    // merge count says it. (Saved before any merge was seen: a memory that
+    // is not full cannot have merged, and one whose process never merged
+    // (merge_seq 0) did not; a full one that merged may have done so before
+    // the planner first followed it, which the file cannot tell.)
     resumed_ = false;
     const std::uint64_t applied = expected_ ? expected_ - 1 : 0;
-    const bool missed = expected_ ? merge_seq > applied : seen_full_;
+    const bool missed = expected_ ? merge_seq > applied : seen_full_ && merge_seq > 0;
     if (!merges_queued && missed) {
       gap_expected_ = applied + 1;
       got_ = merge_seq;
