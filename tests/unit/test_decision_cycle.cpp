@@ -247,6 +247,77 @@ TEST(DecisionCycle, AsksWhereItIsWhenTwoPlacesLookAlikeAndObeysTheAnswer) {
   EXPECT_EQ(go.decision.source, Source::Autonomous);
 }
 
+namespace {
+// The line 0 -F-> 1 -F-> 2 -F-> 3 learned, seeking 3, started from that
+// chain at a pose it was not told (begin_localising).
+struct Localising {
+  DecisionCycle dc;
+  std::int64_t t = 1000;
+  std::uint64_t f = 0;
+  ActuatorInput act{};
+  explicit Localising(std::uint32_t max_steps) : dc(config(max_steps)) {
+    for (std::uint32_t i = 0; i < 3; ++i)
+      for (int k = 0; k < 4; ++k) dc.chain().record(i, 0, i + 1);
+    dc.set_mode(Mode::Seek, false);
+    dc.set_goal(3);
+    dc.begin_localising();
+  }
+  static DecisionCycleConfig config(std::uint32_t max_steps) {
+    DecisionCycleConfig c = line_config();
+    c.belief.recovery = 0.05;
+    c.localise_sure = 0.6;
+    c.localise_steps = 2;
+    c.localise_max_steps = max_steps;
+    return c;
+  }
+  // The next decision, on a view with these matches (the last action done).
+  const CycleOutput& see(std::initializer_list<Match> ms) {
+    t += 100;
+    const PerceptInput p = percept(++f, t, ms);
+    const CycleOutput& o = dc.step(input(t, &p, f > 1 ? &act : nullptr));
+    if (o.decided) act = ActuatorInput{o.decision_seq, true, t + 10};
+    return o;
+  }
+};
+}  // namespace
+
+TEST(DecisionCycle, StartedFromAChainItFindsWhereItIsBeforeItGoesForTheGoal) {
+  Localising l(50);
+  ASSERT_TRUE(l.dc.localising());
+  // A view two places share: it explores to see more, the goal waits, it does not ask.
+  const CycleOutput& first = l.see({{0, 1.0f}, {1, 1.0f}});
+  ASSERT_TRUE(first.decided);
+  EXPECT_EQ(first.decision.source, Source::Explore);
+  EXPECT_NE(first.decision.action, Action::Stop);
+  EXPECT_EQ(first.decision.help, HelpReason::None);
+  EXPECT_TRUE(l.dc.localising());
+  // Views that name node 1 alone: sure for two views in a row, then it seeks the goal.
+  const CycleOutput* o = &first;
+  for (int k = 0; k < 6 && l.dc.localising(); ++k) o = &l.see({{1, 1.0f}, {2, 4.0f}});
+  EXPECT_FALSE(l.dc.localising());
+  EXPECT_EQ(o->node, 1u);
+  EXPECT_EQ(o->decision.source, Source::Autonomous);
+  EXPECT_EQ(o->decision.action, Action::Forward);
+  EXPECT_GE(l.dc.localise_steps_taken(), 2u);
+  EXPECT_LE(l.dc.localise_steps_taken(), 3u);
+}
+
+TEST(DecisionCycle, LocalisingGivesUpAfterItsStepsAndSeeksAnyway) {
+  Localising l(3);
+  for (int k = 0; k < 3; ++k) {
+    const CycleOutput& o = l.see({{0, 1.0f}, {1, 1.0f}});  // never sure
+    EXPECT_EQ(o.decision.source, Source::Explore) << "step " << k;
+  }
+  EXPECT_EQ(l.dc.localise_steps_taken(), 3u);
+  const CycleOutput& o = l.see({{0, 1.0f}, {1, 1.0f}});
+  EXPECT_FALSE(l.dc.localising());
+  EXPECT_NE(o.decision.source, Source::Explore) << "it seeks (and asks where it is, if still unsure)";
+
+  Localising told(50);  // a person says where it is: no more localising
+  told.dc.locate(1);
+  EXPECT_FALSE(told.dc.localising());
+}
+
 // A loop of three places A -> B -> C -> A, one action, 30 rounds; each view
 // matches its own node at distance 1 and the others at 1.3. Once, B's view
 // is mistaken for C (C at 1, B at 1.05): the online chain learns A -> C and

@@ -172,6 +172,8 @@ void print_table(const sim::EvalResult& r) {
   if (r.whitened_at > 0) fmt::print(stderr, "  features whitened    at step {}{}\n", r.whitened_at, r.whitened_at > r.train_steps ? " (during the goals)" : "");
   fmt::print(stderr, "  goal recognised      {:.3f}   percept right {:.3f}, belief right {:.3f} (seek decisions)\n",
              r.goal_recognition, r.percept_accuracy, r.belief_accuracy);
+  if (r.localise_steps >= 0)
+    fmt::print(stderr, "  localised first      in {} steps from a random start (the first goal waited)\n", r.localise_steps);
   if (std::isfinite(r.lost_steps_p95))
     fmt::print(stderr, "  lost                 p50 {:.0f}, p95 {:.0f} steps from a random start before the belief is right "
                "({} episodes never)\n", r.lost_steps_p50, r.lost_steps_p95, r.never_localised);

@@ -149,14 +149,15 @@ std::string EvalResult::json() const {
       "\"success_unrecognised\": {}, \"unrecognised_goals\": {{\"no_node\": {}, \"never_seen\": {}}}, "
       "\"relabelled\": {}, \"whitened_at\": {}, \"map\": \"{}\", \"experiences\": {}, \"localisation_accuracy\": {}, "
       "\"experiences_per_place\": {}, \"shared_experiences\": {}, \"relocalisations\": {}, \"map_full\": {}, "
-      "\"lost_steps\": {{\"p50\": {}, \"p95\": {}, \"never_localised\": {}}}}}",
+      "\"lost_steps\": {{\"p50\": {}, \"p95\": {}, \"never_localised\": {}}}, \"localise_steps\": {}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(coverage), num(place_purity),
       num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(success_recognised),
       num(success_unrecognised), unrecognised_no_node, unrecognised_never_seen, num(relabelled), whitened_at, map_kind, experiences,
       num(localisation_accuracy), num(experiences_per_place), num(shared_experiences), relocalisations, map_full,
-      num(lost_steps_p50), num(lost_steps_p95), never_localised);
+      num(lost_steps_p50), num(lost_steps_p95), never_localised,
+      localise_steps < 0 ? std::string("null") : std::to_string(localise_steps));
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
@@ -467,12 +468,18 @@ struct EvalRun {
     pose = kin.jitter(start);
     cycle.relocated();  // carried to the start: no transition to learn, no belief to keep
     next_turn = 0;
+    // A memory from another run, at a random pose: the robot finds where it
+    // is before its first goal; those steps are its own, not the goal's.
+    const bool localise_first = g == 0 && !cfg.memory_from.empty();
+    if (localise_first) cycle.begin_localising();
+    std::uint32_t localise_steps = 0;
+    const std::uint32_t localise_cycles = localise_first ? 4 * cycle.config().localise_max_steps : 0;
     const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best));
     std::uint32_t steps = 0;
     std::int64_t localised_at = -1;  // the steps taken when the belief first stood for the true state
     bool override_next = false, success = false, reached_node = false;
     const char* end = "step_limit";
-    for (std::uint32_t c = 0; c < limit * 4 + 16 && steps < limit; ++c) {
+    for (std::uint32_t c = 0; c < limit * 4 + 16 + localise_cycles && steps < limit; ++c) {
       const bool ov = override_next;
       const Action ova = ov ? optimal.best_action(pose) : Action::Stop;
       override_next = false;
@@ -485,7 +492,7 @@ struct EvalRun {
       percepts_right += labelled_as(last_percept.node, pose);
       const bool belief_right = map_on ? exp_major(out.node) == optimal.state_index(pose) : labelled_as(out.node, pose);
       beliefs_right += belief_right;
-      if (belief_right && localised_at < 0) localised_at = steps;
+      if (belief_right && localised_at < 0) localised_at = steps + localise_steps;
       const planner::Decision& d = out.decision;
       if (g < cfg.trace_goals) print_trace(g, c, out);
       if (d.goal_reached) {  // the robot believes it is there and stops
@@ -504,6 +511,10 @@ struct EvalRun {
       }
       if (d.action == Action::Stop) continue;
       act_on(pose, out);
+      if (cycle.localising()) {  // a step to find where it is; the goal waits
+        ++localise_steps;
+        continue;
+      }
       ++steps;
       if (pose == goal) {
         success = true;
@@ -512,7 +523,8 @@ struct EvalRun {
       }
     }
     ++r.episode_ends[end];
-    lost.push_back(static_cast<double>(localised_at >= 0 ? localised_at : steps));
+    if (localise_first) r.localise_steps = localise_steps;
+    lost.push_back(static_cast<double>(localised_at >= 0 ? localised_at : steps + localise_steps));
     if (localised_at < 0) ++r.never_localised;
     if (success) {
       ++successes;

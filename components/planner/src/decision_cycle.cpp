@@ -121,8 +121,15 @@ void DecisionCycle::set_unknown_goal() noexcept {
   unknown_goal_ = true;
 }
 
+void DecisionCycle::begin_localising() noexcept {
+  localising_ = cfg_.localise_max_steps > 0;
+  localise_taken_ = 0;
+  sure_in_row_ = 0;
+}
+
 void DecisionCycle::locate(std::uint32_t node) noexcept {
   if (node >= chain_.nodes()) return;
+  localising_ = false;  // told where it is
   if (uses_map()) map_.locate(node);
   else belief_.reset_to(node);
   unsure_ = 0;
@@ -262,7 +269,18 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   else if (cfg_.use_belief && have && belief_.valid()) pin.hypotheses = std::span<const Hypothesis>(hyp.data(), belief_.top(hyp));
   bool ask_where = false;
   const bool seeking = policy_.mode() == Mode::Seek && policy_.goal() != kNoNode && !policy_.goal_reached();
-  if ((cfg_.use_belief || uses_map()) && have && seeking && !in.has_override) {
+  // Localising first (begin_localising): sure for localise_steps views in a row, or given up.
+  bool localise = false;
+  if (localising_ && seeking && !in.has_override && (cfg_.use_belief || uses_map())) {
+    if (have) sure_in_row_ = node != kNoNode && node_p >= cfg_.localise_sure ? sure_in_row_ + 1 : 0;
+    if (sure_in_row_ >= cfg_.localise_steps || localise_taken_ >= cfg_.localise_max_steps) {
+      localising_ = false;
+      policy_.restart_budget();  // the goal's steps count from here
+    } else {
+      localise = true;
+    }
+  }
+  if (!localise && (cfg_.use_belief || uses_map()) && have && seeking && !in.has_override) {
     unsure_ = node_p < cfg_.ambiguous_below ? unsure_ + 1 : 0;
     if (!asked_where_ && unsure_ >= cfg_.ambiguous_cycles) ask_where = true;
   }
@@ -270,7 +288,10 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
 
   // 4. Decide.
   Decision d;
-  if (ask_where || (asked_where_ && !in.has_override && seeking)) {
+  if (localise) {
+    d = policy_.localise(chain_, pin);
+    if (d.action != Action::Stop) ++localise_taken_;
+  } else if (ask_where || (asked_where_ && !in.has_override && seeking)) {
     d.source = Source::Stop;
     if (ask_where) {
       d.help = HelpReason::Ambiguous;

@@ -42,6 +42,10 @@ void add_belief_schema(ConfigSchema& s) {
   s.add_double("belief.recovery", 0.05, 0.0, 1.0, "fraction of the belief taken from the percept alone each cycle");
   s.add_double("belief.ambiguous_below", 0.3, 0.0, 1.0, "seeking with the best node below this probability ...");
   s.add_int("belief.ambiguous_cycles", 8, 1, 100000, "... for this many decisions in a row: ask where the robot is");
+  s.add_double("belief.localise_sure", 0.5, 0.0, 1.0,
+               "started from a chain file (or a copy): goals wait, the robot exploring, until its best node has this probability ...");
+  s.add_int("belief.localise_steps", 3, 1, 100000, "... for this many views in a row");
+  s.add_int("belief.localise_max_steps", 100, 0, 1'000'000, "... or this many steps passed (0 = take goals at once)");
   s.add_bool("chain.inverse_spins", true,
              "when the chain learns a spin's outcome it also learns the opposite spin's way back (a spin in place is undone by the "
              "opposite one)");
@@ -108,6 +112,9 @@ void belief_config_into(const Config& c, DecisionCycleConfig& d) {
   d.belief.recovery = c.get_double("belief.recovery");
   d.ambiguous_below = c.get_double("belief.ambiguous_below");
   d.ambiguous_cycles = static_cast<std::uint32_t>(c.get_int("belief.ambiguous_cycles"));
+  d.localise_sure = c.get_double("belief.localise_sure");
+  d.localise_steps = static_cast<std::uint32_t>(c.get_int("belief.localise_steps"));
+  d.localise_max_steps = static_cast<std::uint32_t>(c.get_int("belief.localise_max_steps"));
   d.consolidation.history = static_cast<std::uint32_t>(c.get_int("consolidation.history"));
   d.consolidation.iterations = static_cast<std::uint32_t>(c.get_int("consolidation.iterations"));
   d.consolidation.unseen = c.get_double("consolidation.unseen");

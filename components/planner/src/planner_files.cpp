@@ -19,6 +19,8 @@ Status ChainFile::start(std::string file, DecisionCycle& dc, MemorySync& sync) {
       return make_error(fmt::format("{} ({}; move it away to start afresh)", st.error().message,
                                     uses_map_ ? "map.kind=experience reads a map file" : "map.kind=none reads a chain file"), 1);
     sync.resume(id);
+    // Wherever the robot is now, it was not told: it finds out before it takes a goal.
+    if (dc.chain().transitions() > 0) dc.begin_localising();
     fmt::print("engram-planner: loaded a {} of {} transitions{} from {}{}\n", uses_map_ ? "map" : "chain", dc.chain().transitions(),
                uses_map_ ? fmt::format(" over {} experiences", dc.experience_map().size()) : "", file_,
                id.known ? "" : " (saved by an older engram, without the memory version it follows: taken as the memory's)");

@@ -212,6 +212,18 @@ std::pair<Action, float> Policy::weighed_action(const MarkovChain& chain, std::s
   return {best, best_e};
 }
 
+Decision Policy::localise(const MarkovChain& chain, const PolicyInput& in) noexcept {
+  Decision d;
+  if (in.perception_lost) {
+    d.source = Source::Stop;
+    return d;
+  }
+  d.action = in.node < chain.nodes() ? explore_action(chain, in.node)
+                                     : action_of(static_cast<int>(rng_() % std::max<std::uint32_t>(1, cfg_.actions)));
+  d.source = Source::Explore;
+  return d;
+}
+
 Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcept {
   Decision d;
   if (in.has_override) {

@@ -103,6 +103,10 @@ struct EvalResult {
   double lost_steps_p50 = std::numeric_limits<double>::quiet_NaN();
   double lost_steps_p95 = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t never_localised = 0;
+  /// With memory_from: the steps the robot explored to find where it is
+  /// before it took its first goal (belief.localise_*; -1: it did not
+  /// localise first). They do not count against that goal's step limit.
+  std::int64_t localise_steps = -1;
   /// The goals reached among those whose goal image's node stands for the
   /// goal's state, and among the rest (NaN when there are none, and for the
   /// oracle memory): what the robot loses to taking the picture for another

@@ -13,6 +13,12 @@
 //     and asks, reason Ambiguous, with the top candidates; locate() answers;
 //  4. the policy decides (override / help / explore / seek) from the belief's
 //     most probable node.
+// A robot that starts from a chain (or map) it did not learn here, at an
+// unknown pose (begin_localising: a file loaded, another robot's copy),
+// first finds where it is: while seeking, it explores until its best node's
+// probability has been at least localise_sure for localise_steps views in
+// a row (or localise_max_steps passed), and only then goes for the goal,
+// whose step budget starts then.
 // With consolidation.history > 0 each view it learns from or acts on is also
 // kept in a fixed ring, and consolidate() (not real-time) re-learns the chain
 // from it (consolidation.hpp).
@@ -53,6 +59,10 @@ struct DecisionCycleConfig {
   bool use_belief = true;          // false: decide from the percept's winner alone
   double ambiguous_below = 0.3;    // best node's probability under this ...
   std::uint32_t ambiguous_cycles = 8;  // ... for this many seek decisions in a row: ask where it is
+  /// Localisation before goals (begin_localising): sure at this probability ...
+  double localise_sure = 0.5;
+  std::uint32_t localise_steps = 3;       // ... for this many views in a row
+  std::uint32_t localise_max_steps = 100;  // then it seeks anyway (and asks, if unsure); 0: never localise first
   std::int64_t perception_timeout_ns = 2'000'000'000;
   std::int64_t action_timeout_ns = 2'000'000'000;
   /// A spin in place is undone by the opposite spin: when the chain learns
@@ -143,6 +153,13 @@ class DecisionCycle {
   void locate(std::uint32_t node) noexcept;
   /// Real-time safe. The body was carried elsewhere: forget the action in flight and the belief.
   void relocated() noexcept;
+  /// Real-time safe. The robot is somewhere in a chain (or map) it did not
+  /// learn on this run: goals wait until it knows where (see above).
+  void begin_localising() noexcept;
+  /// Still finding where it is (goals wait).
+  bool localising() const noexcept { return localising_; }
+  /// Decisions spent localising since the last begin_localising().
+  std::uint32_t localise_steps_taken() const noexcept { return localise_taken_; }
   /// Real-time safe. Decision seqs continue from here (the planner starts them at the wall clock).
   void set_decision_seq(std::uint64_t seq) noexcept { seq_ = seq; }
 
@@ -157,6 +174,7 @@ class DecisionCycle {
 
   Mode mode() const noexcept { return policy_.mode(); }
   bool learning() const noexcept { return cfg_.learning; }
+  const DecisionCycleConfig& config() const noexcept { return cfg_; }
   std::uint32_t goal() const noexcept { return policy_.goal(); }
   const MarkovChain& chain() const noexcept { return chain_; }
   MarkovChain& chain() noexcept { return chain_; }
@@ -205,6 +223,8 @@ class DecisionCycle {
   bool unknown_goal_ = false;
   std::uint32_t unsure_ = 0;
   bool asked_where_ = false;
+  bool localising_ = false;
+  std::uint32_t localise_taken_ = 0, sure_in_row_ = 0;
   std::uint64_t learned_ = 0, unconfirmed_ = 0, ambiguous_asked_ = 0;
 };
 

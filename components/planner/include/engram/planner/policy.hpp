@@ -138,6 +138,11 @@ class Policy {
 
   /// Real-time safe. One decision per cycle.
   Decision decide(const MarkovChain& chain, const PolicyInput& in) noexcept;
+  /// Real-time safe. A step to find out where the robot is while its goal
+  /// waits (DecisionCycle's localisation): an exploring step from the
+  /// believed node (any action from a view no state stands for); a stop
+  /// when perception is lost. The goal's step budget is not touched.
+  Decision localise(const MarkovChain& chain, const PolicyInput& in) noexcept;
 
   /// The step budget for a plan under the configured rule.
   std::uint32_t budget_for(std::uint32_t length, double probability) const noexcept;
