@@ -8,6 +8,8 @@
 #include <csignal>
 #include <map>
 #include <set>
+#include <string_view>
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cerrno>
@@ -608,6 +610,7 @@ struct RobotGlance {
   std::set<std::string> programs;
   std::map<std::string, std::string> health;  // component -> "ok" or what is wrong
   std::string mode = "?";
+  bool localising = false;  // finding where it is before it takes its goal
   long goal_node = -1;  // -1: no goal
   double command_age_s = -1;  // -1: no command seen in the window
   std::string action;
@@ -663,6 +666,11 @@ Result<RobotGlance> glance(rt::Participant& p, const rt::RobotSeen& seen, double
     if (kComponents[i] == "planner") {
       const std::string st = h.status().to_string();
       if (st.rfind("mode ", 0) == 0) g.mode = st.substr(5, st.find(',') - 5);
+      static constexpr std::string_view kLocalising = " (localising)";
+      if (g.mode.size() > kLocalising.size() && g.mode.ends_with(kLocalising)) {
+        g.localising = true;
+        g.mode.resize(g.mode.size() - kLocalising.size());
+      }
     }
   }
   if (have_plan && plan.latest().goal_node() != 0xFFFFFFFFu) g.goal_node = plan.latest().goal_node();
@@ -699,9 +707,9 @@ int cmd_robots(const rt::RobotDirectory& dir, const ParticipantFor& participant_
       std::string progs, health;
       for (const auto& p : g.programs) progs += fmt::format("{}\"{}\"", progs.empty() ? "" : ", ", json_escape(p));
       for (const auto& [c, h] : g.health) health += fmt::format("{}\"{}\": \"{}\"", health.empty() ? "" : ", ", c, json_escape(h));
-      out += fmt::format("{}{{\"name\": \"{}\", \"programs\": [{}], \"health\": {{{}}}, \"mode\": \"{}\", \"goal_node\": {}, "
+      out += fmt::format("{}{{\"name\": \"{}\", \"programs\": [{}], \"health\": {{{}}}, \"mode\": \"{}\", \"localising\": {}, \"goal_node\": {}, "
                          "\"command_age_s\": {}, \"action\": \"{}\"}}",
-                         i ? ", " : "", g.name, progs, health, json_escape(g.mode), g.goal_node < 0 ? "null" : std::to_string(g.goal_node),
+                         i ? ", " : "", g.name, progs, health, json_escape(g.mode), g.localising, g.goal_node < 0 ? "null" : std::to_string(g.goal_node),
                          g.command_age_s < 0 ? "null" : fmt::format("{:.2f}", g.command_age_s), g.action);
     }
     fmt::print("{}]\n", out);
@@ -717,9 +725,11 @@ int cmd_robots(const rt::RobotDirectory& dir, const ParticipantFor& participant_
     for (const auto& [c, h] : g.health) health += fmt::format("{}{} {}", health.empty() ? "" : ", ", c, h);
     for (const auto& p : g.programs) progs += (progs.empty() ? "" : " ") + p;
     const std::string cmd = g.command_age_s < 0 ? "none" : fmt::format("{} {:.1f}s ago", g.action, g.command_age_s);
-    fmt::print("{:<16} {:<8} {:<6} {:<14} {:<40} {}\n", g.name, g.mode, g.goal_node < 0 ? "-" : std::to_string(g.goal_node), cmd,
+    fmt::print("{:<16} {:<8} {:<6} {:<14} {:<40} {}\n", g.name, g.localising ? g.mode + "*" : g.mode, g.goal_node < 0 ? "-" : std::to_string(g.goal_node), cmd,
                health, progs);
   }
+  if (std::any_of(glances.begin(), glances.end(), [](const RobotGlance& g) { return g.localising; }))
+    fmt::print("(mode*: finding where it is before it takes its goal)\n");
   return rc;
 }
 

@@ -99,6 +99,7 @@ class Planner final : public rt::Component {
     in.has_override = overrides_.next(rt::realtime_ns(), in.override_action);
     const planner::CycleOutput& out = dc.step(in);
     learned_.store(dc.learned(), std::memory_order_relaxed);  // for the health thread
+    localising_.store(dc.localising(), std::memory_order_relaxed);
     unconfirmed_.store(dc.unconfirmed(), std::memory_order_relaxed);
     asked_where_.store(dc.ambiguous_asked(), std::memory_order_relaxed);
     if (save_every_ && info.cycle > 0 && info.cycle % save_every_ == 0) chain_file_.offer(dc, memory_->sync());
@@ -133,9 +134,9 @@ class Planner final : public rt::Component {
     static const char* modes[] = {"idle", "explore", "seek", "teleop"};
     const std::uint64_t forgot = memory_->forgotten();
     // Health's status holds 96 characters: what tells a broken link comes first.
-    h.status(fmt::format("mode {}, {} learned, {} unconfirmed, {} command readers, {} merges, {} percepts waited for merges ({} in vain), "
+    h.status(fmt::format("mode {}{}, {} learned, {} unconfirmed, {} command readers, {} merges, {} percepts waited for merges ({} in vain), "
                          "{} asked where, {} located{}{}",
-                         modes[static_cast<int>(requests_.mode()) & 3], learned_.load(), unconfirmed_.load(), out_.commands.matched(),
+                         modes[static_cast<int>(requests_.mode()) & 3], localising_.load() ? " (localising)" : "", learned_.load(), unconfirmed_.load(), out_.commands.matched(),
                          memory_->applied(), percepts_.waited(), percepts_.timed_out(), asked_where_.load(), requests_.located(),
                          forgot ? fmt::format(", {} memory resyncs", forgot) : "", consolidations_.status()));
   }
@@ -156,6 +157,7 @@ class Planner final : public rt::Component {
   planner::DecisionsOut out_;
   planner::Consolidations consolidations_;
   std::atomic<std::uint64_t> learned_{0}, unconfirmed_{0}, asked_where_{0};
+  std::atomic<bool> localising_{false};  // finding where it is before a goal (DecisionCycle::begin_localising)
 };
 
 }  // namespace
