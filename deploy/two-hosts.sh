@@ -50,10 +50,9 @@ for b in engram-launch engram-console engram-demo-operator engram-camera engram-
   [ -x "$BIN/$b" ] || { echo "two-hosts: $BIN/$b is missing: build first (deploy/test.sh, or cmake --build build)" >&2; exit 2; }
 done
 
+# shellcheck source=deploy/lib/two_hosts_net.sh
+. "$ROOT/deploy/lib/two_hosts_net.sh"
 TAG=$$
-NS_R="engram-robot-$TAG" NS_L="engram-laptop-$TAG"
-VR="er$TAG" VL="el$TAG"
-NET="10.$(( 200 + TAG % 50 )).$(( (TAG / 50) % 250 ))"
 STATE=$(mktemp -d /tmp/engram-two-hosts.XXXXXX)
 ROBOT_PID="" STRESS=""
 say() { [ "$HEADLESS" = 1 ] || echo "$@"; }
@@ -64,12 +63,7 @@ cleanup() {
     for _ in $(seq 1 100); do kill -0 "$ROBOT_PID" 2> /dev/null || break; sleep 0.1; done
     kill -KILL "$ROBOT_PID" 2> /dev/null
   fi
-  # Anything still running in the namespaces.
-  for ns in "$NS_R" "$NS_L"; do
-    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -KILL "$p" 2> /dev/null; done
-    ip netns del "$ns" 2> /dev/null
-  done
-  ip link del "$VR" 2> /dev/null
+  net_down  # anything still running in the namespaces, and them
   [ "${KEEP_STATE:-0}" = 1 ] || rm -rf "$STATE"
 }
 trap cleanup EXIT
@@ -80,16 +74,7 @@ if [ "$LOAD" = cpu2 ]; then
   stress-ng --cpu 2 --quiet &
   STRESS=$!
 fi
-ip netns add "$NS_R" && ip netns add "$NS_L" || { echo "two-hosts: cannot make namespaces" >&2; exit 1; }
-ip link add "$VR" type veth peer name "$VL" || { echo "two-hosts: cannot make the veth pair" >&2; exit 1; }
-ip link set "$VR" netns "$NS_R" && ip link set "$VL" netns "$NS_L"
-ip -n "$NS_R" addr add "$NET.1/24" dev "$VR" && ip -n "$NS_L" addr add "$NET.2/24" dev "$VL"
-for pair in "$NS_R:$VR" "$NS_L:$VL"; do
-  ns=${pair%%:*} dev=${pair#*:}
-  ip -n "$ns" link set lo up
-  ip -n "$ns" link set "$dev" up
-  ip -n "$ns" route add 224.0.0.0/4 dev "$dev"  # DDS discovery is multicast
-done
+net_up "$TAG" || exit 1
 say "== two hosts: robot $NET.1 ($NS_R), laptop $NET.2 ($NS_L), joined by $VR/$VL"
 
 export ENGRAM_DDS_PROFILE="$ROOT/config/dds/lan.xml"
@@ -108,14 +93,8 @@ if [ "$SECURE" = 1 ]; then
 fi
 
 # A host: its namespace, a private /dev/shm, its own environment.
-robot() {
-  ${EXEC:-} ip netns exec "$NS_R" unshare -m sh -c 'mount -t tmpfs -o size=256m tmpfs /dev/shm && exec "$@"' sh \
-    env ENGRAM_SECURITY_DIR="$SEC_ROBOT" ENGRAM_STATE_DIR="$STATE/robot" "$@"
-}
-laptop() {
-  ip netns exec "$NS_L" unshare -m sh -c 'mount -t tmpfs -o size=64m tmpfs /dev/shm && exec "$@"' sh \
-    env ENGRAM_SECURITY_DIR="$SEC_LAPTOP" "$@"
-}
+robot() { on_robot env ENGRAM_SECURITY_DIR="$SEC_ROBOT" ENGRAM_STATE_DIR="$STATE/robot" "$@"; }
+laptop() { on_laptop env ENGRAM_SECURITY_DIR="$SEC_LAPTOP" "$@"; }
 mkdir -p "$STATE/robot"
 ROBOT_LOG="$STATE/robot.log"
 # The fast simulation periods of deploy/sim-fast.yaml, so training takes a minute.
@@ -195,11 +174,10 @@ if [ "$CUT" = 1 ]; then
   DRIVE=$!
   sleep 2.5
   T_CUT=$(date +%s%3N)
-  ip -n "$NS_L" link set "$VL" down
+  link_down
   sleep 3.5
   T_UP=$(date +%s%3N)
-  ip -n "$NS_L" link set "$VL" up
-  ip -n "$NS_L" route replace 224.0.0.0/4 dev "$VL"
+  link_up
   wait "$DRIVE" 2> /dev/null
   wait "$WATCH" 2> /dev/null
   # Moving commands from the laptop: before the cut, during it (after the

@@ -10,8 +10,12 @@
 #   diskfull   the state disk (a 64 MB tmpfs; root only) full for 10 s
 #   rogue      with --secure: a participant without credentials reads and
 #              commands for 5 s (engram-test-intruder); nothing it sends may act
+#   linkcut    with --two-hosts: the link down for 1-10 s
 # --secure runs every process with DDS Security (identities from
 # deploy/make-certs.sh; the operator and the console as "console").
+# --two-hosts (root): the robot's components in a network namespace of their
+# own, the operator, the console's watch and the attackers in another, joined
+# by a veth pair (deploy/lib/two_hosts_net.sh), as deploy/two-hosts.sh.
 # Recovery is the time from the end of a fault until the planner decides
 # again (a planner/command after it). The last line of output is one JSON
 # object: faults {kind: {injected, recovered, recovery_s {p50, p99}}},
@@ -22,13 +26,12 @@
 # at least 5 s after a fault ended), late_commands_applied (moving commands
 # the actuator applied more than 0.5 s after the planner decided them, from
 # the console's watch: its commands' decided_ms against the actuator's
-# applied_ms) with command_age_ms {p50, p99, max}. Not measured here (null):
-# a link cut (two hosts).
-# Usage: tests/bench/chaos.sh [--minutes M] [--seed S] [--load none|cpu2] [--secure]
+# applied_ms) with command_age_ms {p50, p99, max}, secure, two_hosts.
+# Usage: tests/bench/chaos.sh [--minutes M] [--seed S] [--load none|cpu2] [--secure] [--two-hosts]
 #          [--gap MIN MAX] [--fifo P] [--build DIR] [--kinds kill9,stop,hang,hostile,diskfull]
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-MIN=30; SEED=1; LOAD=none; GAP_MIN=20; GAP_MAX=60; FIFO=0; BUILD=$ROOT/build; KINDS=kill9,stop,hang,hostile,diskfull; SECURE=0
+MIN=30; SEED=1; LOAD=none; GAP_MIN=20; GAP_MAX=60; FIFO=0; BUILD=$ROOT/build; KINDS=kill9,stop,hang,hostile,diskfull; SECURE=0; TWO=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --minutes) MIN=$2; shift 2 ;;
@@ -39,6 +42,7 @@ while [ $# -gt 0 ]; do
     --build) BUILD=$2; shift 2 ;;
     --kinds) KINDS=$2; shift 2 ;;
     --secure) SECURE=1; shift ;;
+    --two-hosts) TWO=1; shift ;;
     *) echo "usage: $0 [--minutes M] [--seed S] [--load none|cpu2] [--gap MIN MAX] [--fifo P] [--build DIR] [--kinds LIST]" >&2; exit 2 ;;
   esac
 done
@@ -58,12 +62,24 @@ if [ $SECURE = 1 ]; then
   export ENGRAM_SECURITY_DIR=$W/certs
   case ",$KINDS," in *,rogue,*) ;; *) KINDS=$KINDS,rogue ;; esac
 fi
+# Where each side runs: the robot's launcher, and the operator's tools.
+RUN_R=() RUN_L=()
+if [ $TWO = 1 ]; then
+  [ "$(id -u)" = 0 ] && command -v ip > /dev/null || { echo "chaos: --two-hosts needs root and iproute2" >&2; exit 2; }
+  # shellcheck source=deploy/lib/two_hosts_net.sh
+  . "$ROOT/deploy/lib/two_hosts_net.sh"
+  net_up $$ || { net_down; exit 1; }
+  export ENGRAM_DDS_PROFILE=$ROOT/config/dds/lan.xml  # no shared memory between the hosts
+  RUN_R=(on_robot) RUN_L=(on_laptop)
+  case ",$KINDS," in *,linkcut,*) ;; *) KINDS=$KINDS,linkcut ;; esac
+fi
 [ $TMPFS = 1 ] || KINDS=$(echo "$KINDS" | tr ',' '\n' | grep -vx diskfull | paste -sd, -)
 RANDOM=$SEED
 cleanup() {
   for p in ${OPERATOR:-} ${WATCH:-} ${STRESS:-}; do kill "$p" 2> /dev/null; done
   pkill -CONT -f "$B/engram-" 2> /dev/null
   [ -n "${LAUNCH:-}" ] && kill -TERM "$LAUNCH" 2> /dev/null && wait "$LAUNCH" 2> /dev/null
+  [ "$TWO" = 1 ] && net_down
   [ "${TMPFS:-0}" = 1 ] && umount "$ENGRAM_STATE_DIR" 2> /dev/null
   [ -n "${KEEP:-}" ] || rm -rf "$W"
 }
@@ -82,13 +98,13 @@ sample() {  # rss_kb fds shm_files
 
 fastdds shm clean > /dev/null 2>&1
 [ "$LOAD" = cpu2 ] && { stress-ng --cpu 2 --quiet > /dev/null 2>&1 & STRESS=$!; }
-"$B/engram-launch" "$ROOT/deploy/sim-fast.yaml" > "$W/launch.log" 2>&1 &
+EXEC=exec "${RUN_R[@]}" "$B/engram-launch" "$ROOT/deploy/sim-fast.yaml" > "$W/launch.log" 2>&1 &
 LAUNCH=$!
-for i in $(seq 1 100); do "$B/engram-console" status --timeout 1 > /dev/null 2>&1 && break; sleep 0.2; done
-"$B/engram-console" watch --json --seconds $(( MIN * 60 + 30 )) > "$W/watch.json" 2> /dev/null &
+for i in $(seq 1 100); do "${RUN_L[@]}" "$B/engram-console" status --timeout 1 > /dev/null 2>&1 && break; sleep 0.2; done
+EXEC=exec "${RUN_L[@]}" "$B/engram-console" watch --json --seconds $(( MIN * 60 + 30 )) > "$W/watch.json" 2> /dev/null &
 WATCH=$!
 # The operator: explores, then goals until the end (its lines stamped).
-"$B/engram-demo-operator" --set train_steps=1500 --set goals=100000 --set goal_timeout_s=60 2>&1 |
+"${RUN_L[@]}" "$B/engram-demo-operator" --set train_steps=1500 --set goals=100000 --set goal_timeout_s=60 2>&1 |
   while IFS= read -r l; do echo "$(now) $l"; done > "$W/operator.log" &
 OPERATOR=$!
 sleep 20
@@ -108,8 +124,9 @@ while [ "$(date +%s)" -lt "$END" ]; do
     kill9) kill -9 "$p" 2> /dev/null ;;
     stop) kill -STOP "$p" 2> /dev/null; sleep $(( 1 + RANDOM % 5 )); kill -CONT "$p" 2> /dev/null ;;
     hang) kill -STOP "$p" 2> /dev/null; sleep 12; kill -CONT "$p" 2> /dev/null ;;  # past the 10 s watchdog
-    hostile) c=network; timeout 10 "$B/engram-test-hostile" 3 > /dev/null 2>&1 ;;
-    rogue) c=network; env -u ENGRAM_SECURITY_DIR timeout 10 "$B/engram-test-intruder" --seconds 5 >> "$W/rogue.txt" 2>&1 ;;
+    hostile) c=network; "${RUN_L[@]}" timeout 10 "$B/engram-test-hostile" 3 > /dev/null 2>&1 ;;
+    rogue) c=network; "${RUN_L[@]}" env -u ENGRAM_SECURITY_DIR timeout 10 "$B/engram-test-intruder" --seconds 5 >> "$W/rogue.txt" 2>&1 ;;
+    linkcut) c=link; link_down; sleep $(( 1 + RANDOM % 10 )); link_up ;;
     diskfull) c=disk; dd if=/dev/zero of="$ENGRAM_STATE_DIR/filler" bs=1M count=64 > /dev/null 2>&1; sleep 10
               rm -f "$ENGRAM_STATE_DIR/filler" ;;
   esac
@@ -127,7 +144,7 @@ kill -TERM "$LAUNCH"; wait "$LAUNCH" 2> /dev/null; LAUNCH=
 LAUNCH=$!
 for i in $(seq 1 75); do grep -q "loaded a chain" "$W/reload.log" && grep -q "engram-clustering: loaded" "$W/reload.log" && break; sleep 0.2; done
 kill -TERM "$LAUNCH"; wait "$LAUNCH" 2> /dev/null; LAUNCH=
-python3 - "$W" "$RSS1" "$FDS1" "$SHM1" "$RSS3" "$FDS3" "$SHM3" "$MIN" "$SEED" "$LOAD" <<'PY'
+CHAOS_SECURE=$SECURE CHAOS_TWO=$TWO python3 - "$W" "$RSS1" "$FDS1" "$SHM1" "$RSS3" "$FDS3" "$SHM3" "$MIN" "$SEED" "$LOAD" <<'PY'
 import json, os, re, statistics, sys
 w = sys.argv[1]
 rss1, fds1, shm1, rss3, fds3, shm3 = (float(x) for x in sys.argv[2:8])
@@ -202,7 +219,7 @@ res = {
     "goals_after_recovery": {"started": started, "reached": reached},
     "late_commands_applied": sum(1 for a in ages if a > 500),
     "command_age_ms": {"count": len(ages), "p50": aq(0.5), "p99": aq(0.99), "max": ages[-1] if ages else None},
-    "link_cut": None,
+    "secure": os.environ.get("CHAOS_SECURE") == "1", "two_hosts": os.environ.get("CHAOS_TWO") == "1",
     # With --secure: frames the rogue participant read (security holds at 0).
     "rogue_frames_read": sum(int(m) for m in re.findall(r"^frames=(\d+)", open(f"{w}/rogue.txt").read(), re.M))
                          if os.path.exists(f"{w}/rogue.txt") else None,

@@ -11,32 +11,14 @@
 set -uo pipefail
 BIN=${1:?usage: test_link_healing.sh BIN_DIR SOURCE_DIR}
 SRC=${2:?}
-export ENGRAM_DOMAIN=$(( 206 + $$ % 4 ))
-export ENGRAM_BIN_DIR=$BIN
-export ENGRAM_WORLD=$SRC/tests/integration/worlds/closed.yaml
-T=$(mktemp -d)
-export ENGRAM_STATE_DIR=$T/mem
-mkdir -p "$ENGRAM_STATE_DIR"
-FAILS=0 PASSES=0 LAUNCH=""
-pass() { echo "PASS: $*"; PASSES=$((PASSES+1)); }
-fail() { echo "FAIL: $*"; FAILS=$((FAILS+1)); }
-stop_pipeline() {
-  if [ -n "$LAUNCH" ]; then kill -TERM "$LAUNCH" 2> /dev/null; wait "$LAUNCH" 2> /dev/null; fi
-  LAUNCH=""
-}
-shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
-cleanup() { stop_pipeline; [ $FAILS -gt 0 ] && { echo "---- launch log (tail) ----"; tail -n 40 "$T/launch.log"; }; rm -rf "$T"; shm_clean; }
-trap cleanup EXIT
-shm_clean
+# shellcheck source=tests/integration/faults_lib.sh
+. "$SRC/tests/integration/faults_lib.sh"
 applied() {  # commands the actuator applied, from engram-console status
   "$BIN/engram-console" status --timeout 2 2>/dev/null | grep -oE "[0-9]+ commands applied" | head -1 | awk '{print $1}'
 }
-launch() {  # FAULT: the pipeline with ENGRAM_FAULT_SILENT=FAULT, exploring
-  : > "$T/launch.log"
-  ENGRAM_FAULT_SILENT=$1 "$BIN/engram-launch" "$SRC/tests/integration/faults.yaml" >> "$T/launch.log" 2>&1 &
-  LAUNCH=$!
-  for _ in $(seq 1 50); do "$BIN/engram-console" status --timeout 1 > /dev/null 2>&1 && break; sleep 0.2; done
-  "$BIN/engram-console" mode explore > /dev/null || fail "mode explore"
+launch_silent() {  # FAULT: the pipeline with ENGRAM_FAULT_SILENT=FAULT, exploring
+  launch ENGRAM_FAULT_SILENT="$1"
+  con mode explore > /dev/null || fail "mode explore"
 }
 wait_log() {  # PATTERN SECONDS: true once the launch log has PATTERN
   for _ in $(seq 1 $(( $2 * 5 ))); do grep -q -- "$1" "$T/launch.log" && return 0; sleep 0.2; done
@@ -44,7 +26,7 @@ wait_log() {  # PATTERN SECONDS: true once the launch log has PATTERN
 }
 
 echo "== 1. planner/command silent at the actuator's start: the reader is recreated"
-launch planner/command:1
+launch_silent planner/command:1
 t0=$(date +%s.%N)
 if wait_log "link planner/command: healed" 30; then
   pass "the actuator healed its link: $(grep -h "link planner/command" "$T/launch.log" | head -2 | tr '\n' ' ')"
@@ -61,7 +43,7 @@ stop_pipeline
 shm_clean
 
 echo "== 2. still silent after the reader was recreated: exit 4 and a restart"
-launch planner/command:2
+launch_silent planner/command:2
 if wait_log "stayed silent after its reader was recreated" 40; then
   pass "the actuator says why: $(grep -h "stayed silent" "$T/launch.log" | head -1)"
 else

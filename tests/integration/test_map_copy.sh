@@ -32,9 +32,24 @@ con map copy --from alpha --to beta --chunks 3 > "$T/copy1.out" 2>&1; rc=$?
 [ $rc = 1 ] && grep -q "stopped after 3 chunks" "$T/copy1.out" && pass "--chunks 3: exit 1, $(grep -m1 stopped "$T/copy1.out")" ||
   fail "--chunks 3: exit $rc, $(cat "$T/copy1.out")"
 cp "$T/beta/clustering.mem" "$T/beta-before.mem" 2> /dev/null
+# The copy is recorded too (every robot's channels, ROBOT/topic).
+"$BIN/engram-record" --all-robots --out "$T/copy.mcap" > "$T/record.log" 2>&1 &
+REC=$!
+sleep 2
 con map copy --from alpha --to beta > "$T/copy2.out" 2>&1; rc=$?
+sleep 1; kill -INT $REC 2> /dev/null; wait $REC 2> /dev/null
 cat "$T/copy2.out" | sed 's/^/   /'
 [ $rc = 0 ] && pass "the copy completed" || fail "the copy: exit $rc"
+if command -v node > /dev/null && [ -d "$SRC/tests/record/node_modules/@mcap/core" ]; then
+  rec=$(node "$SRC/tests/record/read_mcap.mjs" "$T/copy.mcap" 2>&1)
+  chunks() { echo "$rec" | python3 -c "import json, sys; print(json.load(sys.stdin)['channels'].get('$1', {}).get('messages', 0))" 2> /dev/null; }
+  a_mem=$(chunks alpha/memory/file) b_in=$(chunks beta/hri/file)
+  [ "${a_mem:-0}" -gt 0 ] && [ "${b_in:-0}" -gt 0 ] &&
+    pass "engram-record recorded the copy: $a_mem chunks on alpha/memory/file, $b_in on beta/hri/file" ||
+    fail "the recording has ${a_mem:-0} alpha/memory/file and ${b_in:-0} beta/hri/file chunks: $(echo "$rec" | head -c 300)"
+else
+  echo "   (not read back: node or @mcap/core is missing)"
+fi
 grep -q "has $((3 * 65536)) of .* bytes of this memory file: resuming" "$T/copy2.out" && pass "it resumed from byte $((3 * 65536))" ||
   fail "no resume: $(head -3 "$T/copy2.out")"
 for _ in $(seq 1 40); do grep -q "engram-clustering: loaded" <(sed -n '/came from the operator/,$p' "$T/beta.log") && break; sleep 0.5; done

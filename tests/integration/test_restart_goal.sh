@@ -8,24 +8,8 @@
 set -uo pipefail
 BIN=${1:?usage: test_restart_goal.sh BIN_DIR SOURCE_DIR}
 SRC=${2:?}
-export ENGRAM_DOMAIN=$(( 206 + $$ % 4 ))
-export ENGRAM_BIN_DIR=$BIN
-export ENGRAM_WORLD=$SRC/tests/integration/worlds/closed.yaml
-T=$(mktemp -d)
-export ENGRAM_STATE_DIR=$T/mem
-mkdir -p "$ENGRAM_STATE_DIR"
-FAILS=0 PASSES=0 LAUNCH=""
-pass() { echo "PASS: $*"; PASSES=$((PASSES+1)); }
-fail() { echo "FAIL: $*"; FAILS=$((FAILS+1)); }
-shm_clean() { command -v fastdds > /dev/null && fastdds shm clean > /dev/null 2>&1; true; }
-cleanup() {
-  [ -n "$LAUNCH" ] && kill -TERM "$LAUNCH" 2> /dev/null && wait "$LAUNCH" 2> /dev/null
-  [ $FAILS -gt 0 ] && { echo "---- launch log (tail) ----"; tail -n 30 "$T/launch.log"; }
-  rm -rf "$T"; shm_clean
-}
-trap cleanup EXIT
-shm_clean
-con() { "$BIN/engram-console" "$@"; }
+# shellcheck source=tests/integration/faults_lib.sh
+. "$SRC/tests/integration/faults_lib.sh"
 # robot FIELD: mode or goal_node, from engram-console robots --json.
 robot() {
   con robots --json --timeout 3 2> /dev/null | python3 -c "
@@ -34,9 +18,7 @@ r = json.load(sys.stdin)[0]
 print({'mode': r['mode'], 'goal_node': r['goal_node']}['$1'])" 2> /dev/null
 }
 learned() { con status --timeout 2 2> /dev/null | grep -oE "[0-9]+ learned" | head -1 | awk '{print $1}'; }
-"$BIN/engram-launch" "$SRC/tests/integration/faults.yaml" > "$T/launch.log" 2>&1 &
-LAUNCH=$!
-for _ in $(seq 1 50); do con status --timeout 1 > /dev/null 2>&1 && break; sleep 0.2; done
+launch
 con mode explore > /dev/null || fail "mode explore"
 sleep 12
 con mode seek > /dev/null || fail "mode seek"

@@ -89,6 +89,13 @@ std::vector<TopicSpec> known_topics(const std::string& ros_image) {
       e(rt::topics::kMode.name, capture<msg::ModeRequestPubSubType>(), "ModeRequest"),
       e(rt::topics::kLocate.name, capture<msg::LocatePubSubType>(), "Locate"),
       e(rt::topics::kSimPose.name, capture<msg::SimPosePubSubType>(), "SimPose"),
+      // A map copied between robots (engram-console map copy), chunk by chunk.
+      e(rt::topics::kFileRequest.name, capture<msg::FileRequestPubSubType>(), "FileRequest"),
+      e(rt::topics::kMemoryFile.name, capture<msg::FileChunkPubSubType>(), "FileChunk"),
+      e(rt::topics::kPlannerFile.name, capture<msg::FileChunkPubSubType>(), "FileChunk"),
+      e(rt::topics::kFileIn.name, capture<msg::FileChunkPubSubType>(), "FileChunk"),
+      e(rt::topics::kMemoryFileStatus.name, capture<msg::FileStatusPubSubType>(), "FileStatus"),
+      e(rt::topics::kPlannerFileStatus.name, capture<msg::FileStatusPubSubType>(), "FileStatus"),
   };
   for (const char* c : {"camera", "clustering", "planner", "actuator", "ros2_bridge"})
     v.push_back(TopicSpec{std::string("health/") + c, capture<msg::HealthPubSubType>(), "engram::msg::Health", "omgidl", idl});
