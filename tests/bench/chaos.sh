@@ -47,6 +47,8 @@ while [ $# -gt 0 ]; do
   esac
 done
 command -v python3 > /dev/null || { echo "chaos: python3 is missing" >&2; exit 1; }
+[ "$LOAD" = none ] || [ "$LOAD" = cpu2 ] || { echo "chaos: --load is none or cpu2" >&2; exit 2; }
+[ "$LOAD" = cpu2 ] && ! command -v stress-ng > /dev/null && { echo "chaos: --load cpu2 needs stress-ng (ENGRAM_BENCH_TOOLS=1 deploy/setup.sh)" >&2; exit 1; }
 B=$BUILD/bin
 for b in engram-launch engram-console engram-demo-operator engram-test-hostile engram-test-intruder; do
   [ -x "$B/$b" ] || { echo "chaos: $B/$b is missing (build first)" >&2; exit 1; }

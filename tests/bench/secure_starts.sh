@@ -27,6 +27,8 @@ done
 B=$BUILD/bin
 for b in engram-launch engram-console; do [ -x "$B/$b" ] || { echo "secure_starts: $B/$b is missing (build first)" >&2; exit 1; }; done
 command -v openssl > /dev/null || { echo "secure_starts: openssl is missing" >&2; exit 1; }
+[ "$LOAD" = none ] || [ "$LOAD" = cpu2 ] || { echo "secure_starts: --load is none or cpu2" >&2; exit 2; }
+[ "$LOAD" = cpu2 ] && ! command -v stress-ng > /dev/null && { echo "secure_starts: --load cpu2 needs stress-ng (ENGRAM_BENCH_TOOLS=1 deploy/setup.sh)" >&2; exit 1; }
 W=$(mktemp -d /tmp/engram-secure-starts.XXXXXX)
 export ENGRAM_DOMAIN=${ENGRAM_DOMAIN:-$(( 160 + $$ % 9 ))} ENGRAM_STATE_DIR=$W/state ENGRAM_SECURITY_DIR=$W/certs
 mkdir -p "$ENGRAM_STATE_DIR"
