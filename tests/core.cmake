@@ -17,43 +17,36 @@ engram_test(test_planner_inputs LABEL core SOURCES unit/test_planner_inputs.cpp 
 engram_test(test_components LABEL components SOURCES integration/test_components.cpp LIBS engram_runtime TIMEOUT 120)
 target_compile_definitions(test_components PRIVATE ENGRAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(test_components engram-camera engram-clustering engram-planner engram-actuator engram-console engram-eval)
-add_test(NAME pipeline_five_processes
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_pipeline.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(pipeline_five_processes PROPERTIES LABELS "components;integration" TIMEOUT 120 RUN_SERIAL TRUE)
+# A test that runs a script of tests/integration against the built programs
+# (bash SCRIPT BIN_DIR SOURCE_DIR [ARGS...]), alone: each starts a pipeline.
+function(engram_script_test name script labels timeout)
+  add_test(NAME ${name} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/${script} ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${timeout} RUN_SERIAL TRUE)
+endfunction()
+
+engram_script_test(pipeline_five_processes test_pipeline.sh "components;integration" 120)
 engram_test(test_decision_cycle LABEL core SOURCES unit/test_decision_cycle.cpp unit/alloc_counter.cpp LIBS engram_planning)
 engram_test(test_actuation LABEL core SOURCES unit/test_actuation.cpp unit/alloc_counter.cpp LIBS engram_actuator_drivers engram_actuator_sim)
 engram_test(test_extensions LABEL components SOURCES unit/test_extensions.cpp
             LIBS engram_clustering engram_camera_sources engram_actuator_drivers engram_planner_wire)
 engram_test(test_messages LABEL components SOURCES unit/test_messages.cpp LIBS engram_planner_wire)
-add_test(NAME faults_pipeline
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_faults.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(faults_pipeline PROPERTIES LABELS "components;faults;integration" TIMEOUT 180 RUN_SERIAL TRUE)
-add_test(NAME link_healing
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_link_healing.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(link_healing PROPERTIES LABELS "components;faults;integration" TIMEOUT 180 RUN_SERIAL TRUE)
-add_test(NAME restart_keeps_goal
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_restart_goal.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(restart_keeps_goal PROPERTIES LABELS "components;faults;integration" TIMEOUT 180 RUN_SERIAL TRUE)
+engram_script_test(faults_pipeline test_faults.sh "components;faults;integration" 180)
+engram_script_test(link_healing test_link_healing.sh "components;faults;integration" 180)
+engram_script_test(restart_keeps_goal test_restart_goal.sh "components;faults;integration" 180)
 add_dependencies(test_components engram-test-hostile engram-test-intruder engram-demo-operator engram-launch engram-record engram-ros2-bridge engram-web)
 
 # DDS Security against the running pipeline: an intruder, an ungranted identity, broken files.
-add_test(NAME security_pipeline
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_security.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(security_pipeline PROPERTIES LABELS "components;security;integration" TIMEOUT 360 RUN_SERIAL TRUE)
+engram_script_test(security_pipeline test_security.sh "components;security;integration" 360)
 
 # Two robots on one domain: neither reads the other's topics, a console moves
 # the robot it names; without and with DDS Security.
-add_test(NAME fleet_two_robots
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_fleet.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(fleet_two_robots PROPERTIES LABELS "components;fleet;integration" TIMEOUT 180 RUN_SERIAL TRUE)
+engram_script_test(fleet_two_robots test_fleet.sh "components;fleet;integration" 180)
 add_test(NAME fleet_two_robots_secure
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_fleet.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} --secure)
 set_tests_properties(fleet_two_robots_secure PROPERTIES LABELS "components;fleet;security;integration" TIMEOUT 300 RUN_SERIAL TRUE
                      SKIP_RETURN_CODE 77)
 
-add_test(NAME fleet_map_copy
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_map_copy.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(fleet_map_copy PROPERTIES LABELS "components;fleet;integration" TIMEOUT 180 RUN_SERIAL TRUE)
+engram_script_test(fleet_map_copy test_map_copy.sh "components;fleet;integration" 180)
 
 # Robot and laptop in two network namespaces, secure, with a link cut (root; skipped otherwise).
 add_test(NAME two_hosts
