@@ -167,7 +167,7 @@ int DemoOperator::train() {
   bool dummy = false;
   const auto t_train = Clock::now();
   long last_print = 0, progress_steps = -1;
-  auto progress_at = Clock::now();
+  auto progress_at = Clock::now(), resent_at = progress_at;
   while (!g_stop && sum_.train_steps < train) {
     net_->commands.wait(100'000'000);
     drain_commands(sum_.train_steps, dummy);
@@ -181,6 +181,19 @@ int DemoOperator::train() {
     if (sum_.train_steps != progress_steps) {
       progress_steps = sum_.train_steps;
       progress_at = Clock::now();
+      resent_at = progress_at;
+    } else if (Clock::now() - resent_at > std::chrono::seconds(5) && Clock::now() - progress_at < std::chrono::seconds(30)) {
+      // The mode may not have arrived: with DDS Security a writer's first
+      // match can stay silent. Make the writer anew and say it again.
+      resent_at = Clock::now();
+      fmt::print(stderr, "engram-demo-operator: no exploring step for 5 s; making the hri/mode writer anew and sending the mode again\n");
+      net_->mode.close();
+      if (auto st = net_->mode.open(net_->part, rt::topics::kMode); !st) {
+        fmt::print(stderr, "engram-demo-operator: {}\n", st.error().message);
+        return 1;
+      }
+      for (int i = 0; i < 150 && net_->mode.matched() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      send_mode(msg::MODE_EXPLORE);
     } else if (Clock::now() - progress_at > std::chrono::seconds(30)) {
       fmt::print(stderr, "engram-demo-operator: training made no progress for 30 s ({} of {} steps; no commands from engram-planner)\n",
                  sum_.train_steps, train);
