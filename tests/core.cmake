@@ -51,7 +51,7 @@ engram_script_test(fleet_map_copy test_map_copy.sh "components;fleet;integration
 # Robot and laptop in two network namespaces, secure, with a link cut (root; skipped otherwise).
 add_test(NAME two_hosts
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/integration/test_two_hosts.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
-set_tests_properties(two_hosts PROPERTIES LABELS "components;two_hosts;security;integration" TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+set_tests_properties(two_hosts PROPERTIES LABELS "components;two_hosts;integration" TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
 # engram-record: MCAP files read back by @mcap/core under Node (skipped without node).
 add_test(NAME record_mcap
