@@ -25,7 +25,8 @@ LinkJudge::Verdict LinkJudge::judge(std::uint64_t received, std::uint64_t writte
   return Verdict::Quiet;
 }
 
-void LinkJudge::restart(std::uint64_t written, std::int64_t now_ns) noexcept {
+void LinkJudge::restart(std::uint64_t written, std::int64_t now_ns, std::int64_t after_ns) noexcept {
+  if (after_ns >= 0) after_ns_ = after_ns;
   base_written_ = written;
   since_ns_ = now_ns;
 }
@@ -222,8 +223,7 @@ LinkHealer::Outcome LinkHealer::check(std::int64_t now_ns, std::string& why) {
         if (!w.recreated) w.recreated_ns = now_ns;
         ++w.recreated;
         // A tool tries again, after twice as long each time.
-        w.judge = LinkJudge(after_ns << std::min(w.recreated - 1, 6), s.o.samples);
-        w.judge.judge(received, written, now_ns);
+        w.judge.restart(written, now_ns, after_ns << std::min(w.recreated - 1, 6));
         break;
       }
     }

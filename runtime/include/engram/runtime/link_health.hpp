@@ -46,8 +46,9 @@ class LinkJudge {
   /// `received`: the reader's arrivals so far; `written`: the sum of what
   /// its writers last said they wrote on the topic; `now_ns`: monotonic.
   Verdict judge(std::uint64_t received, std::uint64_t written, std::int64_t now_ns) noexcept;
-  /// Evidence starts again from now (after the reader was made anew).
-  void restart(std::uint64_t written, std::int64_t now_ns) noexcept;
+  /// Evidence starts again from now (after the reader was made anew),
+  /// silence counting after `after_ns` when given (>= 0).
+  void restart(std::uint64_t written, std::int64_t now_ns, std::int64_t after_ns = -1) noexcept;
   /// How long it has heard nothing, and what the writers wrote meanwhile.
   std::int64_t quiet_ns(std::int64_t now_ns) const noexcept { return started_ ? now_ns - since_ns_ : 0; }
   std::uint64_t written_meanwhile(std::uint64_t written) const noexcept { return written - base_written_; }
