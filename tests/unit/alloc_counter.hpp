@@ -5,4 +5,7 @@
 namespace engram::test {
 /// Allocations so far, all threads.
 long allocations() noexcept;
+/// Allocations so far made by the calling thread only: for a step measured
+/// while other threads of the test (a saver, a DDS listener) may allocate.
+long allocations_on_this_thread() noexcept;
 }  // namespace engram::test

@@ -306,13 +306,13 @@ TEST(MemoryFile, WhatTheCycleLearnedIsSavedAtShutdownAndLoadsBack) {
       file.offer(s);  // the cycle's part; the saver thread writes it
     }
   // What offer() does in the cycle, a copy into a clusterer of the same
-  // configuration, allocates nothing (counted here, with no saver thread
-  // running beside it: the counter counts every thread).
+  // configuration, allocates nothing. Counted on this thread only: the saver
+  // thread may still be writing an earlier copy (CI's TSan build saw it).
   auto copy = make_clusterer(s.config().clusterer, s.features().dims(), s.features().tag());
   ASSERT_TRUE(copy);
-  const long before = engram::test::allocations();
+  const long before = engram::test::allocations_on_this_thread();
   copy.value()->copy_state_from(s.memory());
-  EXPECT_EQ(engram::test::allocations() - before, 0);
+  EXPECT_EQ(engram::test::allocations_on_this_thread() - before, 0);
   EXPECT_EQ(copy.value()->node_count(), s.memory().node_count());
   file.stop_and_save(s);
   file.report();
