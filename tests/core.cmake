@@ -109,7 +109,7 @@ set_tests_properties(install_tree PROPERTIES LABELS "install;integration" TIMEOU
 target_compile_definitions(test_actuation PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 engram_test(test_camera LABEL sim SOURCES unit/test_camera.cpp unit/alloc_counter.cpp LIBS engram_camera_sources engram_camera_sim)
 target_compile_definitions(test_camera PRIVATE ENGRAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-engram_test(test_memory_sync LABEL core SOURCES unit/test_memory_sync.cpp LIBS engram_planning)
+engram_test(test_memory_sync LABEL core SOURCES unit/test_memory_sync.cpp unit/alloc_counter.cpp LIBS engram_planning)
 engram_test(test_memory_service LABEL core SOURCES unit/test_memory_service.cpp unit/alloc_counter.cpp LIBS engram_clustering)
 engram_test(test_override_gate LABEL core SOURCES unit/test_override_gate.cpp LIBS engram_planning)
 engram_test(test_experience_map LABEL core SOURCES unit/test_experience_map.cpp unit/alloc_counter.cpp LIBS engram_map)

@@ -2,6 +2,7 @@
 add_library(engram_planning STATIC
   src/action.cpp
   src/belief.cpp
+  src/chain_rollback.cpp
   src/consolidation.cpp
   src/decision_cycle.cpp
   src/markov_chain.cpp

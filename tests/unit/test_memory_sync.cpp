@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "alloc_counter.hpp"
+#include "engram/planner/chain_rollback.hpp"
 #include "engram/planner/decision_cycle.hpp"
 
 using namespace engram::planner;
@@ -45,8 +47,14 @@ TEST(MemorySync, ARestartFromTheSameMemoryGoesOnAndFromAnOlderOneForgets) {
   ASSERT_TRUE(s.info(10, 64, 106, 106, false, v));
   EXPECT_EQ(v, V::Apply);
   // It restarts again, from a file saved before merge 1 of process 9.
+  // The chain goes back to version 102 (ChainRollback) or, where it cannot, is forgotten.
   ASSERT_TRUE(s.info(11, 64, 102, 102, false, v));
-  EXPECT_EQ(v, V::Forget);
+  EXPECT_EQ(v, V::Rollback);
+  EXPECT_EQ(s.rollback_to(), 102u);
+  EXPECT_EQ(s.rollback_from(), 106u);
+  EXPECT_EQ(s.rollbacks(), 1u);
+  EXPECT_EQ(s.forgotten(), 0u);
+  s.rollback_failed();
   EXPECT_EQ(s.last_reason(), MemorySync::Reason::Restarted);
   EXPECT_EQ(s.merge(11, 1, 103, 0), V::Apply);
   EXPECT_EQ(s.forgotten(), 1u);
@@ -60,7 +68,8 @@ TEST(MemorySync, MergesOfAProcessNotYetAnnouncedWaitForItsInfo) {
   EXPECT_EQ(s.merge(8, 1, 5, 100), V::Wait);  // a new process: its memory/info first
   ASSERT_TRUE(s.info(8, 64, 4, 4, true, v));      // merges queued: checked when the merge is taken
   EXPECT_EQ(v, V::Apply);
-  EXPECT_EQ(s.merge(8, 1, 5, 200), V::Forget);  // it started from version 4, the planner had 1
+  EXPECT_EQ(s.merge(8, 1, 5, 200), V::Rollback);  // it started from version 4, the planner had 1
+  EXPECT_EQ(s.rollback_to(), 4u);
   // A process that never announces itself is taken after the wait.
   EXPECT_EQ(s.merge(12, 1, 6, 1'000), V::Wait);
   EXPECT_EQ(s.merge(12, 1, 6, 2'000'000'000), V::Apply);
@@ -196,12 +205,14 @@ TEST(MemorySync, ARestartedPlannerChecksARestartedClusteringByItsVersion) {
   MemorySync newer(64);  // from a later save of a full memory: it merged since
   newer.resume(merged);
   ASSERT_TRUE(newer.info(9, 64, 42, 42, 0, 64, false, v));
-  EXPECT_EQ(v, V::Forget);
-  EXPECT_EQ(newer.last_reason(), MemorySync::Reason::Restarted);
+  EXPECT_EQ(v, V::Rollback);  // to a version newer than the one followed: ChainRollback cannot
+  EXPECT_GT(newer.rollback_to(), newer.rollback_from());
   MemorySync older(64);  // from an older save: it lost what the planner followed
   older.resume(growing);
   ASSERT_TRUE(older.info(9, 64, 25, 25, 0, 25, false, v));
-  EXPECT_EQ(v, V::Forget);
+  EXPECT_EQ(v, V::Rollback);
+  EXPECT_EQ(older.rollback_to(), 25u);
+  EXPECT_EQ(older.rollback_from(), 30u);
   MemorySync grew(64);  // a memory that is not full only grew: its ids hold
   grew.resume(growing);
   ASSERT_TRUE(grew.info(9, 64, 33, 33, 0, 33, false, v));
@@ -249,4 +260,124 @@ TEST(MemorySync, APerceptAheadOfTheMergesAppliedIsNotCaughtUp) {
   EXPECT_TRUE(s.caught_up(7, 2));
   EXPECT_TRUE(s.caught_up(9, 50)) << "another process: not the ids followed, nothing to wait for";
   EXPECT_TRUE(s.caught_up(0, 50)) << "a percept without an identity (an older clustering)";
+}
+
+// ChainRollback: a clustering restarted from its memory file of version V
+// brings the planner's chain back to what it was at V, not to nothing.
+namespace {
+// Whether two chains hold the same transitions.
+bool same_chain(const MarkovChain& a, const MarkovChain& b) {
+  if (a.nodes() != b.nodes() || a.actions() != b.actions()) return false;
+  for (std::uint32_t i = 0; i < a.nodes(); ++i)
+    for (std::uint32_t x = 0; x < a.actions(); ++x) {
+      if (a.total(i, x) != b.total(i, x)) return false;
+      for (const Successor& s : a.successors(i, x))
+        if (b.count(i, x, s.node) != s.count) return false;
+    }
+  return true;
+}
+void learn(MarkovChain& c, std::uint32_t seed) {
+  for (std::uint32_t k = 0; k < 20; ++k) c.record((seed + k) % 8, k % 3, (seed + 3 * k + 1) % 8);
+}
+}  // namespace
+
+TEST(ChainRollback, ARestartFromAFileGoesBackToTheChainAsItWasThen) {
+  const ChainConfig cfg{8, 3, 8};
+  MarkovChain live(cfg), out(cfg);
+  ChainRollback rb(cfg);
+  learn(live, 1);
+  rb.saved(10, live);  // file of version 10 on disk: base A
+  const MarkovChain at10 = live;
+  live.merge(2, 5, 7), rb.merged(11, 2, 5, 7);  // merge 1 of the memory, version 11
+  MarkovChain at11 = at10;
+  at11.merge(2, 5, 7);
+  learn(live, 2);
+  live.merge(0, 3, 6), rb.merged(12, 0, 3, 6);
+  rb.saved(12, live);  // file of version 12: base B
+  const MarkovChain at12 = live;
+  learn(live, 3);
+  live.merge(1, 4, 5), rb.merged(13, 1, 4, 5);
+  learn(live, 4);
+  EXPECT_EQ(rb.bases(), 2u);
+
+  // Restarted from file 12: base B as it was; merge 13 never happened.
+  out = live;
+  ASSERT_TRUE(rb.restore(12, 13, out));
+  EXPECT_TRUE(same_chain(out, at12));
+  EXPECT_EQ(rb.replayed(), 0u);
+  EXPECT_EQ(rb.dropped(), 1u);
+  EXPECT_GT(rb.base_transitions(), 0u);
+}
+
+TEST(ChainRollback, AFileNewerThanTheLastBaseIsTheOlderBaseWithTheLoggedMergesUpToIt) {
+  const ChainConfig cfg{8, 3, 8};
+  MarkovChain live(cfg), out(cfg);
+  ChainRollback rb(cfg);
+  learn(live, 1);
+  rb.saved(10, live);
+  MarkovChain expected = live;
+  live.merge(2, 5, 7), rb.merged(11, 2, 5, 7);
+  expected.merge(2, 5, 7);
+  live.merge(0, 3, 6), rb.merged(12, 0, 3, 6);
+  rb.saved(12, live);  // announced late: taken after merge 12 ...
+  // ... but the file a crash left is version 11 (saved between the merges):
+  // base B holds merge 12, so base A and merge 11 make it.
+  out = live;
+  ASSERT_TRUE(rb.restore(11, 12, out));
+  EXPECT_TRUE(same_chain(out, expected));
+  EXPECT_EQ(rb.replayed(), 1u);
+  EXPECT_EQ(rb.dropped(), 1u);
+  EXPECT_EQ(rb.bases(), 1u) << "base B held a merge that never happened";
+
+  // The restarted memory merges on (versions after 11 again): a second
+  // restart, from its first file, goes back through the same lineage.
+  live = out;
+  live.merge(1, 4, 7), rb.merged(12, 1, 4, 7);
+  rb.saved(12, live);
+  const MarkovChain second = live;
+  learn(live, 5);
+  out = live;
+  ASSERT_TRUE(rb.restore(12, 12, out));
+  EXPECT_TRUE(same_chain(out, second));
+}
+
+TEST(ChainRollback, WhatItCannotCoverLeavesTheChainAsItIs) {
+  const ChainConfig cfg{8, 3, 8};
+  MarkovChain live(cfg);
+  learn(live, 1);
+  const MarkovChain before = live;
+  MarkovChain out = live;
+  {
+    ChainRollback rb(cfg);  // no file announced yet: no base
+    EXPECT_FALSE(rb.restore(5, 10, out));
+  }
+  {
+    ChainRollback rb(cfg);
+    rb.saved(10, live);
+    EXPECT_FALSE(rb.restore(12, 11, out)) << "a file newer than the memory followed";
+    EXPECT_TRUE(rb.restore(10, 11, out));
+    rb.clear();  // the chain was forgotten
+    EXPECT_FALSE(rb.restore(10, 11, out));
+  }
+  {
+    ChainRollback rb(cfg, 2);  // a log of two merges
+    rb.saved(10, live);
+    rb.merged(11, 2, 5, 7), rb.merged(12, 0, 3, 6), rb.merged(13, 1, 4, 5);
+    EXPECT_FALSE(rb.restore(12, 13, out)) << "merge 11 left the log";
+  }
+  EXPECT_TRUE(same_chain(out, before));
+}
+
+TEST(ChainRollback, BasesAndRestoresAllocateNothing) {
+  const ChainConfig cfg{64, 3, 16};
+  MarkovChain live(cfg), out(cfg);
+  ChainRollback rb(cfg, 64);
+  for (std::uint32_t k = 0; k < 500; ++k) live.record(k % 64, k % 3, (k * 7) % 64);
+  const long before = engram::test::allocations_on_this_thread();
+  for (std::uint64_t v = 1; v <= 40; ++v) {
+    if (v % 10 == 0) rb.saved(v, live);
+    live.merge(1, 2, 63), rb.merged(v, 1, 2, 63);
+  }
+  EXPECT_TRUE(rb.restore(35, 40, out));
+  EXPECT_EQ(engram::test::allocations_on_this_thread() - before, 0);
 }

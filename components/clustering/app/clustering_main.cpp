@@ -43,6 +43,7 @@ class Clustering final : public rt::Component {
       fmt::print("engram-clustering: loaded {} nodes ({} steps) from {}{}\n", svc_->memory().node_count(), svc_->memory().steps(), file_,
                  svc_->whitener().active() ? ", features whitened" : "");
       whitened_.store(svc_->whitener().active(), std::memory_order_relaxed);
+      saver_.set_loaded(svc_->memory().version());
     }
     std::fflush(stdout);
     saver_.start(*svc_, file_);
@@ -111,6 +112,7 @@ class Clustering final : public rt::Component {
     if (const clustering::GoalRequest* g = goals_.next()) {
       if (msg::GoalNode* out = goal_nodes_.begin_publish()) {
         clustering::to_msg(svc_->answer(*g), *out);
+        out->memory_instance(ids_.instance());
         goal_nodes_.commit_publish();
       }
     }
@@ -127,7 +129,7 @@ class Clustering final : public rt::Component {
   }
 
   void fill_health(msg::Health& h) override {
-    ids_.write_info();  // memory/info, from this (health) thread only
+    ids_.write_info(saver_.saved_version());  // memory/info, from this (health) thread only
     h.learn_steps(learn_steps_.load());
     h.rejected(frames_.rejected() + goals_.reader.rejected());
     h.queue_drops(percepts_.drops() + ids_.merges.drops() + goal_nodes_.drops());

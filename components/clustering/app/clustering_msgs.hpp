@@ -173,8 +173,9 @@ class MergeOut final : public MergeListener {
   std::uint64_t instance() const noexcept { return instance_; }
   std::uint64_t seq() const noexcept { return seq_; }
   std::uint64_t sent() const noexcept { return sent_.load(std::memory_order_relaxed); }
-  /// Not real-time safe: writes memory/info. One thread only (health).
-  void write_info() {
+  /// Not real-time safe: writes memory/info, with the version of the newest
+  /// memory file on disk. One thread only (health).
+  void write_info(std::uint64_t saved_version) {
     msg::MemoryInfo info;
     info.instance(instance_);
     info.capacity(memory_->capacity());
@@ -182,6 +183,7 @@ class MergeOut final : public MergeListener {
     info.memory_version(version_.load(std::memory_order_relaxed));
     info.loaded_version(loaded_version_);
     info.merge_seq(seq_out_.load(std::memory_order_relaxed));
+    info.saved_version(saved_version);
     infos.write(info);
   }
   void close() { merges.close(), infos.close(); }

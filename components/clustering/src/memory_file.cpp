@@ -9,7 +9,11 @@ void MemoryFile::start(const MemoryService& s, std::string file) {
   if (file_.empty()) return;
   auto snap = make_clusterer(s.config().clusterer, s.features().dims(), s.features().tag());
   saver_ = std::make_unique<rt::SnapshotSaver<std::unique_ptr<Clusterer>>>(
-      std::move(snap).value(), [f = file_](const std::unique_ptr<Clusterer>& c) { return save_clusterer(f, *c); });
+      std::move(snap).value(), [f = file_, saved = saved_](const std::unique_ptr<Clusterer>& c) {
+        Status st = save_clusterer(f, *c);
+        if (st) saved->store(c->version(), std::memory_order_relaxed);
+        return st;
+      });
 }
 
 void MemoryFile::report() {
@@ -25,6 +29,7 @@ void MemoryFile::stop_and_save(const MemoryService& s) {
   if (auto st = save_clusterer(file_, s.memory()); !st)
     fmt::print(stderr, "engram-clustering: could not save the memory: {}\n", st.error().message);
   else
+    saved_->store(s.memory().version(), std::memory_order_relaxed),
     fmt::print("engram-clustering: saved {} nodes to {}\n", s.memory().node_count(), file_);
 }
 

@@ -22,11 +22,14 @@ MemorySync::Verdict MemorySync::switch_to(std::uint64_t instance, std::uint64_t 
   instance_ = instance;
   expected_ = 0;
   if (!restarted) return Verdict::Apply;
-  reason_ = Reason::Restarted;
-  ++forgotten_;
+  // Restarted from an older file: the chain goes back to that version when
+  // the caller can (ChainRollback), else it is forgotten (rollback_failed).
+  rollback_to_ = loaded_version;
+  rollback_from_ = version_;
+  ++rollbacks_;
   version_ = loaded_version;
   merged_ = false;  // a memory of its own now: the next merge or info says whether it is full
-  return Verdict::Forget;
+  return Verdict::Rollback;
 }
 
 bool MemorySync::info(std::uint64_t instance, std::uint32_t capacity, std::uint64_t loaded_version,

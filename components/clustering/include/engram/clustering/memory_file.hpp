@@ -1,6 +1,8 @@
 #pragma once
 // engram-clustering's memory file, and its configuration keys. Not
 // real-time safe unless marked.
+#include <atomic>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -20,6 +22,15 @@ class MemoryFile {
   void offer(const MemoryService& s) noexcept {
     if (saver_) saver_->try_fill([&s](std::unique_ptr<Clusterer>& c) { c->copy_state_from(s.memory()); });
   }
+  /// Real-time safe. The version of the newest memory file on disk written
+  /// by this process, or loaded at its start (set_loaded); 0 for none. What a
+  /// clustering restarted after a crash would load: the planner keeps its
+  /// chain as it was then (ChainRollback).
+  std::uint64_t saved_version() const noexcept { return saved_ ? saved_->load(std::memory_order_relaxed) : 0; }
+  /// Not real-time safe. The file loaded at start held memory version `v`.
+  void set_loaded(std::uint64_t v) noexcept {
+    if (saved_) saved_->store(v, std::memory_order_relaxed);
+  }
   /// Not real-time safe. Prints a failure of the saver thread, once each.
   void report();
   /// Not real-time safe. The last save, at shutdown.
@@ -29,6 +40,7 @@ class MemoryFile {
   std::string file_;
   std::unique_ptr<rt::SnapshotSaver<std::unique_ptr<Clusterer>>> saver_;
   std::uint64_t failures_ = 0;
+  std::shared_ptr<std::atomic<std::uint64_t>> saved_ = std::make_shared<std::atomic<std::uint64_t>>(0);
 };
 
 /// Not real-time safe. engram-clustering's configuration keys: the

@@ -34,6 +34,8 @@ class MemorySync {
     Wait,    // keep it queued: its process's memory/info has not come yet
     Forget,  // the ids no longer match: forget the chain, then apply it
     Skip,    // applied already (memory/merge's journal replays the recent merges to a late joiner): drop it
+    Rollback,  // the clustering restarted from its memory file: go back to the chain as it was at
+               // rollback_to() (ChainRollback), or, when that cannot be done, rollback_failed() and forget; then apply it
   };
   enum class Reason : std::uint8_t { None, Gap, Restarted, CapacityDiffers, MissedWhileAway };
 
@@ -76,6 +78,18 @@ class MemorySync {
   /// Waiting for that replay.
   bool replaying() const noexcept { return replay_wait_; }
 
+  /// After Rollback: the version the restarted memory loaded, and the one
+  /// the planner's ids followed until then.
+  std::uint64_t rollback_to() const noexcept { return rollback_to_; }
+  std::uint64_t rollback_from() const noexcept { return rollback_from_; }
+  /// Real-time safe. The chain could not go back to rollback_to(): it is forgotten (counted as such).
+  void rollback_failed() noexcept {
+    reason_ = Reason::Restarted;
+    ++forgotten_;
+  }
+  /// Rollbacks verdicts given (a restart from an older file).
+  std::uint64_t rollbacks() const noexcept { return rollbacks_; }
+
   Reason last_reason() const noexcept { return reason_; }
   /// Not real-time safe. Why the ids changed, in words, for a resync of
   /// `reason` with the merges `expected` and `got` (gap_expected(), gap_got()).
@@ -103,6 +117,7 @@ class MemorySync {
   std::uint64_t seen_loaded_ = 0;
   std::int64_t waiting_since_ = -1;
   std::uint64_t forgotten_ = 0, got_ = 0, gap_expected_ = 0;
+  std::uint64_t rollback_to_ = 0, rollback_from_ = 0, rollbacks_ = 0;
   std::uint32_t info_capacity_ = 0;
   Reason reason_ = Reason::None;
 };
