@@ -1,10 +1,18 @@
 #!/usr/bin/env bash
-# A restart loses nothing of what the operator asked (ctest label "faults"):
-# the sim pipeline explores, the operator sets the mode seek and a goal node,
-# then the planner is killed with SIGKILL. engram-launch starts it again; it
-# must come back in seek (the mode saved beside its chain file) with the same
-# goal (memory/goal_node is latched by the clustering, which kept running),
-# and with its learned chain.
+# A restart loses nothing of what the operator asked (ctest label "faults"),
+# on a memory of 24 nodes that fills at once and merges while the robot
+# explores a room it does not know yet (the realistic simulation: no two
+# views of a place are the same). Each robot component is killed in turn:
+#  1. the clustering, while exploring with a goal set: it comes back from a
+#     memory file older than the memory the planner followed (merges were
+#     made since), and the planner's chain goes back to what it was at that
+#     file (ChainRollback) instead of being forgotten; the goal is answered
+#     again by the restarted clustering and stands; the mode stays explore;
+#  2. the planner, in seek: it comes back in seek (the mode saved beside its
+#     chain file) with the same goal (memory/goal_node is latched by the
+#     clustering, which kept running), and with its learned chain;
+#  3. the actuator and the camera: the mode stays seek.
+# No planner ever forgets its chain.
 set -uo pipefail
 BIN=${1:?usage: test_restart_goal.sh BIN_DIR SOURCE_DIR}
 SRC=${2:?}
@@ -18,20 +26,77 @@ r = json.load(sys.stdin)[0]
 print({'mode': r['mode'], 'goal_node': r['goal_node']}['$1'])" 2> /dev/null
 }
 learned() { con status --timeout 2 2> /dev/null | grep -oE "[0-9]+ learned" | head -1 | awk '{print $1}'; }
-launch
+merges_sent() { con status --timeout 2 2> /dev/null | grep -E "^clustering" | grep -oE "[0-9]+ merges sent" | awk '{print $1}'; }
+started() { grep -c "started $1 pid" "$T/launch.log"; }
+pid_of() { grep -o "started $1 pid [0-9]*" "$T/launch.log" | tail -1 | awk '{print $4}'; }
+has_goal() { [ -n "$1" ] && [ "$1" != null ] && [ "$1" != -1 ] && [ "$1" != None ]; }
+chain_base=0 learned_base=0  # the chain's size at a known `learned` count
+launch ENGRAM_MEMORY_NODES=24 ENGRAM_SIM_PROFILE=realistic
 con mode explore > /dev/null || fail "mode explore"
-sleep 12
+out=$(con goal --node 3 2>&1) || fail "goal --node 3: $out"
+
+echo "== 1. the clustering, killed with a memory that merged since its file was saved"
+# A crash leaves the file of the last save, up to memory.save_period_s old;
+# whether the memory merged in those 0.5 s is chance. So the test keeps a
+# save aside, waits until the memory has merged since, freezes the
+# clustering, puts that save back and kills it: the restart loads a memory
+# older than the one the planner followed, as a crash would leave it.
+# Early, while the memory is young, it merges about once a second; the
+# planner keeps its chain as it was at the last three saves announced
+# (memory/info, once a second), so the save kept aside is at most 2 s old.
+for _ in $(seq 1 40); do [ -s "$ENGRAM_STATE_DIR/clustering.mem" ] && [ "$(merges_sent)" -gt 0 ] 2> /dev/null && break; sleep 0.25; done
+sleep 2  # a few saves announced: the planner holds its chain as it was then
+cp "$ENGRAM_STATE_DIR/clustering.mem" "$T/older.mem"
+m0=$(merges_sent) m1=$m0
+for _ in $(seq 1 8); do
+  m1=$(merges_sent)
+  [ "${m1:-0}" -gt "${m0:-0}" ] && break
+  sleep 0.25
+done
+goal0=$(robot goal_node)
+echo "   merges sent: ${m0:-?} when the save was kept aside, ${m1:-?} at the kill; goal node $goal0"
+CLU=$(pid_of clustering)
+kill -STOP "$CLU"
+cp "$T/older.mem" "$ENGRAM_STATE_DIR/clustering.mem.tmp" && mv "$ENGRAM_STATE_DIR/clustering.mem.tmp" "$ENGRAM_STATE_DIR/clustering.mem"
+kill -9 "$CLU"
+for _ in $(seq 1 50); do [ "$(started clustering)" -ge 2 ] && break; sleep 0.2; done
+[ "$(started clustering)" -ge 2 ] && pass "engram-launch started the clustering again" || fail "the clustering was not restarted"
+if [ "${m1:-0}" -gt "${m0:-0}" ]; then
+  for _ in $(seq 1 40); do grep -q "the chain went back" "$T/launch.log" && break; sleep 0.25; done
+  back=$(grep -h "the chain went back" "$T/launch.log" | tail -1)
+  echo "   planner: ${back:-nothing said}"
+  back_n=$(echo "$back" | grep -oE "\([0-9]+ transitions" | grep -oE "[0-9]+")
+  [ "${back_n:-0}" -gt 0 ] && pass "the planner's chain went back to the memory file's ($back_n transitions)" ||
+    fail "the planner's chain did not go back to the memory file's"
+  # The chain holds back_n transitions and grows from here; `learned` counts on.
+  chain_base=${back_n:-0} learned_base=$(learned)
+else
+  echo "   (no merge in 2 s: the file is the memory the planner followed, nothing to go back from)"
+  sleep 2
+fi
+mode2="" goal2=""
+for _ in $(seq 1 20); do
+  mode2=$(robot mode) goal2=$(robot goal_node)
+  [ "$mode2" = explore ] && has_goal "$goal2" && break
+  sleep 0.5
+done
+echo "   after: mode $mode2, goal node $goal2"
+[ "$mode2" = explore ] && pass "the planner explores on after the clustering's restart" || fail "mode '$mode2' after the clustering's restart, not explore"
+has_goal "$goal2" && pass "the goal stands again (node $goal2, answered by the restarted clustering)" ||
+  fail "no goal after the clustering's restart (goal node '$goal2')"
+
+echo "== 2. the planner, killed in seek"
+sleep 8
 con mode seek > /dev/null || fail "mode seek"
 out=$(con goal --node 3 2>&1) || fail "goal --node 3: $out"
 sleep 2
 goal0=$(robot goal_node) mode0=$(robot mode) learned0=$(learned)
 echo "   before: mode $mode0, goal node $goal0, $learned0 learned"
-[ "$mode0" = seek ] && [ -n "$goal0" ] && [ "$goal0" != null ] && [ "$goal0" != -1 ] || fail "the goal was not set (mode $mode0, goal $goal0)"
-PLANNER=$(grep -o 'started planner pid [0-9]*' "$T/launch.log" | tail -1 | awk '{print $4}')
+[ "$mode0" = seek ] && has_goal "$goal0" || fail "the goal was not set (mode $mode0, goal $goal0)"
 sleep 1  # a chain save (planner.save_period_s 0.5) after the goal
-kill -9 "$PLANNER"
-for _ in $(seq 1 50); do [ "$(grep -c 'started planner pid' "$T/launch.log")" -ge 2 ] && break; sleep 0.2; done
-[ "$(grep -c 'started planner pid' "$T/launch.log")" -ge 2 ] && pass "engram-launch started the planner again" || fail "the planner was not restarted"
+kill -9 "$(pid_of planner)"
+for _ in $(seq 1 50); do [ "$(started planner)" -ge 2 ] && break; sleep 0.2; done
+[ "$(started planner)" -ge 2 ] && pass "engram-launch started the planner again" || fail "the planner was not restarted"
 mode1="" goal1=""
 for _ in $(seq 1 20); do
   sleep 0.5
@@ -41,12 +106,22 @@ done
 # The chain it came back with, as the restarted planner said when it loaded it.
 chain1=$(grep -h "engram-planner: loaded a chain of" "$T/launch.log" | tail -1 | grep -oE "of [0-9]+ transitions" | awk '{print $2}')
 echo "   after: mode $mode1, goal node $goal1, a chain of ${chain1:-no} transitions loaded"
-
 [ "$mode1" = seek ] && pass "the restarted planner is in seek again" || fail "the restarted planner is in '$mode1', not seek"
 [ "$goal1" = "$goal0" ] && pass "the restarted planner has the goal node $goal0 again" || fail "goal node $goal1 after the restart, $goal0 before"
 # Saved every 0.5 s: the chain it loaded holds at least what it had learned 1 s before the kill.
-[ "${chain1:-0}" -ge "${learned0:-1}" ] 2> /dev/null && pass "the restarted planner kept its chain ($learned0 learned before, $chain1 transitions loaded)" ||
-  fail "the restarted planner's chain: ${chain1:-none} transitions loaded, $learned0 learned before"
+want=$(( chain_base + ${learned0:-1} - ${learned_base:-0} ))
+[ "${chain1:-0}" -ge "$want" ] 2> /dev/null && pass "the restarted planner kept its chain (at least $want transitions before, $chain1 loaded)" ||
+  fail "the restarted planner's chain: ${chain1:-none} transitions loaded, at least $want before ($chain_base at the rollback + $learned0 - $learned_base learned since)"
+
+for c in actuator camera; do
+  echo "== 3. the $c, killed"
+  kill -9 "$(pid_of $c)"
+  for _ in $(seq 1 50); do [ "$(started $c)" -ge 2 ] && break; sleep 0.2; done
+  [ "$(started $c)" -ge 2 ] && pass "engram-launch started the $c again" || fail "the $c was not restarted"
+  sleep 2
+  m=$(robot mode)
+  [ "$m" = seek ] && pass "the mode is still seek after the $c's restart" || fail "mode '$m' after the $c's restart, not seek"
+done
 if grep -q "forgot the chain" "$T/launch.log"; then fail "a planner forgot its chain: $(grep -h "forgot the chain" "$T/launch.log" | head -1)"; else pass "no chain forgotten"; fi
 echo "restart goal: $PASSES passed, $FAILS failed"
 [ $FAILS = 0 ]

@@ -301,8 +301,18 @@ TEST(ChainRollback, ARestartFromAFileGoesBackToTheChainAsItWasThen) {
   EXPECT_EQ(rb.bases(), 2u);
 
   // Restarted from file 12: base B as it was; merge 13 never happened.
+  // A goal at id 5 (a node that came after merge 13, (1, 4, 5), emptied
+  // it) did not exist at version 12; id 0 is the same node.
   out = live;
-  ASSERT_TRUE(rb.restore(12, 13, out));
+  std::uint32_t gone = 5, same = 0;
+  MarkovChain again = live;
+  ASSERT_TRUE(rb.restore(12, 13, out, &gone));
+  EXPECT_EQ(gone, engram::clustering::kNoNode);
+  ChainRollback rb2(cfg);
+  rb2.saved(12, at12);
+  rb2.merged(13, 1, 4, 5);
+  ASSERT_TRUE(rb2.restore(12, 13, again, &same));
+  EXPECT_EQ(same, 0u);
   EXPECT_TRUE(same_chain(out, at12));
   EXPECT_EQ(rb.replayed(), 0u);
   EXPECT_EQ(rb.dropped(), 1u);
@@ -323,8 +333,10 @@ TEST(ChainRollback, AFileNewerThanTheLastBaseIsTheOlderBaseWithTheLoggedMergesUp
   // ... but the file a crash left is version 11 (saved between the merges):
   // base B holds merge 12, so base A and merge 11 make it.
   out = live;
-  ASSERT_TRUE(rb.restore(11, 12, out));
+  std::uint32_t goal = 3;  // merge 12 (0, 3, 6) put node 6 at id 3: it was 6 at version 11
+  ASSERT_TRUE(rb.restore(11, 12, out, &goal));
   EXPECT_TRUE(same_chain(out, expected));
+  EXPECT_EQ(goal, 6u);
   EXPECT_EQ(rb.replayed(), 1u);
   EXPECT_EQ(rb.dropped(), 1u);
   EXPECT_EQ(rb.bases(), 1u) << "base B held a merge that never happened";
@@ -339,6 +351,23 @@ TEST(ChainRollback, AFileNewerThanTheLastBaseIsTheOlderBaseWithTheLoggedMergesUp
   out = live;
   ASSERT_TRUE(rb.restore(12, 12, out));
   EXPECT_TRUE(same_chain(out, second));
+}
+
+TEST(ChainRollback, ABaseThatLearnedFromANodeNewerThanTheFileIsNotUsed) {
+  const ChainConfig cfg{8, 3, 8};
+  MarkovChain live(cfg), out(cfg);
+  ChainRollback rb(cfg);
+  learn(live, 1);
+  rb.seen(10);
+  rb.saved(10, live);  // base A, version 10
+  const MarkovChain at10 = live;
+  rb.seen(14);  // a percept of version 14: a node made after file 12
+  learn(live, 2);
+  rb.saved(12, live);  // base B, version 14
+  out = live;
+  ASSERT_TRUE(rb.restore(12, 14, out));
+  EXPECT_TRUE(same_chain(out, at10)) << "base B names a node the restarted memory does not have";
+  EXPECT_EQ(rb.bases(), 1u);
 }
 
 TEST(ChainRollback, WhatItCannotCoverLeavesTheChainAsItIs) {

@@ -29,7 +29,7 @@ class Planner final : public rt::Component {
     const planner::DecisionCycleConfig dc = planner::decision_config_from(cfg);
     cycle_ = std::make_unique<planner::DecisionCycle>(dc);
     const std::uint32_t n = dc.chain.nodes;
-    memory_ = std::make_unique<planner::MemoryIn>(n);
+    memory_ = std::make_unique<planner::MemoryIn>(n, dc.chain);
     const std::string& chain = cfg.get_string("planner.chain_file");
     // A chain (or map) the operator sent (engram-console map copy) replaces the file.
     if (!chain.empty())
@@ -80,13 +80,17 @@ class Planner final : public rt::Component {
     if (files_.arrived()) return CycleResult::Stop;  // to start again with the chain that came (it said so)
     const std::int64_t now = rt::monotonic_ns();
     planner::DecisionCycle& dc = *cycle_;
-    if (!memory_->follow(dc, now)) return CycleResult::Stop;  // on_deactivate says why
+    bool resynced = false;
+    if (!memory_->follow(dc, now, resynced)) return CycleResult::Stop;  // on_deactivate says why
+    // The goal went with the old ids; one the restarted clustering answered already stands again.
+    if (resynced) requests_.resynced(dc, memory_->sync().followed().instance);
     if (requests_.apply(dc)) consolidations_.exploring_ended(dc);  // (off unless consolidation.history > 0)
     planner::CycleInput in;
     in.now_ns = now;
     if (const rt::ReadStatus ps = percepts_.read(memory_->sync(), now, percept_); ps != rt::ReadStatus::NoData) {
       in.percept = &percept_;
       in.percept_fresh = ps == rt::ReadStatus::NewData;
+      if (in.percept_fresh) memory_->saw(percepts_.reader.latest().memory_instance(), percepts_.reader.latest().memory_version());
     }
     if (const rt::ReadStatus as = states_.read_latest(); as != rt::ReadStatus::NoData) {
       const msg::ActuatorState& s = states_.latest();
@@ -135,10 +139,11 @@ class Planner final : public rt::Component {
     const std::uint64_t forgot = memory_->forgotten();
     // Health's status holds 96 characters: what tells a broken link comes first.
     h.status(fmt::format("mode {}{}, {} learned, {} unconfirmed, {} command readers, {} merges, {} percepts waited for merges ({} in vain), "
-                         "{} asked where, {} located{}{}",
+                         "{} asked where, {} located{}{}{}",
                          modes[static_cast<int>(requests_.mode()) & 3], localising_.load() ? " (localising)" : "", learned_.load(), unconfirmed_.load(), out_.commands.matched(),
                          memory_->applied(), percepts_.waited(), percepts_.timed_out(), asked_where_.load(), requests_.located(),
-                         forgot ? fmt::format(", {} memory resyncs", forgot) : "", consolidations_.status()));
+                         forgot ? fmt::format(", {} memory resyncs", forgot) : "",
+                         memory_->rolled_back() ? fmt::format(", {} rollbacks", memory_->rolled_back()) : "", consolidations_.status()));
   }
 
  private:

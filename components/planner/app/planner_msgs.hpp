@@ -12,6 +12,7 @@
 
 #include "engram/clustering/memory.hpp"
 #include "engram/planner/wire.hpp"
+#include "engram/planner/chain_rollback.hpp"
 #include "engram/planner/decision_cycle.hpp"
 #include "engram/planner/memory_sync.hpp"
 #include "engram/planner/override_gate.hpp"
@@ -121,32 +122,41 @@ class MemoryIn {
  public:
   rt::Reader<msg::NodeMerge> merges;
   rt::Reader<msg::MemoryInfo> infos;
-  explicit MemoryIn(std::uint32_t capacity) : sync_(capacity) {}
+  MemoryIn(std::uint32_t capacity, const ChainConfig& chain) : sync_(capacity), rollback_(chain) {}
   MemorySync& sync() noexcept { return sync_; }
-  /// Real-time safe. False when the memory cannot be followed at all (its capacity differs).
-  bool follow(DecisionCycle& dc, std::int64_t now_ns) noexcept {
-    MemorySync::Verdict v = sync_.tick(now_ns);
-    if (v == MemorySync::Verdict::Forget) dc.forget_memory();
+  /// Real-time safe (a rollback is bounded: ChainRollback). False when the
+  /// memory cannot be followed at all (its capacity differs). `resynced`:
+  /// the ids changed (the chain went back or was forgotten) in this call.
+  bool follow(DecisionCycle& dc, std::int64_t now_ns, bool& resynced) noexcept {
+    resynced = false;
+    resync(sync_.tick(now_ns), dc, resynced);
     if (infos.read_latest() == rt::ReadStatus::NewData) {
       const msg::MemoryInfo& i = infos.latest();
+      MemorySync::Verdict v = MemorySync::Verdict::Apply;
       if (!sync_.info(i.instance(), i.capacity(), i.loaded_version(), i.memory_version(), i.merge_seq(), i.node_count(),
                       merges.front() != nullptr, v))
         return false;
-      if (v == MemorySync::Verdict::Forget) dc.forget_memory();
+      resync(v, dc, resynced);
     }
     while (msg::NodeMerge* m = merges.front()) {
-      v = sync_.merge(m->instance(), m->merge_seq(), m->memory_version(), now_ns);
+      const MemorySync::Verdict v = sync_.merge(m->instance(), m->merge_seq(), m->memory_version(), now_ns);
       if (v == MemorySync::Verdict::Wait) break;  // for its process's memory/info
       if (v == MemorySync::Verdict::Skip) {  // replayed by the journal, applied before the restart
         merges.pop();
         skipped_.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
-      if (v == MemorySync::Verdict::Forget) dc.forget_memory();
+      resync(v, dc, resynced);
       dc.apply_merge(m->kept(), m->removed(), m->moved());
+      rollback_.merged(m->memory_version(), m->kept(), m->removed(), m->moved());
       merges.pop();
       applied_.fetch_add(1, std::memory_order_relaxed);
     }
+    // The chain as it is when a newer memory file is on disk: where a crash
+    // of the clustering would take it back to. (Once the merges queued
+    // before it are applied; the info of a process not followed yet waits.)
+    if (const msg::MemoryInfo& i = infos.latest(); i.instance() != 0 && !merges.front() && i.instance() == sync_.followed().instance)
+      rollback_.saved(i.saved_version(), dc.chain());
     // For the health thread: copies, not the sync's own fields.
     forgotten_.store(sync_.forgotten(), std::memory_order_relaxed);
     reason_.store(static_cast<int>(sync_.last_reason()), std::memory_order_relaxed);
@@ -154,11 +164,23 @@ class MemoryIn {
     got_.store(sync_.gap_got(), std::memory_order_relaxed);
     return true;
   }
+  /// Real-time safe. The cycle takes a percept of process `instance` at memory version `version`.
+  void saw(std::uint64_t instance, std::uint64_t version) noexcept {
+    if (instance != 0 && instance == sync_.followed().instance) rollback_.seen(version);
+  }
+  std::uint64_t rolled_back() const noexcept { return rolled_back_.load(std::memory_order_relaxed); }
   std::uint64_t applied() const noexcept { return applied_.load(std::memory_order_relaxed); }
   std::uint64_t skipped() const noexcept { return skipped_.load(std::memory_order_relaxed); }
   std::uint64_t forgotten() const noexcept { return forgotten_.load(std::memory_order_relaxed); }
   /// Not real-time safe (health thread). Says why, once per resync.
   void report() {
+    if (const std::uint64_t r = rolled_back(); r > reported_rollbacks_) {
+      reported_rollbacks_ = r;
+      fmt::print(stderr, "engram-planner: the clustering restarted from its memory file (version {}); the chain went back "
+                         "to what it was then ({} transitions, {} merges replayed, {} newer ones undone), the belief was "
+                         "dropped{}\n", rollback_to_.load(), rollback_transitions_.load(), rollback_replayed_.load(),
+                 rollback_dropped_.load(), goal_words(rollback_goal_.load()));
+    }
     const std::uint64_t f = forgotten();
     if (f <= reported_) return;
     reported_ = f;
@@ -171,8 +193,48 @@ class MemoryIn {
   void close() { merges.close(), infos.close(); }
 
  private:
+  // A verdict that changes the ids: the chain goes back (Rollback, when
+  // ChainRollback covers the file the clustering loaded) or is forgotten.
+  void resync(MemorySync::Verdict v, DecisionCycle& dc, bool& resynced) noexcept {
+    if (v == MemorySync::Verdict::Rollback) {
+      const std::uint32_t had = dc.goal();
+      std::uint32_t goal = had;
+      if (!dc.uses_map() && rollback_.restore(sync_.rollback_to(), sync_.rollback_from(), dc.chain(), &goal)) {
+        dc.rolled_back();
+        // The goal as the restarted memory numbers it (the console's node
+        // goal is not sent again; an image goal is answered again anyway).
+        if (goal != clustering::kNoNode) dc.set_goal(goal);
+        rollback_goal_.store(had == clustering::kNoNode ? kNoGoal : goal, std::memory_order_relaxed);
+        rollback_to_.store(sync_.rollback_to(), std::memory_order_relaxed);
+        rollback_transitions_.store(dc.chain().transitions(), std::memory_order_relaxed);
+        rollback_replayed_.store(rollback_.replayed(), std::memory_order_relaxed);
+        rollback_dropped_.store(rollback_.dropped(), std::memory_order_relaxed);
+        rolled_back_.fetch_add(1, std::memory_order_relaxed);
+        resynced = true;
+        return;
+      }
+      sync_.rollback_failed();
+      v = MemorySync::Verdict::Forget;
+    }
+    if (v != MemorySync::Verdict::Forget) return;
+    dc.forget_memory();
+    rollback_.clear();
+    resynced = true;
+  }
+
+  static constexpr std::uint32_t kNoGoal = clustering::kNoNode - 1;  // none was set
+  static std::string goal_words(std::uint32_t g) {
+    if (g == kNoGoal) return "";
+    if (g == clustering::kNoNode) return ", and the goal, whose node the memory did not have then";
+    return fmt::format(", the goal is node {} as that memory numbers it", g);
+  }
+
   MemorySync sync_;
+  ChainRollback rollback_;
+  std::atomic<std::uint32_t> rollback_goal_{kNoGoal};
   std::atomic<std::uint64_t> applied_{0}, skipped_{0}, forgotten_{0}, expected_{0}, got_{0};
+  std::atomic<std::uint64_t> rolled_back_{0}, rollback_to_{0}, rollback_transitions_{0}, rollback_replayed_{0}, rollback_dropped_{0};
+  std::uint64_t reported_rollbacks_ = 0;
   std::atomic<int> reason_{0};
   std::uint64_t reported_ = 0;
 };
@@ -242,13 +304,7 @@ class RequestsIn {
       explored = dc.mode() == Mode::Explore && m != Mode::Explore;
       dc.set_mode(m, modes.latest().learning());
     }
-    if (goals.read_latest() == rt::ReadStatus::NewData) {
-      const msg::GoalNode& g = goals.latest();
-      goal_seq_ = g.goal_seq();
-      if (g.valid()) dc.set_goal(g.node());
-      else if (g.unknown_place()) dc.set_unknown_goal();  // nothing in memory looks like it: ask
-      else dc.clear_goal();
-    }
+    if (goals.read_latest() == rt::ReadStatus::NewData) take_goal(dc);
     if (locates.read_latest() == rt::ReadStatus::NewData) {
       dc.locate(locates.latest().node());
       located_.fetch_add(1, std::memory_order_relaxed);
@@ -256,6 +312,13 @@ class RequestsIn {
     mode_.store(static_cast<int>(dc.mode()), std::memory_order_relaxed);
     learning_.store(dc.learning(), std::memory_order_relaxed);
     return explored;
+  }
+  /// Real-time safe. The memory's ids changed (MemoryIn::follow's
+  /// `resynced`) and the goal went with them: the last memory/goal_node
+  /// stands again when the clustering process now followed answered it (it
+  /// names that memory's nodes); an older one waits for the new answer.
+  void resynced(DecisionCycle& dc, std::uint64_t instance) noexcept {
+    if (instance != 0 && goals.latest().memory_instance() == instance) take_goal(dc);
   }
   bool learning() const noexcept { return learning_.load(std::memory_order_relaxed); }
   /// Real-time safe. The mode as it is now (at start, before any request).
@@ -276,6 +339,13 @@ class RequestsIn {
   std::atomic<std::uint64_t> located_{0};
   std::atomic<int> mode_{0};
   std::atomic<bool> learning_{true};
+  void take_goal(DecisionCycle& dc) noexcept {
+    const msg::GoalNode& g = goals.latest();
+    goal_seq_ = g.goal_seq();
+    if (g.valid()) dc.set_goal(g.node());
+    else if (g.unknown_place()) dc.set_unknown_goal();  // nothing in memory looks like it: ask
+    else dc.clear_goal();
+  }
   std::uint64_t goal_seq_ = 0;
 };
 

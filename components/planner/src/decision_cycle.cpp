@@ -105,6 +105,19 @@ void DecisionCycle::forget_memory() noexcept {
     return;
   }
   chain_.clear();
+  forget_ids();
+}
+
+void DecisionCycle::rolled_back() noexcept {
+  if (uses_map()) {
+    forget_memory();
+    return;
+  }
+  forget_ids();
+  begin_localising();
+}
+
+void DecisionCycle::forget_ids() noexcept {
   history_.clear();
   linked_action_ = History::kBreak;
   belief_.reset();

@@ -147,6 +147,12 @@ class DecisionCycle {
   /// the belief and the goal took them for (a lost merge, a memory that
   /// restarted from an older file): forget all three and learn again.
   void forget_memory() noexcept;
+  /// Real-time safe. The memory restarted from an older file and the chain
+  /// went back to what it was then (ChainRollback, on chain()): the belief,
+  /// the goal and the ring of views named nodes of the memory that was
+  /// lost, and go; the robot finds where it is again before goals
+  /// (begin_localising). With map.kind=experience, as forget_memory().
+  void rolled_back() noexcept;
   /// Real-time safe. The goal image matches nothing in memory: the next decision asks for help (no path).
   void set_unknown_goal() noexcept;
   /// Real-time safe. A person says where the robot is: the belief becomes that node.
@@ -190,6 +196,7 @@ class DecisionCycle {
   std::uint64_t ambiguous_asked() const noexcept { return ambiguous_asked_; }
 
  private:
+  void forget_ids() noexcept;  // the belief, the goal, the ring: what named the memory's nodes
   void correct_with(const PerceptInput& p) noexcept;
   // The chain learns from -(the action in flight)-> to, and with
   // inverse_spins the opposite spin's way back.
