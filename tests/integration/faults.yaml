@@ -2,7 +2,8 @@
 # repeats and memory saves every 0.5 s (so that a kill lands during one).
 # ENGRAM_BIN_DIR (set by the test) names the binaries' folder; ENGRAM_MEMORY_NODES
 # (default 1024) the memory's capacity, small to make a memory that merges;
-# ENGRAM_SIM_PROFILE (default ideal) the simulation's profile.
+# ENGRAM_SIM_PROFILE (default ideal) the simulation's profile; ENGRAM_MEMORY_SAVE_S
+# (default 0.5) the memory's save period.
 name: faults
 bin_dir: ../../build/bin
 backoff_initial_s: 0.2
@@ -23,7 +24,7 @@ components:
     config: ../../config/clustering.yaml
     set: ["loop.period_us=4000", "rt.fifo_priority=0", "memory.file=${ENGRAM_STATE_DIR}/clustering.mem",
           "memory.nodes=${ENGRAM_MEMORY_NODES:-1024}",
-          "memory.save_period_s=0.5"]
+          "memory.save_period_s=${ENGRAM_MEMORY_SAVE_S:-0.5}"]
     restart: on-failure
   - name: planner
     binary: engram-planner
