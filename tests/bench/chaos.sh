@@ -19,7 +19,9 @@
 # Recovery is the time from the end of a fault until the planner decides
 # again (a planner/command after it). The last line of output is one JSON
 # object: faults {kind: {injected, recovered, recovery_s {p50, p99}}},
-# chain_forgotten (times a restarted planner forgot its chain), restarts,
+# chain_forgotten (times a restarted planner forgot its chain),
+# chain_rolled_back (times the chain went back to a restarted clustering's
+# memory file instead), restarts,
 # watchdog_kills, files_lost (memory or chain file that does not load
 # after the run), rss_growth_pct, fds_growth, shm_growth (second half
 # against the first), goals_after_recovery {started, reached} (goals started
@@ -215,7 +217,8 @@ files_lost = int("loaded a chain" not in reload) + int("engram-clustering: loade
 res = {
     "minutes": minutes, "seed": seed, "load": load, "faults": out, "all_recovered": recovered_all,
     "restarts": launch.count("restarting "), "watchdog_kills": launch.count("missed its watchdog"),
-    "chain_forgotten": launch.count("forgot the chain"), "files_lost": files_lost,
+    "chain_forgotten": launch.count("forgot the chain"), "chain_rolled_back": launch.count("the chain went back"),
+    "files_lost": files_lost,
     "rss_growth_pct": round(100.0 * (rss3 - rss1) / rss1, 1) if rss1 else None,
     "fds_growth": int(fds3 - fds1), "shm_growth": int(shm3 - shm1),
     "goals_after_recovery": {"started": started, "reached": reached},
