@@ -165,8 +165,11 @@ int cmd_goal(rt::Participant& p, const Opts& o) {
       answers.pop();
     }
   }
+  // Matched but silent, one way or the other (a secure link can start so):
+  // the same goal again is harmless, so once more on a new
+  // participant.
   fmt::print(stderr, "engram-console: the goal was sent but engram-clustering did not answer within 5 s\n");
-  return 1;
+  return kNobodyListening;
 }
 
 // One reliable command sample to engram-planner, acknowledged: 0, else 1
@@ -434,8 +437,10 @@ int cmd_mode(rt::Participant& p, const Opts& o) {
   }
   w.write(r);
   if (!acknowledged(w)) {
+    // Matched but silent (a secure link can start so): the same request
+    // again is harmless, so once more on a new participant.
     fmt::print(stderr, "engram-console: the mode request was not acknowledged within 5 s\n");
-    return 1;
+    return kNobodyListening;
   }
   fmt::print("mode {} (learning {})\n", m, learn);
   return 0;

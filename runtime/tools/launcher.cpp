@@ -438,6 +438,11 @@ int run_launch(const LaunchSpec& spec) {
     if (config_error && s.restart != RestartPolicy::Never && !stopping)
       fmt::print(stderr, "[launch] {} exited with a configuration error (code 2): not restarting it\n", s.name);
     if (!stopping && want && c.restarts < s.max_restarts) {
+      // A process killed by a signal left its shared-memory ports behind:
+      // remove them before it starts again (segments in use are kept), or
+      // /dev/shm grows with every crash and a restarted process may match
+      // a dead port and stay deaf (Fast DDS 2.9, eProsima/Fast-DDS#2811).
+      if (spec.shm_clean && WIFSIGNALED(st)) clean_shm();
       const double delay = std::min(spec.backoff_max_s, spec.backoff_initial_s * std::pow(2.0, c.restarts));
       ++c.restarts;
       c.next_start = now_s() + delay;
