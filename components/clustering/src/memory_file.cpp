@@ -26,11 +26,12 @@ void MemoryFile::report() {
 void MemoryFile::stop_and_save(const MemoryService& s) {
   if (!saver_) return;
   saver_->stop();
-  if (auto st = save_clusterer(file_, s.memory()); !st)
+  if (auto st = save_clusterer(file_, s.memory()); !st) {
     fmt::print(stderr, "engram-clustering: could not save the memory: {}\n", st.error().message);
-  else
-    saved_->store(s.memory().version(), std::memory_order_relaxed),
+  } else {
+    saved_->store(s.memory().version(), std::memory_order_relaxed);
     fmt::print("engram-clustering: saved {} nodes to {}\n", s.memory().node_count(), file_);
+  }
 }
 
 /// engram-clustering's configuration keys.
