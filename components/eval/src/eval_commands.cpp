@@ -52,6 +52,8 @@ ConfigSchema eval_schema() {
              "diagnostic, with labelled_memory and learn_in_episodes=false: the chain learned from the true states, not the percepts");
   s.add_bool("diagnose.true_goal", false, "diagnostic, with labelled_memory: the goal image taken for the goal's true state");
   s.add_int("trace_goals", 0, 0, 1000000, "diagnostic: print every cycle of the first N goals to stderr");
+  s.add_string("diagnose.walk_file", "",
+               "diagnostic (with consolidation.history >= train_steps): write the training walk (action, true state, matches) to this file");
   s.add_string("save_memory", "", "a folder to write the memory and chain (or map) to at the end (memory.mem, chain.mem)");
   s.add_string("memory_from", "",
                "a folder save_memory wrote: start from that memory and chain (or map); with train_steps=0 no exploring at all "
@@ -134,6 +136,7 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.true_chain = c.get_bool("diagnose.true_chain");
   e.true_goal = c.get_bool("diagnose.true_goal");
   e.trace_goals = static_cast<std::uint32_t>(c.get_int("trace_goals"));
+  e.walk_file = c.get_string("diagnose.walk_file");
   e.save_memory = c.get_string("save_memory");
   e.memory_from = c.get_string("memory_from");
   planner::belief_config_into(c, e.decision);

@@ -283,7 +283,9 @@ struct EvalRun {
     in.actuator = &act;
     in.has_override = has_override;
     in.override_action = override_action;
+    const std::uint32_t kept = cycle.history().size();
     const planner::CycleOutput& out = cycle.step(in);
+    if (!cfg.walk_file.empty() && cycle.history().size() != kept) walk_states.push_back(optimal.state_index(at));
     // The evaluator's own record of which true state each experience's sure
     // views came from; the map never sees it.
     if (map_on && out.decided &&
@@ -338,8 +340,24 @@ struct EvalRun {
     // The night after the day's exploration: the chain re-learned from it
     // (with consolidation.history > 0; engram-planner does the same when
     // exploring ends).
+    if (!cfg.walk_file.empty()) write_walk();
     if (!cfg.oracle_memory && !cfg.true_chain) r.relabelled = cycle.consolidate().relabelled;
     cycle.set_mode(planner::Mode::Seek, cfg.learn_in_episodes);
+  }
+
+  // diagnose.walk_file: the walk the chain learned from, with its true states.
+  void write_walk() {
+    std::FILE* f = std::fopen(cfg.walk_file.c_str(), "w");
+    if (!f) return;
+    const planner::History& h = cycle.history();
+    const std::size_t n = std::min<std::size_t>(h.size(), walk_states.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      const planner::History::Step& st = h.at(static_cast<std::uint32_t>(h.size() - n + i));
+      std::fprintf(f, "%u %d", st.action, walk_states[walk_states.size() - n + i]);
+      for (std::uint8_t k = 0; k < st.count; ++k) std::fprintf(f, " %u %.6g", st.matches[k].node, st.matches[k].distance);
+      std::fprintf(f, "\n");
+    }
+    std::fclose(f);
   }
 
   // Coverage, and the memory's quality on the views of every reachable pose.
@@ -654,6 +672,7 @@ struct EvalRun {
   std::uint64_t reached_recognised = 0, reached_unrecognised = 0;
   std::vector<double> ratios;
   std::vector<double> lost;  // per episode: steps before the belief was first right
+  std::vector<int> walk_states;  // diagnose.walk_file: the true state of each step the history kept
   std::uint32_t successes = 0, node_reached = 0;
   std::uint64_t loop_steps = 0;
 };

@@ -58,6 +58,11 @@ struct EvalConfig {
   /// Diagnostic: print every cycle of the first N goals (true state, percept,
   /// belief and their states, action, optimal action) to stderr.
   std::uint32_t trace_goals = 0;
+  /// Diagnostic (needs consolidation.history >= train_steps): a file to
+  /// write the training walk to, one line per step the chain learned from:
+  /// the action that led to it (255: none), the true state, then the
+  /// percept's matches (node distance ...) in the final memory's ids.
+  std::string walk_file;
   /// A folder to write the memory and the chain (or map) to at the end of
   /// the run (memory.mem, chain.mem): a robot's learning, to give to another.
   std::string save_memory;
