@@ -113,6 +113,7 @@ engram_test(test_memory_sync LABEL core SOURCES unit/test_memory_sync.cpp unit/a
 engram_test(test_memory_service LABEL core SOURCES unit/test_memory_service.cpp unit/alloc_counter.cpp LIBS engram_clustering)
 engram_test(test_override_gate LABEL core SOURCES unit/test_override_gate.cpp LIBS engram_planning)
 engram_test(test_experience_map LABEL core SOURCES unit/test_experience_map.cpp unit/alloc_counter.cpp LIBS engram_map)
+engram_test(test_motion_grid LABEL core SOURCES unit/test_motion_grid.cpp unit/alloc_counter.cpp LIBS engram_map)
 
 # A short chaos run: faults at random (kill -9, SIGSTOP, a hang past the
 # watchdog, malformed samples) while the demo operator explores and gives goals.

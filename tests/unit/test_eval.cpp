@@ -445,3 +445,21 @@ TEST(Eval, AMemorySavedByOneRunTeachesAnotherThatNeverExplores) {
   EXPECT_EQ(after, bytes);
   std::filesystem::remove_all(dir);
 }
+
+// policy.explore=grid: exploring goes to the nearest place and heading that
+// the measured motion has not been to. With exact odometry it covers the
+// default world in 1000 steps, where novelty exploring (the default) covers
+// little more than half, even with a memory too coarse (64 nodes for 416
+// states) to tell neighbours apart.
+TEST(Eval, ExploringByTheMotionGridCoversTheWorldWithExactOdometry) {
+  const World w = load("default");
+  EvalConfig c = small(clustering::ClustererKind::Bsoc);
+  c.train_steps = 1000;
+  c.goals = 0;
+  auto novelty = run_eval(w, c);
+  c.policy.explore = planner::ExploreRule::Grid;
+  auto grid = run_eval(w, c);
+  ASSERT_TRUE(novelty && grid);
+  EXPECT_GE(grid->coverage, 0.95);
+  EXPECT_GT(grid->coverage, novelty->coverage + 0.2);
+}

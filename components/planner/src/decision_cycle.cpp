@@ -23,12 +23,18 @@ map::MapConfig map_config(const DecisionCycleConfig& c) {
   m.actions = c.chain.actions;
   return m;
 }
+map::MotionGridConfig grid_config(const DecisionCycleConfig& c) {
+  map::MotionGridConfig g = c.grid;
+  if (c.policy.explore != ExploreRule::Grid) g.size = 16;  // unused
+  return g;
+}
 }  // namespace
 
 DecisionCycle::DecisionCycle(const DecisionCycleConfig& cfg)
     : cfg_(with_map(cfg)),
       chain_(cfg_.chain),
       map_(map_config(cfg_)),
+      grid_(grid_config(cfg_)),
       policy_(cfg_.policy, cfg_.chain),
       belief_(cfg_.chain.nodes, cfg_.belief),
       history_(cfg_.consolidation.history) {}
@@ -153,6 +159,8 @@ void DecisionCycle::locate(std::uint32_t node) noexcept {
 void DecisionCycle::relocated() noexcept {
   belief_.reset();
   map_.relocated();
+  grid_.relocated();
+  grid_visited_ = false;
   in_flight_ = false;
   prev_node_ = kNoNode;
   linked_action_ = History::kBreak;
@@ -218,6 +226,13 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
     in_flight_since_ = in.now_ns;  // the body is still at it: wait on
   if (in_flight_) {
     const bool done = in.actuator && in.actuator->command_seq == in_flight_seq_ && in.actuator->done;
+    if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns && cfg_.policy.explore == ExploreRule::Grid) {
+      if (in.actuator->has_odometry)
+        grid_.moved(in_flight_action_ == Action::Forward || in_flight_action_ == Action::Back, in.actuator->odometry,
+                    prev_node_ != kNoNode && p->node == prev_node_);
+      else
+        grid_blind_ = true;  // without measured motion a stall cannot be told from a step
+    }
     if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns && uses_map()) {
       if (p->node < clustering::kNoNode) map_outcome(*p, *in.actuator);
       in_flight_ = false;
@@ -277,6 +292,19 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   pin.has_override = in.has_override;
   pin.override_action = in.override_action;
   pin.new_view = have && (!decided_any_ || p->frame_seq != last_decided_frame_);
+  if (cfg_.policy.explore == ExploreRule::Grid && !grid_blind_ && have) {
+    if (!grid_visited_) {
+      grid_.visit();
+      grid_visited_ = true;
+    }
+    if (policy_.mode() == Mode::Explore || localising_) {
+      const map::Motion m = grid_.next();
+      pin.explore_hint = m == map::Motion::Forward     ? Action::Forward
+                         : m == map::Motion::TurnLeft  ? Action::SpinLeft
+                         : m == map::Motion::TurnRight ? Action::SpinRight
+                                                       : Action::Stop;
+    }
+  }
   std::array<Hypothesis, kMaxCandidates> hyp{};
   if (uses_map()) pin.hypotheses = std::span<const Hypothesis>(map_hyp.data(), map_hyp_n);
   else if (cfg_.use_belief && have && belief_.valid()) pin.hypotheses = std::span<const Hypothesis>(hyp.data(), belief_.top(hyp));

@@ -6,8 +6,9 @@ namespace engram::planner {
 
 void add_policy_schema(ConfigSchema& s) {
   s.add_string("policy.explore", "novelty",
-               "exploration rule: random, novelty (untried actions likelier), frontier (to the nearest node with an untried action)",
-               {"random", "novelty", "frontier"});
+               "exploration rule: random, novelty (untried actions likelier), frontier (to the nearest node with an untried action), "
+               "grid (to the nearest place and heading the measured motion has not been to; needs odometry)",
+               {"random", "novelty", "frontier", "grid"});
   s.add_double("policy.novelty_c", 0.2, 0.001, 1e6, "novelty: chance of action a is c / (c + n(i, a))");
   s.add_string("policy.estimate", "slack", "step budget rule", {"slack", "patience"});
   s.add_double("policy.slack", 4.0, 1.0, 100.0,
@@ -81,6 +82,11 @@ void add_map_schema(ConfigSchema& s) {
   s.add_double("map.relax_rate", 0.5, 0.0, 1.0, "share of a link's pose error corrected per relaxation");
   s.add_double("map.nominal_forward_m", 0.5, 0.0, 100.0, "the forward distance assumed when the actuator reports no odometry");
   s.add_double("map.nominal_turn_deg", 45.0, 0.0, 180.0, "the spin assumed when the actuator reports no odometry");
+  s.add_int("map.grid_cells", 256, 16, 4096,
+            "policy.explore=grid: cells per side of the dead-reckoned grid (it wraps; 256 cells of half a step is 64 steps)");
+  s.add_double("map.grid_cell_m", 0.0, 0.0, 100.0, "policy.explore=grid: the grid's cell side (0: half the first forward measured)");
+  s.add_int("map.grid_forget", 0, 0, 100'000'000, "policy.explore=grid: a visit counts for this many steps (0: for ever); older ground is new again");
+  s.add_int("map.grid_search", 40'000, 16, 4'000'000, "policy.explore=grid: states the search for the nearest unvisited one reads at most per decision");
 }
 
 void map_config_into(const Config& c, DecisionCycleConfig& d) {
@@ -102,6 +108,10 @@ void map_config_into(const Config& c, DecisionCycleConfig& d) {
   m.view_led = c.get_bool("map.view_led");
   m.landing_share = c.get_double("map.landing_share");
   m.local_hops = static_cast<std::uint32_t>(c.get_int("map.local_hops"));
+  d.grid.size = static_cast<std::uint32_t>(c.get_int("map.grid_cells"));
+  d.grid.cell_m = static_cast<float>(c.get_double("map.grid_cell_m"));
+  d.grid.search_budget = static_cast<std::uint32_t>(c.get_int("map.grid_search"));
+  d.grid.forget = static_cast<std::uint32_t>(c.get_int("map.grid_forget"));
   d.nominal_forward_m = static_cast<float>(c.get_double("map.nominal_forward_m"));
   d.nominal_turn_rad = static_cast<float>(c.get_double("map.nominal_turn_deg") * 3.14159265358979323846 / 180.0);
 }
@@ -126,7 +136,10 @@ void belief_config_into(const Config& c, DecisionCycleConfig& d) {
 PolicyConfig policy_config_from(const Config& c) {
   PolicyConfig p;
   const std::string explore = c.get_string("policy.explore");
-  p.explore = explore == "random" ? ExploreRule::Random : explore == "frontier" ? ExploreRule::Frontier : ExploreRule::Novelty;
+  p.explore = explore == "random"     ? ExploreRule::Random
+              : explore == "frontier" ? ExploreRule::Frontier
+              : explore == "grid"     ? ExploreRule::Grid
+                                      : ExploreRule::Novelty;
   p.novelty_c = c.get_double("policy.novelty_c");
   p.estimate = c.get_string("policy.estimate") == "patience" ? EstimateRule::Patience : EstimateRule::Slack;
   p.slack = c.get_double("policy.slack");

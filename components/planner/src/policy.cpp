@@ -155,6 +155,7 @@ Action Policy::frontier_action(const MarkovChain& chain, std::uint32_t node) noe
 
 Action Policy::explore_action(const MarkovChain& chain, std::uint32_t node) noexcept {
   const std::uint32_t A = std::min<std::uint32_t>(cfg_.actions, chain.actions());
+  if (cfg_.explore == ExploreRule::Grid && hint_ != Action::Stop) return hint_;
   if (cfg_.explore == ExploreRule::Frontier && node < chain.nodes()) {
     const Action a = frontier_action(chain, node);
     if (index_of(a) >= 0) return a;
@@ -214,6 +215,7 @@ std::pair<Action, float> Policy::weighed_action(const MarkovChain& chain, std::s
 
 Decision Policy::localise(const MarkovChain& chain, const PolicyInput& in) noexcept {
   Decision d;
+  hint_ = in.explore_hint;
   if (in.perception_lost) {
     d.source = Source::Stop;
     return d;
@@ -226,6 +228,7 @@ Decision Policy::localise(const MarkovChain& chain, const PolicyInput& in) noexc
 
 Decision Policy::decide(const MarkovChain& chain, const PolicyInput& in) noexcept {
   Decision d;
+  hint_ = in.explore_hint;
   if (in.has_override) {
     // One cycle of the operator's action; it also answers any help request.
     d.action = in.override_action;

@@ -41,6 +41,7 @@
 #include <cstdint>
 
 #include "engram/map/experience_map.hpp"
+#include "engram/map/motion_grid.hpp"
 #include "engram/planner/belief.hpp"
 #include "engram/planner/consolidation.hpp"
 #include "engram/planner/markov_chain.hpp"
@@ -74,6 +75,7 @@ struct DecisionCycleConfig {
   /// kind = none: the chain over appearance nodes (as before the map). The
   /// chain's node count is then the memory's; with experience, the map's capacity.
   map::MapConfig map{};
+  map::MotionGridConfig grid{};  // policy.explore=grid: the dead-reckoned grid exploring covers
   /// The motion assumed for an action whose actuator reports no odometry
   /// (a driver that cannot measure it): metres forward, radians turned.
   float nominal_forward_m = 0.5f, nominal_turn_rad = 0.7853982f;
@@ -188,6 +190,8 @@ class DecisionCycle {
   const Policy& policy() const noexcept { return policy_; }
   bool uses_map() const noexcept { return cfg_.map.kind == map::MapKind::Experience; }
   const map::ExperienceMap& experience_map() const noexcept { return map_; }
+  /// Where exploring has been (policy.explore=grid): the dead-reckoned grid.
+  const map::MotionGrid& motion_grid() const noexcept { return grid_; }
   map::ExperienceMap& experience_map() noexcept { return map_; }
   /// Outcomes whose actuator reported no odometry (the nominal motion was assumed).
   std::uint64_t nominal_motions() const noexcept { return nominal_motions_; }
@@ -209,6 +213,9 @@ class DecisionCycle {
   bool decided_any_ = false;
   MarkovChain chain_;
   map::ExperienceMap map_;
+  map::MotionGrid grid_;  // policy.explore=grid; a small unused one otherwise
+  bool grid_visited_ = false;  // the first view's state is marked
+  bool grid_blind_ = false;    // an action finished without odometry: the grid cannot follow
   std::uint64_t map_frame_ = 0;  // the last frame the map saw
   bool map_fed_ = false;
   std::uint64_t nominal_motions_ = 0;

@@ -38,7 +38,7 @@ enum class Source : std::uint8_t { Autonomous, Operator, Explore, Stop };
 // way to the nearest node with an untried action (frontier-based
 // exploration, Yamauchi 1997, on the chain instead of a grid); novelty when
 // no such node is known.
-enum class ExploreRule : std::uint8_t { Random, Novelty, Frontier };
+enum class ExploreRule : std::uint8_t { Random, Novelty, Frontier, Grid };
 enum class EstimateRule : std::uint8_t { Slack, Patience };
 // value: expected steps (ValuePlanner); path: Dijkstra's most probable path.
 enum class PlanRule : std::uint8_t { Value, Path };
@@ -83,6 +83,9 @@ struct PolicyInput {
   // Whether this decision sees a frame the last one did not: only new views
   // count toward goal_hold_cycles (the same frame twice confirms nothing).
   bool new_view = true;
+  // policy.explore=grid: the first step toward the nearest state the
+  // dead-reckoned grid has not visited (Stop: none known; novelty then).
+  Action explore_hint = Action::Stop;
 };
 
 struct Decision {
@@ -149,6 +152,7 @@ class Policy {
 
  private:
   Action explore_action(const MarkovChain& chain, std::uint32_t node) noexcept;
+  Action hint_ = Action::Stop;  // the decision's PolicyInput::explore_hint
   // QMDP over the hypotheses: the best action and its expected steps (cap when none leads anywhere).
   std::pair<Action, float> weighed_action(const MarkovChain& chain, std::span<const Hypothesis> h) const noexcept;
 
