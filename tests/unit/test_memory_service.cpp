@@ -154,6 +154,65 @@ TEST(MemoryService, TheViewIsCopiedInTheCycleAndDrawnElsewhere) {
   EXPECT_EQ(render_thumbnails(v, 16, 12, thumbs.data(), 2), 2u) << "bounded by max_nodes";
 }
 
+// What each place looks like: every node keeps a colour exemplar of a frame
+// it learned from (the page's mosaic draws them); they follow the merges,
+// go out as one JPEG, and a memory loaded from a file has none.
+TEST(MemoryService, EachNodeKeepsAColourExemplarOfAFrameItLearned) {
+  auto made = MemoryService::make(small_config(16));
+  ASSERT_TRUE(made);
+  MemoryService& s = **made;
+  PerceptResult p;
+  for (int round = 0; round < 4; ++round)
+    for (int place = 0; place < 4; ++place) {
+      const auto f = frame_of(place, static_cast<std::uint32_t>(round * 4 + place));
+      ASSERT_TRUE(s.step(image(f), true, p));
+    }
+  // The colour of each place is in its node's exemplar: the channel it lifts is the brightest.
+  for (int place = 0; place < 4; ++place) {
+    const auto f = frame_of(place, 999);
+    ASSERT_TRUE(s.step(image(f), false, p));
+    const std::uint8_t* e = s.exemplar(p.best.node);
+    ASSERT_NE(e, nullptr) << "place " << place;
+    double sum[3] = {0, 0, 0};
+    for (std::size_t k = 0; k < kExemplarBytes; ++k) sum[k % 3] += e[k];
+    const int lifted = place % 3;
+    for (int c = 0; c < 3; ++c)
+      if (c != lifted) {
+        EXPECT_GT(sum[lifted], sum[c] + 20.0 * kExemplarW * kExemplarH) << "place " << place << " channel " << c;
+      }
+  }
+  EXPECT_EQ(s.exemplar(s.memory().node_count()), nullptr) << "no node, no exemplar";
+
+  // A full memory merges: each node's exemplar is then one of the frames it
+  // stands for, and the snapshot says which nodes have one.
+  auto small = MemoryService::make(small_config(4));
+  ASSERT_TRUE(small);
+  for (int i = 0; i < 60; ++i) {
+    const auto f = frame_of(i % 6, static_cast<std::uint32_t>(i));
+    ASSERT_TRUE((*small)->step(image(f), true, p));
+  }
+  ViewSnapshot v = (*small)->make_view_snapshot();
+  (*small)->fill_view(v);
+  std::uint32_t with = 0;
+  for (std::uint32_t i = 0; i < v.node_count; ++i) {
+    EXPECT_EQ(v.has_exemplar[i] != 0, (*small)->exemplar(i) != nullptr) << i;
+    with += v.has_exemplar[i];
+  }
+  EXPECT_GT(with, 0u);
+  std::vector<std::uint8_t> jpeg;
+  std::uint32_t cols = 0;
+  ASSERT_TRUE(encode_exemplars(v, v.node_count, jpeg, 1 << 20, cols));
+  EXPECT_EQ(cols, 2u);  // 4 nodes: 2 x 2 tiles
+  EXPECT_FALSE(encode_exemplars(v, v.node_count, jpeg, 16, cols)) << "a JPEG that cannot fit is refused";
+
+  // The memory file keeps no images: a loaded memory has no exemplars until it learns again.
+  const std::string file = ::testing::TempDir() + "/exemplars.mem";
+  ASSERT_TRUE(save_clusterer(file, s.memory()));
+  ASSERT_TRUE(s.load(file));
+  for (std::uint32_t i = 0; i < s.memory().node_count(); ++i) EXPECT_EQ(s.exemplar(i), nullptr) << i;
+  std::remove(file.c_str());
+}
+
 // The cycle's work (step with a full, merging memory; a goal answer; the
 // view copy) allocates nothing after warm-up.
 TEST(MemoryService, TheCycleAllocatesNothingWithAFullMemory) {

@@ -39,6 +39,17 @@ try {
   await page.waitForFunction(() => (window.engram.state?.mosaic?.nodes ?? 0) >= 20, null, { timeout: 30000 }).catch(() => {});
   const nodes = await page.evaluate(() => window.engram.state?.mosaic?.nodes ?? 0);
   nodes >= 20 ? pass(`the memory mosaic fills while exploring (${nodes} nodes)`) : fail(`the mosaic has ${nodes} nodes`);
+  // Each place as it looks: the nodes' colour exemplars, not their whitened prototypes.
+  const ex = await page.evaluate(() => window.engram.state?.mosaic?.exemplars ?? 0);
+  ex >= nodes * 0.9 ? pass(`the mosaic draws ${ex} of ${nodes} places in colour, as they look`) : fail(`only ${ex} of ${nodes} tiles are colour exemplars`);
+  const colourful = await page.evaluate(() => {
+    const c = document.getElementById("mosaic");
+    const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+    let tinted = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) > 24) ++tinted;
+    return tinted / (d.length / 4);
+  });
+  colourful > 0.05 ? pass(`the mosaic is in colour (${(colourful * 100).toFixed(0)}% of its pixels tinted)`) : fail(`the mosaic is grey (${(colourful * 100).toFixed(1)}% tinted)`);
   const where = await page.textContent("#where");
   /view at \d+\.\d{3} from node \d+/.test(where) ? pass(`the page shows the view's nearest distance: "${where}"`) : fail(`no view distance in "${where}"`);
   await page.screenshot({ path: `${shots}/explore.png` });

@@ -85,6 +85,12 @@ inline void to_msg(const ViewSnapshot& v, msg::MemoryView& out) {
   for (std::uint32_t i = 0; i < n; ++i) out.counts()[i] = static_cast<std::uint32_t>(std::min<std::uint64_t>(v.counts[i], UINT32_MAX));
   out.thumbs().resize(static_cast<std::size_t>(n) * kThumbW * kThumbH);
   render_thumbnails(v, kThumbW, kThumbH, out.thumbs().data(), n);
+  static_assert(kThumbW == kExemplarW && kThumbH == kExemplarH, "the exemplars are drawn as the thumbnails are");
+  out.exemplar_cols(0);
+  out.has_exemplar().clear();
+  out.exemplars().clear();
+  if (!encode_exemplars(v, n, out.exemplars(), msg::MAX_EXEMPLAR_BYTES, out.exemplar_cols())) out.exemplars().clear();
+  if (!out.exemplars().empty()) out.has_exemplar().assign(v.has_exemplar.begin(), v.has_exemplar.begin() + n);
 }
 
 /// hri/goal, read by a goal thread of normal priority that computes an

@@ -97,7 +97,10 @@ struct WebServer::Impl {
     if (!((st = frames.open(part, rt::topics::kFrame, rt::Delivery::Latest, 1, components::frame_ok,
                             [](msg::Frame& f) { f.data().reserve(msg::MAX_FRAME_BYTES); })) &&
           (st = views.open(part, rt::topics::kMemoryView, rt::Delivery::Latest, 1, {},
-                           [](msg::MemoryView& v) { v.thumbs().reserve(msg::MAX_THUMB_BYTES); })) &&
+                           [](msg::MemoryView& v) {
+                             v.thumbs().reserve(msg::MAX_THUMB_BYTES);
+                             v.exemplars().reserve(msg::MAX_EXEMPLAR_BYTES);
+                           })) &&
           (st = percepts.open(part, rt::topics::kPercept, rt::Delivery::Latest)) &&
           (st = plans.open(part, rt::topics::kPlan, rt::Delivery::Latest)) &&
           (st = helps.open(part, rt::topics::kHelp, rt::Delivery::Queue, 64)) &&
@@ -222,17 +225,34 @@ struct WebServer::Impl {
     if (n == 0 || tw == 0 || th == 0 || static_cast<std::size_t>(n) * tw * th > v.thumbs().size()) return;
     const auto cols = static_cast<std::uint32_t>(std::ceil(std::sqrt(static_cast<double>(n))));
     const std::uint32_t rows = (n + cols - 1) / cols;
-    cv::Mat grid(static_cast<int>(rows * th), static_cast<int>(cols * tw), CV_8UC1, cv::Scalar(40));
+    // Each place as it looks: its colour exemplar where the memory sent
+    // one, else its prototype's grey thumbnail.
+    cv::Mat ex;
+    const std::uint32_t ecols = v.exemplar_cols();
+    if (ecols > 0 && !v.exemplars().empty() && v.has_exemplar().size() >= n)
+      ex = cv::imdecode(cv::Mat(1, static_cast<int>(v.exemplars().size()), CV_8UC1, const_cast<std::uint8_t*>(v.exemplars().data())),
+                        cv::IMREAD_COLOR);
+    const bool have_ex = !ex.empty() && ex.cols >= static_cast<int>(ecols * tw) &&
+                         ex.rows >= static_cast<int>(((n + ecols - 1) / std::max(ecols, 1u)) * th);
+    std::uint32_t exemplars = 0;
+    cv::Mat grid(static_cast<int>(rows * th), static_cast<int>(cols * tw), CV_8UC3, cv::Scalar(40, 40, 40));
     for (std::uint32_t i = 0; i < n; ++i) {
+      cv::Mat dst = grid(cv::Rect(static_cast<int>((i % cols) * tw), static_cast<int>((i / cols) * th), static_cast<int>(tw), static_cast<int>(th)));
+      if (have_ex && v.has_exemplar()[i]) {
+        ex(cv::Rect(static_cast<int>((i % ecols) * tw), static_cast<int>((i / ecols) * th), static_cast<int>(tw), static_cast<int>(th))).copyTo(dst);
+        ++exemplars;
+        continue;
+      }
       const cv::Mat t(static_cast<int>(th), static_cast<int>(tw), CV_8UC1,
                       const_cast<std::uint8_t*>(v.thumbs().data()) + static_cast<std::size_t>(i) * tw * th);
-      t.copyTo(grid(cv::Rect(static_cast<int>((i % cols) * tw), static_cast<int>((i / cols) * th), static_cast<int>(tw), static_cast<int>(th))));
+      cv::cvtColor(t, dst, cv::COLOR_GRAY2BGR);
     }
     std::vector<std::uint8_t> png;
     if (!cv::imencode(".png", grid, png)) return;
     std::lock_guard<std::mutex> lock(m);
     mosaic_png.swap(png);
-    mosaic = {{"version", v.memory_version()}, {"nodes", n}, {"cols", cols}, {"rows", rows}, {"thumb_w", tw}, {"thumb_h", th}};
+    mosaic = {{"version", v.memory_version()}, {"nodes", n},       {"cols", cols},          {"rows", rows},
+              {"thumb_w", tw},                 {"thumb_h", th},    {"exemplars", exemplars}};
   }
 
   std::string snapshot() {

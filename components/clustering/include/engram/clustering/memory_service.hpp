@@ -63,12 +63,19 @@ struct GoalAnswer {
 };
 
 /// The memory as the view shows it: prototypes and counts of its nodes.
+/// A node's colour exemplar: a frame it learned from, kExemplarW x
+/// kExemplarH RGB, the most typical one seen (nearest its node when learned).
+inline constexpr int kExemplarW = 16, kExemplarH = 12;
+inline constexpr std::size_t kExemplarBytes = static_cast<std::size_t>(kExemplarW) * kExemplarH * 3;
+
 struct ViewSnapshot {
   std::uint64_t memory_version = 0;
   std::uint32_t node_count = 0;
   int width = 0, height = 0, channels = 1;  // of each prototype (features.*)
   std::vector<std::uint64_t> counts;        // capacity entries
   std::vector<float> prototypes;            // capacity x dims
+  std::vector<std::uint8_t> exemplars;      // capacity x kExemplarBytes (RGB)
+  std::vector<std::uint8_t> has_exemplar;   // capacity entries: 1 where the node has one
 };
 
 struct MemoryServiceConfig {
@@ -83,7 +90,7 @@ struct MemoryServiceConfig {
 /// spin right, 0 anything else), or any other frame.
 inline constexpr int kNotAnOutcome = OutcomeViews::kNotAnOutcome;
 
-class MemoryService {
+class MemoryService : private MergeListener {
  public:
   /// Not real-time safe. Errors (code 2) for impossible configurations.
   static Result<std::unique_ptr<MemoryService>> make(const MemoryServiceConfig& cfg);
@@ -130,10 +137,20 @@ class MemoryService {
   const Clusterer& memory() const noexcept { return *memory_; }
   const FeatureExtractor& features() const noexcept { return *fx_; }
   const MemoryServiceConfig& config() const noexcept { return cfg_; }
+  /// Real-time safe. Node i's colour exemplar (kExemplarBytes of RGB), or
+  /// nullptr while it has none (a node loaded from a file, until it learns
+  /// a frame again: the memory file keeps no images).
+  const std::uint8_t* exemplar(std::uint32_t i) const noexcept;
 
  private:
   MemoryService() = default;
+  // The exemplars follow the memory's merges.
+  void on_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept override;
+  void keep_exemplar(const Image& frame, const Match& best) noexcept;
   MemoryServiceConfig cfg_;
+  std::vector<std::uint8_t> exemplars_;  // capacity x kExemplarBytes
+  std::vector<float> exemplar_dist_;     // per node: its exemplar's distance when learned (+inf: none)
+  std::uint32_t fresh_ = kNoNode;        // the node the frame being learned made, if any
   std::unique_ptr<FeatureExtractor> fx_, goal_fx_;  // the cycle's, the goal thread's
   std::unique_ptr<Clusterer> memory_;
   std::vector<float> x_;  // the last frame's features (mapped once the whitening is active)
@@ -148,5 +165,12 @@ class MemoryService {
 /// raw ones in [0, 1]; either way the picture shows). Writes
 /// min(v.node_count, max_nodes) thumbnails and returns how many.
 std::uint32_t render_thumbnails(const ViewSnapshot& v, int tw, int th, std::uint8_t* out, std::uint32_t max_nodes);
+
+/// Not real-time safe. The first `n` nodes' colour exemplars as one JPEG
+/// (`cols` tiles a row; a node without one is a black tile), at most
+/// `max_bytes` (the quality is lowered until it fits). False when no node
+/// has an exemplar or it cannot fit.
+bool encode_exemplars(const ViewSnapshot& v, std::uint32_t n, std::vector<std::uint8_t>& jpeg, std::size_t max_bytes,
+                      std::uint32_t& cols);
 
 }  // namespace engram::clustering
