@@ -491,6 +491,16 @@ int cmd_watch(rt::Participant& p, const Opts& o) {
           c += fmt::format("{}node {} ({:.0f}%)", k ? ", " : "", h->nodes()[k], 100.0 * h->probabilities()[k]);
         fmt::print("{}      where am I? {}; answer with: engram-console locate --node N\n", o.json ? "# " : "", c);
       }
+      if (h->reason() == msg::HELP_AMBIGUOUS_GOAL) {
+        const auto name = [](std::uint32_t n) { return n == 0xFFFFFFFFu ? std::string("?") : std::to_string(n); };
+        std::string c;
+        for (std::size_t k = 0; k < h->nodes().size() && k < h->probabilities().size(); ++k) {
+          const bool beside = k < h->left_nodes().size() && k < h->right_nodes().size();
+          c += fmt::format("{}node {} ({:.0f}%{})", k ? ", " : "", h->nodes()[k], 100.0 * h->probabilities()[k],
+                           beside ? fmt::format(", beside it {} left and {} right", name(h->left_nodes()[k]), name(h->right_nodes()[k])) : "");
+        }
+        fmt::print("{}      which place? {}; answer with: engram-console goal --node N\n", o.json ? "# " : "", c);
+      }
       help.pop();
     }
     while (msg::ActionCommand* c = cmds.front()) {

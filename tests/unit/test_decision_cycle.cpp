@@ -255,12 +255,15 @@ struct Localising {
   std::int64_t t = 1000;
   std::uint64_t f = 0;
   ActuatorInput act{};
-  explicit Localising(std::uint32_t max_steps) : dc(config(max_steps)) {
+  explicit Localising(std::uint32_t max_steps) : Localising(config(max_steps)) {
+    dc.set_goal(3);
+    dc.begin_localising();
+  }
+  // A line of places 0 -> 1 -> 2 -> 3 (action 0), seeking, no goal yet.
+  explicit Localising(const DecisionCycleConfig& c) : dc(c) {
     for (std::uint32_t i = 0; i < 3; ++i)
       for (int k = 0; k < 4; ++k) dc.chain().record(i, 0, i + 1);
     dc.set_mode(Mode::Seek, false);
-    dc.set_goal(3);
-    dc.begin_localising();
   }
   static DecisionCycleConfig config(std::uint32_t max_steps) {
     DecisionCycleConfig c = line_config();
@@ -316,6 +319,118 @@ TEST(DecisionCycle, LocalisingGivesUpAfterItsStepsAndSeeksAnyway) {
   Localising told(50);  // a person says where it is: no more localising
   told.dc.locate(1);
   EXPECT_FALSE(told.dc.localising());
+}
+
+// A goal picture no place looks like: the robot explores for it (not a
+// help request at once), for at most policy.search_steps steps; when the
+// memory says a view is the place, that is the goal and the robot is there.
+TEST(DecisionCycle, AGoalNeverSeenIsSearchedForThenReachedWhereTheViewFindsIt) {
+  DecisionCycleConfig c = Localising::config(0);
+  c.search_steps = 5;
+  for (const bool finds : {true, false}) {
+    Localising l(c);
+    l.dc.set_unknown_goal();
+    ASSERT_TRUE(l.dc.searching());
+    for (int k = 0; k < 3; ++k) {
+      const CycleOutput& o = l.see({{0, 1.0f}, {1, 2.0f}});
+      EXPECT_EQ(o.decision.source, Source::Explore) << "step " << k;
+      EXPECT_NE(o.decision.action, Action::Stop) << "step " << k;
+      EXPECT_EQ(o.decision.help, HelpReason::None) << "step " << k;
+    }
+    if (finds) {
+      // The memory: this view (node 2) is the place in the picture.
+      l.dc.found_goal(2);
+      EXPECT_FALSE(l.dc.searching());
+      const CycleOutput* o = &l.see({{2, 1.0f}, {1, 2.0f}});
+      for (int k = 0; k < 4 && !o->decision.goal_reached; ++k) o = &l.see({{2, 1.0f}, {1, 2.0f}});
+      EXPECT_TRUE(o->decision.goal_reached) << "at the place its view found";
+    } else {
+      // Never found: after its steps it asks for help, once.
+      HelpReason asked = HelpReason::None;
+      for (int k = 0; k < 4 && asked == HelpReason::None; ++k) asked = l.see({{0, 1.0f}, {1, 2.0f}}).decision.help;
+      EXPECT_EQ(asked, HelpReason::NoPath);
+      EXPECT_FALSE(l.dc.searching());
+      EXPECT_EQ(l.dc.search_steps_taken(), 5u);
+    }
+    EXPECT_EQ(l.dc.searches(), 1u);
+  }
+  // With no search steps it asks at once, as before.
+  DecisionCycleConfig none = c;
+  none.search_steps = 0;
+  Localising l(none);
+  l.dc.set_unknown_goal();
+  EXPECT_FALSE(l.dc.searching());
+  EXPECT_EQ(l.see({{0, 1.0f}}).decision.help, HelpReason::NoPath);
+}
+
+// A goal picture that looks like two places apart: the robot asks which
+// (ambiguous_goal) once, with the views beside each place, and goes on
+// toward the nearest meanwhile; the answer narrows the goal. Two headings
+// of one place (a spin apart) are one candidate, and ask nothing.
+TEST(DecisionCycle, AGoalPictureOfTwoLookAlikePlacesAsksWhichOneWithTheViewsBeside) {
+  DecisionCycleConfig c = line_config();
+  c.chain = ChainConfig{8, 3, 4};
+  c.ambiguous_cycles = 1000;  // no "where am I?" in this test
+  c.goal_ratio = 1.1;         // goal nodes: the matches within 1.1 x the nearest
+  const auto left = static_cast<std::uint32_t>(index_of(Action::SpinLeft));
+  const auto right = static_cast<std::uint32_t>(index_of(Action::SpinRight));
+  auto make = [&](DecisionCycle& dc) {
+    for (int k = 0; k < 3; ++k) {
+      dc.chain().record(0, 0, 1);  // a line 0 -> 1 -> 2 -> 3 (forward)
+      dc.chain().record(1, 0, 2);
+      dc.chain().record(2, 0, 3);
+      dc.chain().record(3, left, 4);   // beside place 3: 4 on its left, 5 on its right
+      dc.chain().record(3, right, 5);
+      dc.chain().record(0, left, 6);   // beside place 0: 6 and 7
+      dc.chain().record(0, right, 7);
+    }
+    dc.set_mode(Mode::Seek, false);
+  };
+  DecisionCycle dc(c);
+  make(dc);
+  const std::array<Match, 3> goal{Match{3, 1.0f}, Match{0, 1.02f}, Match{2, 5.0f}};
+  dc.set_goal(std::span<const Match>(goal.data(), goal.size()));
+  std::int64_t t = 1000;
+  PerceptInput p = percept(1, t, {{1, 1.0f}, {2, 3.0f}});
+  const CycleOutput& o = dc.step(input(t, &p));
+  ASSERT_TRUE(o.decided);
+  EXPECT_EQ(o.decision.help, HelpReason::AmbiguousGoal);
+  EXPECT_EQ(o.decision.action, Action::Forward) << "it goes on toward the nearest candidate meanwhile";
+  ASSERT_EQ(o.candidate_count, 2u);
+  EXPECT_EQ(o.candidates[0].node, 3u);
+  EXPECT_EQ(o.candidates[1].node, 0u);
+  EXPECT_GT(o.candidates[0].probability, o.candidates[1].probability);
+  EXPECT_NEAR(o.candidates[0].probability + o.candidates[1].probability, 1.0f, 1e-5f);
+  EXPECT_EQ(o.candidate_left[0], 4u);
+  EXPECT_EQ(o.candidate_right[0], 5u);
+  EXPECT_EQ(o.candidate_left[1], 6u);
+  EXPECT_EQ(o.candidate_right[1], 7u);
+  EXPECT_EQ(dc.goal_questions(), 1u);
+  // Asked once.
+  t += 100;
+  const ActuatorInput done{o.decision_seq, true, t - 10};
+  p = percept(2, t, {{2, 1.0f}, {1, 3.0f}});
+  EXPECT_EQ(dc.step(input(t, &p, &done)).decision.help, HelpReason::None);
+  // The answer: place 0 is the goal.
+  dc.set_goal(0u);
+  EXPECT_TRUE(dc.policy().is_goal(0));
+  EXPECT_FALSE(dc.policy().is_goal(3));
+
+  // Two nodes a spin apart are one place: nothing to ask.
+  DecisionCycle one(c);
+  make(one);
+  const std::array<Match, 2> heads{Match{3, 1.0f}, Match{4, 1.02f}};
+  one.set_goal(std::span<const Match>(heads.data(), heads.size()));
+  p = percept(1, 1000, {{1, 1.0f}});
+  EXPECT_EQ(one.step(input(1000, &p)).decision.help, HelpReason::None);
+  EXPECT_EQ(one.goal_questions(), 0u);
+  // policy.ask_goal=false: never asked.
+  c.ask_goal = false;
+  DecisionCycle quiet(c);
+  make(quiet);
+  quiet.set_goal(std::span<const Match>(goal.data(), goal.size()));
+  p = percept(1, 1000, {{1, 1.0f}});
+  EXPECT_EQ(quiet.step(input(1000, &p)).decision.help, HelpReason::None);
 }
 
 // A loop of three places A -> B -> C -> A, one action, 30 rounds; each view

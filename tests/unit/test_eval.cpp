@@ -463,3 +463,30 @@ TEST(Eval, ExploringByTheMotionGridCoversTheWorldWithExactOdometry) {
   EXPECT_GE(grid->coverage, 0.95);
   EXPECT_GT(grid->coverage, novelty->coverage + 0.2);
 }
+
+// A goal picture of a place never seen (memory.goal_match_max): the robot
+// searches for it, its memory says when a view is the place, and it counts
+// as reached only then (driving through it unknowing does not count).
+TEST(Eval, GoalsNeverSeenAreSearchedForAndFoundByTheirView) {
+  const World w = load("default");
+  EvalConfig c = shipped_memory(150, 20);  // exact views; 150 steps see a fraction of the world
+  c.goal_match_max = 1e-3f;
+  c.policy.explore = planner::ExploreRule::Grid;
+  c.decision.search_steps = 1500;
+  auto r = run_eval(w, c);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_GT(r->unseen_goals, 0u);
+  EXPECT_GT(r->unseen_found, 0u);
+  EXPECT_GT(r->unseen_reached, 0u);
+  EXPECT_LE(r->unseen_found, r->unseen_goals);
+  EXPECT_LE(r->unseen_reached, r->unseen_found);
+  const auto it = r->episode_ends.find("reached_unseen");
+  ASSERT_NE(it, r->episode_ends.end());
+  EXPECT_EQ(it->second, r->unseen_reached);
+  EXPECT_NE(r->json().find("\"unseen_goals\": {\"goals\": "), std::string::npos);
+  // Without the limit every picture names its nearest node: nothing is unseen.
+  c.goal_match_max = 0;
+  auto plain = run_eval(w, c);
+  ASSERT_TRUE(plain);
+  EXPECT_EQ(plain->unseen_goals, 0u);
+}

@@ -257,5 +257,5 @@ TEST(Extending, EveryHelpReasonOfTheTableHasAWireValueAndAName) {
 #define ENGRAM_NAME(name, wire, idl) names.push_back(planner::to_string(planner::HelpReason::name));
   ENGRAM_HELP_REASONS(ENGRAM_NAME)
 #undef ENGRAM_NAME
-  EXPECT_EQ(names, (std::vector<std::string>{"no_path", "over_estimate", "perception_lost", "ambiguous"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"no_path", "over_estimate", "perception_lost", "ambiguous", "ambiguous_goal"}));
 }

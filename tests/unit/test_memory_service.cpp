@@ -122,6 +122,58 @@ TEST(MemoryService, AGoalFarFromEveryNodeIsAnUnknownPlaceAndABrokenImageIsNoGoal
   EXPECT_FALSE(p.learned);
 }
 
+// A goal picture no place looks like is watched for: the first frame of
+// that place (a view whose node is within memory.goal_match_max of the
+// picture) answers it with its node, once; frames of other places do not.
+TEST(MemoryService, AGoalPictureNoPlaceLooksLikeIsFoundWhenItsPlaceIsSeen) {
+  // How near a view of a known place and of an unknown one come, to set the limit between.
+  auto probe = MemoryService::make(small_config());
+  ASSERT_TRUE(probe);
+  PerceptResult p;
+  for (int i = 0; i < 9; ++i) ASSERT_TRUE((*probe)->step(image(frame_of(i % 3, static_cast<std::uint32_t>(i))), true, p));
+  std::vector<float> x(static_cast<std::size_t>((*probe)->features().dims()));
+  ASSERT_TRUE((*probe)->view_features(image(frame_of(1, 77)), x.data()));
+  const float seen = (*probe)->memory().classify(x.data()).distance;
+  ASSERT_TRUE((*probe)->view_features(image(frame_of(3, 77)), x.data()));
+  const float unseen = (*probe)->memory().classify(x.data()).distance;
+  ASSERT_LT(seen, unseen);
+
+  MemoryServiceConfig c = small_config();
+  c.goal_match_max = (seen + unseen) / 2;
+  auto made = MemoryService::make(c);
+  ASSERT_TRUE(made);
+  MemoryService& s = **made;
+  for (int i = 0; i < 9; ++i) ASSERT_TRUE(s.step(image(frame_of(i % 3, static_cast<std::uint32_t>(i))), true, p));
+  GoalRequest r = s.make_goal_request();
+  const auto g = frame_of(3, 5);  // place 3: never seen
+  const Image gi = image(g);
+  s.prepare_goal(GoalKind::Image, 7, 0, &gi, r);
+  const GoalAnswer a = s.answer_and_watch(r);
+  EXPECT_TRUE(a.unknown_place);
+  EXPECT_TRUE(s.watching());
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_TRUE(s.step(image(frame_of(i % 3, static_cast<std::uint32_t>(100 + i))), true, p));
+    EXPECT_FALSE(p.goal_found) << "a view of place " << i % 3;
+  }
+  ASSERT_TRUE(s.step(image(frame_of(3, 200)), true, p));
+  ASSERT_TRUE(p.goal_found) << "the first view of the place in the picture";
+  EXPECT_EQ(s.found_goal().goal_seq, 7u);
+  EXPECT_TRUE(s.found_goal().valid);
+  EXPECT_EQ(s.found_goal().node, p.best.node);
+  EXPECT_FALSE(s.watching());
+  ASSERT_TRUE(s.step(image(frame_of(3, 201)), true, p));
+  EXPECT_FALSE(p.goal_found) << "answered once";
+  // A picture of a known place is answered at once and stops any watch.
+  s.prepare_goal(GoalKind::Image, 8, 0, &gi, r);
+  EXPECT_TRUE(s.answer_and_watch(r).valid);
+  EXPECT_FALSE(s.watching());
+  // Without memory.goal_match_max every picture names a node: nothing to watch.
+  auto plain = MemoryService::make(small_config());
+  ASSERT_TRUE(plain);
+  (*plain)->watch_goal(1, x.data());
+  EXPECT_FALSE((*plain)->watching());
+}
+
 TEST(MemoryService, TheViewIsCopiedInTheCycleAndDrawnElsewhere) {
   auto made = MemoryService::make(small_config(8));
   ASSERT_TRUE(made);

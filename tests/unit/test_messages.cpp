@@ -95,6 +95,20 @@ TEST(Messages, EnumsAndNodeIdsOutOfRangeAreRefused) {
   EXPECT_TRUE(components::goal_node_ok(gn, 8));  // "no node" carries no id
   gn.valid(true);
   EXPECT_FALSE(components::goal_node_ok(gn, 8));
+  // The picture's nearest nodes: in the memory, one distance each, nearest first.
+  gn.node(3);
+  gn.match_nodes({3, 5});
+  gn.match_distances({0.5f, 0.7f});
+  EXPECT_TRUE(components::goal_node_ok(gn, 8));
+  gn.match_distances({0.5f});
+  EXPECT_FALSE(components::goal_node_ok(gn, 8)) << "a node without its distance";
+  gn.match_distances({0.7f, 0.5f});
+  EXPECT_FALSE(components::goal_node_ok(gn, 8)) << "not nearest first";
+  gn.match_distances({0.5f, std::numeric_limits<float>::quiet_NaN()});
+  EXPECT_FALSE(components::goal_node_ok(gn, 8)) << "not a distance";
+  gn.match_nodes({3, 9});
+  gn.match_distances({0.5f, 0.7f});
+  EXPECT_FALSE(components::goal_node_ok(gn, 8)) << "a node the memory does not have";
 }
 
 // Found by reading for the fuzz targets: a 20000 x 1 photo shrank to 640 x 0
@@ -115,7 +129,7 @@ TEST(Messages, EveryHelpReasonRoundTripsWithItsOneName) {
   }
   ENGRAM_HELP_REASONS(ENGRAM_CHECK_REASON)
 #undef ENGRAM_CHECK_REASON
-  EXPECT_EQ(reasons, 4);
+  EXPECT_EQ(reasons, 5);
   planner::HelpReason out = planner::HelpReason::None;
   EXPECT_FALSE(components::from_msg(static_cast<msg::HelpReason>(reasons), out));
   EXPECT_STREQ(components::help_name(static_cast<msg::HelpReason>(reasons)), "?");

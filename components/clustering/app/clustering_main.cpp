@@ -65,7 +65,7 @@ class Clustering final : public rt::Component {
         (st = modes_.open(participant(), rt::topics::kMode, rt::Delivery::Latest)) &&
         (st = states_.open(participant(), rt::topics::kActuatorState, rt::Delivery::Latest)) &&
         (st = percepts_.open(participant(), rt::topics::kPercept, 8, [](msg::Percept& p) { components::reserve(p); })) &&
-        (st = goal_nodes_.open(participant(), rt::topics::kGoalNode, 4)) &&
+        (st = goal_nodes_.open(participant(), rt::topics::kGoalNode, 4, [](msg::GoalNode& g) { components::reserve(g); })) &&
         (st = ids_.merges.open(participant(), rt::topics::kMerge, 256)) &&
         (st = ids_.infos.open(participant(), rt::topics::kMemoryInfo)) &&
         (st = view_.writer.open(participant(), rt::topics::kMemoryView))) {
@@ -104,6 +104,13 @@ class Clustering final : public rt::Component {
         p->published_ns(rt::realtime_ns());
         percepts_.commit_publish();
       }
+      if (percept_.goal_found) {  // the goal picture no place looked like: this is the place
+        if (msg::GoalNode* out = goal_nodes_.begin_publish()) {
+          clustering::to_msg(svc_->found_goal(), *out);
+          out->memory_instance(ids_.instance());
+          goal_nodes_.commit_publish();
+        }
+      }
       if (percept_.learned) learn_steps_.fetch_add(1, std::memory_order_relaxed);
       whiten_pairs_.store(svc_->whitener().pairs_seen(), std::memory_order_relaxed);
       whitened_.store(svc_->whitener().active(), std::memory_order_relaxed);
@@ -111,7 +118,7 @@ class Clustering final : public rt::Component {
     }
     if (const clustering::GoalRequest* g = goals_.next()) {
       if (msg::GoalNode* out = goal_nodes_.begin_publish()) {
-        clustering::to_msg(svc_->answer(*g), *out);
+        clustering::to_msg(svc_->answer_and_watch(*g), *out);
         out->memory_instance(ids_.instance());
         goal_nodes_.commit_publish();
       }

@@ -70,6 +70,13 @@ inline void to_msg(const GoalAnswer& a, msg::GoalNode& out) noexcept {
   out.unknown_place(a.unknown_place);
   out.node(a.node);
   out.distance(a.distance);
+  const std::size_t k = std::min<std::size_t>(a.match_count, msg::MAX_MATCHES);
+  out.match_nodes().resize(k);
+  out.match_distances().resize(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    out.match_nodes()[i] = a.matches[i].node;
+    out.match_distances()[i] = a.matches[i].distance;
+  }
 }
 
 inline constexpr int kThumbW = 16, kThumbH = 12;

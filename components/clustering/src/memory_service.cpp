@@ -20,6 +20,7 @@ Result<std::unique_ptr<MemoryService>> MemoryService::make(const MemoryServiceCo
   s->memory_ = std::move(made).value();
   s->x_.assign(static_cast<std::size_t>(s->fx_->dims()), 0.0f);
   s->goal_x_.assign(s->x_.size(), 0.0f);
+  s->watch_x_.assign(s->x_.size(), 0.0f);
   s->whiten_ = std::make_unique<Whitener>(s->fx_->dims(), cfg.whiten);
   s->exemplars_.assign(static_cast<std::size_t>(s->memory_->capacity()) * kExemplarBytes, 0);
   s->exemplar_dist_.assign(s->memory_->capacity(), std::numeric_limits<float>::infinity());
@@ -69,7 +70,46 @@ bool MemoryService::step(const Image& frame, bool learning, PerceptResult& out, 
   out.node_count = memory_->node_count();
   out.memory_version = memory_->version();
   out.match_count = memory_->last_matches(std::span(out.matches.data(), out.matches.size()));
+  out.goal_found = false;
+  if (watching_) check_watch(out);
   return true;
+}
+
+void MemoryService::watch_goal(std::uint64_t goal_seq, const float* x_mapped) noexcept {
+  watching_ = cfg_.goal_match_max > 0 && x_mapped != nullptr;
+  if (!watching_) return;
+  std::memcpy(watch_x_.data(), x_mapped, watch_x_.size() * sizeof(float));
+  watch_seq_ = goal_seq;
+}
+
+GoalAnswer MemoryService::answer_and_watch(const GoalRequest& r) noexcept {
+  const GoalAnswer a = answer(r);
+  if (a.unknown_place) watch_goal(r.goal_seq, goal_x_.data());  // answer() left the picture's mapped features there
+  else watching_ = false;
+  return a;
+}
+
+void MemoryService::check_watch(PerceptResult& out) noexcept {
+  // The view's nearest node, as near the picture as a goal must be to be
+  // known: the robot is where the picture was taken.
+  const std::uint32_t n = out.best.node;
+  if (n >= memory_->node_count()) return;
+  const float* p = memory_->prototype(n);
+  double d2 = 0;
+  for (std::size_t k = 0; k < watch_x_.size(); ++k) {
+    const double e = static_cast<double>(p[k]) - watch_x_[k];
+    d2 += e * e;
+  }
+  const auto d = static_cast<float>(std::sqrt(d2));
+  if (!(d <= cfg_.goal_match_max)) return;
+  watching_ = false;
+  found_ = GoalAnswer{};
+  found_.goal_seq = watch_seq_;
+  found_.memory_version = memory_->version();
+  found_.valid = true;
+  found_.node = n;
+  found_.distance = d;
+  out.goal_found = true;
 }
 
 const std::uint8_t* MemoryService::exemplar(std::uint32_t i) const noexcept {
@@ -186,6 +226,7 @@ GoalAnswer MemoryService::answer(const GoalRequest& r) const noexcept {
         a.unknown_place = m.node == kNoNode || !known;
         a.node = m.node;
         a.distance = m.distance;
+        if (a.valid) a.match_count = memory_->last_matches(std::span(a.matches.data(), a.matches.size()));
       }
       break;
     case GoalKind::CurrentView:

@@ -24,6 +24,7 @@
 #include "engram/clustering/whitener.hpp"
 #include "engram/runtime/paths.hpp"
 #include "engram/runtime/cli.hpp"
+#include "engram/clustering/memory_service.hpp"
 #include "engram/eval/evaluator.hpp"
 #include "engram/planner/planner_config.hpp"
 #include "engram/sim/sim_config.hpp"
@@ -59,6 +60,7 @@ ConfigSchema eval_schema() {
                "a folder save_memory wrote: start from that memory and chain (or map); with train_steps=0 no exploring at all "
                "(--memory-from DIR)");
   clustering::add_memory_schema(s);
+  clustering::MemoryService::add_schema(s);
   sim::add_sim_schema(s);
   planner::add_policy_schema(s);
   planner::add_belief_schema(s);
@@ -137,6 +139,7 @@ sim::EvalConfig eval_config_from(const Config& c) {
   e.true_goal = c.get_bool("diagnose.true_goal");
   e.trace_goals = static_cast<std::uint32_t>(c.get_int("trace_goals"));
   e.walk_file = c.get_string("diagnose.walk_file");
+  e.goal_match_max = static_cast<float>(c.get_double("memory.goal_match_max"));
   e.save_memory = c.get_string("save_memory");
   e.memory_from = c.get_string("memory_from");
   planner::belief_config_into(c, e.decision);
@@ -190,6 +193,9 @@ void print_table(const sim::EvalResult& r) {
   if (std::isfinite(r.success_unrecognised))
     fmt::print(stderr, "  not recognised       {} whose place has no node of its own, {} of them never seen\n",
                r.unrecognised_no_node, r.unrecognised_never_seen);
+  if (r.unseen_goals > 0)
+    fmt::print(stderr, "  never seen           {} goal pictures matched no place: {} found by searching, {} reached\n",
+               r.unseen_goals, r.unseen_found, r.unseen_reached);
   fmt::print(stderr, "  speed                {:.0f} training steps/s, {:.0f} closed-loop steps/s\n",
              r.train_steps_per_second, r.steps_per_second);
 }

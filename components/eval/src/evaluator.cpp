@@ -149,7 +149,9 @@ std::string EvalResult::json() const {
       "\"success_unrecognised\": {}, \"unrecognised_goals\": {{\"no_node\": {}, \"never_seen\": {}}}, "
       "\"relabelled\": {}, \"whitened_at\": {}, \"map\": \"{}\", \"experiences\": {}, \"localisation_accuracy\": {}, "
       "\"experiences_per_place\": {}, \"shared_experiences\": {}, \"relocalisations\": {}, \"map_full\": {}, "
-      "\"lost_steps\": {{\"p50\": {}, \"p95\": {}, \"never_localised\": {}}}, \"localise_steps\": {}}}",
+      "\"lost_steps\": {{\"p50\": {}, \"p95\": {}, \"never_localised\": {}}}, \"localise_steps\": {}, "
+      "\"unseen_goals\": {{\"goals\": {}, \"found\": {}, \"reached\": {}}}, "
+      "\"goal_questions\": {{\"with_truth\": {}, \"answered\": {}}}}}",
       world, clusterer, nodes, nodes_used, train_steps, goals, seed, operator_kind, num(success_rate),
       num(goal_node_rate), num(steps_ratio_mean), num(steps_ratio_median), help, ends, overrides, num(quantization_error),
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(coverage), num(place_purity),
@@ -157,7 +159,8 @@ std::string EvalResult::json() const {
       num(success_unrecognised), unrecognised_no_node, unrecognised_never_seen, num(relabelled), whitened_at, map_kind, experiences,
       num(localisation_accuracy), num(experiences_per_place), num(shared_experiences), relocalisations, map_full,
       num(lost_steps_p50), num(lost_steps_p95), never_localised,
-      localise_steps < 0 ? std::string("null") : std::to_string(localise_steps));
+      localise_steps < 0 ? std::string("null") : std::to_string(localise_steps), unseen_goals, unseen_found, unseen_reached,
+      goal_questions_with_truth, goal_questions_answered);
 }
 
 static planner::DecisionCycleConfig decision_config(const EvalConfig& cfg, std::uint32_t nodes, std::uint32_t actions) {
@@ -458,12 +461,22 @@ struct EvalRun {
       optimal.set_goal(goal);
       best = optimal.distance(start);
     } while (best <= 0);
+    ++g_seq;
     // The goal image: a view at the goal pose, as a person's photo of the place.
     see.extract(renderer.render(kin.jitter(goal), see.frame + 1), goal_x.data());
     goal_node = cfg.oracle_memory ? static_cast<std::uint32_t>(optimal.state_index(goal)) : memory->classify(goal_x.data()).node;
     if (labelled) goal_node = cfg.true_goal ? static_cast<std::uint32_t>(optimal.state_index(goal)) : lab.match(goal_x.data(), nullptr);
+    goal_unseen = false;
+    svc->stop_watching();
     if (by_state) {
       cycle.set_goal(goal_node);
+    } else if (cfg.goal_match_max > 0 && !(memory->classify(goal_x.data()).distance <= cfg.goal_match_max)) {
+      // No place looks like the picture: the robot searches for it, and the
+      // memory says when a view is the place (as engram-clustering does).
+      goal_unseen = true;
+      ++r.unseen_goals;
+      cycle.set_unknown_goal();
+      svc->watch_goal(g_seq, goal_x.data());
     } else {
       std::array<clustering::Match, planner::kMaxMatches> gm{};
       const std::size_t gn = memory->last_matches(std::span(gm.data(), gm.size()));
@@ -489,10 +502,13 @@ struct EvalRun {
     // A memory from another run, at a random pose: the robot finds where it
     // is before its first goal; those steps are its own, not the goal's.
     const bool localise_first = g == 0 && !cfg.memory_from.empty();
+    const bool unseen = goal_unseen;
+    bool found = false;
     if (localise_first) cycle.begin_localising();
     std::uint32_t localise_steps = 0;
     const std::uint32_t localise_cycles = localise_first ? 4 * cycle.config().localise_max_steps : 0;
-    const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best));
+    // A place never seen is searched for first: the search's steps are on top.
+    const auto limit = static_cast<std::uint32_t>(std::ceil(cfg.step_limit * best)) + (unseen ? cycle.config().search_steps : 0);
     std::uint32_t steps = 0;
     std::int64_t localised_at = -1;  // the steps taken when the belief first stood for the true state
     bool override_next = false, success = false, reached_node = false;
@@ -503,6 +519,12 @@ struct EvalRun {
       override_next = false;
       const planner::CycleOutput& out = cycle_once(pose, cfg.learn_in_episodes, ov, ova);
       ++loop_steps;
+      if (unseen && !found && see.result.goal_found) {  // the view is the place the picture shows
+        found = true;
+        ++r.unseen_found;
+        goal_node = svc->found_goal().node;
+        cycle.found_goal(goal_node);
+      }
       if (ov) ++r.overrides;
       if (!out.decided) continue;
       if (map_on ? cycle.policy().is_goal(out.node) : out.node == goal_node) reached_node = true;
@@ -517,8 +539,26 @@ struct EvalRun {
         end = pose == goal ? "reached" : "stopped_elsewhere";
         break;
       }
-      if (d.help != planner::HelpReason::None) {
+      if (d.help == planner::HelpReason::AmbiguousGoal) {
+        // "Which place?": the robot goes on meanwhile. The oracle operator
+        // answers with the candidate that stands for the goal's state.
         ++r.help_requests[planner::to_string(d.help)];
+        const int truth = optimal.state_index(goal);
+        std::uint32_t chosen = kNoNode;
+        for (std::uint32_t j = 0; j < out.candidate_count && chosen == kNoNode; ++j)
+          if (state_of_node(out.candidates[j].node) == truth) chosen = out.candidates[j].node;
+        r.goal_questions_with_truth += chosen != kNoNode;
+        if (cfg.oracle && chosen != kNoNode) {
+          goal_node = chosen;
+          cycle.set_goal(chosen);
+          ++r.goal_questions_answered;
+        }
+      } else if (d.help != planner::HelpReason::None) {
+        ++r.help_requests[planner::to_string(d.help)];
+        if (unseen && !found && d.help == planner::HelpReason::NoPath) {
+          end = "not_found";  // searched for the place the picture shows, and gave up
+          break;
+        }
         if (!cfg.oracle) {
           end = "asked_for_help";
           break;
@@ -534,11 +574,18 @@ struct EvalRun {
         continue;
       }
       ++steps;
-      if (pose == goal) {
+      // A place never seen counts only once the robot knows it is there
+      // (its view found it): driving through it while searching is not
+      // reaching it.
+      if (pose == goal && (!unseen || found)) {
         success = true;
         end = "reached";
         break;
       }
+    }
+    if (unseen && success) {
+      ++r.unseen_reached;
+      end = "reached_unseen";  // a place never seen: found by searching, then reached
     }
     ++r.episode_ends[end];
     if (localise_first) r.localise_steps = localise_steps;
@@ -672,7 +719,9 @@ struct EvalRun {
   std::uint64_t reached_recognised = 0, reached_unrecognised = 0;
   std::vector<double> ratios;
   std::vector<double> lost;  // per episode: steps before the belief was first right
-  std::vector<int> walk_states;  // diagnose.walk_file: the true state of each step the history kept
+  std::vector<int> walk_states;
+  bool goal_unseen = false;  // this episode's picture matched no place
+  std::uint64_t g_seq = 0;   // goals given, as goal_seq  // diagnose.walk_file: the true state of each step the history kept
   std::uint32_t successes = 0, node_reached = 0;
   std::uint64_t loop_steps = 0;
 };
@@ -694,6 +743,7 @@ Result<EvalResult> run_eval(const World& world, const EvalConfig& cfg, const Pro
   mcfg.features = cfg.features;
   mcfg.clusterer = cfg.clusterer;
   mcfg.whiten = cfg.oracle_memory || cfg.labelled_memory ? clustering::WhitenConfig{} : cfg.whiten;
+  mcfg.goal_match_max = cfg.oracle_memory || cfg.labelled_memory ? 0.0f : cfg.goal_match_max;
   auto made = clustering::MemoryService::make(mcfg);
   if (!made) return made.error();
   EvalRun run(world, cfg, kcfg, std::move(made).value());

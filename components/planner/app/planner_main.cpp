@@ -51,7 +51,8 @@ class Planner final : public rt::Component {
     Status st;
     if ((st = percepts_.reader.open(participant(), t::kPercept, Delivery::Latest, 1, [n](const msg::Percept& p) { return components::percept_ok(p, n); }, [](msg::Percept& p) { components::reserve(p); })) &&
         (st = requests_.locates.open(participant(), t::kLocate, Delivery::Latest, 1, [n](const msg::Locate& l) { return components::locate_ok(l, n); })) &&
-        (st = requests_.goals.open(participant(), t::kGoalNode, Delivery::Latest, 1, [n](const msg::GoalNode& g) { return components::goal_node_ok(g, n); })) &&
+        (st = requests_.goals.open(participant(), t::kGoalNode, Delivery::Latest, 1, [n](const msg::GoalNode& g) { return components::goal_node_ok(g, n); },
+                                     [](msg::GoalNode& g) { components::reserve(g); })) &&
         (st = memory_->merges.open(participant(), t::kMerge, Delivery::Queue, rt::kJournalDepth, [n](const msg::NodeMerge& m) { return components::merge_ok(m, n); })) &&
         (st = memory_->infos.open(participant(), t::kMemoryInfo, Delivery::Latest)) &&
         (st = overrides_.reader.open(participant(), t::kOverride.name, rt::QosPreset::Commands, Delivery::Queue, 16, components::override_ok)) &&
@@ -104,6 +105,7 @@ class Planner final : public rt::Component {
     const planner::CycleOutput& out = dc.step(in);
     learned_.store(dc.learned(), std::memory_order_relaxed);  // for the health thread
     localising_.store(dc.localising(), std::memory_order_relaxed);
+    searching_.store(dc.searching(), std::memory_order_relaxed);
     unconfirmed_.store(dc.unconfirmed(), std::memory_order_relaxed);
     asked_where_.store(dc.ambiguous_asked(), std::memory_order_relaxed);
     if (save_every_ && info.cycle > 0 && info.cycle % save_every_ == 0) chain_file_.offer(dc, memory_->sync());
@@ -140,7 +142,8 @@ class Planner final : public rt::Component {
     // Health's status holds 96 characters: what tells a broken link comes first.
     h.status(fmt::format("mode {}{}, {} learned, {} unconfirmed, {} command readers, {} merges, {} percepts waited for merges ({} in vain), "
                          "{} asked where, {} located{}{}{}",
-                         modes[static_cast<int>(requests_.mode()) & 3], localising_.load() ? " (localising)" : "", learned_.load(), unconfirmed_.load(), out_.commands.matched(),
+                         modes[static_cast<int>(requests_.mode()) & 3],
+                         localising_.load() ? " (localising)" : searching_.load() ? " (searching)" : "", learned_.load(), unconfirmed_.load(), out_.commands.matched(),
                          memory_->applied(), percepts_.waited(), percepts_.timed_out(), asked_where_.load(), requests_.located(),
                          forgot ? fmt::format(", {} memory resyncs", forgot) : "",
                          memory_->rolled_back() ? fmt::format(", {} rollbacks", memory_->rolled_back()) : "", consolidations_.status()));
@@ -163,6 +166,7 @@ class Planner final : public rt::Component {
   planner::Consolidations consolidations_;
   std::atomic<std::uint64_t> learned_{0}, unconfirmed_{0}, asked_where_{0};
   std::atomic<bool> localising_{false};  // finding where it is before a goal (DecisionCycle::begin_localising)
+  std::atomic<bool> searching_{false};   // looking for a goal picture no place looks like
 };
 
 }  // namespace

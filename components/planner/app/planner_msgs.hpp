@@ -72,6 +72,13 @@ inline void to_msg(const CycleOutput& out, std::uint32_t goal, std::uint64_t hel
     h.nodes()[i] = out.candidates[i].node;
     h.probabilities()[i] = out.candidates[i].probability;
   }
+  const std::uint32_t beside = d.help == HelpReason::AmbiguousGoal ? k : 0;
+  h.left_nodes().resize(beside);
+  h.right_nodes().resize(beside);
+  for (std::uint32_t i = 0; i < beside; ++i) {
+    h.left_nodes()[i] = out.candidate_left[i];
+    h.right_nodes()[i] = out.candidate_right[i];
+  }
 }
 
 inline void to_msg(const CycleOutput& out, std::uint32_t goal, msg::PlanView& v) noexcept {
@@ -341,8 +348,22 @@ class RequestsIn {
   std::atomic<bool> learning_{true};
   void take_goal(DecisionCycle& dc) noexcept {
     const msg::GoalNode& g = goals.latest();
+    // The memory's second answer to a picture no place looked like: the
+    // view found the place while the robot searched for it.
+    const bool found = g.valid() && g.goal_seq() == goal_seq_ && dc.searching();
     goal_seq_ = g.goal_seq();
-    if (g.valid()) dc.set_goal(g.node());
+    if (found) {
+      dc.found_goal(g.node());
+    } else if (g.valid() && !g.match_nodes().empty()) {
+      // The picture's nearest nodes: the goal is each place it looks like
+      // (and the robot asks which, when they are places apart).
+      std::array<clustering::Match, clustering::kMaxMatches> m{};
+      const std::size_t k = std::min(g.match_nodes().size(), m.size());
+      for (std::size_t i = 0; i < k; ++i) m[i] = clustering::Match{g.match_nodes()[i], g.match_distances()[i]};
+      dc.set_goal(std::span<const clustering::Match>(m.data(), k));
+    } else if (g.valid()) {
+      dc.set_goal(g.node());
+    }
     else if (g.unknown_place()) dc.set_unknown_goal();  // nothing in memory looks like it: ask
     else dc.clear_goal();
   }

@@ -66,6 +66,7 @@ void DecisionCycle::set_mode(Mode m, bool learning) noexcept {
 void DecisionCycle::set_goal(std::uint32_t node) noexcept {
   policy_.set_goal(node);
   unknown_goal_ = false;
+  goal_question_ = false;
   unsure_ = 0;
   asked_where_ = false;
 }
@@ -91,11 +92,67 @@ void DecisionCycle::set_goal(std::span<const clustering::Match> matches) noexcep
   unknown_goal_ = false;
   unsure_ = 0;
   asked_where_ = false;
+  // Places apart that the picture looks alike: one candidate per place,
+  // weighed as the belief weighs matches.
+  goal_candidate_count_ = 0;
+  goal_question_ = false;
+  if (!cfg_.ask_goal || uses_map() || n < 2) return;
+  const double d0 = std::max(1e-12, static_cast<double>(matches[0].distance));
+  double sum = 0;
+  for (std::size_t k = 0; k < n && goal_candidate_count_ < goal_candidates_.size(); ++k) {
+    bool same = false;
+    for (std::uint32_t j = 0; j < goal_candidate_count_ && !same; ++j) same = one_place(nodes[k], goal_candidates_[j].node);
+    if (same) continue;
+    const double w = match_likelihood(d0, matches[k].distance, cfg_.belief.sharpness);
+    goal_candidates_[goal_candidate_count_++] = Hypothesis{nodes[k], static_cast<float>(w)};
+    sum += w;
+  }
+  for (std::uint32_t j = 0; j < goal_candidate_count_; ++j)
+    goal_candidates_[j].probability = static_cast<float>(goal_candidates_[j].probability / std::max(sum, 1e-300));
+  goal_question_ = goal_candidate_count_ >= 2;
+}
+
+std::uint32_t DecisionCycle::likeliest(std::uint32_t node, Action action) const noexcept {
+  const int a = index_of(action);
+  if (node >= chain_.nodes() || a < 0 || static_cast<std::uint32_t>(a) >= chain_.actions()) return kNoNode;
+  std::uint32_t best = kNoNode;
+  std::uint32_t best_c = 0;
+  for (const Successor& s : chain_.successors(node, static_cast<std::uint32_t>(a)))
+    if (s.count > best_c) {
+      best_c = s.count;
+      best = s.node;
+    }
+  return best;
+}
+
+bool DecisionCycle::one_place(std::uint32_t a, std::uint32_t b) const noexcept {
+  // A spin or two from a reaches b, or from b reaches a, either way.
+  for (const auto& [from, to] : {std::pair{a, b}, std::pair{b, a}})
+    for (const Action spin : {Action::SpinLeft, Action::SpinRight}) {
+      std::uint32_t n = from;
+      for (int k = 0; k < 2; ++k) {
+        n = likeliest(n, spin);
+        if (n == kNoNode) break;
+        if (n == to) return true;
+      }
+    }
+  // The same view beside both: one place kept in two nodes.
+  for (const Action spin : {Action::SpinLeft, Action::SpinRight}) {
+    const std::uint32_t na = likeliest(a, spin), nb = likeliest(b, spin);
+    if (na != kNoNode && na == nb) return true;
+  }
+  return false;
+}
+
+void DecisionCycle::found_goal(std::uint32_t node) noexcept {
+  set_goal(node);
+  if (!uses_map() && node < chain_.nodes()) belief_.reset_to(node);  // its view found it: it is there
 }
 
 void DecisionCycle::clear_goal() noexcept {
   policy_.clear_goal();
   unknown_goal_ = false;
+  goal_question_ = false;
 }
 
 void DecisionCycle::forget_memory() noexcept {
@@ -124,6 +181,7 @@ void DecisionCycle::rolled_back() noexcept {
 }
 
 void DecisionCycle::forget_ids() noexcept {
+  goal_question_ = false;  // its candidates named the nodes of a memory that is gone
   history_.clear();
   linked_action_ = History::kBreak;
   belief_.reset();
@@ -138,6 +196,10 @@ void DecisionCycle::forget_ids() noexcept {
 void DecisionCycle::set_unknown_goal() noexcept {
   policy_.clear_goal();
   unknown_goal_ = true;
+  search_taken_ = 0;
+  if (cfg_.search_steps > 0) ++searches_;
+  unsure_ = 0;
+  asked_where_ = false;
 }
 
 void DecisionCycle::begin_localising() noexcept {
@@ -297,7 +359,7 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
       grid_.visit();
       grid_visited_ = true;
     }
-    if (policy_.mode() == Mode::Explore || localising_) {
+    if (policy_.mode() == Mode::Explore || localising_ || (unknown_goal_ && policy_.mode() == Mode::Seek)) {
       const map::Motion m = grid_.next();
       pin.explore_hint = m == map::Motion::Forward     ? Action::Forward
                          : m == map::Motion::TurnLeft  ? Action::SpinLeft
@@ -349,10 +411,30 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
     }
   } else {
     d = policy_.decide(chain_, pin);
-    if (unknown_goal_ && !in.has_override) {
+    if (unknown_goal_ && !in.has_override && policy_.mode() == Mode::Seek && search_taken_ < cfg_.search_steps) {
+      // A place never seen: go and look for it (the memory says when this
+      // view is the place).
+      d = policy_.localise(chain_, pin);
+      if (d.action != Action::Stop) {
+        ++search_taken_;
+        ++search_total_;
+      }
+    } else if (unknown_goal_ && !in.has_override) {
       d = Decision{};
       d.help = HelpReason::NoPath;  // no place in memory to go to
       unknown_goal_ = false;
+    } else if (goal_question_ && seeking && !in.has_override && d.help == HelpReason::None) {
+      // "Which place?": asked once; the robot goes on toward the nearest
+      // candidate meanwhile, and an answer narrows the goal.
+      d.help = HelpReason::AmbiguousGoal;
+      goal_question_ = false;
+      ++goal_questions_;
+      out_.candidate_count = goal_candidate_count_;
+      out_.candidates = goal_candidates_;
+      for (std::uint32_t j = 0; j < goal_candidate_count_; ++j) {
+        out_.candidate_left[j] = likeliest(goal_candidates_[j].node, Action::SpinLeft);
+        out_.candidate_right[j] = likeliest(goal_candidates_[j].node, Action::SpinRight);
+      }
     }
   }
   if (have) {

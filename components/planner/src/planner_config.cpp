@@ -47,6 +47,12 @@ void add_belief_schema(ConfigSchema& s) {
                "started from a chain file (or a copy): goals wait, the robot exploring, until its best node has this probability ...");
   s.add_int("belief.localise_steps", 3, 1, 100000, "... for this many views in a row");
   s.add_int("belief.localise_max_steps", 100, 0, 1'000'000, "... or this many steps passed (0 = take goals at once)");
+  s.add_bool("policy.ask_goal", true,
+             "a goal picture that looks like several places apart: ask which one (help reason ambiguous_goal, with the views beside "
+             "each), once, while going toward the nearest");
+  s.add_int("policy.search_steps", 300, 0, 1'000'000,
+            "a goal picture no place looks like (memory.goal_match_max): the robot explores this many steps at most to find it, "
+            "then asks for help (0: it asks at once)");
   s.add_bool("chain.inverse_spins", true,
              "when the chain learns a spin's outcome it also learns the opposite spin's way back (a spin in place is undone by the "
              "opposite one)");
@@ -125,6 +131,8 @@ void belief_config_into(const Config& c, DecisionCycleConfig& d) {
   d.localise_sure = c.get_double("belief.localise_sure");
   d.localise_steps = static_cast<std::uint32_t>(c.get_int("belief.localise_steps"));
   d.localise_max_steps = static_cast<std::uint32_t>(c.get_int("belief.localise_max_steps"));
+  d.search_steps = static_cast<std::uint32_t>(c.get_int("policy.search_steps"));
+  d.ask_goal = c.get_bool("policy.ask_goal");
   d.consolidation.history = static_cast<std::uint32_t>(c.get_int("consolidation.history"));
   d.consolidation.iterations = static_cast<std::uint32_t>(c.get_int("consolidation.iterations"));
   d.consolidation.unseen = c.get_double("consolidation.unseen");

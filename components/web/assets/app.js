@@ -177,18 +177,29 @@ function showHelp(h) {
     beep();
     const box = $("help-candidates");
     box.innerHTML = "";
+    // "Where am I?" (ambiguous): one tile per place, a click says "here".
+    // "Which place?" (ambiguous_goal): each place with the views beside it
+    // (turned left, the place, turned right), a click makes it the goal.
+    const whichGoal = h.reason === "ambiguous_goal";
     (h.candidates || []).forEach((cn) => {
       const c = document.createElement("canvas");
-      c.title = `node ${cn.node} (${Math.round(cn.p * 100)}%): I am here`;
+      c.className = "candidate";
+      c.dataset.node = cn.node;
+      c.title = whichGoal ? `node ${cn.node} (${Math.round(cn.p * 100)}%): go there` : `node ${cn.node} (${Math.round(cn.p * 100)}%): I am here`;
+      const tiles = whichGoal ? [cn.left, cn.node, cn.right] : [cn.node];
       if (mosaicImg && state.mosaic.cols) {
         const m = state.mosaic;
-        c.width = m.thumb_w * 4;
+        c.width = m.thumb_w * 4 * tiles.length;
         c.height = m.thumb_h * 4;
         const g = c.getContext("2d");
         g.imageSmoothingEnabled = false;
-        g.drawImage(mosaicImg, (cn.node % m.cols) * m.thumb_w, Math.floor(cn.node / m.cols) * m.thumb_h, m.thumb_w, m.thumb_h, 0, 0, c.width, c.height);
+        tiles.forEach((n, i) => {
+          if (n === undefined || n === 4294967295 || n >= m.nodes) return;  // not known: left dark
+          g.drawImage(mosaicImg, (n % m.cols) * m.thumb_w, Math.floor(n / m.cols) * m.thumb_h, m.thumb_w, m.thumb_h, i * m.thumb_w * 4, 0, m.thumb_w * 4, c.height);
+        });
       }
-      c.onclick = () => post("/api/locate", { node: cn.node }).then(() => { dismissed = h.seq; showHelp(h); });
+      c.onclick = () =>
+        post(whichGoal ? "/api/goal" : "/api/locate", { node: cn.node }).then(() => { dismissed = h.seq; showHelp(h); });
       box.appendChild(c);
     });
   }

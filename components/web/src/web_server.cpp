@@ -180,8 +180,15 @@ struct WebServer::Impl {
   void read_events() {
     while (msg::HelpRequest* h = helps.front()) {
       json nodes = json::array();
-      for (std::size_t k = 0; k < h->nodes().size() && k < h->probabilities().size(); ++k)
-        nodes.push_back({{"node", h->nodes()[k]}, {"p", h->probabilities()[k]}});
+      for (std::size_t k = 0; k < h->nodes().size() && k < h->probabilities().size(); ++k) {
+        json c = {{"node", h->nodes()[k]}, {"p", h->probabilities()[k]}};
+        // ambiguous_goal: the views beside the candidate, turned left and right.
+        if (k < h->left_nodes().size() && k < h->right_nodes().size()) {
+          c["left"] = h->left_nodes()[k];
+          c["right"] = h->right_nodes()[k];
+        }
+        nodes.push_back(c);
+      }
       help = {{"seq", h->help_seq()}, {"reason", components::help_name(h->reason())}, {"node", h->current_node()},
               {"goal", h->goal_node()}, {"steps", h->steps_taken()}, {"estimate", h->estimate()}, {"candidates", nodes}};
       helps.pop();

@@ -40,6 +40,9 @@ struct PerceptResult {
   bool learned = false;
   std::array<Match, kMaxMatches> matches{};  // nearest first
   std::size_t match_count = 0;
+  /// A goal picture watched for (watch_goal) was seen in this frame: its
+  /// answer (found_goal()) is now valid, with this view's node.
+  bool goal_found = false;
 };
 
 enum class GoalKind : std::uint8_t { Image, CurrentView, Node, Clear };
@@ -60,6 +63,9 @@ struct GoalAnswer {
   bool unknown_place = false;  // nothing in memory looks like the image
   std::uint32_t node = kNoNode;
   float distance = 0;
+  /// GoalKind::Image: the picture's nearest nodes, nearest first (node is the first).
+  std::array<Match, kMaxMatches> matches{};
+  std::size_t match_count = 0;
 };
 
 /// The memory as the view shows it: prototypes and counts of its nodes.
@@ -121,6 +127,23 @@ class MemoryService : private MergeListener {
 
   /// Not real-time safe. A request with its feature buffer allocated.
   GoalRequest make_goal_request() const;
+  /// Real-time safe. answer(r), and a goal picture that no place looks like
+  /// (unknown_place) is watched for: each frame step() sees afterwards
+  /// checks whether it is the place (see watch_goal). Any other answer stops
+  /// the watch.
+  GoalAnswer answer_and_watch(const GoalRequest& r) noexcept;
+  /// Real-time safe. Watches for the goal picture whose features (mapped,
+  /// as view_features() gives them) are `x_mapped`: the first frame that
+  /// step() sees whose nearest node is within memory.goal_match_max of the
+  /// picture ends the watch with PerceptResult::goal_found, and
+  /// found_goal() answers the goal with that node. Without
+  /// memory.goal_match_max (0) nothing is watched.
+  void watch_goal(std::uint64_t goal_seq, const float* x_mapped) noexcept;
+  /// Real-time safe.
+  void stop_watching() noexcept { watching_ = false; }
+  bool watching() const noexcept { return watching_; }
+  /// The answer of the goal found by the last step() that set goal_found.
+  const GoalAnswer& found_goal() const noexcept { return found_; }
   /// Not real-time safe (decodes and resizes the image). The goal thread's
   /// own: it never touches what step() uses, so it may run while the cycle
   /// does. For GoalKind::Image, computes the image's features into r.x.
@@ -151,6 +174,11 @@ class MemoryService : private MergeListener {
   std::vector<std::uint8_t> exemplars_;  // capacity x kExemplarBytes
   std::vector<float> exemplar_dist_;     // per node: its exemplar's distance when learned (+inf: none)
   std::uint32_t fresh_ = kNoNode;        // the node the frame being learned made, if any
+  std::vector<float> watch_x_;           // the goal picture watched for (mapped features)
+  bool watching_ = false;
+  std::uint64_t watch_seq_ = 0;
+  GoalAnswer found_;
+  void check_watch(PerceptResult& out) noexcept;
   std::unique_ptr<FeatureExtractor> fx_, goal_fx_;  // the cycle's, the goal thread's
   std::unique_ptr<Clusterer> memory_;
   std::vector<float> x_;  // the last frame's features (mapped once the whitening is active)

@@ -17,9 +17,15 @@ inline void reserve(msg::Percept& p) {
   p.match_nodes().reserve(msg::MAX_MATCHES);
   p.match_distances().reserve(msg::MAX_MATCHES);
 }
+inline void reserve(msg::GoalNode& g) {
+  g.match_nodes().reserve(msg::MAX_MATCHES);
+  g.match_distances().reserve(msg::MAX_MATCHES);
+}
 inline void reserve(msg::HelpRequest& h) {
   h.nodes().reserve(msg::MAX_HELP_NODES);
   h.probabilities().reserve(msg::MAX_HELP_NODES);
+  h.left_nodes().reserve(msg::MAX_HELP_NODES);
+  h.right_nodes().reserve(msg::MAX_HELP_NODES);
 }
 inline void reserve(msg::PlanView& p) {
   p.nodes().reserve(msg::MAX_PATH_NODES);
@@ -70,7 +76,19 @@ inline bool goal_ok(const msg::Goal& g, std::uint32_t nodes) noexcept {
   }
   return false;
 }
-inline bool goal_node_ok(const msg::GoalNode& g, std::uint32_t nodes) noexcept { return !g.valid() || g.node() < nodes; }
+inline bool goal_node_ok(const msg::GoalNode& g, std::uint32_t nodes) noexcept {
+  if (g.valid() && g.node() >= nodes) return false;
+  // The picture's nearest nodes: as many distances as nodes, each node in
+  // the memory, each distance a distance, nearest first.
+  if (g.match_nodes().size() != g.match_distances().size()) return false;
+  float last = 0;
+  for (std::size_t i = 0; i < g.match_nodes().size(); ++i) {
+    const float d = g.match_distances()[i];
+    if (g.match_nodes()[i] >= nodes || !(d >= last) || !std::isfinite(d)) return false;
+    last = d;
+  }
+  return true;
+}
 inline bool merge_ok(const msg::NodeMerge& m, std::uint32_t nodes) noexcept {
   return m.kept() < nodes && m.removed() < nodes && m.kept() != m.removed();
 }

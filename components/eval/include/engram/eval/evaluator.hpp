@@ -63,6 +63,10 @@ struct EvalConfig {
   /// the action that led to it (255: none), the true state, then the
   /// percept's matches (node distance ...) in the final memory's ids.
   std::string walk_file;
+  /// memory.goal_match_max: a goal picture farther than this from every
+  /// node is of a place never seen; the robot searches for it
+  /// (policy.search_steps). 0: every picture names its nearest node.
+  float goal_match_max = 0;
   /// A folder to write the memory and the chain (or map) to at the end of
   /// the run (memory.mem, chain.mem): a robot's learning, to give to another.
   std::string save_memory;
@@ -112,6 +116,13 @@ struct EvalResult {
   /// before it took its first goal (belief.localise_*; -1: it did not
   /// localise first). They do not count against that goal's step limit.
   std::int64_t localise_steps = -1;
+  /// Goals whose picture matched no place (memory.goal_match_max), how many
+  /// of them the robot's view found while searching, and reached.
+  std::uint32_t unseen_goals = 0, unseen_found = 0, unseen_reached = 0;
+  /// "Which place?" questions (help_requests["ambiguous_goal"]): how many
+  /// had the goal's own place among their candidates, and how many the
+  /// oracle operator answered.
+  std::uint32_t goal_questions_with_truth = 0, goal_questions_answered = 0;
   /// The goals reached among those whose goal image's node stands for the
   /// goal's state, and among the rest (NaN when there are none, and for the
   /// oracle memory): what the robot loses to taking the picture for another

@@ -64,6 +64,16 @@ struct DecisionCycleConfig {
   double localise_sure = 0.5;
   std::uint32_t localise_steps = 3;       // ... for this many views in a row
   std::uint32_t localise_max_steps = 100;  // then it seeks anyway (and asks, if unsure); 0: never localise first
+  // A goal picture that no place looks like (set_unknown_goal): while
+  // seeking, the robot explores for up to this many steps to find it (the
+  // memory says when a view is the place: set_goal), then asks for help (no
+  // path). 0: it asks at once.
+  std::uint32_t search_steps = 300;
+  // A goal picture that looks like several places apart (its nearest nodes
+  // within goal_ratio, and not the headings of one place): ask which one
+  // (help reason AmbiguousGoal), once, while going on toward the nearest
+  // of them; an answer (set_goal(node)) narrows the goal to it.
+  bool ask_goal = true;
   std::int64_t perception_timeout_ns = 2'000'000'000;
   std::int64_t action_timeout_ns = 2'000'000'000;
   /// A spin in place is undone by the opposite spin: when the chain learns
@@ -126,6 +136,9 @@ struct CycleOutput {
   /// Ambiguous help requests: the most probable places, most probable first.
   std::array<Hypothesis, kMaxCandidates> candidates{};
   std::uint32_t candidate_count = 0;
+  /// AmbiguousGoal: the views beside each candidate, turned left and right
+  /// (the chain's likeliest outcome of a spin; kNoNode: not known).
+  std::array<std::uint32_t, kMaxCandidates> candidate_left{}, candidate_right{};
 };
 
 class DecisionCycle {
@@ -155,8 +168,23 @@ class DecisionCycle {
   /// lost, and go; the robot finds where it is again before goals
   /// (begin_localising). With map.kind=experience, as forget_memory().
   void rolled_back() noexcept;
-  /// Real-time safe. The goal image matches nothing in memory: the next decision asks for help (no path).
+  /// Real-time safe. The goal image matches nothing in memory: while
+  /// seeking, the robot explores for it for up to search_steps steps (the
+  /// place found is given with set_goal), then asks for help (no path).
   void set_unknown_goal() noexcept;
+  /// Real-time safe. While searching: the memory says the view now is the
+  /// place the goal picture shows (node): that is the goal, and the robot
+  /// is there.
+  void found_goal(std::uint32_t node) noexcept;
+  /// Real-time safe. Exploring for a goal picture no place looks like.
+  bool searching() const noexcept { return unknown_goal_ && search_taken_ < cfg_.search_steps; }
+  /// Steps explored for unknown goals so far, and searches begun.
+  std::uint64_t search_steps_taken() const noexcept { return search_total_; }
+  std::uint64_t searches() const noexcept { return searches_; }
+  /// "Which place?" questions asked (AmbiguousGoal).
+  std::uint64_t goal_questions() const noexcept { return goal_questions_; }
+  /// Real-time safe. The chain's likeliest outcome of `action` from `node` (kNoNode: none known).
+  std::uint32_t likeliest(std::uint32_t node, Action action) const noexcept;
   /// Real-time safe. A person says where the robot is: the belief becomes that node.
   void locate(std::uint32_t node) noexcept;
   /// Real-time safe. The body was carried elsewhere: forget the action in flight and the belief.
@@ -235,6 +263,15 @@ class DecisionCycle {
   std::int64_t in_flight_since_ = 0;
   std::uint32_t prev_node_ = clustering::kNoNode;  // the percept's winner when the action was chosen
   bool unknown_goal_ = false;
+  std::uint32_t search_taken_ = 0;  // this search's steps
+  bool goal_question_ = false;      // the goal picture looks like places apart: ask which, once
+  std::array<Hypothesis, kMaxCandidates> goal_candidates_{};
+  std::uint32_t goal_candidate_count_ = 0;
+  std::uint64_t goal_questions_ = 0;
+  // Whether two nodes are one place (headings a spin or two apart, or
+  // nodes with the same view beside them).
+  bool one_place(std::uint32_t a, std::uint32_t b) const noexcept;
+  std::uint64_t search_total_ = 0, searches_ = 0;
   std::uint32_t unsure_ = 0;
   bool asked_where_ = false;
   bool localising_ = false;

@@ -13,7 +13,8 @@
   X(NoPath, "no_path", HELP_NO_PATH)                   /* no known way from here to the goal */           \
   X(OverEstimate, "over_estimate", HELP_OVER_ESTIMATE) /* more steps than the budget, still not there */ \
   X(PerceptionLost, "perception_lost", HELP_PERCEPTION_LOST) /* no percept for too long */                 \
-  X(Ambiguous, "ambiguous", HELP_AMBIGUOUS)            /* the belief is split between places */
+  X(Ambiguous, "ambiguous", HELP_AMBIGUOUS)            /* the belief is split between places */              \
+  X(AmbiguousGoal, "ambiguous_goal", HELP_AMBIGUOUS_GOAL) /* the goal picture looks like several places */
 
 namespace engram::planner {
 
