@@ -63,6 +63,29 @@ print(sum(1 for r in rs if r['name'] in ('alpha', 'beta') and len(r['programs'])
 [ "${n:-0}" = 2 ] && pass "both robots listed, each with its four components healthy" ||
   fail "robots: $(cat "$T/robots.json") $(cat "$T/robots.err")"
 con robots --timeout "$WAIT" | sed 's/^/   /'
+if [ "$SECURE" = 1 ]; then
+  # Fast DDS 2.9.1 leaves about one secure start in ten with a participant
+  # that discovery never completes with (issue 32: not healed yet, since
+  # neither side of the link knows the other is there). The isolation this
+  # test checks does not depend on it: such a robot is started once more,
+  # and the test says so.
+  for r in alpha beta; do
+    heard=0
+    for _ in 1 2; do  # a secure match can also be late: twice before starting again
+      con status --robot $r --timeout $WAIT > "$T/first.$r" 2>&1
+      grep -q "(1 planner/command writers)" "$T/first.$r" && { heard=1; break; }
+    done
+    [ $heard = 1 ] && continue
+    echo "   NOTE: $r's actuator matched no planner after a secure start ($(grep -o 'actuator.*' "$T/first.$r" | head -1)); starting $r again"
+    stop_robot $r
+    shm_clean
+    start_robot $r "$ENGRAM_SECURITY_DIR/$r"
+    for _ in $(seq 1 20); do
+      con status --robot $r --timeout $WAIT 2>&1 | grep -q "(1 planner/command writers)" && break
+      sleep 1
+    done
+  done
+fi
 
 echo "== 2. which robot"
 if [ "$SECURE" = 0 ]; then  # (the same with security: not run again)
