@@ -54,7 +54,7 @@ ConfigSchema eval_schema() {
   s.add_bool("diagnose.true_goal", false, "diagnostic, with labelled_memory: the goal image taken for the goal's true state");
   s.add_int("trace_goals", 0, 0, 1000000, "diagnostic: print every cycle of the first N goals to stderr");
   s.add_string("diagnose.walk_file", "",
-               "diagnostic (with consolidation.history >= train_steps): write the training walk (action, true state, matches) to this file");
+               "diagnostic (with consolidation.history >= train_steps): write the training walk (action, true state, true x y heading, measured forward and turn, matches) to this file");
   s.add_string("save_memory", "", "a folder to write the memory and chain (or map) to at the end (memory.mem, chain.mem)");
   s.add_string("memory_from", "",
                "a folder save_memory wrote: start from that memory and chain (or map); with train_steps=0 no exploring at all "

@@ -288,7 +288,10 @@ struct EvalRun {
     in.override_action = override_action;
     const std::uint32_t kept = cycle.history().size();
     const planner::CycleOutput& out = cycle.step(in);
-    if (!cfg.walk_file.empty() && cycle.history().size() != kept) walk_states.push_back(optimal.state_index(at));
+    if (!cfg.walk_file.empty() && cycle.history().size() != kept) {
+      walk_states.push_back(optimal.state_index(at));
+      walk_poses.push_back(WalkPose{at.x, at.y, at.heading, act.has_odometry ? act.odometry : map::Odometry{}});
+    }
     // The evaluator's own record of which true state each experience's sure
     // views came from; the map never sees it.
     if (map_on && out.decided &&
@@ -356,7 +359,9 @@ struct EvalRun {
     const std::size_t n = std::min<std::size_t>(h.size(), walk_states.size());
     for (std::size_t i = 0; i < n; ++i) {
       const planner::History::Step& st = h.at(static_cast<std::uint32_t>(h.size() - n + i));
-      std::fprintf(f, "%u %d", st.action, walk_states[walk_states.size() - n + i]);
+      const WalkPose& wp = walk_poses[walk_poses.size() - n + i];
+      std::fprintf(f, "%u %d %d %d %d %.4f %.4f", st.action, walk_states[walk_states.size() - n + i], wp.x, wp.y,
+                   wp.heading, wp.odo.forward_m, wp.odo.turn_rad);
       for (std::uint8_t k = 0; k < st.count; ++k) std::fprintf(f, " %u %.6g", st.matches[k].node, st.matches[k].distance);
       std::fprintf(f, "\n");
     }
@@ -720,6 +725,11 @@ struct EvalRun {
   std::vector<double> ratios;
   std::vector<double> lost;  // per episode: steps before the belief was first right
   std::vector<int> walk_states;
+  struct WalkPose {
+    int x, y, heading;
+    map::Odometry odo;  // what the wheels measured for the motion that led here
+  };
+  std::vector<WalkPose> walk_poses;
   bool goal_unseen = false;  // this episode's picture matched no place
   std::uint64_t g_seq = 0;   // goals given, as goal_seq  // diagnose.walk_file: the true state of each step the history kept
   std::uint32_t successes = 0, node_reached = 0;
