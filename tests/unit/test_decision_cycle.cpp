@@ -637,21 +637,17 @@ int drive(DecisionCycle& dc, TwoRooms& w, std::int64_t& t, std::uint64_t& frame,
 }
 }  // namespace
 
-// DISABLED: fails today, and is the specification of issue 29's next step.
+// Two rooms that look exactly alike, joined by a corridor: the map keeps
+// them apart and reaches a goal in either from the other (issue 29).
+// DISABLED for map.kind=experience, which fails it.
 // Entering room B, each step is a new place (view likelihood map.new_place,
 // 0.25) while room A's mapped track matches every view (1) from the
 // recovery share, so A overtakes path integration in two or three steps:
 // B's places are closed onto A's (25 experiences instead of 28, copies 1.6
 // to 2 m apart instead of 5). Path integration must weigh more against a
 // far look-alike (docs/experience-map.md, "Next steps").
-TEST(DecisionCycle, DISABLED_TheMapKeepsTwoLookAlikeRoomsApartAndReachesEitherFromTheOther) {
-  DecisionCycleConfig cfg;
-  cfg.chain = ChainConfig{64, 3, 16};
-  cfg.map.kind = map::MapKind::Experience;
-  cfg.map.capacity = 128;
-  cfg.map.match_radius_m = 0.5f;
-  cfg.map.match_angle_deg = 45.0f;
-  cfg.policy.explore = ExploreRule::Frontier;
+namespace {
+void two_look_alike_rooms(const DecisionCycleConfig& cfg) {
   DecisionCycle dc(cfg);
   ASSERT_TRUE(dc.uses_map());
   TwoRooms w;
@@ -672,15 +668,16 @@ TEST(DecisionCycle, DISABLED_TheMapKeepsTwoLookAlikeRoomsApartAndReachesEitherFr
   EXPECT_EQ(m.size(), 7u * 4u) << "one experience per place";
   // Goals in either room, from the other: the goal is the experience (the
   // picture alone names both rooms; asking which is issue 30's).
+  // The map's origin is where the robot started (x 0, facing east), so a
+  // place's experience is the one of its view whose pose is its x.
   auto experience_at = [&](int x, int h) {
     std::uint32_t both[4];
     const std::size_t n = m.experiences_of(TwoRooms::node_of(x, h), both);
     for (std::size_t k = 0; k < n; ++k)
-      if (std::abs(m.experience(both[k]).pose.x - m.experience(dc.experience_map().current()).pose.x +
-                   static_cast<float>(w.x - x)) < 0.5f)
-        return both[k];
+      if (std::abs(m.experience(both[k]).pose.x - static_cast<float>(x)) < 0.5f) return both[k];
     return map::kNone;
   };
+
   dc.set_mode(Mode::Seek, false);
   for (const auto& [gx, gh] : {std::pair{6, 0}, std::pair{0, 2}, std::pair{5, 1}}) {
     const std::uint32_t goal = experience_at(gx, gh);
@@ -692,4 +689,28 @@ TEST(DecisionCycle, DISABLED_TheMapKeepsTwoLookAlikeRoomsApartAndReachesEitherFr
     EXPECT_EQ(w.x, gx);
     EXPECT_EQ(w.h, gh);
   }
+}
+}  // namespace
+
+TEST(DecisionCycle, DISABLED_TheMapKeepsTwoLookAlikeRoomsApartAndReachesEitherFromTheOther) {
+  DecisionCycleConfig cfg;
+  cfg.chain = ChainConfig{64, 3, 16};
+  cfg.map.kind = map::MapKind::Experience;
+  cfg.map.capacity = 128;
+  cfg.map.match_radius_m = 0.5f;
+  cfg.map.match_angle_deg = 45.0f;
+  cfg.policy.explore = ExploreRule::Frontier;
+  two_look_alike_rooms(cfg);
+}
+
+// map.kind=lattice meets the specification above: on the lattice of its own
+// moves the robot knows room B's places are 5 cells from room A's.
+TEST(DecisionCycle, TheLatticeMapKeepsTwoLookAlikeRoomsApartAndReachesEitherFromTheOther) {
+  DecisionCycleConfig cfg;
+  cfg.chain = ChainConfig{64, 3, 16};
+  cfg.map.kind = map::MapKind::Lattice;
+  cfg.map.headings = 4;
+  cfg.map.capacity = 128;
+  cfg.policy.explore = ExploreRule::Frontier;
+  two_look_alike_rooms(cfg);
 }

@@ -370,3 +370,183 @@ TEST_F(MapFile, AChainFileIsNotTakenForAMap) {
 }
 
 }  // namespace
+
+// ---- map.kind=lattice ----
+
+MapConfig lattice_config(std::uint32_t headings) {
+  MapConfig c;
+  c.kind = engram::map::MapKind::Lattice;
+  c.headings = headings;
+  c.hypotheses = 64;
+  c.node_capacity = 8192;
+  return c;
+}
+
+// A square of 2 x 2 cells walked with four headings (forward, left, ...):
+// the lattice pose (x, y, heading) after each move, and the view there.
+struct SquareWalk {
+  int x = 0, y = 0, h = 0;
+  static std::uint32_t node_of(int x, int y, int h) { return 100 + static_cast<std::uint32_t>(x * 16 + y * 4 + h); }
+  std::uint32_t node() const { return node_of(x, y, h); }
+  void forward() {
+    static constexpr int d[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+    x += d[h][0];
+    y += d[h][1];
+  }
+  void left() { h = (h + 1) % 4; }
+};
+
+// The view of a node, made once (so a walk allocates nothing after its first lap).
+const std::vector<Match>& cached_view(std::uint32_t node) {
+  static std::vector<std::vector<Match>> cache(256);
+  if (cache[node % 256].empty()) cache[node % 256] = view(node);
+  return cache[node % 256];
+}
+
+// The walk's eight moves; `slip_at` >= 0: that move's forward did nothing,
+// though the wheels measured it.
+void walk_square(ExperienceMap& m, SquareWalk& w, int slip_at = -1, std::vector<std::uint32_t>* at = nullptr) {
+  for (int k = 0; k < 8; ++k) {
+    if (k % 2 == 0) {
+      if (k != slip_at) w.forward();
+      m.observe(kForward, kStep, cached_view(w.node()), true);
+    } else {
+      w.left();
+      m.observe(kLeft, kTurnLeft, cached_view(w.node()), true);
+    }
+    if (at) at->push_back(m.current());
+  }
+}
+
+TEST(LatticeMap, FourForwardsAndFourQuarterTurnsCloseTheSquareOnTheFirstPlace) {
+  ExperienceMap m(lattice_config(4));
+  SquareWalk w;
+  const auto first = m.observe(-1, {}, view(w.node()), true);
+  ASSERT_TRUE(first.created);
+  walk_square(m, w);
+  EXPECT_EQ(m.current(), first.experience);
+  EXPECT_EQ(m.size(), 8u);  // the eight states of the walk, each once
+  EXPECT_GT(m.links(m.size() - 1, kLeft).total, 0u);
+  EXPECT_NEAR(m.pose().x, 0.0f, 1e-4f);
+  EXPECT_NEAR(m.pose().theta, 0.0f, 1e-4f);
+}
+
+TEST(LatticeMap, AForwardThatSlippedIsCaughtByTheViewsAndMakesNoNewPlace) {
+  ExperienceMap m(lattice_config(4));
+  SquareWalk w;
+  m.observe(-1, {}, view(w.node()), true);
+  for (int lap = 0; lap < 3; ++lap) walk_square(m, w);
+  ASSERT_EQ(m.size(), 8u);
+  // Experiences in the order the first lap made them: (0,0,0) 0, (1,0,0) 1,
+  // (1,0,1) 2, (1,1,1) 3, (1,1,2) 4, (0,1,2) 5, (0,1,3) 6, (0,0,3) 7.
+  w.forward();
+  m.observe(kForward, kStep, view(w.node()), true);
+  w.left();
+  m.observe(kLeft, kTurnLeft, view(w.node()), true);
+  ASSERT_EQ(m.current(), 2u);
+  // The wheels measured a forward; the body did not move, and sees (1,0,1) again.
+  m.observe(kForward, kStep, view(w.node()), true);
+  // The next forward really goes to (1,1,1): where the lattice puts the
+  // robot now is one cell further, but the views say it slipped.
+  w.forward();
+  m.observe(kForward, kStep, view(w.node()), true);
+  EXPECT_EQ(m.current(), 3u) << "the slip is caught: the robot is at (1,1,1)";
+  // Around the rest of the square: back at the start, no place made twice.
+  for (int k = 0; k < 5; ++k) {
+    if (k % 2 == 0) {
+      w.left();
+      m.observe(kLeft, kTurnLeft, view(w.node()), true);
+    } else {
+      w.forward();
+      m.observe(kForward, kStep, view(w.node()), true);
+    }
+  }
+  EXPECT_EQ(m.current(), 0u);
+  EXPECT_EQ(m.size(), 8u);
+}
+
+TEST(LatticeMap, OneStrayViewDoesNotMoveTheRobot) {
+  ExperienceMap m(lattice_config(4));
+  SquareWalk w;
+  m.observe(-1, {}, view(w.node()), true);
+  for (int lap = 0; lap < 3; ++lap) walk_square(m, w);
+  w.forward();
+  const auto right = m.observe(kForward, kStep, view(w.node()), false);
+  w.left();
+  // A view of a state across the square, once.
+  const auto stray = m.observe(kLeft, kTurnLeft, view(SquareWalk::node_of(0, 1, 3)), false);
+  w.forward();
+  const auto after = m.observe(kForward, kStep, view(w.node()), false);
+  // The experiences are numbered in the order the first lap made them:
+  // (0,0,0) 0, (1,0,0) 1, (1,0,1) 2, (1,1,1) 3, ...
+  EXPECT_EQ(right.experience, 1u);
+  EXPECT_EQ(stray.experience, 2u) << "the stray view did not move the robot";
+  EXPECT_EQ(after.experience, 3u);
+}
+
+TEST(LatticeMap, ATurnThatSlippedShowsInTheNextForwardsLength) {
+  // Eight headings: an axis forward measures 1 m, a diagonal one 1.41 m.
+  ExperienceMap m(lattice_config(8));
+  const float eighth = std::numbers::pi_v<float> / 4;
+  std::uint32_t node = 500;
+  m.observe(-1, {}, view(node++), true);
+  m.observe(kForward, Odometry{1.0f, 0}, view(node++), true);
+  m.observe(kLeft, Odometry{0, eighth}, view(node++), true);
+  m.observe(kForward, Odometry{std::numbers::sqrt2_v<float>, 0}, view(node++), true);  // both lengths known now
+  // A spin the wheels measured and the body did not make, then a forward
+  // that measured a diagonal's length: the body still faces heading 1.
+  m.observe(kLeft, Odometry{0, eighth}, view(node++), true);
+  m.observe(kForward, Odometry{std::numbers::sqrt2_v<float>, 0}, view(node++), true);
+  // The lattice follows the length, not the spin: the body faces a diagonal
+  // (heading 1 or 3; the new views cannot say which), not heading 2.
+  const float at = m.pose().theta;
+  EXPECT_TRUE(std::fabs(at - eighth) < 1e-3f || std::fabs(at - 3 * eighth) < 1e-3f) << at;
+  double on_axis = 0;
+  for (const auto& h : m.hypotheses())
+    if (std::fabs(h.pose.theta - 2 * eighth) < 1e-3f) on_axis += h.probability;
+  EXPECT_LT(on_axis, 0.05) << "the spin alone puts 95% there";
+}
+
+TEST(LatticeMap, AStepAllocatesNothing) {
+  ExperienceMap m(lattice_config(4));
+  SquareWalk w;
+  m.observe(-1, {}, view(w.node()), true);
+  walk_square(m, w);
+  const long before = engram::test::allocations();
+  for (int lap = 0; lap < 5; ++lap) walk_square(m, w);
+  EXPECT_EQ(engram::test::allocations() - before, 0);
+}
+
+TEST_F(MapFile, ALatticeMapRoundTripsAndIsRefusedByAnotherKind) {
+  ExperienceMap m(lattice_config(4));
+  SquareWalk w;
+  m.observe(-1, {}, view(w.node()), true);
+  walk_square(m, w);
+  ASSERT_TRUE(engram::map::save_map(path_, m));
+  ExperienceMap back(lattice_config(4));
+  ASSERT_TRUE(engram::map::load_map(path_, back));
+  ASSERT_EQ(back.size(), m.size());
+  // The loaded map localises as the saved one: seeded by a view, it follows
+  // the walk's moves.
+  back.relocated();
+  SquareWalk w2;
+  back.observe(-1, {}, view(w2.node()), false);
+  std::vector<std::uint32_t> a, b;
+  SquareWalk w3;
+  walk_square(back, w2, -1, &a);
+  m.relocated();
+  m.observe(-1, {}, view(w3.node()), false);
+  walk_square(m, w3, -1, &b);
+  EXPECT_EQ(a, b);
+  const std::vector<char> good = bytes();
+  ExperienceMap other(MapConfig{});  // kind experience
+  auto st = engram::map::load_map(path_, other);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("map.kind"), std::string::npos) << st.error().message;
+  ExperienceMap eight(lattice_config(8));
+  st = engram::map::load_map(path_, eight);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("headings"), std::string::npos) << st.error().message;
+  EXPECT_EQ(bytes(), good);
+  EXPECT_EQ(other.size(), 0u);
+}

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -13,12 +14,15 @@ namespace engram::map {
 namespace {
 constexpr float kPi = std::numbers::pi_v<float>;
 constexpr double kDrop = 1e-9;  // hypotheses lighter than this are forgotten
-// The map payload's own version (inside the persist container's): 1 is the first.
-constexpr std::uint32_t kMapVersion = 1;
+// The map payload's own version (inside the persist container's): 1 is the
+// first; 2 adds the kind and, for a lattice, each experience's lattice pose.
+constexpr std::uint32_t kMapVersion = 2;
 constexpr const char* kKind = "experience-map";
 }  // namespace
 
-const char* to_string(MapKind k) noexcept { return k == MapKind::Experience ? "experience" : "none"; }
+const char* to_string(MapKind k) noexcept {
+  return k == MapKind::Experience ? "experience" : k == MapKind::Lattice ? "lattice" : "none";
+}
 
 float wrap_angle(float a) noexcept {
   if (!std::isfinite(a)) return 0.0f;
@@ -47,8 +51,13 @@ ExperienceMap::ExperienceMap(const MapConfig& cfg)
       in_(cfg.capacity),
       in_next_(cfg.capacity, 0),
       local_of_(cfg.capacity, kNone),
-      holders_(cfg.capacity, kNone) {
+      holders_(cfg.capacity, kNone),
+      cell_of_(cfg.kind == MapKind::Lattice ? cfg.capacity : 0),
+      cell_index_(cfg.kind == MapKind::Lattice ? std::bit_ceil(std::max<std::size_t>(16, 2 * static_cast<std::size_t>(cfg.capacity))) : 0,
+                  kNone),
+      node_views_(cfg.kind == MapKind::Lattice ? cfg.node_capacity : 0, 0) {
   cfg_.hypotheses = std::clamp<std::uint32_t>(cfg_.hypotheses, 1, kMaxHypotheses);
+  if (cfg_.headings != 4) cfg_.headings = 8;
   for (std::size_t r = 0; r < decay_pow_.size(); ++r) decay_pow_[r] = std::pow(cfg_.view_decay, static_cast<double>(r));
 }
 
@@ -64,6 +73,10 @@ void ExperienceMap::clear() noexcept {
   last_sure_ = kNone;
   last_sure_fresh_ = false;
   relax_at_ = 0;
+  std::fill(cell_index_.begin(), cell_index_.end(), kNone);
+  std::fill(node_views_.begin(), node_views_.end(), 0u);
+  views_ = 0;
+  short_step_ = long_step_ = 0;
 }
 
 void ExperienceMap::relocated() noexcept {
@@ -75,6 +88,7 @@ void ExperienceMap::relocated() noexcept {
 void ExperienceMap::locate(std::uint32_t e) noexcept {
   if (e >= count_) return;
   bank_[0] = PoseHypothesis{e, exps_[e].pose, 1.0};
+  if (cfg_.kind == MapKind::Lattice) bank_cell_[0] = cell_of_[e];
   bank_count_ = 1;
   last_sure_ = e;
   last_sure_fresh_ = false;  // no action links the step before to this one
@@ -82,6 +96,14 @@ void ExperienceMap::locate(std::uint32_t e) noexcept {
 
 void ExperienceMap::apply_merge(std::uint32_t kept, std::uint32_t removed, std::uint32_t moved) noexcept {
   if (kept == removed) return;
+  if (kept < node_views_.size() && removed < node_views_.size()) {
+    node_views_[kept] += node_views_[removed];
+    node_views_[removed] = 0;
+    if (moved != removed && moved < node_views_.size()) {
+      node_views_[removed] = node_views_[moved];
+      node_views_[moved] = 0;
+    }
+  }
   for (std::uint32_t e = 0; e < count_; ++e) {
     Experience& x = exps_[e];
     // removed -> kept (summing with kept where both are held), then moved -> removed.
@@ -110,6 +132,8 @@ void ExperienceMap::forget_views() noexcept {
     exps_[e].nodes.fill(kNone);
     exps_[e].node_counts.fill(0);
   }
+  std::fill(node_views_.begin(), node_views_.end(), 0u);
+  views_ = 0;
   bank_count_ = 0;
   last_sure_fresh_ = false;
 }
@@ -508,6 +532,7 @@ void ExperienceMap::collapse_unmapped() noexcept {
 
 MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<const clustering::Match> matches,
                                bool learning) noexcept {
+  if (cfg_.kind == MapKind::Lattice) return observe_lattice(action, motion, matches, learning);
   MapStep s;
   if (matches.empty() || matches[0].node == kNone) return s;  // no view: nothing to localise with
   const bool moved = action >= 0 && static_cast<std::uint32_t>(action) < cfg_.actions;
@@ -574,7 +599,263 @@ MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<con
   return s;
 }
 
+// ---- kind Lattice ----
+
+namespace {
+constexpr int kLattice8[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+constexpr int kLattice4[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+std::uint64_t cell_hash(std::int32_t x, std::int32_t y, std::int32_t h) noexcept {
+  std::uint64_t k = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) ^
+                    (static_cast<std::uint64_t>(static_cast<std::uint32_t>(y)) << 4) ^ static_cast<std::uint64_t>(h);
+  k ^= k >> 33;
+  k *= 0xff51afd7ed558ccdull;
+  k ^= k >> 33;
+  return k;
+}
+}  // namespace
+
+ExperienceMap::Cell ExperienceMap::lattice_step(const Cell& c, int forward, int turn) const noexcept {
+  const auto H = static_cast<std::int32_t>(cfg_.headings);
+  Cell n = c;
+  n.h = ((c.h + turn) % H + H) % H;
+  const int* d = H == 4 ? kLattice4[n.h & 3] : kLattice8[n.h & 7];
+  n.x += forward * d[0];
+  n.y += forward * d[1];
+  return n;
+}
+
+Pose2 ExperienceMap::lattice_pose(const Cell& c) const noexcept {
+  const float cell = short_step_ > 0 ? short_step_ : 1.0f;
+  return Pose2{static_cast<float>(c.x) * cell, static_cast<float>(c.y) * cell,
+               wrap_angle(static_cast<float>(c.h) * 2.0f * kPi / static_cast<float>(cfg_.headings))};
+}
+
+std::uint32_t ExperienceMap::lattice_find(const Cell& c) const noexcept {
+  if (cell_index_.empty()) return kNone;
+  const std::size_t mask = cell_index_.size() - 1;
+  for (std::size_t i = cell_hash(c.x, c.y, c.h) & mask, probes = 0; probes < cell_index_.size(); i = (i + 1) & mask, ++probes) {
+    const std::uint32_t e = cell_index_[i];
+    if (e == kNone) return kNone;
+    const Cell& o = cell_of_[e];
+    if (o.x == c.x && o.y == c.y && o.h == c.h) return e;
+  }
+  return kNone;
+}
+
+void ExperienceMap::lattice_index(std::uint32_t e) noexcept {
+  const std::size_t mask = cell_index_.size() - 1;
+  const Cell& c = cell_of_[e];
+  for (std::size_t i = cell_hash(c.x, c.y, c.h) & mask, probes = 0; probes < cell_index_.size(); i = (i + 1) & mask, ++probes)
+    if (cell_index_[i] == kNone) {
+      cell_index_[i] = e;
+      return;
+    }
+}
+
+void ExperienceMap::lattice_reindex() noexcept {
+  std::fill(cell_index_.begin(), cell_index_.end(), kNone);
+  std::fill(node_views_.begin(), node_views_.end(), 0u);
+  views_ = 0;
+  for (std::uint32_t e = 0; e < count_; ++e) {
+    lattice_index(e);
+    for (std::size_t k = 0; k < kViewNodes; ++k)
+      if (exps_[e].node_counts[k] > 0) count_node(exps_[e].nodes[k], exps_[e].node_counts[k]);
+  }
+}
+
+void ExperienceMap::count_node(std::uint32_t node, std::int64_t by) noexcept {
+  if (node >= node_views_.size() || by <= 0) return;
+  node_views_[node] += static_cast<std::uint32_t>(by);
+  views_ += static_cast<std::uint64_t>(by);
+}
+
+double ExperienceMap::lattice_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept {
+  // The matches, nearest first, weighed 1, 1/2, 1/4: for each, the chance
+  // that this place shows that node, its counts smoothed toward how often
+  // the memory's node is seen anywhere (which is what a place not yet mapped
+  // predicts).
+  const double nodes = static_cast<double>(std::max<std::size_t>(1, node_views_.size()));
+  const double total = static_cast<double>(views_);
+  double l = 0, w = 0, wk = 1;
+  const std::size_t n = std::min<std::size_t>(matches.size(), 3);
+  for (std::size_t k = 0; k < n; ++k, wk *= 0.5) {
+    const std::uint32_t node = matches[k].node;
+    if (node == kNone) break;
+    const double seen = node < node_views_.size() ? node_views_[node] : 0.0;
+    const double q = (seen + 1.0) / (total + std::min(nodes, 1024.0));
+    double c = 0, v = 0;
+    if (e != kNone) {
+      const Experience& x = exps_[e];
+      v = x.visits;
+      for (std::size_t s = 0; s < kViewNodes; ++s)
+        if (x.nodes[s] == node) c = x.node_counts[s];
+    }
+    l += wk * (c + cfg_.view_prior * q) / (v + cfg_.view_prior);
+    w += wk;
+  }
+  if (!(w > 0)) return 1.0;
+  return std::pow(l / w, cfg_.view_temper);
+}
+
+void ExperienceMap::lattice_add(const Cell& c, double p) noexcept {
+  if (!(p > kDrop)) return;
+  for (std::size_t k = 0; k < next_count_; ++k)
+    if (next_cell_[k].x == c.x && next_cell_[k].y == c.y && next_cell_[k].h == c.h) {
+      next_[k].probability += p;
+      return;
+    }
+  if (next_count_ < next_.size()) {
+    next_cell_[next_count_] = c;
+    next_[next_count_++] = PoseHypothesis{kNone, Pose2{}, p};
+    return;
+  }
+  // Full: the new one replaces the lightest if heavier.
+  std::size_t lightest = 0;
+  for (std::size_t k = 1; k < next_count_; ++k)
+    if (next_[k].probability < next_[lightest].probability) lightest = k;
+  if (next_[lightest].probability < p) {
+    next_cell_[lightest] = c;
+    next_[lightest] = PoseHypothesis{kNone, Pose2{}, p};
+  }
+}
+
+void ExperienceMap::lattice_settle() noexcept {
+  // Sort by mass (insertion sort: at most kMaxHypotheses), keep `hypotheses`, normalise.
+  for (std::size_t i = 1; i < next_count_; ++i)
+    for (std::size_t j = i; j > 0 && next_[j].probability > next_[j - 1].probability; --j) {
+      std::swap(next_[j], next_[j - 1]);
+      std::swap(next_cell_[j], next_cell_[j - 1]);
+    }
+  const std::size_t n = std::min<std::size_t>(next_count_, cfg_.hypotheses);
+  double sum = 0;
+  for (std::size_t k = 0; k < n; ++k) sum += next_[k].probability;
+  bank_count_ = 0;
+  if (!(sum > 0)) return;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t e = lattice_find(next_cell_[k]);
+    bank_cell_[k] = next_cell_[k];
+    bank_[k] = PoseHypothesis{e, lattice_pose(next_cell_[k]), next_[k].probability / sum};
+  }
+  bank_count_ = n;
+}
+
+void ExperienceMap::lattice_predict(std::uint32_t action, const Odometry& m) noexcept {
+  // The motion primitive the wheels measured: a forward (or back) of one
+  // cell, a spin of one heading, or a forward that stalled (nothing moved).
+  const float len = std::fabs(m.forward_m);
+  int forward = 0, turn = 0;
+  bool stalled = false;
+  if (std::fabs(m.turn_rad) > 0.25f * 2.0f * kPi / static_cast<float>(cfg_.headings)) turn = m.turn_rad > 0 ? 1 : -1;
+  const float stall_below = short_step_ > 0 ? short_step_ / 3.0f : 0.02f;
+  if (turn == 0) {
+    if (len < stall_below) stalled = true;
+    else forward = m.forward_m > 0 ? 1 : -1;
+  }
+  (void)action;
+  if (forward != 0) {
+    short_step_ = short_step_ > 0 ? std::min(short_step_, len) : len;
+    long_step_ = std::max(long_step_, len);
+  }
+  // Whether this forward faces a diagonal, once both lengths have been seen.
+  const bool classes = cfg_.headings == 8 && short_step_ > 0 && long_step_ > 1.2f * short_step_;
+  const bool diagonal = classes && len > std::sqrt(short_step_ * long_step_);
+  const double slip = std::clamp(cfg_.slip, 0.0, 0.5);
+  next_count_ = 0;
+  for (std::size_t k = 0; k < bank_count_; ++k) {
+    const Cell& c = bank_cell_[k];
+    double w = bank_[k].probability;
+    if (stalled || (forward == 0 && turn == 0)) {
+      lattice_add(c, w);
+      continue;
+    }
+    if (forward != 0 && classes && ((c.h & 1) != 0) != diagonal) w *= cfg_.parity_miss;
+    lattice_add(lattice_step(c, forward, turn), w * (1.0 - slip));
+    lattice_add(c, w * slip / 2);                                    // the body did not move
+    lattice_add(lattice_step(lattice_step(c, forward, turn), forward, turn), w * slip / 2);  // it moved twice
+  }
+  // next_ holds the prediction; lattice_correct() weighs it.
+}
+
+void ExperienceMap::lattice_correct(std::span<const clustering::Match> matches) noexcept {
+  for (std::size_t k = 0; k < next_count_; ++k)
+    next_[k].probability *= lattice_likelihood(lattice_find(next_cell_[k]), matches);
+  lattice_settle();
+}
+
+void ExperienceMap::lattice_seed(std::span<const clustering::Match> matches) noexcept {
+  // Lost: the places holding the view's nodes, as the view weighs them.
+  next_count_ = 0;
+  std::array<std::uint32_t, kMaxHypotheses> found{};
+  for (std::size_t r = 0; r < std::min<std::size_t>(matches.size(), 3); ++r) {
+    const std::size_t n = experiences_of(matches[r].node, found);
+    for (std::size_t k = 0; k < n; ++k) lattice_add(cell_of_[found[k]], lattice_likelihood(found[k], matches));
+  }
+  lattice_settle();
+}
+
+MapStep ExperienceMap::observe_lattice(int action, const Odometry& motion, std::span<const clustering::Match> matches,
+                                       bool learning) noexcept {
+  MapStep s;
+  if (matches.empty() || matches[0].node == kNone) return s;
+  const bool moved = action >= 0 && static_cast<std::uint32_t>(action) < cfg_.actions;
+  if (bank_count_ > 0 && moved) {
+    lattice_predict(static_cast<std::uint32_t>(action), motion);
+    lattice_correct(matches);
+  } else if (bank_count_ > 0) {
+    next_count_ = 0;
+    for (std::size_t k = 0; k < bank_count_; ++k) lattice_add(bank_cell_[k], bank_[k].probability);
+    lattice_correct(matches);
+  }
+  if (bank_count_ == 0) {
+    lattice_seed(matches);
+    if (bank_count_ == 0 && count_ == 0 && learning) {  // the very first view: the lattice's origin
+      bank_cell_[0] = Cell{};
+      bank_[0] = PoseHypothesis{kNone, Pose2{}, 1.0};
+      bank_count_ = 1;
+    }
+  }
+  if (bank_count_ == 0) {
+    last_sure_fresh_ = false;
+    return s;
+  }
+  PoseHypothesis& best = bank_[0];
+  s.probability = best.probability;
+  s.sure = best.probability > cfg_.sure;
+  if (learning) {
+    // The best pose is where the robot is: its place learns the view (the
+    // filter weighs every hypothesis each step; waiting for a sure one
+    // leaves new ground unmapped).
+    if (best.experience == kNone && count_ < cfg_.capacity) {
+      best.experience = make_experience(best.pose, matches[0].node);
+      cell_of_[best.experience] = bank_cell_[0];
+      lattice_index(best.experience);
+      count_node(matches[0].node, 1);
+      s.created = true;
+    } else if (best.experience == kNone) {
+      ++full_drops_;
+    } else {
+      learn_view(best.experience, matches[0].node);
+      count_node(matches[0].node, 1);
+    }
+  }
+  s.experience = best.experience;
+  if (best.experience != kNone) {
+    if (learning && moved && last_sure_fresh_ && last_sure_ != kNone) {
+      link(last_sure_, static_cast<std::uint32_t>(action), best.experience, motion);
+      s.linked = true;
+      s.from = last_sure_;
+      s.action = static_cast<std::uint32_t>(action);
+    }
+    last_sure_ = best.experience;
+    last_sure_fresh_ = true;
+  } else {
+    last_sure_fresh_ = false;
+  }
+  return s;
+}
+
 std::uint32_t ExperienceMap::relax() noexcept {
+  if (cfg_.kind == MapKind::Lattice) return 0;  // a lattice pose is corrected by the filter
   const std::uint32_t rows = count_ * cfg_.actions;
   if (rows == 0) return 0;
   std::uint32_t done = 0;
@@ -653,6 +934,11 @@ std::vector<char> ExperienceMap::serialize() const {
   w.put(static_cast<std::uint32_t>(kLinkSlots));
   w.put_array(exps_.data(), count_);
   w.put_array(rows_.data(), static_cast<std::size_t>(count_) * cfg_.actions);
+  w.put(static_cast<std::uint32_t>(cfg_.kind));
+  w.put(cfg_.headings);
+  w.put(short_step_);
+  w.put(long_step_);
+  w.put_array(cell_of_.data(), cfg_.kind == MapKind::Lattice ? count_ : 0);
   return w.bytes();
 }
 
@@ -661,8 +947,8 @@ Status ExperienceMap::deserialize(const std::vector<char>& payload, const std::s
   std::uint32_t version = 0, capacity = 0, actions = 0, view_nodes = 0, link_slots = 0;
   for (std::uint32_t* v : {&version, &capacity, &actions, &view_nodes, &link_slots})
     if (auto st = rd.get(*v); !st) return st;
-  if (version != kMapVersion)
-    return make_error(fmt::format("{}: map format version {} (this build reads version {})", what, version, kMapVersion));
+  if (version != kMapVersion && version != 1)
+    return make_error(fmt::format("{}: map format version {} (this build reads versions 1 and {})", what, version, kMapVersion));
   if (capacity != cfg_.capacity || actions != cfg_.actions)
     return make_error(fmt::format("{}: a map of {} experiences and {} actions, but map.capacity is {} and {} actions are used", what,
                                   capacity, actions, cfg_.capacity, cfg_.actions));
@@ -675,6 +961,30 @@ Status ExperienceMap::deserialize(const std::vector<char>& payload, const std::s
   if (auto st = rd.get_array(rows, static_cast<std::size_t>(capacity) * actions); !st) return st;
   if (rows.size() != exps.size() * actions)
     return make_error(fmt::format("{}: {} link rows for {} experiences", what, rows.size(), exps.size()));
+  // Version 1 maps are of kind experience.
+  std::uint32_t kind = static_cast<std::uint32_t>(MapKind::Experience), headings = cfg_.headings;
+  float short_step = 0, long_step = 0;
+  std::vector<Cell> cells;
+  if (version >= 2) {
+    for (std::uint32_t* v : {&kind, &headings})
+      if (auto st = rd.get(*v); !st) return st;
+    if (auto st = rd.get(short_step); !st) return st;
+    if (auto st = rd.get(long_step); !st) return st;
+    if (auto st = rd.get_array(cells, capacity); !st) return st;
+  }
+  if (kind != static_cast<std::uint32_t>(cfg_.kind))
+    return make_error(fmt::format("{}: a map of kind {}, but map.kind is {}", what,
+                                  kind <= 2 ? to_string(static_cast<MapKind>(kind)) : "unknown", to_string(cfg_.kind)));
+  if (cfg_.kind == MapKind::Lattice) {
+    if (headings != cfg_.headings)
+      return make_error(fmt::format("{}: a lattice of {} headings, but this robot spins {} per turn", what, headings, cfg_.headings));
+    if (cells.size() != exps.size())
+      return make_error(fmt::format("{}: {} lattice poses for {} experiences", what, cells.size(), exps.size()));
+    if (!std::isfinite(short_step) || !std::isfinite(long_step) || short_step < 0 || long_step < 0)
+      return make_error(what + ": the lattice's step lengths are not numbers");
+    for (const Cell& c : cells)
+      if (c.h < 0 || c.h >= static_cast<std::int32_t>(headings)) return make_error(what + ": a lattice pose has an impossible heading");
+  }
   const auto n = static_cast<std::uint32_t>(exps.size());
   for (const Experience& x : exps)
     if (!std::isfinite(x.pose.x) || !std::isfinite(x.pose.y) || !std::isfinite(x.pose.theta))
@@ -692,6 +1002,12 @@ Status ExperienceMap::deserialize(const std::vector<char>& payload, const std::s
   std::copy(rows.begin(), rows.end(), rows_.begin());
   count_ = n;
   rebuild_inlinks();
+  if (cfg_.kind == MapKind::Lattice) {
+    std::copy(cells.begin(), cells.end(), cell_of_.begin());
+    short_step_ = short_step;
+    long_step_ = long_step;
+    lattice_reindex();
+  }
   return {};
 }
 

@@ -10,7 +10,8 @@ using clustering::kNoNode;
 namespace {
 // With the experience map the chain's states are experiences.
 DecisionCycleConfig with_map(DecisionCycleConfig c) {
-  if (c.map.kind == map::MapKind::Experience) {
+  if (c.map.kind != map::MapKind::None) {
+    c.map.node_capacity = c.chain.nodes;  // the memory's node ids
     c.chain.nodes = c.map.capacity;
     c.map.actions = c.chain.actions;
     c.consolidation.history = 0;  // consolidation re-learns a chain over appearance nodes
@@ -19,7 +20,7 @@ DecisionCycleConfig with_map(DecisionCycleConfig c) {
 }
 map::MapConfig map_config(const DecisionCycleConfig& c) {
   map::MapConfig m = c.map;
-  if (m.kind != map::MapKind::Experience) m.capacity = 1;  // unused
+  if (m.kind == map::MapKind::None) m.capacity = 1;  // unused
   m.actions = c.chain.actions;
   return m;
 }

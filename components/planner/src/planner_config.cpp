@@ -1,5 +1,8 @@
 #include "engram/planner/planner_config.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "engram/clustering/memory.hpp"
 
 namespace engram::planner {
@@ -67,8 +70,10 @@ void add_map_schema(ConfigSchema& s) {
   s.add_string("map.kind", "none",
                "experience: where the robot is comes from its views and its measured motion (an experience map), and the chain, "
                "the plans and the goals are over experiences (experimental: not yet better than none, see docs/experience-map.md); "
+               "lattice: the same, with poses on the lattice of the robot's own moves (a forward is one cell, a spin one heading; "
+               "experimental, see docs/experience-map.md); "
                "none: the chain over the memory's appearance nodes",
-               {"experience", "none"});
+               {"experience", "lattice", "none"});
   s.add_int("map.capacity", 1024, 4, 65'536, "experiences the map keeps at most (the per-cycle cost grows with it)");
   s.add_int("map.hypotheses", 32, 1, static_cast<std::int64_t>(map::kMaxHypotheses), "pose hypotheses kept");
   s.add_double("map.match_radius_m", 0.25, 0.001, 100.0,
@@ -87,7 +92,13 @@ void add_map_schema(ConfigSchema& s) {
   s.add_int("map.local_hops", 12, 1, 64, "map.view_led: the local frame reaches this many links");
   s.add_double("map.relax_rate", 0.5, 0.0, 1.0, "share of a link's pose error corrected per relaxation");
   s.add_double("map.nominal_forward_m", 0.5, 0.0, 100.0, "the forward distance assumed when the actuator reports no odometry");
-  s.add_double("map.nominal_turn_deg", 45.0, 0.0, 180.0, "the spin assumed when the actuator reports no odometry");
+  s.add_double("map.nominal_turn_deg", 45.0, 0.0, 180.0,
+               "the spin assumed when the actuator reports no odometry; map.kind=lattice: the spin, 45 or 90 (8 or 4 headings)");
+  s.add_double("map.view_prior", 3.0, 0.0, 1000.0,
+               "map.kind=lattice: pseudo-views of a place; its view likelihood is smoothed toward how often the memory's node is seen anywhere");
+  s.add_double("map.view_temper", 0.5, 0.01, 1.0, "map.kind=lattice: the exponent of the view likelihood (views of one place vary)");
+  s.add_double("map.parity_miss", 1e-3, 1e-9, 1.0,
+               "map.kind=lattice: the likelihood of a forward whose measured length says the body faces a diagonal where the lattice says an axis, or the reverse");
   s.add_int("map.grid_cells", 256, 16, 4096,
             "policy.explore=grid: cells per side of the dead-reckoned grid (it wraps; 256 cells of half a step is 64 steps)");
   s.add_double("map.grid_cell_m", 0.0, 0.0, 100.0, "policy.explore=grid: the grid's cell side (0: half the first forward measured)");
@@ -97,7 +108,12 @@ void add_map_schema(ConfigSchema& s) {
 
 void map_config_into(const Config& c, DecisionCycleConfig& d) {
   map::MapConfig& m = d.map;
-  m.kind = c.get_string("map.kind") == "experience" ? map::MapKind::Experience : map::MapKind::None;
+  const std::string kind = c.get_string("map.kind");
+  m.kind = kind == "experience" ? map::MapKind::Experience : kind == "lattice" ? map::MapKind::Lattice : map::MapKind::None;
+  m.headings = static_cast<std::uint32_t>(std::lround(360.0 / std::max(1.0, c.get_double("map.nominal_turn_deg"))));
+  m.view_prior = c.get_double("map.view_prior");
+  m.view_temper = c.get_double("map.view_temper");
+  m.parity_miss = c.get_double("map.parity_miss");
   m.capacity = static_cast<std::uint32_t>(c.get_int("map.capacity"));
   m.hypotheses = static_cast<std::uint32_t>(c.get_int("map.hypotheses"));
   m.match_radius_m = static_cast<float>(c.get_double("map.match_radius_m"));

@@ -38,6 +38,22 @@
 //     per call (the dominant outcome of each (experience, action) pulls the
 //     two poses toward the measured motion).
 //
+// kind Lattice (map.kind=lattice): the poses are not metres but the lattice
+// of the robot's own motion primitives: a forward moves one cell along the
+// heading (a diagonal one on odd headings of 8), a spin turns one of
+// `headings`. The wheels' small errors are not integrated at all; what is
+// modelled is what goes wrong on a lattice: a share `slip` of each
+// hypothesis' mass did nothing, the same share did it twice. A forward's
+// measured length says whether the body faces an axis or a diagonal, so a
+// turn that slipped shows at the next forward (`parity_miss`). Each
+// hypothesis is a lattice pose; a pose that has an experience weighs the
+// view by that place's node counts, smoothed (`view_prior`) toward the
+// memory's node frequencies, which is also what a place not yet mapped
+// weighs; the product is tempered (`view_temper`). The best hypothesis is
+// where the robot is; learning, its pose becomes (or teaches) an
+// experience, and the step from the previous best is linked. No relaxation:
+// a lattice pose is corrected by the filter, not by bending the map.
+//
 // Nothing but percepts (their matches) and measured motion reaches the map.
 // Everything after construction is real-time safe unless its comment says
 // otherwise: fixed arrays, no allocation, no locks, no exceptions. The cost
@@ -61,7 +77,10 @@ inline constexpr std::size_t kInLinks = 8;     // links into one experience kept
 inline constexpr std::size_t kLocalMax = 96;   // experiences the local frame reaches at most
 inline constexpr std::size_t kProposals = 4;   // experiences the view proposes where no link leads
 
-enum class MapKind : std::uint8_t { None, Experience };
+// Experience: poses by path integration in metres, closed by the views;
+// Lattice: poses on the lattice of the robot's own motion primitives (see
+// below); None: no map.
+enum class MapKind : std::uint8_t { None, Experience, Lattice };
 const char* to_string(MapKind k) noexcept;
 
 /// A pose on the floor: metres and radians (counter-clockwise, 0 = +x).
@@ -99,6 +118,12 @@ struct MapConfig {
   std::uint32_t local_hops = 12;   // view_led: the local frame reaches this many links (either way)
   double landing_share = 0.5;      // view_led: the share of the mass the experience the global poses land on takes
   float relax_rate = 0.5f;         // share of a link's error corrected per relaxation
+  // kind Lattice:
+  std::uint32_t headings = 8;      // spins per full turn (4 or 8: the lattice's headings)
+  double view_prior = 3.0;         // pseudo-views of a place: its view likelihood is smoothed toward the memory's node frequencies
+  double view_temper = 0.5;        // the view likelihood's exponent (views of one place vary; one view is weak evidence)
+  double parity_miss = 1e-3;       // likelihood of a forward whose measured length is the other heading class's (axis or diagonal)
+  std::uint32_t node_capacity = 65'536;  // memory node ids counted for the node frequencies (larger ids count as unseen)
 };
 
 struct Experience {
@@ -231,6 +256,23 @@ class ExperienceMap {
   std::uint32_t make_experience(const Pose2& pose, std::uint32_t node) noexcept;
   void learn_view(std::uint32_t e, std::uint32_t node) noexcept;
   void link(std::uint32_t from, std::uint32_t action, std::uint32_t to, const Odometry& m) noexcept;
+  // kind Lattice.
+  struct Cell {
+    std::int32_t x = 0, y = 0, h = 0;
+  };
+  MapStep observe_lattice(int action, const Odometry& motion, std::span<const clustering::Match> matches, bool learning) noexcept;
+  void lattice_predict(std::uint32_t action, const Odometry& m) noexcept;
+  void lattice_correct(std::span<const clustering::Match> matches) noexcept;
+  void lattice_seed(std::span<const clustering::Match> matches) noexcept;
+  double lattice_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept;
+  void lattice_add(const Cell& c, double p) noexcept;  // into next_/next_cell_, merging duplicates
+  void lattice_settle() noexcept;                      // next_ -> bank_: normalised, sorted, at most `hypotheses`
+  std::uint32_t lattice_find(const Cell& c) const noexcept;
+  void lattice_index(std::uint32_t e) noexcept;
+  void lattice_reindex() noexcept;
+  Cell lattice_step(const Cell& c, int forward, int turn) const noexcept;
+  Pose2 lattice_pose(const Cell& c) const noexcept;
+  void count_node(std::uint32_t node, std::int64_t by) noexcept;
 
   MapConfig cfg_;
   float radius2_, angle_rad_;
@@ -261,6 +303,13 @@ class ExperienceMap {
   bool last_sure_fresh_ = false;     // it was the step right before this one
   std::uint32_t relax_at_ = 0;       // round-robin cursor over rows
   std::uint64_t created_ = 0, full_drops_ = 0, relocalisations_ = 0;
+  // kind Lattice:
+  std::vector<Cell> cell_of_;                  // per experience: its lattice pose
+  std::vector<std::uint32_t> cell_index_;      // open addressing: experience ids (kNone: empty)
+  std::array<Cell, kMaxHypotheses> bank_cell_{}, next_cell_{};
+  std::vector<std::uint32_t> node_views_;      // per memory node: views learned as it, over every place
+  std::uint64_t views_ = 0;                    // their sum
+  float short_step_ = 0, long_step_ = 0;       // the shortest and longest forward measured (0: none yet)
 };
 
 /// Not real-time safe. Atomically saves the map (kind "experience-map"),

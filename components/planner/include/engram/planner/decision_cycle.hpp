@@ -216,7 +216,7 @@ class DecisionCycle {
   MarkovChain& chain() noexcept { return chain_; }
   const Belief& belief() const noexcept { return belief_; }
   const Policy& policy() const noexcept { return policy_; }
-  bool uses_map() const noexcept { return cfg_.map.kind == map::MapKind::Experience; }
+  bool uses_map() const noexcept { return cfg_.map.kind != map::MapKind::None; }
   const map::ExperienceMap& experience_map() const noexcept { return map_; }
   /// Where exploring has been (policy.explore=grid): the dead-reckoned grid.
   const map::MotionGrid& motion_grid() const noexcept { return grid_; }
