@@ -17,7 +17,7 @@ Status ChainFile::start(std::string file, DecisionCycle& dc, MemorySync& sync) {
     MemoryIdentity id;
     if (auto st = load(dc, id); !st)
       return make_error(fmt::format("{} ({}; move it away to start afresh)", st.error().message,
-                                    uses_map_ ? "map.kind=experience reads a map file" : "map.kind=none reads a chain file"), 1);
+                                    uses_map_ ? fmt::format("map.kind={} reads a map file", map::to_string(dc.experience_map().config().kind)) : std::string("map.kind=none reads a chain file")), 1);
     sync.resume(id);
     // Wherever the robot is now, it was not told: it finds out before it takes a goal.
     if (dc.chain().transitions() > 0) dc.begin_localising();
