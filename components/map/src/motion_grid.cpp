@@ -76,7 +76,17 @@ void MotionGrid::relocated() noexcept {
   heading_ = 0;
 }
 
-void MotionGrid::moved(bool forward, const Odometry& odo, bool still) noexcept {
+void MotionGrid::place(int cx, int cy, int heading) noexcept {
+  const int H = static_cast<int>(headings_);
+  heading_ = ((heading % H) + H) % H;
+  // A lattice cell is one axis step (a diagonal step is one cell along each axis).
+  const float step = step_of(0) > 0 ? step_of(0) : 2.0f * cell_m_;
+  pose_ = Pose2{static_cast<float>(cx) * step, static_cast<float>(cy) * step,
+                wrap_angle(static_cast<float>(heading_) * kTwoPi / static_cast<float>(H))};
+  visit();
+}
+
+void MotionGrid::moved(bool forward, const Odometry& odo, bool still, bool mark) noexcept {
   if (!std::isfinite(odo.forward_m) || !std::isfinite(odo.turn_rad)) return;
   // The wheels turned and the view did not change: the body did not move.
   // Unless that is common: then the memory is too coarse to tell one place
@@ -125,7 +135,7 @@ void MotionGrid::moved(bool forward, const Odometry& odo, bool still) noexcept {
       pose_.y += s * std::sin(pose_.theta);
     }
   }
-  visit();
+  if (mark) visit();
 }
 
 Motion MotionGrid::next(std::uint32_t* steps) noexcept {

@@ -290,7 +290,10 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   if (in_flight_) {
     const bool done = in.actuator && in.actuator->command_seq == in_flight_seq_ && in.actuator->done;
     if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns && cfg_.policy.explore == ExploreRule::Grid) {
-      if (in.actuator->has_odometry)
+      if (in.actuator->has_odometry && cfg_.map.kind == map::MapKind::Lattice)
+        grid_.moved(in_flight_action_ == Action::Forward || in_flight_action_ == Action::Back, in.actuator->odometry, false,
+                    false);  // the lattice's filter places it (below)
+      else if (in.actuator->has_odometry)
         grid_.moved(in_flight_action_ == Action::Forward || in_flight_action_ == Action::Back, in.actuator->odometry,
                     prev_node_ != kNoNode && p->node == prev_node_);
       else
@@ -298,6 +301,9 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
     }
     if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns && uses_map()) {
       if (p->node < clustering::kNoNode) map_outcome(*p, *in.actuator);
+      int cx = 0, cy = 0, ch = 0;
+      if (cfg_.policy.explore == ExploreRule::Grid && in.actuator->has_odometry && map_.lattice_cell(cx, cy, ch))
+        grid_.place(cx, cy, ch);
       in_flight_ = false;
     } else if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns) {
       // The frame was captured after the action finished: a true outcome.

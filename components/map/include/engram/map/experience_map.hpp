@@ -178,6 +178,15 @@ class ExperienceMap {
   double current_probability() const noexcept { return bank_count_ ? bank_[0].probability : 0.0; }
   /// Real-time safe. Where path integration puts the robot (the best hypothesis's pose).
   Pose2 pose() const noexcept { return bank_count_ ? bank_[0].pose : Pose2{}; }
+  /// Real-time safe. kind Lattice: the best hypothesis's lattice cell and
+  /// heading; false when there is none (or another kind).
+  bool lattice_cell(int& x, int& y, int& heading) const noexcept {
+    if (cfg_.kind != MapKind::Lattice || bank_count_ == 0) return false;
+    x = bank_cell_[0].x;
+    y = bank_cell_[0].y;
+    heading = bank_cell_[0].h;
+    return true;
+  }
   /// Experiences made since construction or the last load, and views that wanted one when the map was full.
   std::uint64_t created() const noexcept { return created_; }
   std::uint64_t full_drops() const noexcept { return full_drops_; }

@@ -60,7 +60,13 @@ class MotionGrid {
   /// slipped); the grid then keeps its pose, unless more than about one
   /// motion in seven shows no change (a memory too coarse to tell
   /// neighbours apart), when the wheels are believed.
-  void moved(bool forward, const Odometry& odo, bool still = false) noexcept;
+  /// `mark`: false when place() follows with the pose a filter corrected.
+  void moved(bool forward, const Odometry& odo, bool still = false, bool mark = true) noexcept;
+  /// Real-time safe. The pose, corrected from outside: map.kind=lattice's
+  /// filter, in lattice cells and headings of the same frame (origin at the
+  /// first pose, heading 0 its first heading; an axis heading, as the lattice
+  /// assumes). The grid goes there and marks it visited.
+  void place(int cx, int cy, int heading) noexcept;
   /// Real-time safe. Marks the current state visited (the first view).
   void visit() noexcept;
   /// Motions the wheels measured and the views did not show (slips).
