@@ -464,6 +464,33 @@ TEST(Eval, ExploringByTheMotionGridCoversTheWorldWithExactOdometry) {
   EXPECT_GT(grid->coverage, novelty->coverage + 0.2);
 }
 
+// With the wheels' slips (the realistic defaults), dead reckoning loses
+// the grid's pose for good; placed by the lattice's filter (map.grid_lattice),
+// which the views correct, exploring covers more of the world.
+TEST(Eval, ExploringByTheGridPlacedByTheLatticeCoversMoreDespiteSlips) {
+  const World w = load("default");
+  double dead = 0, placed = 0;
+  const std::uint64_t seeds[] = {1, 2, 3, 4};
+  for (std::uint64_t seed : seeds) {
+    EvalConfig c = shipped_memory(2000, 0);
+    realistic_perception(c);
+    c.seed = seed;
+    ASSERT_GT(c.kinematics.slip, 0.0);
+    c.policy.explore = planner::ExploreRule::Grid;
+    auto a = run_eval(w, c);
+    c.decision.grid_lattice = true;
+    c.decision.map.hypotheses = 64;
+    auto b = run_eval(w, c);
+    ASSERT_TRUE(a && b);
+    std::fprintf(stderr, "seed %d coverage: dead reckoned %.3f, placed by the lattice %.3f\n", static_cast<int>(seed), a->coverage, b->coverage);
+    dead += a->coverage / 4;
+    placed += b->coverage / 4;
+  }
+  // Measured: 0.82 dead reckoned, 0.94 placed (seeds 1-4).
+  EXPECT_GT(placed, dead + 0.06);
+  EXPECT_GT(placed, 0.88);
+}
+
 // A goal picture of a place never seen (memory.goal_match_max): the robot
 // searches for it, its memory says when a view is the place, and it counts
 // as reached only then (driving through it unknowing does not count).

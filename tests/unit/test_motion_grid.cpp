@@ -164,3 +164,28 @@ TEST(MotionGrid, ForgottenVisitsAreNewGroundAgain) {
 }
 
 }  // namespace
+
+// map.grid_lattice: the pose a filter corrected replaces the dead-reckoned
+// one; the motion marks no visit of its own, the placed state is visited.
+TEST(MotionGrid, APlacedPoseReplacesTheDeadReckonedOne) {
+  MotionGrid g;
+  g.visit();
+  g.moved(false, Odometry{0.0f, kEighth});          // 8 headings
+  g.moved(false, Odometry{0.0f, -kEighth});
+  g.moved(true, Odometry{0.5f, 0.0f});              // one step east: (0.5, 0)
+  const std::uint32_t before = g.visited();
+  // The wheels measured a step that the body did not make; the filter says
+  // the robot is still at cell (1, 0) facing east, not at (2, 0).
+  g.moved(true, Odometry{0.5f, 0.0f}, false, false);
+  EXPECT_EQ(g.visited(), before) << "an unmarked motion visits nothing";
+  g.place(1, 0, 0);
+  EXPECT_EQ(g.visited(), before) << "(1, 0) facing east was visited already";
+  EXPECT_NEAR(g.pose().x, 0.5f, 1e-5f);
+  EXPECT_NEAR(g.pose().y, 0.0f, 1e-5f);
+  // A diagonal cell is one axis step along each axis.
+  g.place(2, 1, 1);
+  EXPECT_NEAR(g.pose().x, 1.0f, 1e-5f);
+  EXPECT_NEAR(g.pose().y, 0.5f, 1e-5f);
+  EXPECT_EQ(g.heading(), 1);
+  EXPECT_EQ(g.visited(), before + 1);
+}

@@ -24,6 +24,17 @@ map::MapConfig map_config(const DecisionCycleConfig& c) {
   m.actions = c.chain.actions;
   return m;
 }
+bool pose_lattice(const DecisionCycleConfig& c) {
+  return c.grid_lattice && c.policy.explore == ExploreRule::Grid && c.map.kind == map::MapKind::None;
+}
+map::MapConfig pose_map_config(const DecisionCycleConfig& c) {
+  map::MapConfig m = c.map;
+  m.kind = pose_lattice(c) ? map::MapKind::Lattice : map::MapKind::None;
+  if (m.kind == map::MapKind::None) m.capacity = 1;  // unused
+  m.actions = c.chain.actions;
+  m.node_capacity = c.chain.nodes;
+  return m;
+}
 map::MotionGridConfig grid_config(const DecisionCycleConfig& c) {
   map::MotionGridConfig g = c.grid;
   if (c.policy.explore != ExploreRule::Grid) g.size = 16;  // unused
@@ -36,6 +47,8 @@ DecisionCycle::DecisionCycle(const DecisionCycleConfig& cfg)
       chain_(cfg_.chain),
       map_(map_config(cfg_)),
       grid_(grid_config(cfg_)),
+      pose_map_(pose_map_config(cfg_)),
+      pose_lattice_(pose_lattice(cfg_)),
       policy_(cfg_.policy, cfg_.chain),
       belief_(cfg_.chain.nodes, cfg_.belief),
       history_(cfg_.consolidation.history) {}
@@ -51,6 +64,7 @@ void DecisionCycle::apply_merge(std::uint32_t kept, std::uint32_t removed, std::
     return;
   }
   chain_.merge(kept, removed, moved);
+  if (pose_lattice_) pose_map_.apply_merge(kept, removed, moved);
   belief_.merge(kept, removed, moved);
   if (cfg_.consolidation.history > 0) history_.merge(kept, removed, moved);
   prev_node_ = merged_id(prev_node_, kept, removed, moved);
@@ -182,6 +196,7 @@ void DecisionCycle::rolled_back() noexcept {
 }
 
 void DecisionCycle::forget_ids() noexcept {
+  if (pose_lattice_) pose_map_.forget_views();
   goal_question_ = false;  // its candidates named the nodes of a memory that is gone
   history_.clear();
   linked_action_ = History::kBreak;
@@ -223,6 +238,7 @@ void DecisionCycle::relocated() noexcept {
   belief_.reset();
   map_.relocated();
   grid_.relocated();
+  if (pose_lattice_) pose_map_.clear();  // the grid starts a new frame: so does its lattice
   grid_visited_ = false;
   in_flight_ = false;
   prev_node_ = kNoNode;
@@ -290,10 +306,17 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
   if (in_flight_) {
     const bool done = in.actuator && in.actuator->command_seq == in_flight_seq_ && in.actuator->done;
     if (done && p && p->frame_stamp_ns > in.actuator->done_stamp_ns && cfg_.policy.explore == ExploreRule::Grid) {
-      if (in.actuator->has_odometry && cfg_.map.kind == map::MapKind::Lattice)
+      if (in.actuator->has_odometry && (cfg_.map.kind == map::MapKind::Lattice || pose_lattice_)) {
         grid_.moved(in_flight_action_ == Action::Forward || in_flight_action_ == Action::Back, in.actuator->odometry, false,
-                    false);  // the lattice's filter places it (below)
-      else if (in.actuator->has_odometry)
+                    false);  // the lattice's filter places it
+        int cx = 0, cy = 0, ch = 0;
+        if (pose_lattice_ && p->node < clustering::kNoNode) {
+          const std::uint32_t k = std::clamp<std::uint32_t>(p->match_count, 1, kMaxMatches);
+          (void)pose_map_.observe(static_cast<int>(index_of(in_flight_action_)), in.actuator->odometry,
+                                  std::span<const clustering::Match>(p->matches.data(), k), true);
+          if (pose_map_.lattice_cell(cx, cy, ch)) grid_.place(cx, cy, ch);
+        }
+      } else if (in.actuator->has_odometry)
         grid_.moved(in_flight_action_ == Action::Forward || in_flight_action_ == Action::Back, in.actuator->odometry,
                     prev_node_ != kNoNode && p->node == prev_node_);
       else
@@ -365,6 +388,10 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
     if (!grid_visited_) {
       grid_.visit();
       grid_visited_ = true;
+      if (pose_lattice_) {  // the lattice's origin is the grid's
+        const std::uint32_t k = std::clamp<std::uint32_t>(p->match_count, 1, kMaxMatches);
+        (void)pose_map_.observe(-1, map::Odometry{}, std::span<const clustering::Match>(p->matches.data(), k), true);
+      }
     }
     if (policy_.mode() == Mode::Explore || localising_ || (unknown_goal_ && policy_.mode() == Mode::Seek)) {
       const map::Motion m = grid_.next();

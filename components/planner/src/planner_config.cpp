@@ -103,6 +103,9 @@ void add_map_schema(ConfigSchema& s) {
             "policy.explore=grid: cells per side of the dead-reckoned grid (it wraps; 256 cells of half a step is 64 steps)");
   s.add_double("map.grid_cell_m", 0.0, 0.0, 100.0, "policy.explore=grid: the grid's cell side (0: half the first forward measured)");
   s.add_int("map.grid_forget", 0, 0, 100'000'000, "policy.explore=grid: a visit counts for this many steps (0: for ever); older ground is new again");
+  s.add_bool("map.grid_lattice", false,
+             "policy.explore=grid with map.kind=none: place the grid where a lattice filter (map.kind=lattice's, for the pose only) "
+             "puts the robot, so that the views correct the wheels' slips");
   s.add_int("map.grid_search", 40'000, 16, 4'000'000, "policy.explore=grid: states the search for the nearest unvisited one reads at most per decision");
 }
 
@@ -134,6 +137,7 @@ void map_config_into(const Config& c, DecisionCycleConfig& d) {
   d.grid.cell_m = static_cast<float>(c.get_double("map.grid_cell_m"));
   d.grid.search_budget = static_cast<std::uint32_t>(c.get_int("map.grid_search"));
   d.grid.forget = static_cast<std::uint32_t>(c.get_int("map.grid_forget"));
+  d.grid_lattice = c.get_bool("map.grid_lattice");
   d.nominal_forward_m = static_cast<float>(c.get_double("map.nominal_forward_m"));
   d.nominal_turn_rad = static_cast<float>(c.get_double("map.nominal_turn_deg") * 3.14159265358979323846 / 180.0);
 }

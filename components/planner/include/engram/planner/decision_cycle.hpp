@@ -86,6 +86,10 @@ struct DecisionCycleConfig {
   /// chain's node count is then the memory's; with experience, the map's capacity.
   map::MapConfig map{};
   map::MotionGridConfig grid{};  // policy.explore=grid: the dead-reckoned grid exploring covers
+  /// policy.explore=grid with map.kind=none: the grid is placed where a
+  /// lattice filter of its own (map.kind=lattice's, for the pose only) puts
+  /// the robot, so the views correct the slips that dead reckoning cannot.
+  bool grid_lattice = false;
   /// The motion assumed for an action whose actuator reports no odometry
   /// (a driver that cannot measure it): metres forward, radians turned.
   float nominal_forward_m = 0.5f, nominal_turn_rad = 0.7853982f;
@@ -242,6 +246,8 @@ class DecisionCycle {
   MarkovChain chain_;
   map::ExperienceMap map_;
   map::MotionGrid grid_;  // policy.explore=grid; a small unused one otherwise
+  map::ExperienceMap pose_map_;  // grid_lattice: the lattice that places the grid; a small unused one otherwise
+  bool pose_lattice_ = false;
   bool grid_visited_ = false;  // the first view's state is marked
   bool grid_blind_ = false;    // an action finished without odometry: the grid cannot follow
   std::uint64_t map_frame_ = 0;  // the last frame the map saw
