@@ -507,6 +507,24 @@ TEST(LatticeMap, ATurnThatSlippedShowsInTheNextForwardsLength) {
   EXPECT_LT(on_axis, 0.05) << "the spin alone puts 95% there";
 }
 
+TEST(LatticeMap, AGoalPictureNamesThePlacesItIsLikeliestOfNotEveryPlaceThatOnceSawIt) {
+  ExperienceMap m(lattice_config(4));
+  SquareWalk w;
+  m.observe(-1, {}, view(w.node()), true);
+  for (int lap = 0; lap < 4; ++lap) walk_square(m, w);
+  // Once, at (1,0,0) (experience 1), the memory's winner was the view of
+  // (0,1,2) (experience 5): a look-alike moment.
+  w.forward();
+  m.observe(kForward, kStep, view(SquareWalk::node_of(0, 1, 2)), true);
+  ASSERT_EQ(m.current(), 1u);
+  std::uint32_t goals[8];
+  const std::size_t n = m.goal_experiences(view(SquareWalk::node_of(0, 1, 2)), 1.0, goals);
+  ASSERT_EQ(n, 1u);
+  EXPECT_EQ(goals[0], 5u);
+  // A picture no place has shown names none.
+  EXPECT_EQ(m.goal_experiences(view(77), 1.0, goals), 0u);
+}
+
 TEST(LatticeMap, AStepAllocatesNothing) {
   ExperienceMap m(lattice_config(4));
   SquareWalk w;

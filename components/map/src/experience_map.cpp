@@ -670,6 +670,10 @@ void ExperienceMap::count_node(std::uint32_t node, std::int64_t by) noexcept {
 }
 
 double ExperienceMap::lattice_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept {
+  return std::pow(lattice_view(e, matches), cfg_.view_temper);
+}
+
+double ExperienceMap::lattice_view(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept {
   // The matches, nearest first, weighed 1, 1/2, 1/4: for each, the chance
   // that this place shows that node, its counts smoothed toward how often
   // the memory's node is seen anywhere (which is what a place not yet mapped
@@ -694,7 +698,7 @@ double ExperienceMap::lattice_likelihood(std::uint32_t e, std::span<const cluste
     w += wk;
   }
   if (!(w > 0)) return 1.0;
-  return std::pow(l / w, cfg_.view_temper);
+  return l / w;
 }
 
 void ExperienceMap::lattice_add(const Cell& c, double p) noexcept {
@@ -791,6 +795,32 @@ void ExperienceMap::lattice_seed(std::span<const clustering::Match> matches) noe
     for (std::size_t k = 0; k < n; ++k) lattice_add(cell_of_[found[k]], lattice_likelihood(found[k], matches));
   }
   lattice_settle();
+}
+
+std::size_t ExperienceMap::lattice_goals(std::span<const clustering::Match> matches, std::span<std::uint32_t> out) const noexcept {
+  // The places the picture is likeliest of, as the filter weighs a view
+  // (untempered): a place that once saw the picture's node among many other
+  // views is not one of them. Those within kGoalShare of the likeliest, most
+  // likely first.
+  constexpr double kGoalShare = 0.5;
+  if (out.empty() || matches.empty() || matches[0].node == kNone) return 0;
+  double best = 0;
+  for (std::uint32_t e = 0; e < count_; ++e) best = std::max(best, lattice_view(e, matches));
+  const double unmapped = lattice_view(kNone, matches);
+  if (!(best > unmapped)) return 0;  // no place shows it better than a place never seen
+  std::size_t n = 0;
+  for (std::uint32_t e = 0; e < count_; ++e) {
+    const double l = lattice_view(e, matches);
+    if (l < kGoalShare * best) continue;
+    std::size_t at = n < out.size() ? n++ : out.size();
+    if (at == out.size()) {
+      if (lattice_view(out.back(), matches) >= l) continue;
+      at = out.size() - 1;
+    }
+    out[at] = e;
+    for (; at > 0 && lattice_view(out[at], matches) > lattice_view(out[at - 1], matches); --at) std::swap(out[at], out[at - 1]);
+  }
+  return n;
 }
 
 MapStep ExperienceMap::observe_lattice(int action, const Odometry& motion, std::span<const clustering::Match> matches,
@@ -906,6 +936,7 @@ std::size_t ExperienceMap::experiences_of(std::uint32_t node, std::span<std::uin
 
 std::size_t ExperienceMap::goal_experiences(std::span<const clustering::Match> matches, double goal_ratio,
                                             std::span<std::uint32_t> out) const noexcept {
+  if (cfg_.kind == MapKind::Lattice) return lattice_goals(matches, out);
   std::size_t n = 0;
   std::size_t first = matches.size();
   for (std::size_t r = 0; r < matches.size() && n == 0; ++r) {

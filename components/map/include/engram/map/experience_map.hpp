@@ -219,6 +219,9 @@ class ExperienceMap {
   /// nearest match's node (or, when no experience holds it, the next
   /// match's), then those of further matches within goal_ratio x the nearest
   /// distance; most visited first, up to out.size(). Returns how many.
+  /// kind Lattice: the places whose views make the picture at least half as
+  /// likely as the likeliest place does (and more likely than a place never
+  /// seen), likeliest first; O(size() x matches).
   std::size_t goal_experiences(std::span<const clustering::Match> matches, double goal_ratio,
                                std::span<std::uint32_t> out) const noexcept;
   /// Real-time safe. The experiences holding memory node `node`, most visited first.
@@ -273,7 +276,9 @@ class ExperienceMap {
   void lattice_predict(std::uint32_t action, const Odometry& m) noexcept;
   void lattice_correct(std::span<const clustering::Match> matches) noexcept;
   void lattice_seed(std::span<const clustering::Match> matches) noexcept;
-  double lattice_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept;
+  double lattice_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept;  // tempered
+  double lattice_view(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept;        // not tempered
+  std::size_t lattice_goals(std::span<const clustering::Match> matches, std::span<std::uint32_t> out) const noexcept;
   void lattice_add(const Cell& c, double p) noexcept;  // into next_/next_cell_, merging duplicates
   void lattice_settle() noexcept;                      // next_ -> bank_: normalised, sorted, at most `hypotheses`
   std::uint32_t lattice_find(const Cell& c) const noexcept;
