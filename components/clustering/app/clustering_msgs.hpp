@@ -42,6 +42,20 @@ inline void prepare(MemoryService& s, const msg::Goal& g, GoalRequest& r) {
   s.prepare_goal(goal_kind(g.kind()), g.goal_seq(), g.node(), &img, r);
 }
 
+/// The nearest matches (at most msg::MAX_MATCHES) into a message's node and
+/// distance sequences (a percept's or a goal answer's). Real-time safe once
+/// the sequences have reached MAX_MATCHES (the messages are reused).
+template <class Msg>
+inline void copy_matches(const clustering::Match* matches, std::size_t count, Msg& m) noexcept {
+  const std::size_t k = std::min<std::size_t>(count, msg::MAX_MATCHES);
+  m.match_nodes().resize(k);
+  m.match_distances().resize(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    m.match_nodes()[i] = matches[i].node;
+    m.match_distances()[i] = matches[i].distance;
+  }
+}
+
 /// A percept of frame `f` (all but the publishing stamp).
 inline void to_msg(const msg::Frame& f, std::int64_t taken_ns, const PerceptResult& r, msg::Percept& p) noexcept {
   p.frame_seq(f.seq());
@@ -54,13 +68,7 @@ inline void to_msg(const msg::Frame& f, std::int64_t taken_ns, const PerceptResu
   p.learned(r.learned);
   p.has_pose(f.has_pose());
   p.pose(f.pose());
-  const std::size_t k = std::min<std::size_t>(r.match_count, msg::MAX_MATCHES);
-  p.match_nodes().resize(k);
-  p.match_distances().resize(k);
-  for (std::size_t i = 0; i < k; ++i) {
-    p.match_nodes()[i] = r.matches[i].node;
-    p.match_distances()[i] = r.matches[i].distance;
-  }
+  copy_matches(r.matches.data(), r.match_count, p);
 }
 
 inline void to_msg(const GoalAnswer& a, msg::GoalNode& out) noexcept {
@@ -70,13 +78,7 @@ inline void to_msg(const GoalAnswer& a, msg::GoalNode& out) noexcept {
   out.unknown_place(a.unknown_place);
   out.node(a.node);
   out.distance(a.distance);
-  const std::size_t k = std::min<std::size_t>(a.match_count, msg::MAX_MATCHES);
-  out.match_nodes().resize(k);
-  out.match_distances().resize(k);
-  for (std::size_t i = 0; i < k; ++i) {
-    out.match_nodes()[i] = a.matches[i].node;
-    out.match_distances()[i] = a.matches[i].distance;
-  }
+  copy_matches(a.matches.data(), a.match_count, out);
 }
 
 inline constexpr int kThumbW = 16, kThumbH = 12;
