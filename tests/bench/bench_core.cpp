@@ -251,10 +251,16 @@ class ShippedCycle {
     }
     now_ += 10'000'000;
     if (i == 1000) cycle_.set_mode(planner::Mode::Seek, true);
-    if (i >= 1000 && i % 50 == 0) cycle_.set_goal(static_cast<std::uint32_t>(rng_() % memory_->node_count()));
+    if (i >= 1000 && i % 50 == 0)
+      cycle_.set_goal(static_cast<std::uint32_t>(
+          rng_() % std::max<std::uint32_t>(1, cycle_.uses_map() ? cycle_.experience_map().size() : memory_->node_count())));
     if (out.decided && out.decision.action != planner::Action::Stop) {
-      pose_ = kin_.step(pose_, out.decision.action).pose;
+      const sim::Pose from = pose_;
+      const sim::StepResult moved = kin_.step(pose_, out.decision.action);
+      pose_ = moved.pose;
       act_ = planner::ActuatorInput{out.decision_seq, true, now_ - 5'000'000};
+      act_.has_odometry = true;  // what the wheels measured (the map's input)
+      act_.odometry = kin_.odometry(from, out.decision.action, moved);
     } else if (out.decided && out.decision.help != planner::HelpReason::None) {
       cycle_.set_mode(planner::Mode::Explore, true);  // no operator here: wander on, seek again at the next goal
       cycle_.set_mode(planner::Mode::Seek, true);
@@ -334,6 +340,11 @@ class ShippedCycle {
     dc.chain = planner::ChainConfig{nodes, actions, 16};
     dc.policy.actions = dc.chain.actions;
     dc.ambiguous_below = 0;  // measure the cycle, not a robot waiting for an answer
+    // --map experience|lattice: the decision cycle steps the map (--map-capacity experiences, 1024).
+    const std::string kind = a.str("map", "none");
+    dc.map.kind = kind == "experience" ? map::MapKind::Experience : kind == "lattice" ? map::MapKind::Lattice : map::MapKind::None;
+    dc.map.capacity = static_cast<std::uint32_t>(a.num("map-capacity", 1024));
+    dc.map.hypotheses = static_cast<std::uint32_t>(a.num("map-hypotheses", 64));
     return dc;
   }
   ShippedCycle(const Args& a, sim::World world, const clustering::FeatureConfig& fc, std::uint32_t nodes)
@@ -442,6 +453,8 @@ int bench_cycle(const Args& a) {
       .str("clusterer", a.str("clusterer", "bsoc"))
       .str("features", c->features())
       .str("plan", a.str("plan", "value"))
+      .str("map", a.str("map", "none"))
+      .integer("experiences", c->cycle().uses_map() ? c->cycle().experience_map().size() : 0)
       .integer("nodes", c->nodes())
       .integer("dims", c->dims())
       .integer("steps", steps)

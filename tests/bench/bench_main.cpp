@@ -91,7 +91,8 @@ void usage(FILE* f) {
              "  som      --clusterer touzet|kohonen|bsoc --nodes N --dims D --updates K\n"
              "  plan     --nodes N --actions A    Dijkstra over a random chain\n"
              "  constant-time                     the shipped cycle's cost after 1k vs 100k steps\n"
-             "  cycle    [--nodes N] [--clusterer K] [--steps S]   the whole decision cycle (features, learn, belief, plan), early vs late\n"
+             "  cycle    [--nodes N] [--clusterer K] [--steps S] [--map none|experience|lattice] [--map-capacity N]\n"
+             "           the whole decision cycle (features, learn, belief, plan, map), early vs late\n"
              "  render   [--world F] [--width W --height H] [--frames N]   simulator frames per second\n"
              "  e2e      [--seconds N] [--load none|cpu2] [--fifo P]   the robot pipeline's end-to-end and per-hop latency\n"
              "           (runs tests/bench/e2e.sh, with cyclictest and raw DDS hops alongside)\n");
