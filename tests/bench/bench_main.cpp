@@ -90,7 +90,7 @@ void usage(FILE* f) {
              "  spsc     [--count N]              SpscQueue throughput and round trip\n"
              "  som      --clusterer touzet|kohonen|bsoc --nodes N --dims D --updates K\n"
              "  plan     --nodes N --actions A    Dijkstra over a random chain\n"
-             "  constant-time                     the shipped cycle's cost after 1k vs 100k steps\n"
+             "  constant-time [--map K]           the shipped cycle's cost after 1k vs 100k steps\n"
              "  cycle    [--nodes N] [--clusterer K] [--steps S] [--map none|experience|lattice] [--map-capacity N]\n"
              "           the whole decision cycle (features, learn, belief, plan, map), early vs late\n"
              "  render   [--world F] [--width W --height H] [--frames N]   simulator frames per second\n"
@@ -128,8 +128,8 @@ int main(int argc, char** argv) {
 #ifdef ENGRAM_BENCH_CORE
   if (cmd == "som") return bench_som(Args(argc, argv, 2, {"clusterer", "nodes", "dims", "updates", "seed"}));
   if (cmd == "plan") return bench_plan(Args(argc, argv, 2, {"nodes", "actions", "count", "seed", "rule", "per-goal", "sweeps", "learn"}));
-  if (cmd == "constant-time") return bench_constant_time(Args(argc, argv, 2, {"nodes", "clusterer", "steps", "world", "features", "plan", "sweep-work"}));
-  if (cmd == "cycle") return bench_cycle(Args(argc, argv, 2, {"nodes", "clusterer", "steps", "world", "features", "plan", "sweep-work"}));
+  if (cmd == "constant-time") return bench_constant_time(Args(argc, argv, 2, {"nodes", "clusterer", "steps", "world", "features", "plan", "sweep-work", "map", "map-capacity", "map-hypotheses"}));
+  if (cmd == "cycle") return bench_cycle(Args(argc, argv, 2, {"nodes", "clusterer", "steps", "world", "features", "plan", "sweep-work", "map", "map-capacity", "map-hypotheses"}));
   if (cmd == "render") return bench_render(Args(argc, argv, 2, {"world", "width", "height", "frames"}));
 #endif
   fmt::print(stderr, "engram-bench: unknown subcommand '{}'\n", cmd);
