@@ -345,6 +345,9 @@ class ShippedCycle {
     dc.map.kind = kind == "experience" ? map::MapKind::Experience : kind == "lattice" ? map::MapKind::Lattice : map::MapKind::None;
     dc.map.capacity = static_cast<std::uint32_t>(a.num("map-capacity", 1024));
     dc.map.hypotheses = static_cast<std::uint32_t>(a.num("map-hypotheses", 64));
+    // A full map leaves the robot in places it cannot map: it asks where it
+    // is (the shipped belief.ambiguous_below), and step() wanders on.
+    if (dc.map.kind != map::MapKind::None && defaults) planner::belief_config_into(defaults.value(), dc);
     return dc;
   }
   ShippedCycle(const Args& a, sim::World world, const clustering::FeatureConfig& fc, std::uint32_t nodes)

@@ -637,6 +637,35 @@ int drive(DecisionCycle& dc, TwoRooms& w, std::int64_t& t, std::uint64_t& frame,
 }
 }  // namespace
 
+// A map full before the world is mapped: seeking from a place it has no
+// experience for, the robot steps on (toward ground it knows) instead of
+// standing still for ever.
+TEST(DecisionCycle, SeekingWhereTheMapHasNoPlaceTheRobotStepsOn) {
+  DecisionCycleConfig cfg;
+  cfg.chain = ChainConfig{64, 3, 16};
+  cfg.map.kind = map::MapKind::Lattice;
+  cfg.map.headings = 4;
+  cfg.map.capacity = 3;
+  cfg.ambiguous_below = 0;  // no asking: the step is what is tested
+  DecisionCycle dc(cfg);
+  TwoRooms w;
+  std::int64_t t = 1000;
+  std::uint64_t frame = 0;
+  ActuatorInput act;
+  dc.set_mode(Mode::Explore, true);
+  drive(dc, w, t, frame, act, 60, [](const CycleOutput&) { return false; });
+  ASSERT_EQ(dc.experience_map().size(), 3u);
+  dc.set_mode(Mode::Seek, false);
+  dc.set_goal(0u);
+  int moves = 0;
+  drive(dc, w, t, frame, act, 200, [&](const CycleOutput& out) {
+    moves += out.decided && out.decision.action != Action::Stop;
+    return false;
+  });
+  EXPECT_GT(dc.unmapped_steps(), 0u);
+  EXPECT_GT(moves, 20);
+}
+
 // Two rooms that look exactly alike, joined by a corridor: the map keeps
 // them apart and reaches a goal in either from the other (issue 29).
 // DISABLED for map.kind=experience, which fails it.

@@ -443,6 +443,11 @@ const CycleOutput& DecisionCycle::step(const CycleInput& in) noexcept {
         out_.candidates = top;
       }
     }
+  } else if (uses_map() && have && node == kNoNode && seeking && !in.has_override) {
+    // Where the map has no place (a full map, or new ground): a step shows
+    // more, and known ground is near; standing still would never end.
+    d = policy_.localise(chain_, pin);
+    ++unmapped_steps_;
   } else {
     d = policy_.decide(chain_, pin);
     if (unknown_goal_ && !in.has_override && policy_.mode() == Mode::Seek && search_taken_ < cfg_.search_steps) {

@@ -227,6 +227,9 @@ class DecisionCycle {
   map::ExperienceMap& experience_map() noexcept { return map_; }
   /// Outcomes whose actuator reported no odometry (the nominal motion was assumed).
   std::uint64_t nominal_motions() const noexcept { return nominal_motions_; }
+  /// Steps taken while seeking from where the map has no place (the map
+  /// full, or new ground): the robot steps on instead of standing still.
+  std::uint64_t unmapped_steps() const noexcept { return unmapped_steps_; }
   std::uint64_t learned() const noexcept { return learned_; }
   std::uint64_t unconfirmed() const noexcept { return unconfirmed_; }
   std::uint64_t ambiguous_asked() const noexcept { return ambiguous_asked_; }
@@ -248,6 +251,7 @@ class DecisionCycle {
   map::MotionGrid grid_;  // policy.explore=grid; a small unused one otherwise
   map::ExperienceMap pose_map_;  // grid_lattice: the lattice that places the grid; a small unused one otherwise
   bool pose_lattice_ = false;
+  std::uint64_t unmapped_steps_ = 0;  // steps taken while seeking where the map has no place
   bool grid_visited_ = false;  // the first view's state is marked
   bool grid_blind_ = false;    // an action finished without odometry: the grid cannot follow
   std::uint64_t map_frame_ = 0;  // the last frame the map saw
