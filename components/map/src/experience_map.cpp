@@ -506,6 +506,21 @@ void ExperienceMap::link(std::uint32_t from, std::uint32_t action, std::uint32_t
   r.motion.turn_rad = wrap_angle(r.motion.turn_rad + wrap_angle(m.turn_rad - r.motion.turn_rad) * w);
 }
 
+void ExperienceMap::link_step(MapStep& s, bool here, int action, const Odometry& motion, bool learn) noexcept {
+  if (!here) {
+    last_sure_fresh_ = false;
+    return;
+  }
+  if (learn && last_sure_fresh_ && last_sure_ != kNone) {
+    link(last_sure_, static_cast<std::uint32_t>(action), s.experience, motion);
+    s.linked = true;
+    s.from = last_sure_;
+    s.action = static_cast<std::uint32_t>(action);
+  }
+  last_sure_ = s.experience;
+  last_sure_fresh_ = true;
+}
+
 void ExperienceMap::collapse_unmapped() noexcept {
   // Every unmapped hypothesis says the same of the view: a place not in the
   // map. Where they outweigh the mapped ones, they are one new place, at
@@ -573,29 +588,15 @@ MapStep ExperienceMap::observe(int action, const Odometry& motion, std::span<con
     }
   }
   s.experience = best.experience;
-  if (s.sure && best.experience != kNone) {
-    bool jumped = false;
-    if (had && moved) {
-      const Pose2& at = exps_[best.experience].pose;
-      const float dx = at.x - expected.x, dy = at.y - expected.y;
-      jumped = dx * dx + dy * dy > 4.0f * radius2_;
-      if (jumped) ++relocalisations_;  // the view moved it off path integration
-    }
-    // A step that relocalised the robot is linked too: most often the robot
-    // was where it believed, in a stretch mapped twice, and this link is what
-    // joins that stretch to the first one (a loop closure).
-    (void)jumped;
-    if (learning && moved && last_sure_fresh_ && last_sure_ != kNone) {
-      link(last_sure_, static_cast<std::uint32_t>(action), best.experience, motion);
-      s.linked = true;
-      s.from = last_sure_;
-      s.action = static_cast<std::uint32_t>(action);
-    }
-    last_sure_ = best.experience;
-    last_sure_fresh_ = true;
-  } else {
-    last_sure_fresh_ = false;
+  if (s.sure && best.experience != kNone && had && moved) {
+    const Pose2& at = exps_[best.experience].pose;
+    const float dx = at.x - expected.x, dy = at.y - expected.y;
+    if (dx * dx + dy * dy > 4.0f * radius2_) ++relocalisations_;  // the view moved it off path integration
   }
+  // A step that relocalised the robot is linked too: most often the robot
+  // was where it believed, in a stretch mapped twice, and this link is what
+  // joins that stretch to the first one (a loop closure).
+  link_step(s, s.sure && best.experience != kNone, action, motion, learning && moved);
   return s;
 }
 
@@ -869,18 +870,7 @@ MapStep ExperienceMap::observe_lattice(int action, const Odometry& motion, std::
     }
   }
   s.experience = best.experience;
-  if (best.experience != kNone) {
-    if (learning && moved && last_sure_fresh_ && last_sure_ != kNone) {
-      link(last_sure_, static_cast<std::uint32_t>(action), best.experience, motion);
-      s.linked = true;
-      s.from = last_sure_;
-      s.action = static_cast<std::uint32_t>(action);
-    }
-    last_sure_ = best.experience;
-    last_sure_fresh_ = true;
-  } else {
-    last_sure_fresh_ = false;
-  }
+  link_step(s, best.experience != kNone, action, motion, learning && moved);
   return s;
 }
 

@@ -268,6 +268,9 @@ class ExperienceMap {
   std::uint32_t make_experience(const Pose2& pose, std::uint32_t node) noexcept;
   void learn_view(std::uint32_t e, std::uint32_t node) noexcept;
   void link(std::uint32_t from, std::uint32_t action, std::uint32_t to, const Odometry& m) noexcept;
+  // The step ends at s.experience when `here` (the robot is sure it is
+  // there): learning (`learn`), the step from the last sure place is linked.
+  void link_step(MapStep& s, bool here, int action, const Odometry& motion, bool learn) noexcept;
   // kind Lattice.
   struct Cell {
     std::int32_t x = 0, y = 0, h = 0;
