@@ -637,15 +637,22 @@ int drive(DecisionCycle& dc, TwoRooms& w, std::int64_t& t, std::uint64_t& frame,
 }
 }  // namespace
 
+// The two rooms' cycle: a chain over up to 64 places, the map of `kind`
+// (four headings for the lattice) with `capacity` experiences.
+DecisionCycleConfig two_rooms_config(map::MapKind kind, std::uint32_t capacity) {
+  DecisionCycleConfig cfg;
+  cfg.chain = ChainConfig{64, 3, 16};
+  cfg.map.kind = kind;
+  cfg.map.headings = 4;
+  cfg.map.capacity = capacity;
+  return cfg;
+}
+
 // A map full before the world is mapped: seeking from a place it has no
 // experience for, the robot steps on (toward ground it knows) instead of
 // standing still for ever.
 TEST(DecisionCycle, SeekingWhereTheMapHasNoPlaceTheRobotStepsOn) {
-  DecisionCycleConfig cfg;
-  cfg.chain = ChainConfig{64, 3, 16};
-  cfg.map.kind = map::MapKind::Lattice;
-  cfg.map.headings = 4;
-  cfg.map.capacity = 3;
+  DecisionCycleConfig cfg = two_rooms_config(map::MapKind::Lattice, 3);
   cfg.ambiguous_below = 0;  // no asking: the step is what is tested
   DecisionCycle dc(cfg);
   TwoRooms w;
@@ -722,10 +729,7 @@ void two_look_alike_rooms(const DecisionCycleConfig& cfg) {
 }  // namespace
 
 TEST(DecisionCycle, DISABLED_TheMapKeepsTwoLookAlikeRoomsApartAndReachesEitherFromTheOther) {
-  DecisionCycleConfig cfg;
-  cfg.chain = ChainConfig{64, 3, 16};
-  cfg.map.kind = map::MapKind::Experience;
-  cfg.map.capacity = 128;
+  DecisionCycleConfig cfg = two_rooms_config(map::MapKind::Experience, 128);
   cfg.map.match_radius_m = 0.5f;
   cfg.map.match_angle_deg = 45.0f;
   cfg.policy.explore = ExploreRule::Frontier;
@@ -735,11 +739,7 @@ TEST(DecisionCycle, DISABLED_TheMapKeepsTwoLookAlikeRoomsApartAndReachesEitherFr
 // map.kind=lattice meets the specification above: on the lattice of its own
 // moves the robot knows room B's places are 5 cells from room A's.
 TEST(DecisionCycle, TheLatticeMapKeepsTwoLookAlikeRoomsApartAndReachesEitherFromTheOther) {
-  DecisionCycleConfig cfg;
-  cfg.chain = ChainConfig{64, 3, 16};
-  cfg.map.kind = map::MapKind::Lattice;
-  cfg.map.headings = 4;
-  cfg.map.capacity = 128;
+  DecisionCycleConfig cfg = two_rooms_config(map::MapKind::Lattice, 128);
   cfg.policy.explore = ExploreRule::Frontier;
   two_look_alike_rooms(cfg);
 }

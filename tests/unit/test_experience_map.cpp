@@ -418,6 +418,12 @@ void walk_square(ExperienceMap& m, SquareWalk& w, int slip_at = -1, std::vector<
   }
 }
 
+// A four-heading lattice map that has seen the start and walked the square `laps` times.
+void learn_square(ExperienceMap& m, SquareWalk& w, int laps) {
+  m.observe(-1, {}, view(w.node()), true);
+  for (int lap = 0; lap < laps; ++lap) walk_square(m, w);
+}
+
 TEST(LatticeMap, FourForwardsAndFourQuarterTurnsCloseTheSquareOnTheFirstPlace) {
   ExperienceMap m(lattice_config(4));
   SquareWalk w;
@@ -434,8 +440,7 @@ TEST(LatticeMap, FourForwardsAndFourQuarterTurnsCloseTheSquareOnTheFirstPlace) {
 TEST(LatticeMap, AForwardThatSlippedIsCaughtByTheViewsAndMakesNoNewPlace) {
   ExperienceMap m(lattice_config(4));
   SquareWalk w;
-  m.observe(-1, {}, view(w.node()), true);
-  for (int lap = 0; lap < 3; ++lap) walk_square(m, w);
+  learn_square(m, w, 3);
   ASSERT_EQ(m.size(), 8u);
   // Experiences in the order the first lap made them: (0,0,0) 0, (1,0,0) 1,
   // (1,0,1) 2, (1,1,1) 3, (1,1,2) 4, (0,1,2) 5, (0,1,3) 6, (0,0,3) 7.
@@ -468,8 +473,7 @@ TEST(LatticeMap, AForwardThatSlippedIsCaughtByTheViewsAndMakesNoNewPlace) {
 TEST(LatticeMap, OneStrayViewDoesNotMoveTheRobot) {
   ExperienceMap m(lattice_config(4));
   SquareWalk w;
-  m.observe(-1, {}, view(w.node()), true);
-  for (int lap = 0; lap < 3; ++lap) walk_square(m, w);
+  learn_square(m, w, 3);
   w.forward();
   const auto right = m.observe(kForward, kStep, view(w.node()), false);
   w.left();
@@ -510,8 +514,7 @@ TEST(LatticeMap, ATurnThatSlippedShowsInTheNextForwardsLength) {
 TEST(LatticeMap, AGoalPictureNamesThePlacesItIsLikeliestOfNotEveryPlaceThatOnceSawIt) {
   ExperienceMap m(lattice_config(4));
   SquareWalk w;
-  m.observe(-1, {}, view(w.node()), true);
-  for (int lap = 0; lap < 4; ++lap) walk_square(m, w);
+  learn_square(m, w, 4);
   // Once, at (1,0,0) (experience 1), the memory's winner was the view of
   // (0,1,2) (experience 5): a look-alike moment.
   w.forward();
@@ -528,8 +531,7 @@ TEST(LatticeMap, AGoalPictureNamesThePlacesItIsLikeliestOfNotEveryPlaceThatOnceS
 TEST(LatticeMap, AStepAllocatesNothing) {
   ExperienceMap m(lattice_config(4));
   SquareWalk w;
-  m.observe(-1, {}, view(w.node()), true);
-  walk_square(m, w);
+  learn_square(m, w, 1);
   const long before = engram::test::allocations();
   for (int lap = 0; lap < 5; ++lap) walk_square(m, w);
   EXPECT_EQ(engram::test::allocations() - before, 0);
@@ -538,8 +540,7 @@ TEST(LatticeMap, AStepAllocatesNothing) {
 TEST_F(MapFile, ALatticeMapRoundTripsAndIsRefusedByAnotherKind) {
   ExperienceMap m(lattice_config(4));
   SquareWalk w;
-  m.observe(-1, {}, view(w.node()), true);
-  walk_square(m, w);
+  learn_square(m, w, 1);
   ASSERT_TRUE(engram::map::save_map(path_, m));
   ExperienceMap back(lattice_config(4));
   ASSERT_TRUE(engram::map::load_map(path_, back));
