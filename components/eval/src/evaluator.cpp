@@ -148,7 +148,7 @@ std::string EvalResult::json() const {
       "\"goal_recognition\": {}, \"percept_accuracy\": {}, \"belief_accuracy\": {}, \"success_recognised\": {}, "
       "\"success_unrecognised\": {}, \"unrecognised_goals\": {{\"no_node\": {}, \"never_seen\": {}}}, "
       "\"relabelled\": {}, \"whitened_at\": {}, \"map\": \"{}\", \"experiences\": {}, \"localisation_accuracy\": {}, "
-      "\"experiences_per_place\": {}, \"shared_experiences\": {}, \"relocalisations\": {}, \"map_full\": {}, "
+      "\"experiences_per_place\": {}, \"shared_experiences\": {}, \"relocalisations\": {}, \"map_full\": {}, \"unmapped_steps\": {}, "
       "\"lost_steps\": {{\"p50\": {}, \"p95\": {}, \"never_localised\": {}}}, \"localise_steps\": {}, "
       "\"unseen_goals\": {{\"goals\": {}, \"found\": {}, \"reached\": {}}}, "
       "\"goal_questions\": {{\"with_truth\": {}, \"answered\": {}}}}}",
@@ -157,7 +157,7 @@ std::string EvalResult::json() const {
       num(topographic_error), num(train_steps_per_second), num(steps_per_second), total_steps, num(coverage), num(place_purity),
       num(nodes_per_place), num(goal_recognition), num(percept_accuracy), num(belief_accuracy), num(success_recognised),
       num(success_unrecognised), unrecognised_no_node, unrecognised_never_seen, num(relabelled), whitened_at, map_kind, experiences,
-      num(localisation_accuracy), num(experiences_per_place), num(shared_experiences), relocalisations, map_full,
+      num(localisation_accuracy), num(experiences_per_place), num(shared_experiences), relocalisations, map_full, unmapped_steps,
       num(lost_steps_p50), num(lost_steps_p95), never_localised,
       localise_steps < 0 ? std::string("null") : std::to_string(localise_steps), unseen_goals, unseen_found, unseen_reached,
       goal_questions_with_truth, goal_questions_answered);
@@ -662,7 +662,8 @@ struct EvalRun {
     r.nodes_used = by_state ? states : memory->node_count();
     if (map_on) {
       const map::ExperienceMap& em = cycle.experience_map();
-      r.map_kind = "experience";
+      r.map_kind = map::to_string(em.config().kind);
+      r.unmapped_steps = cycle.unmapped_steps();
       r.experiences = em.size();
       r.relocalisations = em.relocalisations();
       r.map_full = em.full_drops();

@@ -151,6 +151,7 @@ struct EvalResult {
   double experiences_per_place = std::numeric_limits<double>::quiet_NaN();
   double shared_experiences = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t relocalisations = 0, map_full = 0;
+  std::uint64_t unmapped_steps = 0;  // steps taken while seeking from where the map had no place
   double train_steps_per_second = 0, steps_per_second = 0;
   std::uint64_t total_steps = 0;
   /// One JSON object (NaN as null).
