@@ -744,7 +744,7 @@ void ExperienceMap::lattice_settle() noexcept {
   bank_count_ = n;
 }
 
-void ExperienceMap::lattice_predict(std::uint32_t action, const Odometry& m) noexcept {
+void ExperienceMap::lattice_predict(const Odometry& m) noexcept {
   // The motion primitive the wheels measured: a forward (or back) of one
   // cell, a spin of one heading, or a forward that stalled (nothing moved).
   const float len = std::fabs(m.forward_m);
@@ -756,7 +756,6 @@ void ExperienceMap::lattice_predict(std::uint32_t action, const Odometry& m) noe
     if (len < stall_below) stalled = true;
     else forward = m.forward_m > 0 ? 1 : -1;
   }
-  (void)action;
   if (forward != 0) {
     short_step_ = short_step_ > 0 ? std::min(short_step_, len) : len;
     long_step_ = std::max(long_step_, len);
@@ -807,19 +806,24 @@ std::size_t ExperienceMap::lattice_goals(std::span<const clustering::Match> matc
   if (out.empty() || matches.empty() || matches[0].node == kNone) return 0;
   double best = 0;
   for (std::uint32_t e = 0; e < count_; ++e) best = std::max(best, lattice_view(e, matches));
-  const double unmapped = lattice_view(kNone, matches);
-  if (!(best > unmapped)) return 0;  // no place shows it better than a place never seen
+  if (!(best > lattice_view(kNone, matches))) return 0;  // no place shows it better than a place never seen
+  std::array<double, kMaxHypotheses> kept{};  // the likelihood of each place in out
+  const std::size_t room = std::min(out.size(), kept.size());
   std::size_t n = 0;
   for (std::uint32_t e = 0; e < count_; ++e) {
     const double l = lattice_view(e, matches);
     if (l < kGoalShare * best) continue;
-    std::size_t at = n < out.size() ? n++ : out.size();
-    if (at == out.size()) {
-      if (lattice_view(out.back(), matches) >= l) continue;
-      at = out.size() - 1;
+    std::size_t at = n < room ? n++ : room;
+    if (at == room) {
+      if (kept[room - 1] >= l) continue;
+      at = room - 1;
+    }
+    for (; at > 0 && kept[at - 1] < l; --at) {
+      out[at] = out[at - 1];
+      kept[at] = kept[at - 1];
     }
     out[at] = e;
-    for (; at > 0 && lattice_view(out[at], matches) > lattice_view(out[at - 1], matches); --at) std::swap(out[at], out[at - 1]);
+    kept[at] = l;
   }
   return n;
 }
@@ -830,7 +834,7 @@ MapStep ExperienceMap::observe_lattice(int action, const Odometry& motion, std::
   if (matches.empty() || matches[0].node == kNone) return s;
   const bool moved = action >= 0 && static_cast<std::uint32_t>(action) < cfg_.actions;
   if (bank_count_ > 0 && moved) {
-    lattice_predict(static_cast<std::uint32_t>(action), motion);
+    lattice_predict(motion);
     lattice_correct(matches);
   } else if (bank_count_ > 0) {
     next_count_ = 0;

@@ -276,7 +276,7 @@ class ExperienceMap {
     std::int32_t x = 0, y = 0, h = 0;
   };
   MapStep observe_lattice(int action, const Odometry& motion, std::span<const clustering::Match> matches, bool learning) noexcept;
-  void lattice_predict(std::uint32_t action, const Odometry& m) noexcept;
+  void lattice_predict(const Odometry& m) noexcept;
   void lattice_correct(std::span<const clustering::Match> matches) noexcept;
   void lattice_seed(std::span<const clustering::Match> matches) noexcept;
   double lattice_likelihood(std::uint32_t e, std::span<const clustering::Match> matches) const noexcept;  // tempered
