@@ -118,7 +118,12 @@ for r in alpha beta; do
   [ "$w" = "$want" ] && pass "$r: one camera, clustering, planner and actuator writer at most (matched: $w)" ||
     fail "$r: writers of frame, percept, command, state: $w (two robots' would be 2)"
   [ "$(field frames "$T/obs.$r")" -gt 0 ] 2> /dev/null && pass "$r: its frames arrive" || fail "$r: no frames"
-  con status --robot $r --timeout $WAIT > "$T/status.$r" 2>&1
+  # Each console call is a new participant: with security, its own start
+  # can be the silent one (Fast DDS 2.9.1, issue 32), so it asks twice.
+  for _ in 1 $([ "$SECURE" = 1 ] && echo 2); do
+    con status --robot $r --timeout $WAIT > "$T/status.$r" 2>&1
+    grep -q "(1 planner/command writers)" "$T/status.$r" && break
+  done
   grep -q "(1 planner/command writers)" "$T/status.$r" && pass "$r: its actuator hears one planner" ||
     fail "$r: $(grep actuator "$T/status.$r")"
 done
